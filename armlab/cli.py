@@ -1,0 +1,147 @@
+"""The ``armlab`` command.
+
+Every subcommand takes ``--json`` (one JSON object on stdout) and, when it writes
+files, ``--out DIR``. Bad input ends with one line ``armlab: error: ...`` naming the
+bad value and exit status 2, before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from armlab.errors import ArmlabInputError
+
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line and exit status 2."""
+
+    def error(self, message):
+        raise ArmlabInputError(f"{self.prog.split()[-1]}: {message}")
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return value
+
+
+def nonnegative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+    return value
+
+
+def float_list(text: str) -> list[float]:
+    """Comma-separated floats, e.g. ``0,0.5,-1``; NaN/inf are caught later by name."""
+    try:
+        return [float(t) for t in text.split(",") if t.strip() != ""]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be comma-separated numbers, got {text!r}") from None
+
+
+def add_json_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def add_out_option(p: argparse.ArgumentParser, default: str = "results") -> None:
+    p.add_argument("--out", default=default, metavar="DIR",
+                   help=f"folder for result files (default: {default})")
+
+
+def add_model_options(p: argparse.ArgumentParser, arms=("right", "left")) -> None:
+    """The modelling switches every command shares (see armlab.models.options)."""
+    p.add_argument("--arm", default="right", choices=arms, help="which arm (default: right)")
+    p.add_argument("--hand", action="store_true",
+                   help="include the hand link's mass (default: the seed's 7 links)")
+    p.add_argument("--damping", action="store_true",
+                   help="include the manufacturer's joint damping, 0.7 N m s/rad")
+    p.add_argument("--no-spring", action="store_true", help="switch the S1 spring off")
+    p.add_argument("--gravity", type=positive_float, default=None, metavar="G",
+                   help="gravitational acceleration, m/s^2 (default 9.81)")
+    p.add_argument("--urdf", default=None, metavar="PATH",
+                   help="an alternative URDF with the same joint and link names")
+
+
+def model_options_from(args):
+    from armlab.models.options import DEFAULT_GRAVITY, ModelOptions
+
+    changes = {"hand": args.hand, "damping": args.damping,
+               "gravity": DEFAULT_GRAVITY if args.gravity is None else args.gravity,
+               "urdf": args.urdf}
+    if args.no_spring:
+        changes["spring"] = None
+    return ModelOptions(**changes)
+
+
+def emit(args, result: dict, text: str) -> None:
+    """Print ``result`` as one JSON object (``--json``) or ``text``."""
+    if getattr(args, "json", False):
+        print(json.dumps(result, sort_keys=True, allow_nan=False, default=_json_default))
+    else:
+        print(text)
+
+
+def _json_default(obj):
+    import numpy as np
+
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"not JSON serializable: {type(obj).__name__}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from armlab.commands import model, workspace
+
+    parser = _Parser(prog="armlab", description=__doc__.splitlines()[0])
+    from armlab import __version__
+
+    parser.add_argument("--version", action="version", version=f"armlab {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for module in (model, workspace):
+        module.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        return int(args.run(args) or 0)
+    except ArmlabInputError as exc:
+        print(f"armlab: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("armlab: interrupted; no partial result files were left", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

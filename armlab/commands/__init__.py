@@ -1,0 +1,1 @@
+"""Subcommands of the ``armlab`` command, one module each."""

@@ -1,0 +1,153 @@
+"""Joint-space dynamics M(q) qdd + C(q, qd) qd + G(q) = tau of (2.5), for hot loops.
+
+Pinocchio reads the very URDF text that Drake's parser reads
+(:func:`armlab.models.baxter_urdf.load_urdf_text`), so both libraries see one model;
+``armlab model verify`` shows they agree to round-off with each other and with an
+independent Euler-Lagrange derivation. Drake is the simulator; this class is the
+fast path for controllers, predictors, identifiers and the energy cost, where a
+MultibodyPlant call from Python costs tens of microseconds.
+
+G includes the S1 spring (2.3)-(2.4) when the options have one, so that (2.6)
+holds with the full potential. Joint damping, when enabled, is *not* part of G or
+C: it is reported by :meth:`ArmDynamics.damping_torque` and included by
+:meth:`ArmDynamics.inverse_dynamics`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from armlab.errors import ArmlabInputError
+from armlab.models.baxter import resolve_arms
+from armlab.models.baxter_urdf import arm_joint_names, load_urdf_text
+from armlab.models.options import ModelOptions
+from armlab.models.spring import spring_gravity_term_scalar
+from armlab.validation import as_vector
+
+
+class ArmDynamics:
+    """Dynamics of one Baxter arm (or both), joints ordered S0...W2 (right first).
+
+    Args:
+        arm: ``"right"``, ``"left"`` or ``"both"``.
+        options: modelling switches (hand, damping, spring, gravity).
+    """
+
+    def __init__(self, arm: str = "right", options: ModelOptions | None = None):
+        self.options = options or ModelOptions()
+        self.arms = resolve_arms(arm)
+        self.arm = arm
+        text = load_urdf_text(self.arms, hand=self.options.hand, path=self.options.urdf)
+        self.model = pin.buildModelFromXML(text)
+        self.model.gravity.linear = np.array([0.0, 0.0, -self.options.gravity])
+        self.data = self.model.createData()
+        self.joint_names = [n for a in self.arms for n in arm_joint_names(a)]
+        self.n = len(self.joint_names)
+        if self.model.nq != self.n or self.model.nv != self.n:
+            raise ArmlabInputError(
+                f"model has {self.model.nq} positions, expected {self.n} revolute joints")
+        # Pinocchio orders joints depth-first; armlab orders them arm by arm, S0..W2.
+        self._perm = np.array([self.model.joints[self.model.getJointId(n)].idx_q
+                               for n in self.joint_names])
+        self._identity = bool(np.all(self._perm == np.arange(self.n)))
+        self.lower = self._from_pin(self.model.lowerPositionLimit)
+        self.upper = self._from_pin(self.model.upperPositionLimit)
+        self.velocity_limits = self._from_pin(self.model.velocityLimit)
+        self.effort_limits = self._from_pin(self.model.effortLimit)
+        self.damping = (self._from_pin(self.model.damping) if self.options.damping
+                        else np.zeros(self.n))
+        self._lower = np.tril_indices(self.n, -1)
+        self._s1 = np.array([self.joint_names.index(f"{a}_s1") for a in self.arms])
+
+    # -- ordering -------------------------------------------------------------
+    def _to_pin(self, x):
+        if self._identity:
+            return x
+        out = np.empty_like(x)
+        out[self._perm] = x
+        return out
+
+    def _from_pin(self, x):
+        x = np.asarray(x, dtype=float)
+        return x.copy() if self._identity else x[self._perm]
+
+    def _from_pin_matrix(self, m):
+        m = np.asarray(m)
+        return m.copy() if self._identity else m[np.ix_(self._perm, self._perm)]
+
+    def check_q(self, q, name: str = "q") -> np.ndarray:
+        """``q`` as a finite vector of length n, or a one-line error naming it."""
+        if (type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.n,)
+                and np.isfinite(q).all()):
+            return q
+        return as_vector(name, q, self.n)
+
+    # -- terms of (2.5) -------------------------------------------------------
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q) of (2.2), symmetric positive definite."""
+        q = self.check_q(q)
+        M = pin.crba(self.model, self.data, self._to_pin(q))
+        M[self._lower] = M.T[self._lower]  # crba fills the upper triangle only
+        return self._from_pin_matrix(M)
+
+    def bias(self, q, v) -> np.ndarray:
+        """C(q, qd) qd: Coriolis and centrifugal torques, without gravity."""
+        q, v = self.check_q(q), self.check_q(v, "v")
+        tau = pin.nonLinearEffects(self.model, self.data, self._to_pin(q), self._to_pin(v))
+        g = pin.computeGeneralizedGravity(self.model, self.data, self._to_pin(q))
+        return self._from_pin(tau - g)
+
+    def coriolis_matrix(self, q, v) -> np.ndarray:
+        """C(q, qd) from the Christoffel symbols (2.7)-(2.8), so Mdot - 2C is skew.
+
+        Computed by Pinocchio's ``computeCoriolisMatrix``. The verification checks it
+        against the Christoffel sum of the Euler-Lagrange oracle and against
+        1/2 d(C qd)/d qd from Drake's AutoDiff plant (the two are equal because c_ijk
+        is symmetric in i, j).
+        """
+        q, v = self.check_q(q), self.check_q(v, "v")
+        C = pin.computeCoriolisMatrix(self.model, self.data, self._to_pin(q), self._to_pin(v))
+        return self._from_pin_matrix(C)
+
+    def gravity_links(self, q) -> np.ndarray:
+        """Links' share of G(q) = dP/dq in (2.6): the holding torque against gravity."""
+        q = self.check_q(q)
+        return self._from_pin(pin.computeGeneralizedGravity(self.model, self.data,
+                                                            self._to_pin(q)))
+
+    def spring_term(self, q) -> np.ndarray:
+        """The S1 spring's share of G(q) (zero when the options have no spring)."""
+        q = self.check_q(q)
+        out = np.zeros(self.n)
+        spring = self.options.spring
+        if spring is not None:
+            for i in self._s1:
+                out[i] = spring_gravity_term_scalar(float(q[i]), spring)
+        return out
+
+    def gravity(self, q) -> np.ndarray:
+        """G(q) of (2.6) with the full potential (2.3): links and S1 spring."""
+        return self.gravity_links(q) + self.spring_term(q)
+
+    def damping_torque(self, v) -> np.ndarray:
+        """Viscous joint torque D qd (zero unless options.damping)."""
+        return self.damping * self.check_q(v, "v")
+
+    def inverse_dynamics(self, q, v, a) -> np.ndarray:
+        """tau = M qdd + C qd + G (+ D qd): the torque that produces ``a``."""
+        q, v, a = self.check_q(q), self.check_q(v, "v"), self.check_q(a, "a")
+        tau = pin.rnea(self.model, self.data, self._to_pin(q), self._to_pin(v),
+                       self._to_pin(a))
+        return self._from_pin(tau) + self.spring_term(q) + self.damping * v
+
+    def forward_dynamics(self, q, v, tau) -> np.ndarray:
+        """qdd = M^-1 (tau - C qd - G - D qd), by Pinocchio's ABA."""
+        q, v, tau = self.check_q(q), self.check_q(v, "v"), self.check_q(tau, "tau")
+        net = tau - self.spring_term(q) - self.damping * v
+        return self._from_pin(pin.aba(self.model, self.data, self._to_pin(q),
+                                      self._to_pin(v), self._to_pin(net)))
+
+    def total_mass(self) -> float:
+        """Mass of the moving links, kg (the welded torso excluded)."""
+        return float(sum(self.model.inertias[i].mass for i in range(1, self.model.njoints)))

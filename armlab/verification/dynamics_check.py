@@ -1,0 +1,178 @@
+"""Three-way check of the arm's dynamics: Drake vs Euler-Lagrange oracle vs Pinocchio.
+
+For each random state (q uniform in the joint ranges, qd uniform in the velocity
+limits, tau uniform in the effort limits) it compares M (2.2), C qd and C (2.7)-(2.8),
+and G (2.6) with the spring. Drake's Coriolis matrix is 1/2 d(C qd)/d qd of its bias
+term, and its Mdot a directional derivative of its mass matrix, both by AutoDiffXd,
+so no finite difference enters any comparison. Also checked: M symmetric positive
+definite, Mdot - 2C skew-symmetric, and inverse(forward(tau)) = tau in Drake (with
+the S1 spring wired in a diagram) and in Pinocchio.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, InitializeAutoDiff
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import MultibodyForces
+from pydrake.systems.framework import DiagramBuilder
+
+from armlab.models.baxter import add_baxter, add_s1_springs, arm_indices
+from armlab.models.baxter_urdf import check_arm, load_urdf_text
+from armlab.models.dynamics import ArmDynamics
+from armlab.models.options import ModelOptions
+from armlab.validation import positive_int
+from armlab.verification.lagrange import LagrangeArm
+
+
+def _rel(a: np.ndarray, b: np.ndarray) -> float:
+    scale = max(np.linalg.norm(b), np.linalg.norm(a))
+    return 0.0 if scale == 0.0 else float(np.linalg.norm(a - b) / scale)
+
+
+class DrakeArm:
+    """Drake's terms of (2.5) for one arm, spring wired through a diagram."""
+
+    def __init__(self, arm: str, options: ModelOptions):
+        builder = DiagramBuilder()
+        plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
+        add_baxter(plant, arm, options)
+        plant.Finalize()
+        self.spring = add_s1_springs(builder, plant, arm, options)
+        if self.spring is None:
+            builder.ExportInput(plant.get_applied_generalized_force_input_port(),
+                                "applied_generalized_force")
+        builder.ExportInput(plant.get_actuation_input_port(), "actuation")
+        self.diagram = builder.Build()
+        self.plant = plant
+        self.context = self.diagram.CreateDefaultContext()
+        self.plant_context = plant.GetMyMutableContextFromRoot(self.context)
+        if self.spring is None:
+            self.diagram.get_input_port(0).FixValue(self.context, np.zeros(plant.num_velocities()))
+        self.idx = arm_indices(plant, arm)
+        self.ad = plant.ToAutoDiffXd()
+        self.ad_context = self.ad.CreateDefaultContext()
+
+    def set_state(self, q, v):
+        self.plant.SetPositions(self.plant_context, q)
+        self.plant.SetVelocities(self.plant_context, v)
+
+    def mass_matrix(self):
+        return self.plant.CalcMassMatrix(self.plant_context)
+
+    def bias(self):
+        return self.plant.CalcBiasTerm(self.plant_context)
+
+    def gravity(self):
+        """G = -(gravity generalized force) - (spring generalized force)."""
+        g = -self.plant.CalcGravityGeneralizedForces(self.plant_context)
+        if self.spring is not None:
+            g = g - self.spring.get_output_port().Eval(
+                self.spring.GetMyContextFromRoot(self.context))
+        return g
+
+    def coriolis_matrix(self, q, v):
+        """1/2 d(C qd)/d qd, by AutoDiff of Drake's bias term."""
+        self.ad.SetPositions(self.ad_context, np.array([AutoDiffXd(x) for x in q]))
+        self.ad.SetVelocities(self.ad_context, InitializeAutoDiff(v).ravel())
+        return 0.5 * ExtractGradient(self.ad.CalcBiasTerm(self.ad_context))
+
+    def mass_matrix_dot(self, q, v):
+        """Mdot = d M(q + s qd)/ds at s = 0, by AutoDiff of Drake's mass matrix."""
+        qs = np.array([AutoDiffXd(x, [xd]) for x, xd in zip(q, v)])
+        self.ad.SetPositions(self.ad_context, qs)
+        self.ad.SetVelocities(self.ad_context, np.array([AutoDiffXd(0.0) for _ in v]))
+        M = self.ad.CalcMassMatrix(self.ad_context)
+        return np.array([[m.derivatives()[0] if m.derivatives().size else 0.0 for m in row]
+                         for row in M])
+
+    def forward_dynamics(self, tau):
+        """qdd of the diagram (plant + spring) under actuation ``tau``."""
+        port = self.diagram.GetInputPort("actuation")
+        port.FixValue(self.context, tau)
+        xdot = self.diagram.EvalTimeDerivatives(self.context).get_vector().CopyToVector()
+        return xdot[self.plant.num_positions():]
+
+    def inverse_dynamics(self, a):
+        """tau for acceleration ``a``, with gravity, spring and joint damping."""
+        forces = MultibodyForces(self.plant)
+        # Joint damping and gravity are both in the plant's force-element contribution.
+        self.plant.CalcForceElementsContribution(self.plant_context, forces)
+        tau = self.plant.CalcInverseDynamics(self.plant_context, a, forces)
+        if self.spring is not None:
+            tau = tau - self.spring.get_output_port().Eval(
+                self.spring.GetMyContextFromRoot(self.context))
+        return tau
+
+
+def verify_dynamics(arm: str = "right", options: ModelOptions | None = None,
+                    samples: int = 200, seed: int = 0) -> dict:
+    """Run the three-way comparison over ``samples`` random states.
+
+    Returns the maximum relative errors (Frobenius norm of the difference over the
+    larger norm, worst over states and over M, C qd, C and G) and the invariants.
+    """
+    samples = positive_int("samples", samples)
+    check_arm(arm)  # one arm at a time: the oracle is a serial chain
+    options = options or ModelOptions()
+    pin_arm = ArmDynamics(arm, options)
+    drake = DrakeArm(arm, options)
+    spring = None
+    if options.spring is not None:
+        s = options.spring
+        spring = (s.k_eq, s.x0, s.a, s.b, s.psi_sign, pin_arm.joint_names.index(f"{arm}_s1"))
+    oracle = LagrangeArm(load_urdf_text(pin_arm.arms, hand=options.hand, path=options.urdf),
+                         pin_arm.joint_names, options.gravity, spring)
+    if not np.array_equal(drake.idx.position_indices, np.arange(pin_arm.n)):
+        raise RuntimeError("Drake's coordinates are not in S0..W2 order")
+    rng = np.random.default_rng(seed)
+    worst = {k: 0.0 for k in ("dl", "dp", "lp")}
+    terms = {k: 0.0 for k in ("mass_matrix", "bias", "coriolis_matrix", "gravity")}
+    skew = skew_rel = asym = 0.0
+    min_eig = np.inf
+    inv_fwd_drake = inv_fwd_pin = fwd_drake_vs_pin = 0.0
+    for _ in range(samples):
+        q = rng.uniform(pin_arm.lower, pin_arm.upper)
+        v = rng.uniform(-pin_arm.velocity_limits, pin_arm.velocity_limits)
+        tau = rng.uniform(-pin_arm.effort_limits, pin_arm.effort_limits)
+        drake.set_state(q, v)
+        d = {"mass_matrix": drake.mass_matrix(), "bias": drake.bias(),
+             "coriolis_matrix": drake.coriolis_matrix(q, v), "gravity": drake.gravity()}
+        p = {"mass_matrix": pin_arm.mass_matrix(q), "bias": pin_arm.bias(q, v),
+             "coriolis_matrix": pin_arm.coriolis_matrix(q, v), "gravity": pin_arm.gravity(q)}
+        Cl = oracle.coriolis_matrix(q, v)
+        lg = {"mass_matrix": oracle.mass_matrix(q), "bias": Cl @ v,
+              "coriolis_matrix": Cl, "gravity": oracle.gravity(q)}
+        for key in terms:
+            e = (_rel(d[key], lg[key]), _rel(d[key], p[key]), _rel(lg[key], p[key]))
+            worst["dl"] = max(worst["dl"], e[0])
+            worst["dp"] = max(worst["dp"], e[1])
+            worst["lp"] = max(worst["lp"], e[2])
+            terms[key] = max(terms[key], *e)
+        M = d["mass_matrix"]
+        asym = max(asym, float(np.abs(M - M.T).max()))
+        min_eig = min(min_eig, float(np.linalg.eigvalsh(0.5 * (M + M.T)).min()))
+        N = drake.mass_matrix_dot(q, v) - 2.0 * p["coriolis_matrix"]
+        skew = max(skew, float(np.abs(N + N.T).max()))
+        skew_rel = max(skew_rel, float(np.abs(N + N.T).max() / max(np.abs(N).max(), 1e-300)))
+        a_drake = drake.forward_dynamics(tau)
+        inv_fwd_drake = max(inv_fwd_drake, _rel(drake.inverse_dynamics(a_drake), tau))
+        a_pin = pin_arm.forward_dynamics(q, v, tau)
+        inv_fwd_pin = max(inv_fwd_pin, _rel(pin_arm.inverse_dynamics(q, v, a_pin), tau))
+        fwd_drake_vs_pin = max(fwd_drake_vs_pin, _rel(a_drake, a_pin))
+    return {
+        "arm": arm,
+        "samples": samples,
+        "seed": seed,
+        "max_rel_err_drake_vs_lagrange": worst["dl"],
+        "max_rel_err_drake_vs_pinocchio": worst["dp"],
+        "max_rel_err_lagrange_vs_pinocchio": worst["lp"],
+        "max_rel_err_by_term": terms,
+        "max_mass_matrix_asymmetry": asym,
+        "min_mass_matrix_eigenvalue": min_eig,
+        "max_skew_residual": skew,
+        "max_skew_residual_rel": skew_rel,
+        "max_rel_err_inverse_forward_drake": inv_fwd_drake,
+        "max_rel_err_inverse_forward_pinocchio": inv_fwd_pin,
+        "max_rel_err_forward_drake_vs_pinocchio": fwd_drake_vs_pin,
+    }
