@@ -43,14 +43,12 @@ def run(args) -> int:
     })
     out = Path(args.out)
     fig = plot_workspace(clouds, centres)
-    files = {
-        "figure": str(atomic_savefig(fig, out / "workspace.png", dpi=120)),
-        "points": str(atomic_save_npz(out / "workspace_points.npz",
-                                      right=clouds["right"].astype("float32"),
-                                      left=clouds["left"].astype("float32"))),
-    }
-    result["files"] = files
-    files["json"] = str(out / "workspace.json")
+    atomic_savefig(fig, out / "workspace.png", dpi=120)
+    atomic_save_npz(out / "workspace_points.npz", right=clouds["right"].astype("float32"),
+                    left=clouds["left"].astype("float32"))
+    # names relative to --out, so the same run gives the same bytes wherever it is written
+    result["files"] = {"figure": "workspace.png", "points": "workspace_points.npz",
+                       "json": "workspace.json"}
     atomic_write_json(out / "workspace.json", result)
     result["wall_s"] = time.perf_counter() - start
     text = (f"workspace from {args.samples} samples per arm at {args.resolution} m voxels:\n"
@@ -58,6 +56,6 @@ def run(args) -> int:
             f" common {result['volume_common_m3']:.3f} m^3\n"
             f"  (half the samples: right {result['volume_right_half_samples_m3']:.3f},"
             f" common {result['volume_common_half_samples_m3']:.3f})\n"
-            f"  wrote {files['figure']}, {files['points']}, {files['json']}")
+            f"  wrote workspace.png, workspace_points.npz, workspace.json under {out}")
     emit(args, result, text)
     return 0

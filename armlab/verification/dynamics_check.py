@@ -105,36 +105,34 @@ class DrakeArm:
         return tau
 
 
-def verify_dynamics(arm: str = "right", options: ModelOptions | None = None,
-                    samples: int = 200, seed: int = 0) -> dict:
-    """Run the three-way comparison over ``samples`` random states.
+class ThreeWayCheck:
+    """Drake, the Euler-Lagrange oracle and Pinocchio on one arm, state by state."""
 
-    Returns the maximum relative errors (Frobenius norm of the difference over the
-    larger norm, worst over states and over M, C qd, C and G) and the invariants.
-    """
-    samples = positive_int("samples", samples)
-    check_arm(arm)  # one arm at a time: the oracle is a serial chain
-    options = options or ModelOptions()
-    pin_arm = ArmDynamics(arm, options)
-    drake = DrakeArm(arm, options)
-    spring = None
-    if options.spring is not None:
-        s = options.spring
-        spring = (s.k_eq, s.x0, s.a, s.b, s.psi_sign, pin_arm.joint_names.index(f"{arm}_s1"))
-    oracle = LagrangeArm(load_urdf_text(pin_arm.arms, hand=options.hand, path=options.urdf),
-                         pin_arm.joint_names, options.gravity, spring)
-    if not np.array_equal(drake.idx.position_indices, np.arange(pin_arm.n)):
-        raise RuntimeError("Drake's coordinates are not in S0..W2 order")
-    rng = np.random.default_rng(seed)
-    worst = {k: 0.0 for k in ("dl", "dp", "lp")}
-    terms = {k: 0.0 for k in ("mass_matrix", "bias", "coriolis_matrix", "gravity")}
-    skew = skew_rel = asym = 0.0
-    min_eig = np.inf
-    inv_fwd_drake = inv_fwd_pin = fwd_drake_vs_pin = 0.0
-    for _ in range(samples):
-        q = rng.uniform(pin_arm.lower, pin_arm.upper)
-        v = rng.uniform(-pin_arm.velocity_limits, pin_arm.velocity_limits)
-        tau = rng.uniform(-pin_arm.effort_limits, pin_arm.effort_limits)
+    def __init__(self, arm: str = "right", options: ModelOptions | None = None):
+        check_arm(arm)  # one arm at a time: the oracle is a serial chain
+        self.options = options or ModelOptions()
+        self.pin = ArmDynamics(arm, self.options)
+        self.drake = DrakeArm(arm, self.options)
+        spring = None
+        if self.options.spring is not None:
+            s = self.options.spring
+            spring = (s.k_eq, s.x0, s.a, s.b, s.psi_sign, self.pin.joint_names.index(f"{arm}_s1"))
+        self.oracle = LagrangeArm(
+            load_urdf_text(self.pin.arms, hand=self.options.hand, path=self.options.urdf),
+            self.pin.joint_names, self.options.gravity, spring)
+        if not np.array_equal(self.drake.idx.position_indices, np.arange(self.pin.n)):
+            raise RuntimeError("Drake's coordinates are not in S0..W2 order")
+
+    def random_state(self, rng: np.random.Generator):
+        """q uniform in the joint ranges, qd in the velocity limits, tau in the efforts."""
+        p = self.pin
+        return (rng.uniform(p.lower, p.upper),
+                rng.uniform(-p.velocity_limits, p.velocity_limits),
+                rng.uniform(-p.effort_limits, p.effort_limits))
+
+    def errors(self, q, v, tau) -> dict:
+        """Relative disagreements and invariant residuals at one state."""
+        drake, pin_arm, oracle = self.drake, self.pin, self.oracle
         drake.set_state(q, v)
         d = {"mass_matrix": drake.mass_matrix(), "bias": drake.bias(),
              "coriolis_matrix": drake.coriolis_matrix(q, v), "gravity": drake.gravity()}
@@ -143,36 +141,56 @@ def verify_dynamics(arm: str = "right", options: ModelOptions | None = None,
         Cl = oracle.coriolis_matrix(q, v)
         lg = {"mass_matrix": oracle.mass_matrix(q), "bias": Cl @ v,
               "coriolis_matrix": Cl, "gravity": oracle.gravity(q)}
-        for key in terms:
-            e = (_rel(d[key], lg[key]), _rel(d[key], p[key]), _rel(lg[key], p[key]))
-            worst["dl"] = max(worst["dl"], e[0])
-            worst["dp"] = max(worst["dp"], e[1])
-            worst["lp"] = max(worst["lp"], e[2])
-            terms[key] = max(terms[key], *e)
+        out = {"terms": {k: max(_rel(d[k], lg[k]), _rel(d[k], p[k]), _rel(lg[k], p[k]))
+                         for k in d}}
+        out["drake_vs_lagrange"] = max(_rel(d[k], lg[k]) for k in d)
+        out["drake_vs_pinocchio"] = max(_rel(d[k], p[k]) for k in d)
+        out["lagrange_vs_pinocchio"] = max(_rel(lg[k], p[k]) for k in d)
         M = d["mass_matrix"]
-        asym = max(asym, float(np.abs(M - M.T).max()))
-        min_eig = min(min_eig, float(np.linalg.eigvalsh(0.5 * (M + M.T)).min()))
+        out["asymmetry"] = float(np.abs(M - M.T).max())
+        out["min_eig"] = float(np.linalg.eigvalsh(0.5 * (M + M.T)).min())
         N = drake.mass_matrix_dot(q, v) - 2.0 * p["coriolis_matrix"]
-        skew = max(skew, float(np.abs(N + N.T).max()))
-        skew_rel = max(skew_rel, float(np.abs(N + N.T).max() / max(np.abs(N).max(), 1e-300)))
+        out["skew"] = float(np.abs(N + N.T).max())
+        out["skew_rel"] = float(out["skew"] / max(np.abs(N).max(), 1e-300))
+        N_oracle = oracle.mass_matrix_dot(q, v) - 2.0 * Cl
+        out["skew_oracle"] = float(np.abs(N_oracle + N_oracle.T).max())
         a_drake = drake.forward_dynamics(tau)
-        inv_fwd_drake = max(inv_fwd_drake, _rel(drake.inverse_dynamics(a_drake), tau))
+        out["inv_fwd_drake"] = _rel(drake.inverse_dynamics(a_drake), tau)
         a_pin = pin_arm.forward_dynamics(q, v, tau)
-        inv_fwd_pin = max(inv_fwd_pin, _rel(pin_arm.inverse_dynamics(q, v, a_pin), tau))
-        fwd_drake_vs_pin = max(fwd_drake_vs_pin, _rel(a_drake, a_pin))
+        out["inv_fwd_pin"] = _rel(pin_arm.inverse_dynamics(q, v, a_pin), tau)
+        out["fwd_drake_vs_pin"] = _rel(a_drake, a_pin)
+        return out
+
+
+def verify_dynamics(arm: str = "right", options: ModelOptions | None = None,
+                    samples: int = 200, seed: int = 0) -> dict:
+    """Run the three-way comparison over ``samples`` random states.
+
+    Returns the maximum relative errors (Frobenius norm of the difference over the
+    larger norm, worst over states and over M, C qd, C and G) and the invariants.
+    """
+    samples = positive_int("samples", samples)
+    check = ThreeWayCheck(arm, options)
+    rng = np.random.default_rng(seed)
+    rows = [check.errors(*check.random_state(rng)) for _ in range(samples)]
+
+    def worst(key):
+        return max(r[key] for r in rows)
+
     return {
         "arm": arm,
         "samples": samples,
         "seed": seed,
-        "max_rel_err_drake_vs_lagrange": worst["dl"],
-        "max_rel_err_drake_vs_pinocchio": worst["dp"],
-        "max_rel_err_lagrange_vs_pinocchio": worst["lp"],
-        "max_rel_err_by_term": terms,
-        "max_mass_matrix_asymmetry": asym,
-        "min_mass_matrix_eigenvalue": min_eig,
-        "max_skew_residual": skew,
-        "max_skew_residual_rel": skew_rel,
-        "max_rel_err_inverse_forward_drake": inv_fwd_drake,
-        "max_rel_err_inverse_forward_pinocchio": inv_fwd_pin,
-        "max_rel_err_forward_drake_vs_pinocchio": fwd_drake_vs_pin,
+        "max_rel_err_drake_vs_lagrange": worst("drake_vs_lagrange"),
+        "max_rel_err_drake_vs_pinocchio": worst("drake_vs_pinocchio"),
+        "max_rel_err_lagrange_vs_pinocchio": worst("lagrange_vs_pinocchio"),
+        "max_rel_err_by_term": {k: max(r["terms"][k] for r in rows) for k in rows[0]["terms"]},
+        "max_mass_matrix_asymmetry": worst("asymmetry"),
+        "min_mass_matrix_eigenvalue": min(r["min_eig"] for r in rows),
+        "max_skew_residual": worst("skew"),
+        "max_skew_residual_rel": worst("skew_rel"),
+        "max_skew_residual_oracle": worst("skew_oracle"),
+        "max_rel_err_inverse_forward_drake": worst("inv_fwd_drake"),
+        "max_rel_err_inverse_forward_pinocchio": worst("inv_fwd_pin"),
+        "max_rel_err_forward_drake_vs_pinocchio": worst("fwd_drake_vs_pin"),
     }
