@@ -115,7 +115,7 @@ def _json_default(obj):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from armlab.commands import model, workspace
+    from armlab.commands import command_modules
 
     parser = _Parser(prog="armlab", description=__doc__.splitlines()[0])
     from armlab import __version__
@@ -123,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"armlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for module in (model, workspace):
+    for module in command_modules():
         module.register(sub)
     return parser
 

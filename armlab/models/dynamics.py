@@ -15,6 +15,8 @@ C: it is reported by :meth:`ArmDynamics.damping_torque` and included by
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -57,7 +59,9 @@ class ArmDynamics:
         self.effort_limits = self._from_pin(self.model.effortLimit)
         self.damping = (self._from_pin(self.model.damping) if self.options.damping
                         else np.zeros(self.n))
-        self._lower = np.tril_indices(self.n, -1)
+        rows, cols = np.tril_indices(self.n, -1)
+        self._lower_flat = rows * self.n + cols
+        self._upper_flat = cols * self.n + rows
         self._s1 = np.array([self.joint_names.index(f"{a}_s1") for a in self.arms])
 
     # -- ordering -------------------------------------------------------------
@@ -69,8 +73,8 @@ class ArmDynamics:
         return out
 
     def _from_pin(self, x):
-        x = np.asarray(x, dtype=float)
-        return x.copy() if self._identity else x[self._perm]
+        # Pinocchio returns views into its data buffers: copy before handing out.
+        return np.array(x) if self._identity else np.asarray(x)[self._perm]
 
     def _from_pin_matrix(self, m):
         m = np.asarray(m)
@@ -78,18 +82,20 @@ class ArmDynamics:
 
     def check_q(self, q, name: str = "q") -> np.ndarray:
         """``q`` as a finite vector of length n, or a one-line error naming it."""
-        if (type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.n,)
-                and np.isfinite(q).all()):
-            return q
+        if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.n,):
+            s = float(q @ q)  # NaN or inf anywhere makes this non-finite (fast path)
+            if math.isfinite(s):
+                return q
         return as_vector(name, q, self.n)
 
     # -- terms of (2.5) -------------------------------------------------------
     def mass_matrix(self, q) -> np.ndarray:
         """M(q) of (2.2), symmetric positive definite."""
         q = self.check_q(q)
-        M = pin.crba(self.model, self.data, self._to_pin(q))
-        M[self._lower] = M.T[self._lower]  # crba fills the upper triangle only
-        return self._from_pin_matrix(M)
+        M = np.array(pin.crba(self.model, self.data, self._to_pin(q)))
+        flat = M.reshape(-1)
+        flat[self._lower_flat] = flat[self._upper_flat]  # crba fills the upper triangle only
+        return M if self._identity else M[np.ix_(self._perm, self._perm)]
 
     def bias(self, q, v) -> np.ndarray:
         """C(q, qd) qd: Coriolis and centrifugal torques, without gravity."""
@@ -116,9 +122,7 @@ class ArmDynamics:
         return self._from_pin(pin.computeGeneralizedGravity(self.model, self.data,
                                                             self._to_pin(q)))
 
-    def spring_term(self, q) -> np.ndarray:
-        """The S1 spring's share of G(q) (zero when the options have no spring)."""
-        q = self.check_q(q)
+    def _spring(self, q) -> np.ndarray:
         out = np.zeros(self.n)
         spring = self.options.spring
         if spring is not None:
@@ -126,9 +130,15 @@ class ArmDynamics:
                 out[i] = spring_gravity_term_scalar(float(q[i]), spring)
         return out
 
+    def spring_term(self, q) -> np.ndarray:
+        """The S1 spring's share of G(q) (zero when the options have no spring)."""
+        return self._spring(self.check_q(q))
+
     def gravity(self, q) -> np.ndarray:
         """G(q) of (2.6) with the full potential (2.3): links and S1 spring."""
-        return self.gravity_links(q) + self.spring_term(q)
+        q = self.check_q(q)
+        g = self._from_pin(pin.computeGeneralizedGravity(self.model, self.data, self._to_pin(q)))
+        return g + self._spring(q)
 
     def damping_torque(self, v) -> np.ndarray:
         """Viscous joint torque D qd (zero unless options.damping)."""
@@ -137,14 +147,19 @@ class ArmDynamics:
     def inverse_dynamics(self, q, v, a) -> np.ndarray:
         """tau = M qdd + C qd + G (+ D qd): the torque that produces ``a``."""
         q, v, a = self.check_q(q), self.check_q(v, "v"), self.check_q(a, "a")
-        tau = pin.rnea(self.model, self.data, self._to_pin(q), self._to_pin(v),
-                       self._to_pin(a))
-        return self._from_pin(tau) + self.spring_term(q) + self.damping * v
+        tau = self._from_pin(pin.rnea(self.model, self.data, self._to_pin(q), self._to_pin(v),
+                                      self._to_pin(a)))
+        tau += self._spring(q)
+        if self.options.damping:
+            tau += self.damping * v
+        return tau
 
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """qdd = M^-1 (tau - C qd - G - D qd), by Pinocchio's ABA."""
         q, v, tau = self.check_q(q), self.check_q(v, "v"), self.check_q(tau, "tau")
-        net = tau - self.spring_term(q) - self.damping * v
+        net = tau - self._spring(q)
+        if self.options.damping:
+            net -= self.damping * v
         return self._from_pin(pin.aba(self.model, self.data, self._to_pin(q),
                                       self._to_pin(v), self._to_pin(net)))
 

@@ -114,3 +114,10 @@ def test_console_script_bad_input_has_no_traceback(tmp_path):
     proc = subprocess.run(cmd + ["model", "--arm", "middle"], capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+
+
+def test_bench_dynamics_json(capsys):
+    code, out, _ = run(capsys, "bench", "dynamics", "--json")
+    r = json.loads(out)
+    assert code == 0 and r["benchmark"] == "dynamics"
+    assert 0 < r["pinocchio_mass_matrix_us"] < 1e4
