@@ -139,6 +139,12 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("armlab: interrupted; no partial result files were left", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except ImportError as exc:
+        # Ctrl-C while a compiled module (pydrake) initializes surfaces as ImportError
+        if isinstance(exc.__context__, KeyboardInterrupt) or "initialization failed" in str(exc):
+            print("armlab: interrupted while starting; nothing was written", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        raise
 
 
 if __name__ == "__main__":

@@ -93,3 +93,11 @@ def plot_workspace(clouds: dict[str, np.ndarray], common_centres: np.ndarray,
     fig.suptitle("Baxter workspace (gripper endpoint), base frame")
     fig.tight_layout()
     return fig
+
+
+def workspace_scenario(params: dict, seed: int) -> dict:
+    """Batch entry point (kind ``workspace``): volumes for one seed and resolution."""
+    clouds = sample_workspace(params["samples"], seed)
+    vol = workspace_volumes(clouds, params["resolution"])
+    vol.pop("common_voxel_centres")
+    return {"status": "ok", **vol}

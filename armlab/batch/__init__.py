@@ -1,0 +1,1 @@
+"""Batch evaluation: scenario specs, sweeps, executors and resumable result stores."""

@@ -1,0 +1,111 @@
+"""Experiment kinds a scenario can name, with their parameter schemas.
+
+A kind maps checked parameters and a seed to a JSON-ready result dict. Its ``run`` is
+given as ``"module:function"`` and imported only when a scenario of that kind runs, so
+listing the kinds costs nothing. Parameters are checked *before* anything runs: an
+unknown kind or key, a wrong type or a value out of range is an
+:class:`~armlab.errors.ArmlabInputError` naming it.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from armlab.errors import ArmlabInputError
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter: accepted Python types, default, and an optional range check.
+
+    ``check(value)`` returns None when the value is acceptable, or a phrase saying
+    what it must be (e.g. ``"must be > 0"``).
+    """
+
+    types: tuple
+    default: Any
+    check: Callable[[Any], str | None] | None = None
+    help: str = ""
+
+
+@dataclass(frozen=True)
+class Kind:
+    name: str
+    run: str                      # "module:function", called as fn(params, seed)
+    params: dict = field(default_factory=dict)
+    help: str = ""
+    timing_keys: tuple = ("wall_s",)  # result keys that are timings, stored apart
+
+    def function(self) -> Callable:
+        module, _, func = self.run.partition(":")
+        return getattr(importlib.import_module(module), func)
+
+
+def positive(v):
+    return None if v > 0 and math.isfinite(v) else "must be a positive finite number"
+
+
+def at_least(lo):
+    return lambda v: None if v >= lo else f"must be >= {lo}"
+
+
+def one_of(*choices):
+    return lambda v: None if v in choices else f"must be one of {', '.join(map(repr, choices))}"
+
+
+KINDS: dict[str, Kind] = {}
+
+
+def register_kind(kind: Kind) -> Kind:
+    KINDS[kind.name] = kind
+    return kind
+
+
+register_kind(Kind(
+    name="workspace",
+    run="armlab.models.workspace:workspace_scenario",
+    help="workspace volumes of both arms",
+    params={
+        "samples": Param((int,), 100_000, at_least(1), "random configurations per arm"),
+        "resolution": Param((int, float), 0.05, positive, "voxel side, m"),
+    },
+))
+
+
+def get_kind(name) -> Kind:
+    if not isinstance(name, str) or name not in KINDS:
+        raise ArmlabInputError(
+            f"unknown experiment kind {name!r}: expected one of {', '.join(sorted(KINDS))}")
+    return KINDS[name]
+
+
+def check_params(kind_name: str, params: dict, where: str = "params") -> dict:
+    """``params`` completed with defaults, or an error naming the bad key or value."""
+    kind = get_kind(kind_name)
+    if not isinstance(params, dict):
+        raise ArmlabInputError(f"{where} must be a table of parameters, got {params!r}")
+    unknown = sorted(set(params) - set(kind.params))
+    if unknown:
+        raise ArmlabInputError(
+            f"unknown key {unknown[0]!r} in {where} for kind {kind_name!r}: expected "
+            f"{', '.join(sorted(kind.params)) or 'no parameters'}")
+    out = {}
+    for key, spec in kind.params.items():
+        value = params.get(key, spec.default)
+        # bool is an int in Python: never accept it for a number, nor a number for a bool
+        bad_type = not isinstance(value, spec.types) or (
+            isinstance(value, bool) and bool not in spec.types)
+        if bad_type:
+            names = " or ".join(t.__name__ for t in spec.types)
+            raise ArmlabInputError(f"{where}.{key} must be {names}, got {value!r}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ArmlabInputError(f"{where}.{key} must be finite, got {value!r}")
+        if spec.check is not None:
+            why = spec.check(value)
+            if why:
+                raise ArmlabInputError(f"{where}.{key} {why}, got {value!r}")
+        out[key] = value
+    return out

@@ -1,0 +1,113 @@
+"""Run a sweep through a ``concurrent.futures`` executor: local processes or Dask.
+
+``workers=1`` runs in this process; ``workers=N`` uses a spawn-based process pool (each
+worker builds its own Drake objects); ``scheduler=ADDRESS`` submits to a running
+``dask.distributed`` scheduler through ``Client.get_executor()``, the same interface.
+Results never depend on the executor: each scenario carries its own seed.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+from armlab.batch.kinds import check_params, get_kind
+from armlab.batch.spec import Sweep
+from armlab.batch.store import ResultStore
+from armlab.errors import ArmlabInputError
+
+
+def run_scenario(scenario: dict) -> dict:
+    """Run one scenario (a plain dict, so it pickles anywhere): result and timing apart."""
+    kind = get_kind(scenario["kind"])
+    params = check_params(kind.name, scenario["params"])
+    start = time.perf_counter()
+    try:
+        result = dict(kind.function()(params, scenario["seed"]))
+    except ArmlabInputError as exc:
+        result = {"status": "error", "error": str(exc)}
+    timing = {"wall_s": time.perf_counter() - start}
+    for key in kind.timing_keys:
+        if key in result:
+            timing[f"result.{key}"] = result.pop(key)
+    return {"result": result, "timing": timing}
+
+
+def _inline_results(todo):
+    """workers = 1: run in this process, one at a time, yielding as each finishes."""
+    for scenario in todo:
+        yield scenario, run_scenario(scenario.as_dict())
+
+
+def _pooled_results(executor, todo):
+    futures = {executor.submit(run_scenario, s.as_dict()): s for s in todo}
+    for future in as_completed(futures):
+        yield futures[future], future.result()
+
+
+def make_executor(workers: int = 1, scheduler: str | None = None):
+    """(executor, closer) for local workers or a Dask scheduler address.
+
+    The executor is None for ``workers == 1``: scenarios then run in this process, one
+    after the other, each stored as soon as it finishes.
+    """
+    if scheduler is not None:
+        try:
+            from distributed import Client
+
+            client = Client(scheduler, timeout="5s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ArmlabInputError(
+                f"cannot reach Dask scheduler at {scheduler!r}: {type(exc).__name__}") from None
+        return client.get_executor(), client.close
+    if workers == 1:
+        return None, lambda: None
+    pool = ProcessPoolExecutor(max_workers=workers,
+                               mp_context=multiprocessing.get_context("spawn"))
+    return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
+
+
+@dataclass
+class SweepReport:
+    total: int
+    skipped: int
+    ran: int
+    errors: int
+    wall_s: float
+
+    def as_dict(self) -> dict:
+        return {"scenarios": self.total, "skipped_completed": self.skipped, "ran": self.ran,
+                "errors": self.errors, "wall_s": self.wall_s}
+
+
+def run_sweep(sweep: Sweep, out_dir, workers: int = 1, scheduler: str | None = None,
+              progress: bool = True) -> SweepReport:
+    """Run every scenario not yet stored under ``out_dir``; write the merged table."""
+    store = ResultStore(out_dir)
+    todo = [s for s in sweep.scenarios if not store.done(s)]
+    start = time.perf_counter()
+    executor, close = make_executor(workers, scheduler)
+    store.write_index(sweep)
+    errors = 0
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(sweep.scenarios), initial=len(sweep.scenarios) - len(todo),
+                   desc=sweep.name, unit="scenario", leave=False)
+    try:
+        results = _inline_results(todo) if executor is None else _pooled_results(executor, todo)
+        for scenario, out in results:
+            store.save(scenario, out["result"], out["timing"])
+            errors += out["result"].get("status") == "error"
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+        close()
+    store.write_table(sweep)
+    return SweepReport(len(sweep.scenarios), len(sweep.scenarios) - len(todo), len(todo),
+                       errors, time.perf_counter() - start)

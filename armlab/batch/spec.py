@@ -1,0 +1,154 @@
+"""Sweep specification files (TOML or YAML) and the scenarios they expand to.
+
+A spec names an experiment ``kind``, shared ``params``, a ``grid`` whose keys are
+expanded as a cartesian product (``seed`` may be one of them) and/or an explicit list
+of ``scenarios``::
+
+    name = "delay-sweep"
+    kind = "delay"
+    seed = 0
+    [params]
+    predictor = "rollout"
+    [grid]
+    delay = [0.8, 0.9, 1.0]
+    seed = [0, 1]
+
+Each scenario is identified by a hash of its canonical JSON (kind, params, seed), so
+its result file name depends on what it is, never on when or where it ran.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from armlab.batch.kinds import check_params, get_kind
+from armlab.errors import ArmlabInputError
+
+TOP_KEYS = {"name", "kind", "seed", "params", "grid", "scenarios"}
+SCENARIO_KEYS = {"kind", "seed", "params"}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    kind: str
+    params: dict
+    seed: int
+
+    def as_dict(self) -> dict:
+        return {"kind": self.kind, "params": dict(sorted(self.params.items())), "seed": self.seed}
+
+    @property
+    def id(self) -> str:
+        canonical = json.dumps(self.as_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(canonical.encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Sweep:
+    name: str
+    scenarios: tuple
+
+    def as_dict(self) -> dict:
+        return {"name": self.name,
+                "scenarios": [dict(id=s.id, **s.as_dict()) for s in self.scenarios]}
+
+
+def _seed(value, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ArmlabInputError(f"{where} must be an integer >= 0, got {value!r}")
+    return value
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and check a spec file; every problem is one line naming the key."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ArmlabInputError(f"cannot read spec file {str(path)!r}: {exc.strerror}") from None
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".toml":
+            data = tomllib.loads(text)
+        elif suffix in (".yaml", ".yml"):
+            import yaml
+
+            data = yaml.safe_load(text)
+        else:
+            raise ArmlabInputError(
+                f"spec file {str(path)!r} must end in .toml, .yaml or .yml")
+    except (tomllib.TOMLDecodeError, ValueError) as exc:
+        raise ArmlabInputError(f"malformed spec file {str(path)!r}: {exc}") from None
+    except Exception as exc:  # yaml.YAMLError, without importing yaml at module level
+        if type(exc).__module__.startswith("yaml"):
+            msg = str(exc).replace("\n", " ")
+            raise ArmlabInputError(f"malformed spec file {str(path)!r}: {msg}") from None
+        raise
+    return sweep_from_dict(data, default_name=path.stem)
+
+
+def sweep_from_dict(data, default_name: str = "sweep") -> Sweep:
+    if not isinstance(data, dict):
+        raise ArmlabInputError("a spec must be a table of keys (kind, params, grid, ...)")
+    unknown = sorted(set(data) - TOP_KEYS)
+    if unknown:
+        raise ArmlabInputError(
+            f"unknown key {unknown[0]!r} in spec: expected {', '.join(sorted(TOP_KEYS))}")
+    name = data.get("name", default_name)
+    if not isinstance(name, str) or not name:
+        raise ArmlabInputError(f"name must be a non-empty string, got {name!r}")
+    kind = data.get("kind")
+    seed = _seed(data.get("seed", 0), "seed")
+    base = data.get("params", {})
+    if not isinstance(base, dict):
+        raise ArmlabInputError(f"params must be a table, got {base!r}")
+    scenarios = []
+    grid = data.get("grid")
+    if grid is not None:
+        if kind is None:
+            raise ArmlabInputError("a grid needs a top-level kind")
+        get_kind(kind)
+        if not isinstance(grid, dict) or not grid:
+            raise ArmlabInputError("grid must be a non-empty table of lists")
+        keys = list(grid)
+        for key in keys:
+            values = grid[key]
+            if not isinstance(values, list):
+                raise ArmlabInputError(f"grid.{key} must be a list of values, got {values!r}")
+            if not values:
+                raise ArmlabInputError(f"grid.{key} is empty")
+        for combo in itertools.product(*(grid[k] for k in keys)):
+            params = dict(base)
+            s = seed
+            for key, value in zip(keys, combo):
+                if key == "seed":
+                    s = _seed(value, "grid.seed")
+                else:
+                    params[key] = value
+            scenarios.append(Scenario(kind, check_params(kind, params, "grid"), s))
+    for i, entry in enumerate(data.get("scenarios", []) or []):
+        where = f"scenarios[{i}]"
+        if not isinstance(entry, dict):
+            raise ArmlabInputError(f"{where} must be a table, got {entry!r}")
+        bad = sorted(set(entry) - SCENARIO_KEYS)
+        if bad:
+            raise ArmlabInputError(f"unknown key {bad[0]!r} in {where}: expected kind, seed, params")
+        k = entry.get("kind", kind)
+        if k is None:
+            raise ArmlabInputError(f"{where} has no kind")
+        params = dict(base) if k == kind else {}
+        params.update(entry.get("params", {}))
+        scenarios.append(Scenario(k, check_params(k, params, f"{where}.params"),
+                                  _seed(entry.get("seed", seed), f"{where}.seed")))
+    if not scenarios:
+        raise ArmlabInputError("the spec has no scenarios: give a grid or a scenarios list")
+    ids = [s.id for s in scenarios]
+    if len(set(ids)) != len(ids):
+        dup = next(s for s in scenarios if ids.count(s.id) > 1)
+        raise ArmlabInputError(f"scenario listed twice: {dup.as_dict()}")
+    return Sweep(name, tuple(scenarios))

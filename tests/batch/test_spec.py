@@ -1,0 +1,81 @@
+"""Sweep spec files: expansion, ids, and one-line errors naming the bad key."""
+
+import pytest
+
+from armlab.batch.spec import load_sweep, sweep_from_dict
+from armlab.errors import ArmlabInputError
+
+
+def test_grid_expands_as_cartesian_product_in_order():
+    sweep = sweep_from_dict({"kind": "workspace", "seed": 3, "params": {"samples": 10},
+                             "grid": {"resolution": [0.1, 0.2], "seed": [0, 1]}})
+    got = [(s.params["resolution"], s.seed) for s in sweep.scenarios]
+    assert got == [(0.1, 0), (0.1, 1), (0.2, 0), (0.2, 1)]
+    assert all(s.params["samples"] == 10 for s in sweep.scenarios)
+
+
+def test_ids_depend_on_content_only():
+    a = sweep_from_dict({"kind": "workspace", "grid": {"samples": [5, 6]}})
+    b = sweep_from_dict({"kind": "workspace", "scenarios": [{"params": {"samples": 6}},
+                                                             {"params": {"samples": 5}}]})
+    assert {s.id for s in a.scenarios} == {s.id for s in b.scenarios}
+    assert len({s.id for s in a.scenarios}) == 2
+
+
+def test_defaults_are_filled_in():
+    (s,) = sweep_from_dict({"kind": "workspace", "scenarios": [{}]}).scenarios
+    assert s.params == {"samples": 100_000, "resolution": 0.05} and s.seed == 0
+
+
+BAD = [
+    ({"kind": "workspace", "grid": {"samples": [1]}, "colour": 1}, "'colour'"),
+    ({"kind": "nope", "grid": {"samples": [1]}}, "'nope'"),
+    ({"kind": "workspace", "grid": {"sample": [1]}}, "'sample'"),
+    ({"kind": "workspace", "grid": {"samples": []}}, "grid.samples is empty"),
+    ({"kind": "workspace", "grid": {"samples": 5}}, "grid.samples must be a list"),
+    ({"kind": "workspace", "grid": {}}, "non-empty"),
+    ({"kind": "workspace", "grid": {"samples": ["many"]}}, "'many'"),
+    ({"kind": "workspace", "grid": {"samples": [0]}}, "grid.samples must be >= 1"),
+    ({"kind": "workspace", "grid": {"samples": [True]}}, "True"),
+    ({"kind": "workspace", "grid": {"resolution": [-0.1]}}, "-0.1"),
+    ({"kind": "workspace", "seed": -1, "grid": {"samples": [1]}}, "seed must be an integer"),
+    ({"kind": "workspace", "grid": {"seed": [1.5]}}, "1.5"),
+    ({"kind": "workspace"}, "no scenarios"),
+    ({"grid": {"samples": [1]}}, "needs a top-level kind"),
+    ({"kind": "workspace", "scenarios": [{"param": {}}]}, "'param'"),
+    ({"kind": "workspace", "scenarios": [{}, {}]}, "listed twice"),
+    ({"kind": "workspace", "params": [1, 2], "grid": {"samples": [1]}}, "params must be a table"),
+    ([1, 2], "table of keys"),
+]
+
+
+@pytest.mark.parametrize("data,named", BAD, ids=[n for _, n in BAD])
+def test_bad_specs_name_the_problem(data, named):
+    with pytest.raises(ArmlabInputError, match=None) as err:
+        sweep_from_dict(data)
+    assert named in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("name,text,named", [
+    ("bad.toml", "kind = 'workspace\n", "malformed spec file"),
+    ("bad.yaml", "kind: [workspace\n", "malformed spec file"),
+    ("bad.json", "{}", "must end in .toml"),
+])
+def test_malformed_files(tmp_path, name, text, named):
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(ArmlabInputError, match=named):
+        load_sweep(path)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ArmlabInputError, match="nothere.toml"):
+        load_sweep(tmp_path / "nothere.toml")
+
+
+def test_yaml_and_toml_agree(tmp_path):
+    (tmp_path / "a.toml").write_text("kind = 'workspace'\n[grid]\nsamples = [5, 6]\n")
+    (tmp_path / "a.yaml").write_text("kind: workspace\ngrid:\n  samples: [5, 6]\n")
+    ids = [[s.id for s in load_sweep(tmp_path / n).scenarios] for n in ("a.toml", "a.yaml")]
+    assert ids[0] == ids[1]
