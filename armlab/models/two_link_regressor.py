@@ -40,6 +40,16 @@ def coriolis_transpose_regressor(q2: float, v1: float, v2: float) -> np.ndarray:
                      [0.0, 0.0, -k * math.sin(q2), k * math.cos(q2)]])
 
 
+def momentum_and_coriolis_rows(q2: float, v1: float, v2: float) -> np.ndarray:
+    """``Phi`` and ``Psi`` flattened row-major into one array of 16 (the identifier's
+    hot loop: one allocation instead of two nested-list conversions)."""
+    c2, s2 = math.cos(q2), math.sin(q2)
+    r1 = 2.0 * v1 + v2
+    k = v1 * (v1 + v2)
+    return np.array([v1, v2, c2 * r1, s2 * r1, 0.0, v1 + v2, c2 * v1, s2 * v1,
+                     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -k * s2, k * c2])
+
+
 def slotine_li_regressor(q2: float, v1: float, v2: float, w1: float, w2: float,
                          acc1: float, acc2: float) -> np.ndarray:
     """``Y`` with ``M(q, theta) acc + C(q, qd, theta) w = Y theta`` (w: reference rate)."""
