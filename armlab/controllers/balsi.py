@@ -266,7 +266,7 @@ class BalsiIdentifier(LeafSystem):
         if W <= 0.0:
             return
         G, Z = gram_from_accumulators(acc, W)
-        result = self.updater.update(G, Z, theta_prev)
+        result = self.updater.update(G, Z, theta_prev, window=W)
         update_ms = 1e3 * (time.perf_counter() - start)
         E = self._error(context)
         v_now = self.V(E)

@@ -17,6 +17,12 @@ Both are solved with Drake's MathematicalProgram and Clarabel over a box ``Theta
   ``G`` it can resolve, ``u_k^T th = u_k^T Z / lambda_k`` for ``lambda_k > rank_rtol
   lambda_max``, and leaves the others to the least-increment objective, which keeps
   the previous estimate along them: directions the data have not excited do not move.
+  A direction is also left alone when its excitation is at round-off level in absolute
+  terms: ``G = 2 W^2 Cov(B)`` over a window of ``W`` s, so ``sqrt(lambda_k / 2) / W`` is
+  the RMS variation of the momentum regressor along ``u_k``; below
+  ``excitation_floor`` (default 1e-9, momentum units per unit parameter) the identity
+  ``Z = G theta`` is swamped by the round-off of ``tau - G(q)`` (an arm resting on an
+  equilibrium gives ``lambda ~ 1e-32``).
   (In exact arithmetic ``u^T Z = 0`` along the null space of ``G``, so nothing is
   dropped that the equation constrains.) When the resulting set misses ``Theta`` (the
   solver proves infeasibility) the update falls back to (4.22), as the seed prescribes.
@@ -88,10 +94,12 @@ class LeastIncrementUpdater:
             when the set is empty.
         rank_rtol: eigenvalues of ``G`` below ``rank_rtol`` times the largest are not
             resolved by (4.20).
+        excitation_floor: absolute floor of (4.20), see above (used when the window
+            length is passed to :meth:`update`).
     """
 
     def __init__(self, lower, upper, gamma: float = 1.0, law: str = "auto",
-                 rank_rtol: float = 1e-6):
+                 rank_rtol: float = 1e-6, excitation_floor: float = 1e-9):
         if law not in LAWS:
             raise ArmlabInputError(f"unknown update law {law!r}; choose from {', '.join(LAWS)}")
         if not isinstance(gamma, (int, float)) or not math.isfinite(gamma) or gamma <= 0:
@@ -104,6 +112,11 @@ class LeastIncrementUpdater:
         self.gamma = float(gamma)
         self.law = law
         self.rank_rtol = float(rank_rtol)
+        if not isinstance(excitation_floor, (int, float)) or not math.isfinite(excitation_floor) \
+                or excitation_floor < 0:
+            raise ArmlabInputError(
+                f"excitation_floor must be a finite number >= 0, got {excitation_floor!r}")
+        self.excitation_floor = float(excitation_floor)
         n = self.n
         self._solver = ClarabelSolver()
         self._options = SolverOptions()
@@ -132,14 +145,18 @@ class LeastIncrementUpdater:
         result = self._solver.Solve(prog, guess, self._options)
         return result.get_solution_result(), result.GetSolution(x)
 
-    def _solve_exact(self, eig, U, Z, theta_prev):
+    def _solve_exact(self, eig, U, Z, theta_prev, window):
         keep = eig > self.rank_rtol * max(float(eig[-1]), 0.0)
-        keep &= eig > 0.0
+        keep &= eig > (0.0 if window is None else 2.0 * (window * self.excitation_floor) ** 2)
         A = np.zeros((self.n, self.n))
         lo = np.full(self.n, -np.inf)
         hi = np.full(self.n, np.inf)
         A[keep] = U[:, keep].T
         lo[keep] = hi[keep] = (U[:, keep].T @ Z) / eig[keep]
+        if not keep.any():            # nothing resolved: (4.20) is solved by theta_i itself
+            inside = np.all(theta_prev >= self.lower) and np.all(theta_prev <= self.upper)
+            if inside:
+                return SolutionResult.kSolutionFound, theta_prev.copy(), 0
         self._eq.evaluator().UpdateCoefficients(A, lo, hi)
         self._cost_e.evaluator().UpdateCoefficients(2.0 * np.eye(self.n), -2.0 * theta_prev)
         code, theta = self._solve(self._exact, self._x_e, theta_prev)
@@ -155,8 +172,11 @@ class LeastIncrementUpdater:
         result = self._solver.Solve(self._relaxed, guess, self._options)
         return result.get_solution_result(), result.GetSolution(self._x_r)
 
-    def update(self, G, Z, theta_prev) -> UpdateResult:
-        """``theta_hat(tau_{i+1})`` from ``G(tau_{i+1})``, ``Z(tau_{i+1})`` and ``theta_hat(tau_i)``."""
+    def update(self, G, Z, theta_prev, window: float | None = None) -> UpdateResult:
+        """``theta_hat(tau_{i+1})`` from ``G(tau_{i+1})``, ``Z(tau_{i+1})`` and ``theta_hat(tau_i)``.
+
+        ``window``: ``tau_{i+1} - t0`` in s, for the excitation floor of (4.20).
+        """
         start = time.perf_counter()
         G = np.asarray(G, dtype=float)
         Z = np.asarray(Z, dtype=float)
@@ -176,7 +196,7 @@ class LeastIncrementUpdater:
             return UpdateResult(theta, law, why, 1e3 * (time.perf_counter() - start), eig, rank)
 
         if self.law in ("auto", "exact"):
-            code, theta, rank = self._solve_exact(eig, U, Z, theta_prev)
+            code, theta, rank = self._solve_exact(eig, U, Z, theta_prev, window)
             if code == SolutionResult.kSolutionFound and np.all(np.isfinite(theta)):
                 return done(np.clip(theta, self.lower, self.upper), "4.20")
             status = f"(4.20) {code.name.lstrip('k')}"

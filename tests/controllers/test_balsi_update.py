@@ -66,6 +66,16 @@ def test_ill_conditioned_g_does_not_crash(law, cond):
     np.testing.assert_allclose(U[:, 2:].T @ res.theta, U[:, 2:].T @ THETA, atol=1e-4)
 
 
+def test_round_off_level_excitation_is_ignored():
+    G = 1e-32 * random_spd(np.random.default_rng(4), [1.0, 2.0, 3.0, 4.0])
+    Z = G @ (THETA + 0.3)                      # meaningless data at round-off level
+    up = LeastIncrementUpdater(LOWER, UPPER)
+    held = up.update(G, Z, THETA0, window=5.0)
+    assert held.law == "4.20" and held.rank == 0
+    np.testing.assert_allclose(held.theta, THETA0, atol=1e-9)
+    assert up.update(G, Z, THETA0).rank == 4   # without the window only the relative test
+
+
 def test_solution_outside_theta_falls_back_to_relaxed_law():
     G = np.eye(4)
     outside = np.array([30.0, 0.97, 1.2, 0.0])               # a1 above its bound 25

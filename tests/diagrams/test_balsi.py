@@ -100,6 +100,9 @@ def test_no_excitation_no_crash():
     run = run_case(case, "balsi")
     assert run.summary["status"] in ("ok", "diverged")
     assert len(run.events) >= 1
+    first = run.events[0]
+    assert first.reason == "period" and first.rank == 0      # nothing excited yet
+    np.testing.assert_allclose(first.theta_after, case.theta0, atol=1e-9)
     for ev in run.events:
         assert all(math.isfinite(x) for x in ev.theta_after)
 

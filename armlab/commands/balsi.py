@@ -1,0 +1,193 @@
+"""``armlab balsi``: the Chapter 4 experiments (BaLSI, no identifier, Slotine-Li).
+
+``armlab balsi run --case regulation|tracking [--identifier balsi|none|slotine-li|all]``
+simulates one case (all three identifiers with ``all``), writes
+``balsi_<case>_<identifier>.json``, the trajectories (``.npz``) and the figures under
+``--out``, and prints the summary. ``armlab balsi seed-regressor`` tests whether the
+seed's parametrization (4.47)-(4.50) is exact.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from armlab.cli import (
+    add_json_flag,
+    add_out_option,
+    emit,
+    float_list,
+    nonnegative_int,
+    positive_float,
+    positive_int,
+)
+
+# Kept here (not imported) so that building the parser does not import Drake;
+# tests/commands/test_balsi_cli.py checks them against the library's.
+CASES = ("regulation", "tracking")
+LAWS = ("auto", "relaxed", "exact")
+IDENTIFIER_CHOICES = ("balsi", "none", "slotine-li", "all")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("balsi", help="BaLSI adaptive control of the two-link arm (Chapter 4)")
+    bsub = p.add_subparsers(dest="balsi_command", metavar="SUBCOMMAND", parser_class=type(p))
+    bsub.required = True
+    r = bsub.add_parser("run", help="simulate a case of Sec. 4.3-4.4")
+    r.add_argument("--case", required=True, choices=CASES,
+                   help="regulation (Sec. 4.3) or tracking (Sec. 4.4)")
+    r.add_argument("--identifier", default="balsi", choices=IDENTIFIER_CHOICES,
+                   help="balsi (default), none (theta_hat = theta_hat_0), slotine-li, or all three")
+    r.add_argument("--duration", type=positive_float, default=None, metavar="S",
+                   help="simulated seconds (default 20)")
+    r.add_argument("--T", dest="period", type=float, default=None, metavar="S",
+                   help="maximum time between events, T of (4.8) (default 5)")
+    r.add_argument("--V", type=float_list, default=None, metavar="W1,W2",
+                   help="V = (W1|e1|^2 + W2|e2|^2)/2, or 16 entries of P in E^T P E / 2 "
+                        "(default: the seed's for the case)")
+    r.add_argument("--a", type=float_list, default=None, metavar="C1,C2",
+                   help="a = C1|e1|^2 + C2|e2|^2, or 16 entries of P in E^T P E")
+    r.add_argument("--theta0", type=float_list, default=None, metavar="A1,A2,A3,A4",
+                   help="initial estimate of [a1, a2, a3, a4] (default: the seed's, mapped)")
+    r.add_argument("--theta0-seed", type=float_list, default=None, metavar="T1,T2,T3,T4",
+                   help="initial estimate in the seed's coordinates [a1, a2, a3^2-a4^2, a3 a4]")
+    r.add_argument("--theta-lower", type=float_list, default=None, metavar="L1,...,L4",
+                   help="lower corner of the box Theta")
+    r.add_argument("--theta-upper", type=float_list, default=None, metavar="U1,...,U4",
+                   help="upper corner of the box Theta")
+    r.add_argument("--law", choices=LAWS, default=None,
+                   help="auto: (4.20) when feasible, else (4.22) (default); "
+                        "relaxed: (4.22); exact: (4.20)")
+    r.add_argument("--gamma", type=float, default=None, help="weight gamma of (4.22) (default 1e6)")
+    r.add_argument("--alpha", type=float, default=None,
+                   help="backstepping gain alpha (times I; default 1)")
+    r.add_argument("--beta", type=float, default=None,
+                   help="backstepping gain beta (times I; default 1)")
+    r.add_argument("--no-figures", action="store_true", help="write only the JSON and NPZ files")
+    add_out_option(r)
+    add_json_flag(r)
+    r.set_defaults(run=run_balsi)
+    s = bsub.add_parser("seed-regressor", help="is the seed's (4.49) parametrization exact?")
+    s.add_argument("--samples", type=positive_int, default=500, help="random states (default 500)")
+    s.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
+    add_json_flag(s)
+    s.set_defaults(run=run_seed_regressor)
+
+
+def case_from_args(args):
+    from armlab.diagrams.balsi_cases import lumped_from_seed, make_case
+    from armlab.errors import ArmlabInputError
+    from armlab.validation import as_vector
+
+    theta0 = args.theta0
+    if args.theta0_seed is not None:
+        if theta0 is not None:
+            raise ArmlabInputError("give --theta0 or --theta0-seed, not both")
+        theta0 = lumped_from_seed(as_vector("--theta0-seed", args.theta0_seed, 4))
+    tup = (lambda v: None if v is None else tuple(float(x) for x in v))
+    if theta0 is not None:
+        as_vector("theta0", theta0, 4)
+    return make_case(args.case, duration=args.duration, period=args.period, V=tup(args.V),
+                     a=tup(args.a), theta0=tup(theta0), lower=tup(args.theta_lower),
+                     upper=tup(args.theta_upper), law=args.law, gamma=args.gamma,
+                     alpha=args.alpha, beta=args.beta)
+
+
+def _text(s: dict) -> str:
+    theta = ", ".join(f"{x:.6g}" for x in s["theta_hat_final"])
+    settle = "never" if s["settle_time_s"] is None else f"{s['settle_time_s']:.3g} s"
+    trig = ", ".join(f"{t:.4g} ({r})" for t, r in zip(s["trigger_times_s"], s["trigger_reasons"]))
+    lines = [
+        f"{s['case']} / {s['identifier']}: {s['status']} at t = {s['t_end_s']:.4g} s"
+        + (f" ({s['divergence_reason']})" if s["divergence_reason"] else ""),
+        f"  events: {trig or 'none'}   switches: {s['switches']} (p = {s['p']})",
+        f"  theta_hat final: [{theta}]   true: {s['theta_true']}",
+        f"  final |E|: {s['final_error_norm']:.3g}   settle (|E| < {s['settle_tol']:g}): "
+        f"{settle}   torque peaks: {[round(x, 2) for x in s['torque_peak_nm']]} N m",
+        f"  wall: {s['wall_s']:.3f} s ({s['realtime_factor']:.1f}x real time)",
+    ]
+    return "\n".join(lines)
+
+
+def run_balsi(args) -> int:
+    from armlab.diagrams.balsi import run_case
+    from armlab.diagrams.balsi_figures import comparison_figures, run_figures
+    from armlab.io import atomic_save_npz, atomic_write_json
+
+    case = case_from_args(args)
+    out = Path(args.out)
+    idents = ("balsi", "none", "slotine-li") if args.identifier == "all" else (args.identifier,)
+    runs = {}
+    for ident in idents:
+        run = run_case(case, ident)
+        stem = f"balsi_{case.name}_{ident}"
+        files = []
+        if not args.no_figures:
+            files = [p.name for p in run_figures(run, out, stem)]
+        run.summary["events"] = [ev.as_dict() for ev in run.events]
+        run.summary["settings"] = case.describe()
+        run.summary["files"] = files + [f"{stem}.npz", f"{stem}.json"]
+        atomic_save_npz(out / f"{stem}.npz", t=run.t, state=run.state, desired=run.desired,
+                        torque=run.torque, theta_hat=run.theta_hat, V=run.V)
+        atomic_write_json(out / f"{stem}.json", _finite(run.summary))
+        runs[ident] = run
+    if not args.no_figures:
+        stem = f"balsi_{case.name}_{args.identifier}"
+        comparison_figures(runs, out, stem)
+    if len(runs) == 1:
+        summary = dict(next(iter(runs.values())).summary)
+        summary.pop("events")
+        emit(args, _finite(summary), _text(summary))
+    else:
+        result = {"case": case.name, "identifier": "all",
+                  "runs": {k: _finite({kk: vv for kk, vv in r.summary.items() if kk != "events"})
+                           for k, r in runs.items()}}
+        emit(args, result, "\n".join(_text(r.summary) for r in runs.values()))
+    return 0
+
+
+def _finite(obj):
+    """NaN/inf to None so the JSON is strict."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    return obj
+
+
+def run_seed_regressor(args) -> int:
+    from armlab.diagrams.balsi_cases import SEED_THETA0, lumped_from_seed
+    from armlab.models.two_link import lumped_parameters, make_two_link_plant
+    from armlab.verification.seed_regressor import residuals
+
+    lumped = lumped_parameters(make_two_link_plant())
+    guess = lumped_from_seed(SEED_THETA0)
+    r = residuals(lumped.theta, lumped.gravity, samples=args.samples, seed=args.seed,
+                  a_inside=guess)
+    exact = r["with_gravity"] <= 1e-9 * max(r["scale"], 1.0)
+    result = {
+        "exact": bool(exact),
+        "max_residual_with_gravity_rad_s2": r["with_gravity"],
+        "max_residual_without_gravity_rad_s2": r["without_gravity"],
+        "max_residual_without_gravity_den_at_guess_rad_s2": r["without_gravity_den_at_other"],
+        "max_abs_qdd_rad_s2": r["scale"],
+        "samples": args.samples,
+        "seed": args.seed,
+        "verdict": "not exact: (4.48)-(4.49) omit gravity (-M^-1 G); without gravity they are "
+                   "an identity only with den, a5, a6 at the true parameters, i.e. not linear "
+                   "in theta",
+    }
+    text = "\n".join([
+        f"seed's (4.47)-(4.50) exact: {result['exact']}",
+        f"  max |f + g theta - (qdd - qdd_des)|, gravity on:  {r['with_gravity']:.4g} rad/s^2",
+        f"  same, gravity off, den at true theta:         {r['without_gravity']:.3g} rad/s^2",
+        "  same, gravity off, den at theta_hat_0:         "
+        f"{r['without_gravity_den_at_other']:.4g} rad/s^2",
+        f"  (largest |qdd| seen: {r['scale']:.4g} rad/s^2, {args.samples} states)",
+        f"  {result['verdict']}",
+    ])
+    emit(args, result, text)
+    return 0
