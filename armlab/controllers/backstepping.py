@@ -10,8 +10,9 @@ is
 
 which is (4.40)-(4.41) without ``M^-1``: the seed's form multiplies ``M(q, th)`` by
 ``M(q, th)^-1`` inside ``h``, which is undefined wherever the estimate's mass matrix is
-singular; the seed's initial guess makes ``M(q, theta_hat_0)`` singular near
-``|q2| = 0.5`` rad (see armlab.diagrams.balsi_cases), so armlab uses the product form,
+singular; the seed's initial guess makes ``M(q, theta_hat_0)`` singular at q2 = -0.30
+and 0.81 rad and indefinite in between (armlab.diagrams.balsi_cases), so armlab uses the
+product form,
 equal to (4.41) wherever (4.41) is defined. Note the gain is ``I + beta alpha`` as
 derived from (4.38); (4.40) prints ``alpha beta``, the same for commuting gains.
 

@@ -13,7 +13,6 @@ divergence mechanism) and returns a JSON-ready summary plus the logged trajector
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 
@@ -241,6 +240,4 @@ def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, t
         "seed_first_trigger_s": SEED_FIRST_TRIGGER_S[case.name],
         "samples": int(t.size),
     }
-    if identifier == "slotine-li":
-        summary["switches"] = None
     return summary

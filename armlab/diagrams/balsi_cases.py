@@ -22,7 +22,9 @@ What the seed leaves open, chosen here (README "BaLSI"):
   coefficients known. The seed's ``[a1, a2, a3^2 - a4^2, a3 a4]`` maps one-to-one onto
   these for ``a3 > 0`` (:func:`lumped_from_seed`): its ``theta_hat_0`` becomes
   ``[2.338, 0.291, 0.87854, 0.22765]``, its true ``[3.34, 0.97, 1.44, 0]`` becomes
-  ``[3.34, 0.97, 1.2, 0]``;
+  ``[3.34, 0.97, 1.2, 0]``. With that guess ``M(q, theta_hat_0)`` is indefinite for
+  q2 in (-0.30, 0.81) rad (and within 0.8 rad of q2 = +-pi), which holds q2(0) = pi/6
+  and the target q2 = 0: the reason the no-identifier runs cannot converge;
 * controller gains ``alpha = beta = I``: error dynamics ``e'' + 2 e' + 2 e = 0``
   (natural frequency sqrt(2) rad/s, damping ratio 1/sqrt(2)), "small" as Sec. 4.3
   recommends;
@@ -38,7 +40,7 @@ What the seed leaves open, chosen here (README "BaLSI"):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -110,7 +112,6 @@ class BalsiCase:
     accuracy: float = DEFAULT_ACCURACY
     integrator: str = DEFAULT_INTEGRATOR
     q_target: tuple = UPRIGHT
-    extra: dict = field(default_factory=dict)
 
     @property
     def P_V(self) -> np.ndarray:
@@ -132,8 +133,7 @@ class BalsiCase:
         return validate_case(replace(self, **changes))
 
     def describe(self) -> dict:
-        d = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()
-             if k != "extra"}
+        d = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
         d["theta0_seed_coordinates"] = list(SEED_THETA0) \
             if np.allclose(self.theta0, lumped_from_seed(SEED_THETA0)) else None
         return d
