@@ -241,3 +241,15 @@ def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, t
         "samples": int(t.size),
     }
     return summary
+
+
+if __name__ == "__main__":  # python -m armlab.diagrams.balsi [regulation|tracking] [identifier]
+    import json
+    import sys
+
+    from armlab.diagrams.balsi_cases import make_case
+
+    args = sys.argv[1:]
+    result = run_case(make_case(args[0] if args else "regulation"),
+                      args[1] if len(args) > 1 else "balsi")
+    print(json.dumps(result.summary, indent=2, sort_keys=True))

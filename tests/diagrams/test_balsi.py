@@ -121,3 +121,15 @@ def test_slotine_li_lyapunov_function_does_not_increase():
                   for k in range(len(run.t))]) + 0.5 * np.sum(tilde**2, axis=1) / case.sl_gamma
     assert np.max(np.diff(V)) < 1e-6 * V[0]
     assert V[-1] < 0.5 * V[0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["regulation", "tracking"])
+def test_tighter_accuracy_tightens_the_identity(name):
+    """At accuracy 1e-8 Z = G theta holds to ~3e-10 (README), and theta_hat to ~1e-9."""
+    run = run_case(make_case(name, accuracy=1e-8), "balsi")
+    for ev in run.events:
+        G = np.array(ev.G).reshape(4, 4)
+        rel = np.max(np.abs(np.array(ev.Z) - G @ THETA)) / (np.max(np.abs(G)) * np.max(THETA))
+        assert rel < 3e-9
+    np.testing.assert_allclose(run.summary["theta_hat_final"], THETA, atol=1e-7)
