@@ -75,6 +75,22 @@ register_kind(Kind(
 ))
 
 
+register_kind(Kind(
+    name="balsi",
+    run="armlab.diagrams.balsi_cases:balsi_scenario",
+    help="one BaLSI / baseline run of the two-link arm (Chapter 4)",
+    timing_keys=("wall_s", "realtime_factor", "build_s", "update_ms"),
+    params={
+        "case": Param((str,), "regulation", one_of("regulation", "tracking")),
+        "identifier": Param((str,), "balsi", one_of("balsi", "none", "slotine-li")),
+        "duration": Param((int, float), 20.0, positive, "simulated seconds"),
+        "period": Param((int, float), 5.0, positive, "T of (4.8), s"),
+        "alpha": Param((int, float), 1.0, positive, "backstepping gain"),
+        "beta": Param((int, float), 1.0, positive, "backstepping gain"),
+    },
+))
+
+
 def get_kind(name) -> Kind:
     if not isinstance(name, str) or name not in KINDS:
         raise ArmlabInputError(

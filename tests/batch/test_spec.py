@@ -79,3 +79,10 @@ def test_yaml_and_toml_agree(tmp_path):
     (tmp_path / "a.yaml").write_text("kind: workspace\ngrid:\n  samples: [5, 6]\n")
     ids = [[s.id for s in load_sweep(tmp_path / n).scenarios] for n in ("a.toml", "a.yaml")]
     assert ids[0] == ids[1]
+
+
+def test_balsi_kind_checks_its_params():
+    with pytest.raises(ArmlabInputError, match="grid.case must be one of"):
+        sweep_from_dict({"kind": "balsi", "grid": {"case": ["hover"]}})
+    sweep = sweep_from_dict({"kind": "balsi", "grid": {"identifier": ["balsi", "none"]}})
+    assert [s.params["identifier"] for s in sweep.scenarios] == ["balsi", "none"]
