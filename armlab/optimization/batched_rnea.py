@@ -1,0 +1,334 @@
+"""Inverse dynamics tau = M(q) qdd + C(q, qd) qd + G_links(q) of (2.5), batched over samples.
+
+The energy cost (2.13) needs tau at N = 800 samples per trajectory and its gradient
+needs d tau / dB too. Profiled on this 2-core machine (``armlab bench energy``): a
+Python loop over ``pinocchio.rnea`` costs ~3 ms per trajectory, one call of
+``pinocchio.rneaInParallel`` over the 800 samples ~1.2 ms, a loop over
+``computeRNEADerivatives`` ~6 ms, and a NumPy-vectorized RNEA over the samples
+~4 ms (12 ms with 7 tangents) because of NumPy's per-operation overhead on 3-vectors.
+None meets 1.5 ms / 5 ms, so the recursive Newton-Euler algorithm runs here as one
+Numba-compiled loop over the samples, in forward mode: each sample carries its value
+and T tangents (dual numbers), so one pass gives tau and T exact directional
+derivatives (for the B-gradient, tangent j perturbs joint j only).
+
+Model source: every constant (joint placements, axes, masses, centres of mass,
+inertias, gravity) is read from the Pinocchio model that
+:class:`armlab.models.dynamics.ArmDynamics` builds from the project's URDF; nothing
+is copied by hand. The S1 spring and joint damping are added by the caller
+(:mod:`armlab.optimization.energy`). The result equals ``pinocchio.rnea`` /
+``computeRNEADerivatives`` and Drake's ``CalcInverseDynamics`` to round-off
+(tests/optimization/test_batched_rnea.py, test_energy.py).
+
+Each sample is computed on its own, in a fixed order of operations, so a sample's
+result does not depend on which other samples share the batch: batching is
+bit-for-bit invariant, which makes parallel evaluation deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from armlab.errors import ArmlabInputError
+
+
+# 3-vectors are tuples (kept in registers); tangents live in small arrays.
+@njit(cache=True, inline="always")
+def _v_cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True, inline="always")
+def _v_add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@njit(cache=True, inline="always")
+def _v_mat(R, x):
+    return (R[0, 0] * x[0] + R[0, 1] * x[1] + R[0, 2] * x[2],
+            R[1, 0] * x[0] + R[1, 1] * x[1] + R[1, 2] * x[2],
+            R[2, 0] * x[0] + R[2, 1] * x[1] + R[2, 2] * x[2])
+
+
+@njit(cache=True, inline="always")
+def _v_mat_T(R, x):
+    return (R[0, 0] * x[0] + R[1, 0] * x[1] + R[2, 0] * x[2],
+            R[0, 1] * x[0] + R[1, 1] * x[1] + R[2, 1] * x[2],
+            R[0, 2] * x[0] + R[1, 2] * x[1] + R[2, 2] * x[2])
+
+
+@njit(cache=True, inline="always")
+def _v_to_child(R0, c, s, x):
+    y = _v_mat_T(R0, x)
+    return (c * y[0] + s * y[1], c * y[1] - s * y[0], y[2])
+
+
+@njit(cache=True, inline="always")
+def _v_to_parent(R0, c, s, x):
+    y = (c * x[0] - s * x[1], s * x[0] + c * x[1], x[2])
+    return _v_mat(R0, y)
+
+
+@njit(cache=True)
+def _rnea_value_kernel(R0, P, mass, com, inertia, grav, q, v, a, tau):
+    M, n = q.shape
+    Fs = np.empty((n, 3))
+    Ns = np.empty((n, 3))
+    cs = np.empty(n)
+    sn = np.empty(n)
+    for k in range(M):
+        w = (0.0, 0.0, 0.0)
+        dw = (0.0, 0.0, 0.0)
+        acc = (-grav[0], -grav[1], -grav[2])
+        for i in range(n):
+            c = math.cos(q[k, i])
+            s = math.sin(q[k, i])
+            cs[i] = c
+            sn[i] = s
+            p = (P[i, 0], P[i, 1], P[i, 2])
+            if i > 0:
+                acc = _v_add(acc, _v_add(_v_cross(dw, p), _v_cross(w, _v_cross(w, p))))
+            acc = _v_to_child(R0[i], c, s, acc)
+            wc = _v_to_child(R0[i], c, s, w)
+            dwc = _v_to_child(R0[i], c, s, dw)
+            vi = v[k, i]
+            dw = (dwc[0] + wc[1] * vi, dwc[1] - wc[0] * vi, dwc[2] + a[k, i])
+            w = (wc[0], wc[1], wc[2] + vi)
+            cm = (com[i, 0], com[i, 1], com[i, 2])
+            lc = _v_add(acc, _v_add(_v_cross(dw, cm), _v_cross(w, _v_cross(w, cm))))
+            m = mass[i]
+            F = (m * lc[0], m * lc[1], m * lc[2])
+            Iw = _v_mat(inertia[i], w)
+            Nb = _v_add(_v_mat(inertia[i], dw), _v_cross(w, Iw))
+            Nb = _v_add(Nb, _v_cross(cm, F))
+            Fs[i, 0], Fs[i, 1], Fs[i, 2] = F
+            Ns[i, 0], Ns[i, 1], Ns[i, 2] = Nb
+        f = (Fs[n - 1, 0], Fs[n - 1, 1], Fs[n - 1, 2])
+        mo = (Ns[n - 1, 0], Ns[n - 1, 1], Ns[n - 1, 2])
+        tau[k, n - 1] = mo[2]
+        for i in range(n - 2, -1, -1):
+            j = i + 1
+            Rf = _v_to_parent(R0[j], cs[j], sn[j], f)
+            Rn = _v_to_parent(R0[j], cs[j], sn[j], mo)
+            pj = (P[j, 0], P[j, 1], P[j, 2])
+            f = (Fs[i, 0] + Rf[0], Fs[i, 1] + Rf[1], Fs[i, 2] + Rf[2])
+            mo = _v_add((Ns[i, 0], Ns[i, 1], Ns[i, 2]), _v_add(Rn, _v_cross(pj, Rf)))
+            tau[k, i] = mo[2]
+
+
+@njit(cache=True, inline="always")
+def _v_scale(k, a):
+    return (k * a[0], k * a[1], k * a[2])
+
+
+@njit(cache=True, inline="always")
+def _ld(A, i, t):
+    return (A[i, t, 0], A[i, t, 1], A[i, t, 2])
+
+
+@njit(cache=True, inline="always")
+def _st(A, i, t, x):
+    A[i, t, 0] = x[0]
+    A[i, t, 1] = x[1]
+    A[i, t, 2] = x[2]
+
+
+@njit(cache=True)
+def _rnea_tangent_kernel(R0, P, mass, com, inertia, grav, q, v, a, dq, dv, da, tau, dtau):
+    """Value and T tangents; tuples for 3-vectors, tangents skipped while still zero."""
+    M, n = q.shape
+    T = dq.shape[1]
+    Fs = np.empty((n, 3))
+    Ns = np.empty((n, 3))
+    cs = np.empty(n)
+    sn = np.empty(n)
+    W = np.empty((n, 3))     # values, child frame
+    DW = np.empty((n, 3))
+    ACC = np.empty((n, 3))
+    Wt = np.zeros((n, T, 3))   # tangents
+    DWt = np.zeros((n, T, 3))
+    ACCt = np.zeros((n, T, 3))
+    Ft = np.zeros((n, T, 3))
+    Nt = np.zeros((n, T, 3))
+    ft = np.zeros((T, 3))
+    mt = np.zeros((T, 3))
+    first = np.empty(T, dtype=np.int64)   # first joint a tangent touches
+    for k in range(M):
+        for t in range(T):
+            first[t] = n
+            for i in range(n):
+                if dq[k, t, i] != 0.0 or dv[k, t, i] != 0.0 or da[k, t, i] != 0.0:
+                    first[t] = i
+                    break
+        # ---- forward pass: values
+        w = (0.0, 0.0, 0.0)
+        dw = (0.0, 0.0, 0.0)
+        acc = (-grav[0], -grav[1], -grav[2])
+        for i in range(n):
+            c = math.cos(q[k, i])
+            s = math.sin(q[k, i])
+            cs[i] = c
+            sn[i] = s
+            p = (P[i, 0], P[i, 1], P[i, 2])
+            if i > 0:
+                acc_in = _v_add(acc, _v_add(_v_cross(dw, p), _v_cross(w, _v_cross(w, p))))
+            else:
+                acc_in = acc
+            accc = _v_to_child(R0[i], c, s, acc_in)
+            wc = _v_to_child(R0[i], c, s, w)
+            dwc = _v_to_child(R0[i], c, s, dw)
+            vi = v[k, i]
+            cm = (com[i, 0], com[i, 1], com[i, 2])
+            m = mass[i]
+            dw_new = (dwc[0] + wc[1] * vi, dwc[1] - wc[0] * vi, dwc[2] + a[k, i])
+            w_new = (wc[0], wc[1], wc[2] + vi)
+            # ---- tangents of this joint's quantities
+            for t in range(T):
+                if first[t] > i:
+                    continue
+                qt = dq[k, t, i]
+                vt = dv[k, t, i]
+                at = da[k, t, i]
+                if i > 0 and first[t] < i:
+                    wpt = _ld(Wt, i - 1, t)
+                    dwpt = _ld(DWt, i - 1, t)
+                    accpt = _ld(ACCt, i - 1, t)
+                    acc_in_t = _v_add(accpt, _v_add(
+                        _v_cross(dwpt, p),
+                        _v_add(_v_cross(wpt, _v_cross(w, p)), _v_cross(w, _v_cross(wpt, p)))))
+                    acct = _v_to_child(R0[i], c, s, acc_in_t)
+                    wct = _v_to_child(R0[i], c, s, wpt)
+                    dwct = _v_to_child(R0[i], c, s, dwpt)
+                else:
+                    acct = (0.0, 0.0, 0.0)
+                    wct = (0.0, 0.0, 0.0)
+                    dwct = (0.0, 0.0, 0.0)
+                # d/dq of Rz(q)^T x' = (x'_1, -x'_0, 0) qt
+                acct = (acct[0] + qt * accc[1], acct[1] - qt * accc[0], acct[2])
+                wct = (wct[0] + qt * wc[1], wct[1] - qt * wc[0], wct[2])
+                dwct = (dwct[0] + qt * dwc[1], dwct[1] - qt * dwc[0], dwct[2])
+                dwt = (dwct[0] + wct[1] * vi + wc[1] * vt,
+                       dwct[1] - wct[0] * vi - wc[0] * vt, dwct[2] + at)
+                wt = (wct[0], wct[1], wct[2] + vt)
+                _st(Wt, i, t, wt)
+                _st(DWt, i, t, dwt)
+                _st(ACCt, i, t, acct)
+                lct = _v_add(acct, _v_add(_v_cross(dwt, cm), _v_add(
+                    _v_cross(wt, _v_cross(w_new, cm)), _v_cross(w_new, _v_cross(wt, cm)))))
+                Fti = _v_scale(m, lct)
+                Iw = _v_mat(inertia[i], w_new)
+                Iwt = _v_mat(inertia[i], wt)
+                Nti = _v_add(_v_mat(inertia[i], dwt),
+                             _v_add(_v_cross(wt, Iw), _v_cross(w_new, Iwt)))
+                Nti = _v_add(Nti, _v_cross(cm, Fti))
+                _st(Ft, i, t, Fti)
+                _st(Nt, i, t, Nti)
+            acc = accc
+            w = w_new
+            dw = dw_new
+            lc = _v_add(acc, _v_add(_v_cross(dw, cm), _v_cross(w, _v_cross(w, cm))))
+            F = _v_scale(m, lc)
+            Nb = _v_add(_v_mat(inertia[i], dw), _v_cross(w, _v_mat(inertia[i], w)))
+            Nb = _v_add(Nb, _v_cross(cm, F))
+            Fs[i, 0], Fs[i, 1], Fs[i, 2] = F
+            Ns[i, 0], Ns[i, 1], Ns[i, 2] = Nb
+        # ---- backward pass
+        f = (Fs[n - 1, 0], Fs[n - 1, 1], Fs[n - 1, 2])
+        mo = (Ns[n - 1, 0], Ns[n - 1, 1], Ns[n - 1, 2])
+        tau[k, n - 1] = mo[2]
+        for t in range(T):
+            if first[t] <= n - 1:
+                for e in range(3):
+                    ft[t, e] = Ft[n - 1, t, e]
+                    mt[t, e] = Nt[n - 1, t, e]
+            else:
+                for e in range(3):
+                    ft[t, e] = 0.0
+                    mt[t, e] = 0.0
+            dtau[k, t, n - 1] = mt[t, 2]
+        for i in range(n - 2, -1, -1):
+            j = i + 1
+            c = cs[j]
+            s = sn[j]
+            pj = (P[j, 0], P[j, 1], P[j, 2])
+            # Rz(q) x value and its q-derivative R0 (z x Rz x)
+            yf = (c * f[0] - s * f[1], s * f[0] + c * f[1], f[2])
+            ym = (c * mo[0] - s * mo[1], s * mo[0] + c * mo[1], mo[2])
+            Rf = _v_mat(R0[j], yf)
+            Rn = _v_mat(R0[j], ym)
+            for t in range(T):
+                qt = dq[k, t, j]
+                fct = (ft[t, 0], ft[t, 1], ft[t, 2])
+                mct = (mt[t, 0], mt[t, 1], mt[t, 2])
+                Rft = _v_add(_v_to_parent(R0[j], c, s, fct),
+                             _v_mat(R0[j], (-qt * yf[1], qt * yf[0], 0.0)))
+                Rnt = _v_add(_v_to_parent(R0[j], c, s, mct),
+                             _v_mat(R0[j], (-qt * ym[1], qt * ym[0], 0.0)))
+                if first[t] <= i:
+                    fi = _ld(Ft, i, t)
+                    ni = _ld(Nt, i, t)
+                else:
+                    fi = (0.0, 0.0, 0.0)
+                    ni = (0.0, 0.0, 0.0)
+                nf = _v_add(fi, Rft)
+                nm = _v_add(ni, _v_add(Rnt, _v_cross(pj, Rft)))
+                for e in range(3):
+                    ft[t, e] = nf[e]
+                    mt[t, e] = nm[e]
+                dtau[k, t, i] = nm[2]
+            f = (Fs[i, 0] + Rf[0], Fs[i, 1] + Rf[1], Fs[i, 2] + Rf[2])
+            mo = _v_add((Ns[i, 0], Ns[i, 1], Ns[i, 2]), _v_add(Rn, _v_cross(pj, Rf)))
+            tau[k, i] = mo[2]
+
+
+class BatchedRNEA:
+    """RNEA for a serial chain of revolute-z joints (Baxter's arm), batched, with tangents.
+
+    Args:
+        model: a Pinocchio model (e.g. ``ArmDynamics(...).model``) of a serial chain
+            whose joints are all ``JointModelRZ``, in armlab's joint order.
+    """
+
+    def __init__(self, model):
+        n = model.njoints - 1
+        for i in range(1, n + 1):
+            if model.parents[i] != i - 1 or model.joints[i].shortname() != "JointModelRZ":
+                raise ArmlabInputError(
+                    f"BatchedRNEA needs a serial chain of revolute-z joints; joint "
+                    f"{model.names[i]!r} is {model.joints[i].shortname()} with parent "
+                    f"{model.parents[i]}")
+        self.n = n
+        rng = range(1, n + 1)
+        self.R0 = np.ascontiguousarray([model.jointPlacements[i].rotation for i in rng])
+        self.P = np.ascontiguousarray([model.jointPlacements[i].translation for i in rng])
+        self.mass = np.array([model.inertias[i].mass for i in rng], dtype=float)
+        self.com = np.ascontiguousarray([model.inertias[i].lever for i in rng])
+        self.inertia = np.ascontiguousarray([model.inertias[i].inertia for i in rng])
+        self.gravity = np.array(model.gravity.linear, dtype=float)
+
+    def __call__(self, q, v, a):
+        """tau of shape (M, n) for q, v, a of shape (M, n) (samples along axis 0)."""
+        q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
+        M = q.shape[0]
+        tau = np.empty((M, self.n))
+        _rnea_value_kernel(self.R0, self.P, self.mass, self.com, self.inertia,
+                           self.gravity, q, v, a, tau)
+        return tau
+
+    def with_tangents(self, q, v, a, dq, dv, da):
+        """tau (M, n) and its directional derivatives (M, T, n).
+
+        Args:
+            q, v, a: (M, n) samples.
+            dq, dv, da: (M, T, n) tangent directions of q, v, a for each sample.
+        """
+        q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
+        dq, dv, da = (np.ascontiguousarray(x, dtype=float) for x in (dq, dv, da))
+        M, T = dq.shape[0], dq.shape[1]
+        tau = np.empty((M, self.n))
+        dtau = np.empty((M, T, self.n))
+        _rnea_tangent_kernel(self.R0, self.P, self.mass, self.com, self.inertia,
+                             self.gravity, q, v, a, dq, dv, da, tau, dtau)
+        return tau, dtau
