@@ -71,6 +71,49 @@ def _v_to_parent(R0, c, s, x):
     return _v_mat(R0, y)
 
 
+@njit(cache=True, inline="always")
+def _rnea_one(R0, P, mass, com, inertia, grav, q, v, a, Fs, Ns, cs, sn, tau):
+    """RNEA at one sample: q, v, a, tau are 1-D (n,); Fs, Ns, cs, sn are work arrays."""
+    n = q.shape[0]
+    w = (0.0, 0.0, 0.0)
+    dw = (0.0, 0.0, 0.0)
+    acc = (-grav[0], -grav[1], -grav[2])
+    for i in range(n):
+        c = math.cos(q[i])
+        s = math.sin(q[i])
+        cs[i] = c
+        sn[i] = s
+        p = (P[i, 0], P[i, 1], P[i, 2])
+        if i > 0:
+            acc = _v_add(acc, _v_add(_v_cross(dw, p), _v_cross(w, _v_cross(w, p))))
+        acc = _v_to_child(R0[i], c, s, acc)
+        wc = _v_to_child(R0[i], c, s, w)
+        dwc = _v_to_child(R0[i], c, s, dw)
+        vi = v[i]
+        dw = (dwc[0] + wc[1] * vi, dwc[1] - wc[0] * vi, dwc[2] + a[i])
+        w = (wc[0], wc[1], wc[2] + vi)
+        cm = (com[i, 0], com[i, 1], com[i, 2])
+        lc = _v_add(acc, _v_add(_v_cross(dw, cm), _v_cross(w, _v_cross(w, cm))))
+        m = mass[i]
+        F = (m * lc[0], m * lc[1], m * lc[2])
+        Iw = _v_mat(inertia[i], w)
+        Nb = _v_add(_v_mat(inertia[i], dw), _v_cross(w, Iw))
+        Nb = _v_add(Nb, _v_cross(cm, F))
+        Fs[i, 0], Fs[i, 1], Fs[i, 2] = F
+        Ns[i, 0], Ns[i, 1], Ns[i, 2] = Nb
+    f = (Fs[n - 1, 0], Fs[n - 1, 1], Fs[n - 1, 2])
+    mo = (Ns[n - 1, 0], Ns[n - 1, 1], Ns[n - 1, 2])
+    tau[n - 1] = mo[2]
+    for i in range(n - 2, -1, -1):
+        j = i + 1
+        Rf = _v_to_parent(R0[j], cs[j], sn[j], f)
+        Rn = _v_to_parent(R0[j], cs[j], sn[j], mo)
+        pj = (P[j, 0], P[j, 1], P[j, 2])
+        f = (Fs[i, 0] + Rf[0], Fs[i, 1] + Rf[1], Fs[i, 2] + Rf[2])
+        mo = _v_add((Ns[i, 0], Ns[i, 1], Ns[i, 2]), _v_add(Rn, _v_cross(pj, Rf)))
+        tau[i] = mo[2]
+
+
 @njit(cache=True)
 def _rnea_value_kernel(R0, P, mass, com, inertia, grav, q, v, a, tau):
     M, n = q.shape
@@ -79,43 +122,53 @@ def _rnea_value_kernel(R0, P, mass, com, inertia, grav, q, v, a, tau):
     cs = np.empty(n)
     sn = np.empty(n)
     for k in range(M):
-        w = (0.0, 0.0, 0.0)
-        dw = (0.0, 0.0, 0.0)
-        acc = (-grav[0], -grav[1], -grav[2])
+        _rnea_one(R0, P, mass, com, inertia, grav, q[k], v[k], a[k], Fs, Ns, cs, sn, tau[k])
+
+
+@njit(cache=True)
+def _energy_kernel(R0, P, mass, com, inertia, grav, A, D, B, tc, tc1, tc2, spring, s1,
+                   dt, per_joint):
+    """Energy (2.20) of m S-curve motions, fused: samples, RNEA, spring and |tau qd| sum.
+
+    A, D: (n,) amplitude and offset; B: (m, n) rates; tc, tc1, tc2: (n, N) powers
+    t^C, C t^(C-1), C (C-1) t^(C-2); spring: [k_eq, x0, a, b, psi_sign, on];
+    s1: index of the S1 joint. per_joint (m, n) receives sum_k |tau_i qd_i| dt.
+    """
+    m, n = B.shape
+    N = tc.shape[1]
+    Fs = np.empty((n, 3))
+    Ns = np.empty((n, 3))
+    cs = np.empty(n)
+    sn = np.empty(n)
+    q = np.empty(n)
+    v = np.empty(n)
+    a = np.empty(n)
+    tau = np.empty(n)
+    acc = np.empty(n)
+    k_eq, x0, sa, sb, sig, on = spring[0], spring[1], spring[2], spring[3], spring[4], spring[5]
+    for r in range(m):
         for i in range(n):
-            c = math.cos(q[k, i])
-            s = math.sin(q[k, i])
-            cs[i] = c
-            sn[i] = s
-            p = (P[i, 0], P[i, 1], P[i, 2])
-            if i > 0:
-                acc = _v_add(acc, _v_add(_v_cross(dw, p), _v_cross(w, _v_cross(w, p))))
-            acc = _v_to_child(R0[i], c, s, acc)
-            wc = _v_to_child(R0[i], c, s, w)
-            dwc = _v_to_child(R0[i], c, s, dw)
-            vi = v[k, i]
-            dw = (dwc[0] + wc[1] * vi, dwc[1] - wc[0] * vi, dwc[2] + a[k, i])
-            w = (wc[0], wc[1], wc[2] + vi)
-            cm = (com[i, 0], com[i, 1], com[i, 2])
-            lc = _v_add(acc, _v_add(_v_cross(dw, cm), _v_cross(w, _v_cross(w, cm))))
-            m = mass[i]
-            F = (m * lc[0], m * lc[1], m * lc[2])
-            Iw = _v_mat(inertia[i], w)
-            Nb = _v_add(_v_mat(inertia[i], dw), _v_cross(w, Iw))
-            Nb = _v_add(Nb, _v_cross(cm, F))
-            Fs[i, 0], Fs[i, 1], Fs[i, 2] = F
-            Ns[i, 0], Ns[i, 1], Ns[i, 2] = Nb
-        f = (Fs[n - 1, 0], Fs[n - 1, 1], Fs[n - 1, 2])
-        mo = (Ns[n - 1, 0], Ns[n - 1, 1], Ns[n - 1, 2])
-        tau[k, n - 1] = mo[2]
-        for i in range(n - 2, -1, -1):
-            j = i + 1
-            Rf = _v_to_parent(R0[j], cs[j], sn[j], f)
-            Rn = _v_to_parent(R0[j], cs[j], sn[j], mo)
-            pj = (P[j, 0], P[j, 1], P[j, 2])
-            f = (Fs[i, 0] + Rf[0], Fs[i, 1] + Rf[1], Fs[i, 2] + Rf[2])
-            mo = _v_add((Ns[i, 0], Ns[i, 1], Ns[i, 2]), _v_add(Rn, _v_cross(pj, Rf)))
-            tau[k, i] = mo[2]
+            acc[i] = 0.0
+        for k in range(N):
+            for i in range(n):
+                Bi = B[r, i]
+                u = Bi * tc[i, k]
+                ud = Bi * tc1[i, k]
+                udd = Bi * tc2[i, k]
+                T = math.tanh(u)
+                s = 1.0 - T * T
+                q[i] = A[i] * T + D[i]
+                v[i] = A[i] * s * ud
+                a[i] = A[i] * s * (udd - 2.0 * T * ud * ud)
+            _rnea_one(R0, P, mass, com, inertia, grav, q, v, a, Fs, Ns, cs, sn, tau)
+            if on > 0.0:
+                th = 0.5 * math.pi + sig * q[s1]
+                L = math.sqrt(sa * sa + sb * sb - 2.0 * sa * sb * math.cos(th))
+                tau[s1] += -sig * k_eq * (x0 - L) * sa * sb * math.sin(th) / L
+            for i in range(n):
+                acc[i] += abs(tau[i] * v[i])
+        for i in range(n):
+            per_joint[r, i] = dt * acc[i]
 
 
 @njit(cache=True, inline="always")
@@ -316,6 +369,25 @@ class BatchedRNEA:
         _rnea_value_kernel(self.R0, self.P, self.mass, self.com, self.inertia,
                            self.gravity, q, v, a, tau)
         return tau
+
+    def energy(self, A, D, B, powers, spring, s1, dt):
+        """Per-joint energy (m, n) of S-curve motions, by the fused kernel.
+
+        Args:
+            A, D: (n,) S-curve amplitude and offset, rad.
+            B: (m, n) rates.
+            powers: (t^C, C t^(C-1), C (C-1) t^(C-2)), each (n, N).
+            spring: S1SpringParams or None; s1: index of the S1 joint; dt: s.
+        """
+        B = np.ascontiguousarray(B, dtype=float)
+        sp = (np.zeros(6) if spring is None else
+              np.array([spring.k_eq, spring.x0, spring.a, spring.b, spring.psi_sign, 1.0]))
+        out = np.empty(B.shape)
+        tc, tc1, tc2 = (np.ascontiguousarray(x, dtype=float) for x in powers)
+        _energy_kernel(self.R0, self.P, self.mass, self.com, self.inertia, self.gravity,
+                       np.ascontiguousarray(A, dtype=float), np.ascontiguousarray(D, dtype=float),
+                       B, tc, tc1, tc2, sp, int(s1), float(dt), out)
+        return out
 
     def with_tangents(self, q, v, a, dq, dv, da):
         """tau (M, n) and its directional derivatives (M, T, n).

@@ -186,13 +186,20 @@ class EnergyCost:
             C = np.broadcast_to(np.asarray(C, dtype=float), B.shape)
             if not np.all(np.isfinite(C)) or np.any(C <= 1):
                 raise ArmlabInputError("C must be finite and > 1 in every entry")
-        out = np.empty(B.shape[0])
-        # chunks keep the temporaries in cache; rows are independent, so chunking
-        # changes no bit of the result
-        for lo in range(0, B.shape[0], self.CHUNK):
-            sl = slice(lo, lo + self.CHUNK)
-            tau, qd = self.torques(B[sl], None if C is None else C[sl])
-            out[sl] = self.dt * np.abs(tau * qd).sum(axis=1).sum(axis=1)
+        return self.per_joint_batch(B, C).sum(axis=1)
+
+    def per_joint_batch(self, B, C=None) -> np.ndarray:
+        """Per-joint energies (m, 7) for checked B (m, 7) by the fused compiled kernel."""
+        tr = self.trajectory
+        if C is None:
+            out = self.rnea.energy(tr.A, tr.D, B, self._powers, self.options.spring, S1,
+                                   self.dt)
+        else:
+            # rows with their own C: one kernel call per distinct row of powers
+            out = np.empty(B.shape)
+            for r in range(B.shape[0]):
+                out[r] = self.rnea.energy(tr.A, tr.D, B[r:r + 1], self._time_powers(C[r]),
+                                          self.options.spring, S1, self.dt)[0]
         self.evaluations += B.shape[0]
         return out
 
@@ -232,7 +239,7 @@ class EnergyCost:
         tau, _ = self.torques(B[None, :])
         tau = tau[0]
         power = tau * qd
-        per_joint = self.dt * np.abs(power).sum(axis=0)
+        per_joint = self.per_joint_batch(B[None, :])[0]  # the same numbers as energy()
         tau_d = self.damping[None, :] * qd
         damping_energy = float(self.dt * np.abs(tau_d * qd).sum())
         with_damping = float(self.dt * np.abs((tau + tau_d) * qd).sum(axis=0).sum())
@@ -261,7 +268,7 @@ class EnergyCost:
             "peak_torque_Nm": dict(zip(JOINT_LABELS, np.abs(actuator).max(axis=0).tolist())),
             "peak_velocity_rad_s": dict(zip(JOINT_LABELS, np.abs(qd).max(axis=0).tolist())),
         }
-        energy = float(self.dt * np.abs(power).sum(axis=0).sum())  # as energy_batch sums
+        energy = float(per_joint[None, :].sum(axis=1)[0])
         return EnergyReport(energy, per_joint, self.t.copy(), q, qd, qdd, tau,
                             power, tau_d, damping_energy, with_damping, violations, peaks)
 

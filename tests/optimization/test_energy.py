@@ -49,7 +49,7 @@ def test_gradient_is_exact(costs, case, seed):
     E, g = cost.gradient(B)
     assert E == pytest.approx(cost.energy(B), rel=1e-13)
     for j in range(7):
-        h = 1e-7 * B[j]
+        h = 1e-5 * B[j]
         e = np.zeros(7)
         e[j] = h
         fd = (cost.energy(B + e) - cost.energy(B - e)) / (2 * h)
@@ -89,7 +89,8 @@ def test_report_breakdown_and_limits(costs):
     assert r.per_joint_J.sum() == pytest.approx(r.energy_J, rel=1e-14)
     assert r.tau.shape == (800, 7) and r.qd.shape == (800, 7)
     assert r.limit_violations == []
-    assert r.damping_energy_J == 0.0 and r.energy_with_damping_J == r.energy_J
+    assert r.damping_energy_J == 0.0
+    assert r.energy_with_damping_J == pytest.approx(r.energy_J, rel=1e-13)
     # a cost with tighter effort limits reports violations naming joint and peak
     tight = EnergyCost()
     tight.effort_limits = tight.effort_limits * 0.01
