@@ -181,10 +181,135 @@ def run_nominal(args) -> int:
     return 0
 
 
+METHODS = ("es", "ga", "ga-islands", "nlp")
+
+
+def _progress(total, desc):
+    """A tqdm bar on stderr when it is a terminal (silent in batch runs and tests)."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, disable=None, leave=False)
+
+
 def run_optimize(args) -> int:
     from armlab.errors import ArmlabInputError
 
-    raise ArmlabInputError(f"unknown method {args.method!r}")
+    if args.method not in METHODS:
+        raise ArmlabInputError(f"unknown method {args.method!r}: choose one of "
+                               f"{', '.join(METHODS)}")
+    es_design = _es_design_args(args) if args.method == "es" else None
+    cost = make_cost(args)
+    runner = {"es": _optimize_es, "ga": _optimize_ga, "ga-islands": _optimize_ga,
+              "nlp": _optimize_nlp}[args.method]
+    result, figures = runner(args, cost, es_design)
+    result["model_options"] = cost.options.describe()
+    from armlab.optimization.results import smoothness
+
+    result["smoothness"] = {"nominal": smoothness(cost, cost.trajectory.B),
+                            "optimal": smoothness(cost, np.asarray(result["B"]))}
+    if args.out is not None:
+        _write(args.out, f"optimize_{args.method}", result, figures)
+    text = "\n".join([
+        f"{args.method}: E = {result['energy_J']:.4f} J (nominal {result['nominal_energy_J']:.4f} J,"
+        f" saving {result['saving_pct']:.2f} %; the seed: 45.34 -> "
+        f"{'36.527 (ES)' if args.method == 'es' else '36.631 (GA)'} J, "
+        f"{'19.44' if args.method == 'es' else '19.21'} %)",
+        f"B = {np.array2string(np.asarray(result['B']), precision=5)}",
+        f"{result['evaluations']} evaluations, {result['wall_s']:.2f} s wall"
+        f" (spring {'on' if result['spring'] else 'off'})",
+    ])
+    emit(args, result, text)
+    return 0
+
+
+def _write(out_dir, stem, result, figures) -> None:
+    from armlab.io import atomic_savefig, atomic_write_json
+
+    out = Path(out_dir)
+    files = {}
+    for name, fig in figures.items():
+        atomic_savefig(fig, out / f"{stem}_{name}.png", dpi=100)
+        files[name] = f"{stem}_{name}.png"
+    files["json"] = f"{stem}.json"
+    result["files"] = files
+    saved = {k: v for k, v in result.items() if k != "wall_s"}
+    saved["wall_s"] = result["wall_s"]
+    atomic_write_json(out / f"{stem}.json", saved)
+
+
+def _es_design_args(args):
+    """Validate the ES options up front (a bad design costs one line, nothing runs)."""
+    from armlab.optimization.extremum_seeking import (
+        DEFAULT_AMPLITUDE,
+        DEFAULT_H,
+        DEFAULT_MAX_ITERATIONS,
+        es_design_for,
+    )
+    from armlab.optimization.trajectory import B_MAX, B_MIN, normalize
+
+    kw = {"a": args.es_amplitude or DEFAULT_AMPLITUDE,
+          "h": DEFAULT_H if args.es_h is None else args.es_h,
+          "kappa": args.es_gain, "phases": args.es_phases,
+          "max_iterations": args.es_max_iterations or DEFAULT_MAX_ITERATIONS}
+    # build once with a placeholder gradient scale: every check runs now
+    es_design_for(normalize(B_MIN + B_MAX) / 2, normalize(B_MIN), normalize(B_MAX), 1.0, **kw)
+    return kw
+
+
+def _optimize_es(args, cost, kw):
+    from armlab.optimization.extremum_seeking import es_design_for, run_es
+    from armlab.optimization.figures import plot_B_history, plot_energy_history, plot_paths, \
+        plot_torques
+    from armlab.optimization.results import optimizer_result
+    from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize
+
+    B0 = cost.trajectory.B
+    _, g0 = cost.gradient(B0)
+    scale = float(np.max(np.abs(denormalize(g0))))  # dE/dB_n, J per normalized unit
+    design = es_design_for(normalize(B0), normalize(B_MIN), normalize(B_MAX), scale, **kw)
+    bar = _progress(design.max_iterations, "ES")
+    last = [0]
+
+    def progress(it):
+        bar.update(it - last[0])
+        last[0] = it
+
+    start = time.perf_counter()
+    r = run_es(design, lambda Bn: cost.energy(denormalize(Bn)), progress)
+    wall = time.perf_counter() - start
+    bar.close()
+    B = denormalize(r.B_hat)
+    window = design.window
+    result = optimizer_result(
+        "es", cost, B, r.evaluations, wall, args.seed,
+        iterations=r.iterations, stopped_by=r.stopped,
+        running_mean_energy_J=float(r.history_mean[-1]),
+        es_design=design.describe(), gradient_scale_J_per_unit=scale,
+        kappa=float(design.averaged_gain()[0]), simulation=r.outcome)
+    it = np.arange(len(r.history_E))
+    reports = {"nominal": cost.report(), "ES optimum": cost.report(B)}
+    figures = {
+        "B": plot_B_history(it, r.history_B_hat, (normalize(B_MIN), normalize(B_MAX)),
+                            "ES: B_n estimates (Fig. 2.8)"),
+        "energy": plot_energy_history(it, {"E(l) (probe)": r.history_E,
+                                           f"running mean ({window} it.)": r.history_mean},
+                                      "ES: energy (Fig. 2.10)"),
+        "paths": plot_paths(reports),
+        "torques": plot_torques(reports),
+    }
+    return result, figures
+
+
+def _optimize_ga(args, cost, _):
+    from armlab.optimization.ga import run_ga
+
+    return run_ga(cost, args)
+
+
+def _optimize_nlp(args, cost, _):
+    from armlab.optimization.nlp import run_nlp
+
+    return run_nlp(cost, args)
 
 
 def run_sensitivity(args) -> int:

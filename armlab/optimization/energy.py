@@ -208,12 +208,10 @@ class EnergyCost:
         B = check_B(B, bounded=bounded)
         return float(self.energy_batch(B[None, :], bounded=bounded)[0])
 
-    def gradient(self, B, bounded: bool = True):
-        """(E, dE/dB) at B, exact (forward-mode RNEA tangents + analytic trajectory)."""
-        B = check_B(B, bounded=bounded)
+    def _tangents(self, B):
+        """Samples, tau (N, 7) and dtau/dB (N, 7 [B_j], 7 [tau_i]) at one B (checked)."""
         q, qd, qdd, dq, dqd, dqdd = self._samples(B[None, :], self._powers, derivatives=True)
         qf, vf, af = self._flat(q), self._flat(qd), self._flat(qdd)
-        N = self.N
         # tangent j perturbs joint j only
         eye = np.eye(7)
         seeds = [np.ascontiguousarray(x[0].T[:, None, :] * eye[None, :, :])
@@ -222,13 +220,34 @@ class EnergyCost:
         sp = self._spring(qf[:, S1])
         if sp is not None:
             tau[:, S1] += sp
-            dtau[:, S1, S1] += spring_gravity_term_dq(qf[:, S1], self.options.spring) * seeds[0][:, S1, S1]
+            dtau[:, S1, S1] += (spring_gravity_term_dq(qf[:, S1], self.options.spring)
+                                * seeds[0][:, S1, S1])
+        return vf, tau, dtau, seeds[1].diagonal(axis1=1, axis2=2)
+
+    def gradient(self, B, bounded: bool = True):
+        """(E, dE/dB) at B, exact (forward-mode RNEA tangents + analytic trajectory)."""
+        B = check_B(B, bounded=bounded)
+        vf, tau, dtau, dqd = self._tangents(B)
         power = tau * vf
         sgn = np.sign(power)
         # dE/dB_j = dt sum_k [ sum_i sgn_i qd_i dtau_i/dB_j + sgn_j tau_j dqd_j/dB_j ]
-        g = np.einsum("ki,kji->j", sgn * vf, dtau) + np.einsum("kj,kj->j", sgn * tau, seeds[1].diagonal(axis1=1, axis2=2))
+        g = np.einsum("ki,kji->j", sgn * vf, dtau) + np.einsum("kj,kj->j", sgn * tau, dqd)
         self.evaluations += 1
         return float(self.dt * np.abs(power).sum()), self.dt * g
+
+    def torque_sensitivity(self, B, bounded: bool = True):
+        """tau (N, 7) and d tau_i(k) / d B_j as (N, 7 [j], 7 [i]), with the damping torque.
+
+        The damping torque D qd (when the options have it) is included here, since
+        it is what the actuators must supply against the effort limits.
+        """
+        B = check_B(B, bounded=bounded)
+        vf, tau, dtau, dqd = self._tangents(B)
+        if np.any(self.damping):
+            tau = tau + self.damping[None, :] * vf
+            idx = np.arange(7)
+            dtau[:, idx, idx] += self.damping[None, :] * dqd
+        return tau, dtau
 
     # -- reporting -----------------------------------------------------------
     def report(self, B=None, bounded: bool = True) -> EnergyReport:

@@ -172,7 +172,7 @@ class ESDesign:
                 "phi_rad": self.phi.tolist(), "eps_K": self.gain.tolist(),
                 "re_phase_condition": self.re_phase.tolist(),
                 "averaged_gain": self.averaged_gain().tolist(), "window": self.window,
-                "tol_E": self.tol_E, "tol_B": self.tol_B,
+                "tol_E": self.tol_E, "tol_B": None if math.isinf(self.tol_B) else self.tol_B,
                 "max_iterations": self.max_iterations, "warnings": list(self.warnings)}
 
 
@@ -236,6 +236,8 @@ class ExtremumSeeker(LeafSystem):
         self._n, self._P = n, P
         self._lo = design.lower + design.a
         self._hi = design.upper - design.a
+        self._omega = np.pi * design.b
+        self._two_over_a = 2.0 / design.a
         x0 = np.zeros(n + 2 + P + 1 + n + 1)
         x0[:n] = np.clip(design.B0, self._lo, self._hi)
         x0[n + 3 + P:n + 3 + P + n] = x0[:n]
@@ -273,44 +275,37 @@ class ExtremumSeeker(LeafSystem):
         d = self.design
         n, P = self._n, self._P
         x = context.get_discrete_state(self._state).value().copy()
-        Bhat, w, l, buf, prev_mean, prev_B, stop = self._split(x)
-        if stop > 0:
-            return EventStatus.ReachedTermination(self, "ES converged")
+        if x[n + 3 + P + n] > 0:
+            return EventStatus.ReachedTermination(self, "ES stopped")
+        l = int(x[n + 1])
         E = float(self.get_input_port(0).Eval(context)[0])
         if not math.isfinite(E):
             return EventStatus.Failed(self, f"cost is not finite at iteration {l}")
-        if l == 0:
-            w = E / (1.0 + d.h)  # washout at rest: y(0) = 0
+        w = E / (1.0 + d.h) if l == 0 else x[n]  # washout at rest at l = 0: y(0) = 0
         y = E - (1.0 + d.h) * w
-        w = -d.h * w + E
-        zeta = d.demodulation(l) * y
-        Bhat = np.clip(Bhat - d.gain * zeta, self._lo, self._hi)
-        buf = buf.copy()
-        buf[l % P] = E
+        x[n] = -d.h * w + E
+        # (2.26)-(2.27), (2.30): Bhat <- Proj[Bhat - eps K M(l) y]
+        zeta = self._two_over_a * np.cos(self._omega * l - d.phi) * y
+        x[:n] = np.minimum(np.maximum(x[:n] - d.gain * zeta, self._lo), self._hi)
+        x[n + 2 + l % P] = E
         l += 1
-        status = None
-        if l % P == 0:
-            mean = float(buf.mean())
-            if l >= 2 * P:
-                dE = abs(mean - prev_mean) / max(abs(mean), 1e-300)
-                dB = float(np.max(np.abs(Bhat - prev_B)))
-                if dE <= d.tol_E and dB <= d.tol_B:
-                    stop = 1.0
-            prev_mean = mean
-            prev_B = Bhat.copy()
-        if l >= d.max_iterations:
-            stop = 1.0
-        if stop > 0:
-            status = EventStatus.ReachedTermination(self, "ES stopped")
-        x[:n] = Bhat
-        x[n] = w
         x[n + 1] = l
-        x[n + 2:n + 2 + P] = buf
-        x[n + 2 + P] = prev_mean
-        x[n + 3 + P:n + 3 + P + n] = prev_B
-        x[n + 3 + P + n] = stop
+        stop = False
+        if l % P == 0:
+            mean = float(x[n + 2:n + 2 + P].mean())
+            if l >= 2 * P:
+                prev_mean = x[n + 2 + P]
+                dE = abs(mean - prev_mean) / max(abs(mean), 1e-300)
+                dB = float(np.max(np.abs(x[:n] - x[n + 3 + P:n + 3 + P + n])))
+                stop = dE <= d.tol_E and dB <= d.tol_B
+            x[n + 2 + P] = mean
+            x[n + 3 + P:n + 3 + P + n] = x[:n]
+        if stop or l >= d.max_iterations:
+            x[n + 3 + P + n] = 1.0
         discrete_state.get_mutable_vector(self._state).SetFromVector(x)
-        return status or EventStatus.Succeeded()
+        if x[n + 3 + P + n] > 0:
+            return EventStatus.ReachedTermination(self, "ES stopped")
+        return EventStatus.Succeeded()
 
     def iterations(self, context) -> int:
         return self._split(context.get_discrete_state(self._state).value())[2]
@@ -384,7 +379,7 @@ def run_es(design: ESDesign, fn, progress=None) -> ESResult:
     """Run the ES diagram until its stopping rule (or the iteration cap) ends it."""
     import time
 
-    from armlab.diagrams.simulate import Watch, run_simulation
+    from armlab.diagrams.simulate import run_simulation
 
     diagram, parts = make_es_diagram(design, fn)
     es = parts["es"]
@@ -393,11 +388,11 @@ def run_es(design: ESDesign, fn, progress=None) -> ESResult:
     outcome = None
     # advance in chunks of one window so a progress bar can follow; the ES system's
     # own termination event stops the run as soon as the stopping rule holds
+    # (the update itself fails on a non-finite cost, and projection bounds Bhat, so no
+    # per-step watch is needed)
     chunk = float(design.window)
-    watch = [Watch("ES estimate", lambda root: es.GetOutputPort("B_hat").Eval(
-        es.GetMyContextFromRoot(root)))]
     while True:
-        outcome, simulator = run_simulation(diagram, chunk, watch, simulator=simulator)
+        outcome, simulator = run_simulation(diagram, chunk, (), simulator=simulator)
         ctx = es.GetMyContextFromRoot(simulator.get_context())
         if progress is not None:
             progress(es.iterations(ctx))
@@ -420,3 +415,41 @@ def run_es(design: ESDesign, fn, progress=None) -> ESResult:
               "iteration cap" if it >= design.max_iterations else "stopping rule")
     return ESResult(es.GetOutputPort("B_hat").Eval(ctx).copy(), it, parts["cost"].evaluations,
                     reason, hB, hBh, hE[:, 0], hM[:, 0], wall, outcome.as_dict())
+
+
+# -- the design used on the energy map (documented in README "Energy") -------------
+#: dither amplitude, normalized units (2.25): 0.77 % of the narrowest B_n range
+DEFAULT_AMPLITUDE = 10.0
+#: washout pole of W(z) = (z - 1)/(z + h)
+DEFAULT_H = 0.5
+#: time-scale separation: the averaged estimate moves at most SIGMA dither amplitudes
+#: per iteration at the start (kappa * |grad J(B0)|_inf = SIGMA * a). The ES lost the
+#: separation (estimate thrown to the bounds) at SIGMA = 0.5 on the test quadratic
+#: (tests/optimization/test_extremum_seeking.py) and at SIGMA ~ 0.8 on the energy map;
+#: 0.35 keeps a margin of 30 % below the smaller of the two.
+DEFAULT_SIGMA = 0.35
+DEFAULT_MAX_ITERATIONS = 8000
+
+
+def es_design_for(B0, lower, upper, gradient_scale, a=DEFAULT_AMPLITUDE, h=DEFAULT_H,
+                  sigma=DEFAULT_SIGMA, kappa=None, phases=None, b=DEFAULT_B_FREQ,
+                  max_iterations=DEFAULT_MAX_ITERATIONS, tol_E=1e-5) -> ESDesign:
+    """The ES design used on the energy maps (all in normalized units).
+
+    eps K_k = kappa / |W(e^{j omega_k})| and phi_k = -arg W(e^{j omega_k}), so that
+    Re{e^{j phi} W} = |W| and the averaged system (2.59) is
+    Btilde(l+1) = (I - kappa H) Btilde for every coordinate alike. kappa (unless
+    given) is sigma * a / gradient_scale: time-scale separation, the averaged
+    estimate moving at most sigma dither amplitudes per iteration at the start, so the
+    dither, not the estimate's own motion, dominates what the washout passes. The
+    stopping rule watches the running mean of J only (tol_B = inf): a coordinate that
+    barely changes J (W2's B) wanders within the ripple without mattering.
+    """
+    b = np.asarray(b, dtype=float)
+    if kappa is None:
+        if not (math.isfinite(gradient_scale) and gradient_scale > 0):
+            raise ArmlabInputError(f"ES gradient scale must be > 0, got {gradient_scale!r}")
+        kappa = sigma * float(np.max(a)) / gradient_scale
+    W = np.abs(washout_response(np.pi * b, h)) if 0 < h < 1 else np.ones_like(b)
+    return ESDesign(lower=lower, upper=upper, B0=B0, a=a, b=b, h=h, gain=kappa / W,
+                    phi=phases, tol_E=tol_E, tol_B=math.inf, max_iterations=max_iterations)

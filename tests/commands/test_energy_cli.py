@@ -54,3 +54,48 @@ def test_bench_energy_keys(capsys):
     for key in ("energy_eval_ms", "gradient_ms", "drake_loop_ms", "speedup_vs_drake_loop"):
         assert r[key] > 0
     assert r["speedup_vs_drake_loop"] == pytest.approx(r["drake_loop_ms"] / r["energy_eval_ms"])
+
+
+def test_optimize_es_keys_files_and_saving(capsys, tmp_path):
+    code, out, _ = run(capsys, "energy", "optimize", "--method", "es", "--json", "--out",
+                       str(tmp_path))
+    r = json.loads(out)
+    assert code == 0
+    for key in ("method", "B", "energy_J", "nominal_energy_J", "saving_pct", "evaluations",
+                "wall_s", "seed", "within_bounds"):
+        assert key in r
+    assert r["method"] == "es" and r["within_bounds"] and r["stopped_by"] == "stopping rule"
+    assert r["saving_pct"] > 10.0
+    for name in ("B", "energy", "paths", "torques"):
+        assert (tmp_path / f"optimize_es_{name}.png").stat().st_size > 0
+    saved = json.loads((tmp_path / "optimize_es.json").read_text())
+    assert saved["energy_J"] == r["energy_J"]
+
+
+@pytest.mark.parametrize("method", ["ga", "ga-islands"])
+def test_optimize_ga_small(capsys, method):
+    code, out, _ = run(capsys, "energy", "optimize", "--method", method, "--population", "20",
+                       "--generations", "3", "--seed", "1", "--json")
+    r = json.loads(out)
+    assert code == 0 and r["method"] == method and r["generations"] == 3
+    assert r["islands"] == (4 if method == "ga-islands" else 1)
+    assert r["energy_J"] <= r["nominal_energy_J"] + 5.0
+
+
+def test_optimize_nlp_small(capsys):
+    code, out, _ = run(capsys, "energy", "optimize", "--method", "nlp", "--starts", "1",
+                       "--no-spring", "--json")
+    r = json.loads(out)
+    assert code == 0 and r["spring"] is False and r["saving_pct"] > 0
+    assert r["limit_bounds"]["B_velocity_limit"][0] > r["limit_bounds"]["B_max"][0]
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--es-phases", "0,0,0,0,0,0,3.1416"], "phi[6]"),
+    (["--es-h", "1.5"], "0 < h < 1"),
+    (["--es-amplitude", "900"], "does not fit"),
+    (["--es-phases", "0,0"], "phi must have 7 entries"),
+])
+def test_bad_es_design_is_one_line_and_exit_2(capsys, extra, needle):
+    code, out, err = run(capsys, "energy", "optimize", "--method", "es", *extra)
+    assert code == 2 and out == "" and err.count("\n") == 1 and needle in err
