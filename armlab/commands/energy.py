@@ -67,6 +67,9 @@ def register(sub) -> None:
                    help="GA generations (default 400, the seed's)")
     o.add_argument("--population", type=positive_int, default=None,
                    help="GA population (default 200, the seed's)")
+    o.add_argument("--tol-fun", type=_nonnegative_float, default=None, metavar="TOL",
+                   help="GA stall tolerance (default 1e-6, the seed's TolFun; 0 runs every "
+                        "generation)")
     o.add_argument("--starts", type=positive_int, default=None,
                    help="NLP starts (default 8: nominal + 7 seeded random)")
     o.add_argument("--solver", default="snopt", choices=("snopt", "ipopt"),
@@ -314,11 +317,106 @@ def _optimize_nlp(args, cost, _):
 
 def run_sensitivity(args) -> int:
     from armlab.errors import ArmlabInputError
+    from armlab.optimization.sensitivity import DEFAULT_C_RANGE, METHODS, problem, \
+        run_sensitivity as sensitivity
 
-    raise ArmlabInputError(f"unknown method {args.method!r}")
+    if args.method not in METHODS:
+        raise ArmlabInputError(f"unknown method {args.method!r}: choose sobol or morris")
+    c_range = DEFAULT_C_RANGE if args.c_range is None else tuple(args.c_range)
+    if len(c_range) != 2:
+        raise ArmlabInputError(f"--c-range must be LO,HI, got {args.c_range!r}")
+    problem(c_range)
+    cost = make_cost(args)
+    bar = _progress(None, f"sensitivity ({args.method})")
+    last = [0]
+
+    def progress(k):
+        bar.update(k - last[0])
+        last[0] = k
+
+    r = sensitivity(cost, args.method, args.samples, args.seed, c_range, progress)
+    bar.close()
+    r["spring"] = cost.options.spring is not None
+    r["model_options"] = cost.options.describe()
+    idx = r["indices"]
+    if args.out is not None:
+        from armlab.optimization.figures import plot_sensitivity
+
+        if args.method == "sobol":
+            fig = plot_sensitivity(r["names"], idx["S1"], idx["S1_conf"], idx["ST"],
+                                   idx["ST_conf"], "Sobol indices of E (Figs. 2.5-2.6)")
+        else:
+            fig = plot_sensitivity(r["names"], idx["mu_star"], idx["mu_star_conf"],
+                                   title="Morris mu* of E, J (Figs. 2.5-2.6)",
+                                   labels=("mu*", ""))
+        _write(args.out, f"sensitivity_{args.method}", r, {"indices": fig})
+    key = r["ranking_by"]
+    lines = [f"{args.method}: {r['evaluations']} evaluations, {r['wall_s']:.1f} s; "
+             f"{key} (95 % CI):"]
+    conf = idx.get(f"{key}_conf", [0.0] * 14)
+    for name, v, c in zip(r["names"], idx[key], conf):
+        lines.append(f"  {name:<5} {v:9.4f} +- {c:.4f}")
+    lines.append(f"B dominates C: {r['B_dominates_C']} (sum {key}: B {r['sum_B']:.4f}, "
+                 f"C {r['sum_C']:.4f}; every joint: {r['B_dominates_C_every_joint']})")
+    emit(args, r, "\n".join(lines))
+    return 0
 
 
 def run_time_energy(args) -> int:
-    from armlab.errors import ArmlabInputError
+    from armlab.optimization.results import SEED_FIGURES
+    from armlab.optimization.time_energy import TimeEnergy, optimize_time_energy
 
-    raise ArmlabInputError("time-energy is not built yet")
+    models = ("fit", "settle") if args.tf_model == "both" else (args.tf_model,)
+    cost = make_cost(args)
+    for m in models:
+        TimeEnergy(cost, args.gamma, m, args.tolerance_deg)  # checks gamma up front
+    start = time.perf_counter()
+    from armlab.optimization.energy import EnergyCost  # noqa: F401  (kernels warm)
+    from armlab.optimization.nlp import solve_nlp
+
+    energy_opt = solve_nlp(cost, seed=0, starts=4)
+    out = {"gamma": args.gamma, "spring": cost.options.spring is not None,
+           "energy_optimum": {"B": energy_opt["B"].tolist(),
+                              "energy_J": cost.energy(energy_opt["B"]), "t_f_s": cost.N * cost.dt},
+           "models": {}, "seed_figures": SEED_FIGURES["time_energy"]}
+    figures = {}
+    for m in models:
+        bar = _progress(None, f"time-energy ({m})")
+        r = optimize_time_energy(cost, args.gamma, m, args.tolerance_deg,
+                                 progress=lambda it: bar.update(it - bar.n))
+        bar.close()
+        hist_B = r.pop("es_history_B_hat")
+        hist_c = r.pop("es_history_cost")
+        hist_m = r.pop("es_history_mean")
+        out["models"][m] = r
+        if args.out is not None:
+            from armlab.optimization.figures import plot_B_history, plot_energy_history, \
+                plot_paths
+
+            it = np.arange(len(hist_c))
+            figures[f"{m}_B"] = plot_B_history(it, hist_B, None,
+                                               f"Time-energy ES ({m} t_f): B_n (Fig. 2.14)")
+            figures[f"{m}_cost"] = plot_energy_history(
+                it, {"TE(l)": hist_c, "running mean": hist_m},
+                f"Time-energy ES ({m} t_f): cost (2.63) (Fig. 2.16)", ylabel="TE")
+            reports = {"nominal": cost.report(),
+                       "energy optimum": cost.report(energy_opt["B"]),
+                       f"time-energy ({m})": cost.report(np.asarray(r["nlp"]["B"]),
+                                                         bounded=False)}
+            figures[f"{m}_paths"] = plot_paths(reports, f"Time-energy paths ({m} t_f), Fig. 2.15")
+    out["wall_s"] = time.perf_counter() - start
+    if args.out is not None:
+        _write(args.out, "time_energy", out, figures)
+    lines = [f"time-energy (2.63), gamma = {args.gamma}; seed: TE 76.81 -> 65.97, t_f 8 -> "
+             "4.909 s, E 41.43 J",
+             f"  energy optimum: E = {out['energy_optimum']['energy_J']:.4f} J at t_f = 8 s"]
+    for m, r in out["models"].items():
+        n = r["nominal"]
+        lines.append(f"  t_f model {m}: nominal TE {n['time_energy']:.3f} (E {n['energy_J']:.3f}"
+                     f" J, t_f {n['t_f_s']:.3f} s)")
+        for key in ("es", "nlp"):
+            x = r[key]
+            lines.append(f"    {x['label']:<6} TE {x['time_energy']:.3f} ({x['saving_pct_TE']:.2f}"
+                         f" %), E {x['energy_J']:.3f} J, t_f {x['t_f_s']:.3f} s")
+    emit(args, out, "\n".join(lines))
+    return 0

@@ -133,7 +133,8 @@ def _generation(pop, tb, evaluate):
 
 
 def run_ga_core(cost, seed: int = 0, population: int = 200, generations: int = 400,
-                islands: int = 1, workers: int = 1, progress=None) -> dict:
+                islands: int = 1, workers: int = 1, progress=None,
+                tol_fun: float = TOL_FUN) -> dict:
     """Minimize E over B within (2.15)-(2.16); returns the best B and the history."""
     random.seed(seed)
     rng = random.Random(seed)
@@ -163,9 +164,9 @@ def run_ga_core(cost, seed: int = 0, population: int = 200, generations: int = 4
             best_B_hist.append(list(best))
             if progress is not None:
                 progress(gen)
-            if gen > STALL_GENERATIONS:
+            if tol_fun > 0 and gen > STALL_GENERATIONS:
                 old = best_hist[-1 - STALL_GENERATIONS]
-                if (old - best_hist[-1]) <= TOL_FUN * abs(old):
+                if (old - best_hist[-1]) <= tol_fun * abs(old):
                     stop_reason = f"stall: best improved < TolFun over {STALL_GENERATIONS} gen."
                     break
     finally:
@@ -201,7 +202,7 @@ def run_ga(cost, args):
 
     r = run_ga_core(cost, seed=args.seed, population=args.population or 200,
                     generations=generations, islands=islands, workers=args.workers,
-                    progress=progress)
+                    progress=progress, tol_fun=TOL_FUN if args.tol_fun is None else args.tol_fun)
     bar.close()
     result = optimizer_result(
         args.method, cost, r["B"], r["evaluations"], r["wall_s"], args.seed,
@@ -210,7 +211,8 @@ def run_ga(cost, args):
         best_history_J=r["best_history"].tolist(),
         settings={"elite_fraction": ELITE_FRACTION, "crossover_probability": CX_PROB,
                   "eta_crossover": ETA_CX, "eta_mutation": ETA_MUT,
-                  "stall_generations": STALL_GENERATIONS, "tol_fun": TOL_FUN,
+                  "stall_generations": STALL_GENERATIONS,
+                  "tol_fun": TOL_FUN if args.tol_fun is None else args.tol_fun,
                   "migration_fraction": MIGRATION_FRACTION if islands > 1 else None,
                   "migration_interval": MIGRATION_INTERVAL if islands > 1 else None})
     gens = np.arange(1, r["generations"] + 1)

@@ -99,3 +99,31 @@ def test_optimize_nlp_small(capsys):
 def test_bad_es_design_is_one_line_and_exit_2(capsys, extra, needle):
     code, out, err = run(capsys, "energy", "optimize", "--method", "es", *extra)
     assert code == 2 and out == "" and err.count("\n") == 1 and needle in err
+
+
+def test_sensitivity_command(capsys, tmp_path):
+    code, out, _ = run(capsys, "energy", "sensitivity", "--method", "morris", "--samples", "4",
+                       "--json", "--out", str(tmp_path))
+    r = json.loads(out)
+    assert code == 0 and r["method"] == "morris" and "B_dominates_C" in r
+    assert (tmp_path / "sensitivity_morris_indices.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["energy", "sensitivity", "--method", "sobol", "--samples", "24"], "power of 2"),
+    (["energy", "sensitivity", "--c-range", "3,2"], "C range"),
+    (["energy", "sensitivity", "--c-range", "3"], "LO,HI"),
+])
+def test_sensitivity_bad_input(capsys, argv, needle):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and err.count("\n") == 1 and needle in err
+
+
+@pytest.mark.slow
+def test_time_energy_command(capsys, tmp_path):
+    code, out, _ = run(capsys, "energy", "time-energy", "--tf-model", "settle", "--json",
+                       "--out", str(tmp_path))
+    r = json.loads(out)
+    m = r["models"]["settle"]
+    assert code == 0 and m["nlp"]["time_energy"] < m["nominal"]["time_energy"]
+    assert m["es"]["time_energy"] < m["nominal"]["time_energy"]
