@@ -127,3 +127,21 @@ def test_time_energy_command(capsys, tmp_path):
     m = r["models"]["settle"]
     assert code == 0 and m["nlp"]["time_energy"] < m["nominal"]["time_energy"]
     assert m["es"]["time_energy"] < m["nominal"]["time_energy"]
+
+
+def test_ctrl_c_leaves_no_partial_output(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "armlab.cli", "energy", "optimize",
+                             "--method", "ga", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(6.0)  # imports, then inside the generations
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    assert not out.exists() or list(out.iterdir()) == []
