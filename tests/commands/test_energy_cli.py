@@ -1,0 +1,147 @@
+"""``armlab energy ...`` and ``armlab bench energy``: keys, files, one-line errors."""
+
+import json
+
+import pytest
+
+from armlab.cli import main
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_nominal_keys_and_switches(capsys, tmp_path):
+    code, out, _ = run(capsys, "energy", "nominal", "--json", "--out", str(tmp_path))
+    r = json.loads(out)
+    assert code == 0
+    for key in ("energy_J", "per_joint_J", "spring", "hand", "gravity_mps2", "dt_s", "t_f_s",
+                "limit_violations"):
+        assert key in r
+    assert r["spring"] is True and r["hand"] is False and r["t_f_s"] == 8.0
+    assert sum(r["per_joint_J"].values()) == pytest.approx(r["energy_J"], rel=1e-12)
+    assert (tmp_path / "torques.png").stat().st_size > 0
+    assert json.loads((tmp_path / "nominal.json").read_text())["energy_J"] == r["energy_J"]
+    code, out, _ = run(capsys, "energy", "nominal", "--no-spring", "--no-hand", "--json")
+    off = json.loads(out)
+    assert off["spring"] is False and off["energy_J"] > r["energy_J"]
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["energy", "nominal", "--N", "0"], "'0'"),
+    (["energy", "nominal", "--N", "-3"], "'-3'"),
+    (["energy", "nominal", "--dt", "0"], "'0'"),
+    (["energy", "nominal", "--dt", "-0.01"], "'-0.01'"),
+    (["energy", "nominal", "--B", "0.01,0.01"], "7 entries, got 2"),
+    (["energy", "nominal", "--B", "0.01,0.01,0.01,0.01,0.01,0.01,0.9"], "0.9"),
+    (["energy", "nominal", "--B", "0.001,0.01,0.01,0.01,0.01,0.01,0.01"], "0.001"),
+    (["energy", "optimize", "--method", "simplex"], "'simplex'"),
+    (["energy", "sensitivity", "--method", "fast"], "'fast'"),
+    (["energy", "time-energy", "--gamma", "-1"], "'-1'"),
+])
+def test_bad_input_is_one_line_and_exit_2(capsys, argv, needle):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("armlab: error:") and needle in err
+
+
+def test_bench_energy_keys(capsys):
+    code, out, _ = run(capsys, "bench", "energy", "--quick", "--json")
+    r = json.loads(out)
+    assert code == 0
+    for key in ("energy_eval_ms", "gradient_ms", "drake_loop_ms", "speedup_vs_drake_loop"):
+        assert r[key] > 0
+    assert r["speedup_vs_drake_loop"] == pytest.approx(r["drake_loop_ms"] / r["energy_eval_ms"])
+
+
+def test_optimize_es_keys_files_and_saving(capsys, tmp_path):
+    code, out, _ = run(capsys, "energy", "optimize", "--method", "es", "--json", "--out",
+                       str(tmp_path))
+    r = json.loads(out)
+    assert code == 0
+    for key in ("method", "B", "energy_J", "nominal_energy_J", "saving_pct", "evaluations",
+                "wall_s", "seed", "within_bounds"):
+        assert key in r
+    assert r["method"] == "es" and r["within_bounds"] and r["stopped_by"] == "stopping rule"
+    assert r["saving_pct"] > 10.0
+    for name in ("B", "energy", "paths", "torques"):
+        assert (tmp_path / f"optimize_es_{name}.png").stat().st_size > 0
+    saved = json.loads((tmp_path / "optimize_es.json").read_text())
+    assert saved["energy_J"] == r["energy_J"]
+
+
+@pytest.mark.parametrize("method", ["ga", "ga-islands"])
+def test_optimize_ga_small(capsys, method):
+    code, out, _ = run(capsys, "energy", "optimize", "--method", method, "--population", "20",
+                       "--generations", "3", "--seed", "1", "--json")
+    r = json.loads(out)
+    assert code == 0 and r["method"] == method and r["generations"] == 3
+    assert r["islands"] == (4 if method == "ga-islands" else 1)
+    assert r["energy_J"] <= r["nominal_energy_J"] + 5.0
+
+
+def test_optimize_nlp_small(capsys):
+    code, out, _ = run(capsys, "energy", "optimize", "--method", "nlp", "--starts", "1",
+                       "--no-spring", "--json")
+    r = json.loads(out)
+    assert code == 0 and r["spring"] is False and r["saving_pct"] > 0
+    assert r["limit_bounds"]["B_velocity_limit"][0] > r["limit_bounds"]["B_max"][0]
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--es-phases", "0,0,0,0,0,0,3.1416"], "phi[6]"),
+    (["--es-h", "1.5"], "0 < h < 1"),
+    (["--es-amplitude", "900"], "does not fit"),
+    (["--es-phases", "0,0"], "phi must have 7 entries"),
+])
+def test_bad_es_design_is_one_line_and_exit_2(capsys, extra, needle):
+    code, out, err = run(capsys, "energy", "optimize", "--method", "es", *extra)
+    assert code == 2 and out == "" and err.count("\n") == 1 and needle in err
+
+
+def test_sensitivity_command(capsys, tmp_path):
+    code, out, _ = run(capsys, "energy", "sensitivity", "--method", "morris", "--samples", "4",
+                       "--json", "--out", str(tmp_path))
+    r = json.loads(out)
+    assert code == 0 and r["method"] == "morris" and "B_dominates_C" in r
+    assert (tmp_path / "sensitivity_morris_indices.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["energy", "sensitivity", "--method", "sobol", "--samples", "24"], "power of 2"),
+    (["energy", "sensitivity", "--c-range", "3,2"], "C range"),
+    (["energy", "sensitivity", "--c-range", "3"], "LO,HI"),
+])
+def test_sensitivity_bad_input(capsys, argv, needle):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and err.count("\n") == 1 and needle in err
+
+
+@pytest.mark.slow
+def test_time_energy_command(capsys, tmp_path):
+    code, out, _ = run(capsys, "energy", "time-energy", "--tf-model", "settle", "--json",
+                       "--out", str(tmp_path))
+    r = json.loads(out)
+    m = r["models"]["settle"]
+    assert code == 0 and m["nlp"]["time_energy"] < m["nominal"]["time_energy"]
+    assert m["es"]["time_energy"] < m["nominal"]["time_energy"]
+
+
+def test_ctrl_c_leaves_no_partial_output(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "armlab.cli", "energy", "optimize",
+                             "--method", "ga", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(6.0)  # imports, then inside the generations
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    assert not out.exists() or list(out.iterdir()) == []
