@@ -27,7 +27,9 @@ class ArmChainFK:
 
     Args:
         arm: ``"right"`` or ``"left"``.
-        frame: name suffix of the end frame, e.g. ``"gripper"`` or ``"hand"``.
+        frame: name suffix of the end frame, e.g. ``"gripper"``, ``"hand"`` or an
+            inner link such as ``"lower_elbow"`` (then only the joints before it move
+            it; ``poses`` still takes all 7 columns).
     """
 
     def __init__(self, arm: str = "right", frame: str = "gripper"):
@@ -54,8 +56,23 @@ class ArmChainFK:
                 j.frame_on_child().GetFixedPoseInBodyFrame().inverse()))
             self._axes.append(np.asarray(j.revolute_axis(), dtype=float))
         end = plant.GetFrameByName(f"{arm}_{frame}")
-        self._X_L_E = _homogeneous(plant.CalcRelativeTransform(
-            context, joints[-1].child_body().body_frame(), end))
+        # A frame on an inner link (e.g. the elbow) moves with the joints up to that
+        # link only: keep the chain up to the joint whose child carries the frame.
+        children = [j.child_body().index() for j in joints]
+        parent_joint = {plant.get_joint(i).child_body().index(): plant.get_joint(i)
+                        for i in plant.GetJointIndices()}
+        body = end.body().index()
+        while body not in children and body != joints[0].parent_body().index():
+            if body not in parent_joint:
+                raise ValueError(f"{arm}_{frame} is not on the arm's chain")
+            body = parent_joint[body].parent_body().index()  # up through welds
+        self.num_joints = children.index(body) + 1 if body in children else 0
+        self._fixed_before = self._fixed_before[:self.num_joints]
+        self._fixed_after = self._fixed_after[:self.num_joints]
+        self._axes = self._axes[:self.num_joints]
+        last = joints[self.num_joints - 1].child_body() if self.num_joints else \
+            joints[0].parent_body()
+        self._X_L_E = _homogeneous(plant.CalcRelativeTransform(context, last.body_frame(), end))
         self.lower = plant.GetPositionLowerLimits()
         self.upper = plant.GetPositionUpperLimits()
 

@@ -7,7 +7,8 @@ from armlab.models.kinematics import ArmChainFK
 
 
 @pytest.mark.parametrize("arm", ["right", "left"])
-@pytest.mark.parametrize("frame", ["gripper", "hand", "wrist"])
+@pytest.mark.parametrize("frame", ["gripper", "hand", "wrist", "lower_forearm", "upper_forearm",
+                                   "lower_elbow", "upper_elbow", "lower_shoulder"])
 def test_batched_fk_matches_drake(arm, frame):
     fk = ArmChainFK(arm, frame)
     plant = fk.plant
