@@ -1,0 +1,221 @@
+"""The feedback-linearizing tracking law kappa of (3.72), exact on the 7-DOF arm.
+
+Errors (3.3)-(3.4): e1 = q_des - q, e2 = de1 + alpha e1, with diagonal positive alpha,
+beta (the seed's "positive definite matrices"; armlab takes a scalar or 7 values).
+The law (3.72) with h of (3.60),
+
+    tau = M (h + (beta + alpha) e2),
+    h = qdd_des - alpha^2 e1 + M^-1 C (qd_des + alpha e1 - e2) + M^-1 G,
+
+makes de2 = -beta e2 (3.73), i.e. the error dynamics (3.74)-(3.75). Since
+qd_des + alpha e1 - e2 = qd (the measured velocity), the law is identically
+
+    tau = M (qdd_des + (alpha + beta) de1 + beta alpha e1) + C(q, qd) qd + G(q),
+
+computed here in one Pinocchio RNEA call (plus the S1 spring term of G), which is
+exact with the Christoffel C of (2.7)-(2.8) and avoids forming M, C, and M^-1.
+:func:`kappa_literal` evaluates (3.60) and (3.72) as printed, with M, the Christoffel
+C and G as matrices, and the tests require the two to agree to round-off.
+
+:class:`FeedbackLinearizingController` samples its inputs every Ts (Baxter's 100 Hz)
+and holds the torque (zero-order hold); with a predictor
+(:mod:`armlab.controllers.predictor`) it acts on P(t) instead of the measured X(t),
+which is (3.7): U(t) = kappa(P(t)).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from armlab.errors import ArmlabInputError
+from armlab.models.spring import spring_gravity_term_scalar
+from armlab.validation import positive_float
+
+#: Default error-dynamics rates alpha = beta (1/s): see :mod:`armlab.controllers.gains`.
+DEFAULT_ALPHA = 5.0
+DEFAULT_BETA = 5.0
+
+
+@dataclass(frozen=True)
+class TrackingGains:
+    """Diagonal alpha, beta of (3.4) and (3.72), 1/s, one entry per joint."""
+
+    alpha: np.ndarray
+    beta: np.ndarray
+
+    @classmethod
+    def of(cls, alpha=DEFAULT_ALPHA, beta=DEFAULT_BETA, n: int = 7) -> "TrackingGains":
+        def vec(name, x):
+            arr = np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy() \
+                if np.ndim(x) == 0 else np.asarray(x, dtype=float)
+            if arr.shape != (n,) or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+                raise ArmlabInputError(f"{name} must be positive and finite ({n} values or "
+                                       f"one), got {x!r}")
+            return arr
+        return cls(vec("alpha", alpha), vec("beta", beta))
+
+    @property
+    def kp(self) -> np.ndarray:
+        """beta alpha: the stiffness of the error dynamics."""
+        return self.alpha * self.beta
+
+    @property
+    def kd(self) -> np.ndarray:
+        """alpha + beta: the damping of the error dynamics."""
+        return self.alpha + self.beta
+
+    def describe(self) -> dict:
+        return {"alpha": self.alpha.tolist(), "beta": self.beta.tolist()}
+
+
+def error_states(q, v, q_des, v_des, alpha):
+    """(e1, e2) of (3.3)-(3.4)."""
+    e1 = q_des - q
+    return e1, (v_des - v) + alpha * e1
+
+
+class KappaLaw:
+    """kappa of (3.72) on a model, fast: one RNEA call, Pinocchio used directly.
+
+    Args:
+        dyn: :class:`armlab.models.dynamics.ArmDynamics` (one arm, Pinocchio order equal
+            to armlab's); the controller's model, which may differ from the plant's.
+        gains: :class:`TrackingGains`.
+    """
+
+    def __init__(self, dyn, gains: TrackingGains):
+        if not dyn._identity:
+            raise ArmlabInputError("the fast kappa needs a one-arm model (joint order identity)")
+        self.dyn = dyn
+        self.gains = gains
+        self._model, self._data = dyn.model, dyn.data
+        self._spring = dyn.options.spring
+        self._s1 = int(dyn._s1[0])
+        self._damping = dyn.damping if dyn.options.damping else None
+        self._kp, self._kd = gains.kp, gains.kd
+
+    def __call__(self, q, v, q_des, v_des, a_des) -> np.ndarray:
+        a_ref = a_des + self._kd * (v_des - v) + self._kp * (q_des - q)
+        tau = pin.rnea(self._model, self._data, q, v, a_ref).copy()
+        if self._spring is not None:
+            tau[self._s1] += spring_gravity_term_scalar(float(q[self._s1]), self._spring)
+        if self._damping is not None:
+            tau += self._damping * v
+        return tau
+
+
+def kappa_literal(dyn, gains: TrackingGains, q, v, q_des, v_des, a_des) -> np.ndarray:
+    """(3.72) as printed: M (h + (beta + alpha) e2) with h of (3.60), matrices formed."""
+    alpha, beta = np.diag(gains.alpha), np.diag(gains.beta)
+    e1, e2 = error_states(q, v, q_des, v_des, gains.alpha)
+    M = dyn.mass_matrix(q)
+    C = dyn.coriolis_matrix(q, v)
+    G = dyn.gravity(q)
+    Minv = np.linalg.inv(M)
+    h = a_des - alpha @ alpha @ e1 + Minv @ C @ (v_des + alpha @ e1 - e2) + Minv @ G
+    tau = M @ (h + (beta + alpha) @ e2)
+    if dyn.options.damping:
+        tau = tau + dyn.damping * v
+    return tau
+
+
+class FeedbackLinearizingController(LeafSystem):
+    """kappa (3.72) sampled every ``period`` with a zero-order hold; optional predictor.
+
+    Every period, at t_k, it reads the measured state X(t_k) and the desired sample
+    (q_des, qd_des, qdd_des), forms the state the law acts on (X itself, or the
+    predictor's P(t_k) when a predictor is given) and holds tau_k = kappa(...) until
+    t_{k+1}. With a predictor, connect ``desired`` to a source that runs D ahead
+    (:class:`DesiredTrajectorySource` with ``preview = D``): the torque computed at t
+    acts at t + D, on the predicted state, against the desired path at t + D.
+
+    Ports:
+        state (input, 14): measured [q; qd].
+        desired (input, 21): [q_des; qd_des; qdd_des] at the time the torque will act.
+        commanded_torque (output, 7): tau_k, held.
+        prediction (output, 14): the state the law acted on at t_k (P(t_k), or X(t_k)
+            without a predictor), held.
+
+    Args:
+        law: :class:`KappaLaw` (the controller's model and gains).
+        period: Ts, s.
+        initial_torque: what the controller is taken to have sent before t = 0 (the
+            contents of the delay line; default zeros).
+        predictor: None, or an object of :mod:`armlab.controllers.predictor`.
+        initial_state: X(0), needed by a predictor to fill its history (3.9).
+    """
+
+    def __init__(self, law: KappaLaw, period: float, initial_torque=None, predictor=None,
+                 initial_state=None):
+        super().__init__()
+        self._law = law
+        self._period = positive_float("period", period)
+        self._predictor = predictor
+        n = law.dyn.n
+        tau0 = np.zeros(n) if initial_torque is None else np.asarray(initial_torque, float)
+        self._state_in = self.DeclareVectorInputPort("state", 2 * n)
+        self._desired_in = self.DeclareVectorInputPort("desired", 3 * n)
+        self._tau = self.DeclareDiscreteState(BasicVector(tau0))
+        x0 = np.zeros(2 * n) if initial_state is None else np.asarray(initial_state, float)
+        self._pred = self.DeclareDiscreteState(BasicVector(x0))
+        self._groups = [self._tau, self._pred]
+        if predictor is not None:
+            if initial_state is None:
+                raise ArmlabInputError("a predictor needs the initial state X(0) (3.9)")
+            self._scheme = self.DeclareDiscreteState(
+                BasicVector(predictor.initial_state(x0, tau0)))
+            self._groups.append(self._scheme)
+        self.DeclareStateOutputPort("commanded_torque", self._tau)
+        self.DeclareStateOutputPort("prediction", self._pred)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self._n = n
+
+    @property
+    def period(self) -> float:
+        return self._period
+
+    @property
+    def predictor(self):
+        return self._predictor
+
+    def _update(self, context, discrete_state):
+        x = self._state_in.Eval(context)
+        d = self._desired_in.Eval(context)
+        n = self._n
+        if self._predictor is not None:
+            tau_prev = context.get_discrete_state(self._tau).value()
+            s = context.get_discrete_state(self._scheme).get_value().copy()
+            p = self._predictor.step(s, x, tau_prev)
+            discrete_state.get_mutable_vector(self._scheme).SetFromVector(s)
+        else:
+            p = x
+        tau = self._law(p[:n], p[n:], d[:n], d[n:2 * n], d[2 * n:])
+        discrete_state.get_mutable_vector(self._tau).SetFromVector(tau)
+        discrete_state.get_mutable_vector(self._pred).SetFromVector(p)
+
+
+class DesiredTrajectorySource(LeafSystem):
+    """[q_des; qd_des; qdd_des] at t + ``preview`` (the path of Assumption 1).
+
+    With ``preview = D`` the torque computed at t is aimed at the desired state at
+    t + D, when it will act; ``preview = 0`` is the plain (uncompensated) law.
+    """
+
+    def __init__(self, path, preview: float = 0.0):
+        super().__init__()
+        if not isinstance(preview, (int, float)) or not math.isfinite(preview) or preview < 0:
+            raise ArmlabInputError(f"preview must be a finite number >= 0 s, got {preview!r}")
+        self._path = path
+        self._preview = float(preview)
+        n = path.start.size
+        self.DeclareVectorOutputPort("desired", BasicVector(3 * n), self._calc,
+                                     prerequisites_of_calc={self.time_ticket()})
+
+    def _calc(self, context, output):
+        s = self._path.sample(context.get_time() + self._preview)
+        output.SetFromVector(np.concatenate([s.q, s.v, s.a]))

@@ -1,0 +1,276 @@
+"""Numerical predictors of P(t) = X(t + D), (3.8)/(3.11), for the sampled arm.
+
+The controller runs every Ts and the delay is D = N Ts, so the inputs that act on the
+arm over [t_k, t_k + D) are the N torques already sent, U_{k-N} ... U_{k-1}, each held
+for one period. Two schemes, chosen by name (:func:`make_predictor`):
+
+* ``"rollout"`` (:class:`RolloutPredictor`): integrate the model from the measured
+  X(t_k) over the buffer of sent inputs, N periods, ``substeps`` steps of a chosen
+  method per period. Cost O(N) model evaluations per control step.
+* ``"integral"`` (:class:`IntegralPredictor`): (3.8) itself, evaluated recursively:
+
+      P(t_k) = X(t_k) + int_{t_k - D}^{t_k} f(P(theta), U(theta)) dtheta
+             = X(t_k) + sum_{j = k-N}^{k-1} I_j,
+
+  where I_j is the integral of f(P(theta), U_j) over one period, starting from the
+  past prediction P(t_j) (P(theta) obeys dP/dtheta = f(P, U) there, (3.17) and
+  (3.35)). A window of the last N increments and their running sum make a step O(1):
+  one new increment (one step of ``method`` from P(t_{k-1}) under U_{k-1}) enters and
+  the oldest leaves. The initial window over theta in [-D, 0] is (3.9): a roll-out
+  from X(0) through the initial contents of the delay line.
+
+Both work on the controller's model (an :class:`armlab.models.dynamics.ArmDynamics`,
+exact or perturbed) and call Pinocchio's ABA directly, with the S1 spring added as a
+scalar: about 5 us per model evaluation from Python.
+
+State lives in the Drake context (the controller's discrete state), as a flat vector
+whose layout each predictor defines; ``step(s, x, u_last)`` updates it in place and
+returns P.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from armlab.errors import ArmlabInputError
+from armlab.models.spring import spring_gravity_term_scalar
+from armlab.validation import positive_float, positive_int
+
+PREDICTORS = ("none", "rollout", "integral")
+METHODS = ("euler", "symplectic_euler", "heun", "midpoint", "rk4")
+#: Defaults chosen by the step-size study (README, ``armlab delay study``).
+DEFAULT_ROLLOUT_METHOD = "heun"
+DEFAULT_ROLLOUT_SUBSTEPS = 1
+DEFAULT_INTEGRAL_METHOD = "rk4"
+
+
+class ArmModel:
+    """f(X, U) of (3.1) for one arm, the fast way (Pinocchio ABA + scalar spring)."""
+
+    def __init__(self, dyn):
+        if not dyn._identity:
+            raise ArmlabInputError("the predictor needs a one-arm model (joint order identity)")
+        self.dyn = dyn
+        self.n = dyn.n
+        self._model, self._data = dyn.model, dyn.data
+        self._spring = dyn.options.spring
+        self._s1 = int(dyn._s1[0])
+        self._damping = dyn.damping if dyn.options.damping else None
+
+    def accel(self, q, v, tau) -> np.ndarray:
+        """qdd = M^-1 (tau - C qd - G) (+ damping), a fresh array."""
+        if self._spring is not None or self._damping is not None:
+            tau = tau.copy()
+            if self._spring is not None:
+                tau[self._s1] -= spring_gravity_term_scalar(float(q[self._s1]), self._spring)
+            if self._damping is not None:
+                tau -= self._damping * v
+        return pin.aba(self._model, self._data, q, v, tau)
+
+
+def integrate_period(model: ArmModel, q, v, tau, h: float, substeps: int, method: str):
+    """(q, v) after ``substeps`` steps of ``method`` of size h / substeps, tau held."""
+    dt = h / substeps
+    acc = model.accel
+    if method == "symplectic_euler":
+        for _ in range(substeps):
+            v = v + dt * acc(q, v, tau)
+            q = q + dt * v
+    elif method == "euler":
+        for _ in range(substeps):
+            a = acc(q, v, tau)
+            q = q + dt * v
+            v = v + dt * a
+    elif method == "heun":
+        half = 0.5 * dt
+        for _ in range(substeps):
+            a1 = acc(q, v, tau)
+            v1 = v + dt * a1
+            a2 = acc(q + dt * v, v1, tau)
+            q = q + half * (v + v1)
+            v = v + half * (a1 + a2)
+    elif method == "midpoint":
+        half = 0.5 * dt
+        for _ in range(substeps):
+            a1 = acc(q, v, tau)
+            vm = v + half * a1
+            a2 = acc(q + half * v, vm, tau)
+            q = q + dt * vm
+            v = v + dt * a2
+    elif method == "rk4":
+        half, sixth = 0.5 * dt, dt / 6.0
+        for _ in range(substeps):
+            k1v = acc(q, v, tau)
+            v2 = v + half * k1v
+            k2v = acc(q + half * v, v2, tau)
+            v3 = v + half * k2v
+            k3v = acc(q + half * v2, v3, tau)
+            v4 = v + dt * k3v
+            k4v = acc(q + dt * v3, v4, tau)
+            q = q + sixth * (v + 2.0 * (v2 + v3) + v4)
+            v = v + sixth * (k1v + 2.0 * (k2v + k3v) + k4v)
+    else:
+        raise ArmlabInputError(f"unknown integration method {method!r}; choose from {METHODS}")
+    return q, v
+
+
+def _check_method(method: str) -> str:
+    if method not in METHODS:
+        raise ArmlabInputError(f"unknown integration method {method!r}; choose from "
+                               f"{', '.join(METHODS)}")
+    return method
+
+
+class RolloutPredictor:
+    """Forward roll-out of the model from X(t_k) over the N inputs already sent.
+
+    State layout: the ring of the last N sent torques, oldest first, (N * n,).
+
+    Args:
+        dyn: the predictor's model (ArmDynamics).
+        period: Ts, s.
+        steps: N = D / Ts (the delay the predictor assumes, in periods).
+        substeps: integration steps per period.
+        method: one of :data:`METHODS`.
+    """
+
+    name = "rollout"
+
+    def __init__(self, dyn, period: float, steps: int, substeps: int = DEFAULT_ROLLOUT_SUBSTEPS,
+                 method: str = DEFAULT_ROLLOUT_METHOD):
+        self.model = ArmModel(dyn)
+        self.period = positive_float("period", period)
+        self.steps = positive_int("predictor steps", steps)
+        self.substeps = positive_int("substeps", substeps)
+        self.method = _check_method(method)
+        self.n = self.model.n
+
+    def describe(self) -> dict:
+        return {"predictor": self.name, "method": self.method, "substeps": self.substeps,
+                "assumed_delay_steps": self.steps, "period_s": self.period}
+
+    def initial_state(self, x0, u_init) -> np.ndarray:
+        """The line before t = 0 holds ``u_init`` in every slot."""
+        return np.tile(np.asarray(u_init, float), self.steps)
+
+    def inputs(self, s) -> np.ndarray:
+        return s.reshape(self.steps, self.n)
+
+    def step(self, s, x, u_last) -> np.ndarray:
+        """Push the torque sent last period, then roll out N periods from x."""
+        n = self.n
+        s[:-n] = s[n:]
+        s[-n:] = u_last
+        return self.predict(x, s.reshape(self.steps, n))
+
+    def predict(self, x, inputs) -> np.ndarray:
+        """X after the input sequence (N, n), each held for one period, from x."""
+        n = self.n
+        q, v = x[:n].copy(), x[n:].copy()
+        h, m, sub, meth = self.period, self.model, self.substeps, self.method
+        for tau in inputs:
+            q, v = integrate_period(m, q, v, tau, h, sub, meth)
+        return np.concatenate([q, v])
+
+
+class IntegralPredictor:
+    """(3.8) evaluated recursively over a sliding window of N increments, O(1) a step.
+
+    State layout: [increments ring (N * 2n), running sum (2n), last prediction (2n),
+    ring head (1), steps since the last exact re-summation (1)].
+
+    Args:
+        dyn: the predictor's model (ArmDynamics).
+        period: Ts, s.
+        steps: N = D / Ts.
+        method: one-period quadrature of f along P(theta) (one of :data:`METHODS`).
+        substeps: steps of ``method`` per period (default 1).
+    """
+
+    name = "integral"
+
+    def __init__(self, dyn, period: float, steps: int, method: str = DEFAULT_INTEGRAL_METHOD,
+                 substeps: int = 1):
+        self.model = ArmModel(dyn)
+        self.period = positive_float("period", period)
+        self.steps = positive_int("predictor steps", steps)
+        self.substeps = positive_int("substeps", substeps)
+        self.method = _check_method(method)
+        self.n = self.model.n
+        m = 2 * self.n
+        N = self.steps
+        self._ring = slice(0, N * m)
+        self._sum = slice(N * m, N * m + m)
+        self._last = slice(N * m + m, N * m + 2 * m)
+        self._head = N * m + 2 * m
+        self._age = self._head + 1
+        self.size = self._age + 1
+
+    def describe(self) -> dict:
+        return {"predictor": self.name, "method": self.method, "substeps": self.substeps,
+                "assumed_delay_steps": self.steps, "period_s": self.period}
+
+    def _increment(self, p, tau) -> np.ndarray:
+        n = self.n
+        q, v = integrate_period(self.model, p[:n], p[n:], tau, self.period, self.substeps,
+                                self.method)
+        return np.concatenate([q - p[:n], v - p[n:]])
+
+    def initial_state(self, x0, u_init) -> np.ndarray:
+        """(3.9): P(theta) on [-D, 0] rolled out from P(-D) = X(0) through the initial
+        contents of the line, ``u_init``.
+
+        The window is left one increment short (I_{-N} ... I_{-2}, behind a zero slot
+        that the first step drops), with P(-Ts) as the last prediction: the first step
+        then adds I_{-1} under the torque the controller holds before t = 0 like any
+        other step, and P(0) = X(0) + I_{-N} + ... + I_{-1}.
+        """
+        x0 = np.asarray(x0, float)
+        u_init = np.asarray(u_init, float)
+        m, N = 2 * self.n, self.steps
+        s = np.zeros(self.size)
+        ring = s[self._ring].reshape(N, m)
+        p = x0.copy()
+        for j in range(1, N):
+            ring[j] = self._increment(p, u_init)
+            p = p + ring[j]
+        s[self._sum] = ring.sum(axis=0)
+        s[self._last] = x0 + s[self._sum]
+        s[self._head] = 0.0
+        s[self._age] = 0.0
+        return s
+
+    def step(self, s, x, u_last) -> np.ndarray:
+        """Add the increment from the last prediction under U_{k-1}; drop the oldest."""
+        m, N = 2 * self.n, self.steps
+        ring = s[self._ring].reshape(N, m)
+        head = int(s[self._head])
+        new = self._increment(s[self._last], u_last)
+        total = s[self._sum]
+        total += new - ring[head]
+        ring[head] = new
+        head = (head + 1) % N
+        s[self._head] = head
+        s[self._age] += 1
+        if s[self._age] >= N:  # re-sum once a window: no round-off drift, O(1) amortized
+            total[:] = ring.sum(axis=0)
+            s[self._age] = 0.0
+        p = x + total
+        s[self._last] = p
+        return p
+
+
+def make_predictor(name: str, dyn, period: float, steps: int, method: str | None = None,
+                   substeps: int | None = None):
+    """A predictor by name (:data:`PREDICTORS`); ``"none"`` gives None."""
+    if name not in PREDICTORS:
+        raise ArmlabInputError(f"unknown predictor {name!r}; choose from {', '.join(PREDICTORS)}")
+    if name == "none":
+        return None
+    if name == "rollout":
+        return RolloutPredictor(dyn, period, steps,
+                                substeps=substeps or DEFAULT_ROLLOUT_SUBSTEPS,
+                                method=method or DEFAULT_ROLLOUT_METHOD)
+    return IntegralPredictor(dyn, period, steps, method=method or DEFAULT_INTEGRAL_METHOD,
+                             substeps=substeps or 1)

@@ -1,0 +1,231 @@
+"""The desired path of Chapter 3: a 6 s pick-and-place motion over an obstacle.
+
+The seed shows the task (Figs. 3.1-3.2, 3.5) but gives no numbers, so this is our
+choice, made on task grounds and checked by forward kinematics:
+
+* The right arm picks an object from a table at A = (0.75, -0.55, -0.05) m and
+  places it at B = (0.75, 0.05, -0.05) m (base frame, gripper pointing down), 0.6 m
+  apart; the table top is at z = -0.10 m.
+* A 0.30 x 0.20 x 0.25 m block stands between them on the table
+  (:data:`OBSTACLE_MIN`/:data:`OBSTACLE_MAX`), so the gripper must rise, pass over it,
+  and come down.
+* Five joint-space waypoints (pick, above A, over the block, above B, place) were
+  found once by inverse kinematics (:func:`solve_waypoints`, least squares on
+  :class:`armlab.models.kinematics.ArmChainFK` with the gripper's z axis down and a
+  pull towards Baxter's "neutral" posture, joints kept 0.2 rad inside their limits)
+  and are stored below, rounded to 1e-4 rad, so that the path does not change with a
+  SciPy release. ``python -m armlab.diagrams.pick_place_path`` recomputes them.
+* The path is a clamped quintic B-spline (Drake ``BsplineTrajectory``, order 6, uniform
+  knots on [0, 6] s). Its first and last three control points are the pick and place
+  poses, so it starts and ends at rest with zero acceleration; the three interior
+  control points are solved (a 3 x 3 linear system per joint) so that it passes
+  through the three via poses at t = 1.5, 3.0, 4.5 s. q_des is C^4 and q_des, its
+  velocity and acceleration are bounded (Assumption 1). Between waypoints the arm is
+  wherever the spline takes it, so clearance is checked along the whole path:
+  :func:`obstacle_clearance` samples every link of the arm by FK.
+
+Before t = 0 and after t = T the path holds its end poses with zero velocity and
+acceleration.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import BsplineBasis, KnotVectorType
+from pydrake.trajectories import BsplineTrajectory
+
+from armlab.validation import positive_float
+
+#: Pick and place points of the gripper endpoint, base frame, m.
+PICK_POINT = np.array([0.75, -0.55, -0.05])
+PLACE_POINT = np.array([0.75, 0.05, -0.05])
+#: Gripper heights (base-frame z) above the pick/place points and over the block, m.
+LIFT_Z = 0.25
+OVER_Z = 0.35
+#: The block on the table (axis-aligned box, base frame), m.
+OBSTACLE_MIN = np.array([0.60, -0.35, -0.10])
+OBSTACLE_MAX = np.array([0.90, -0.15, 0.15])
+#: Radius of the arm's links used in the clearance check, m: the lower forearm and
+#: wrist collision cylinders of the manufacturer's URDF are 0.06-0.07 m wide.
+LINK_RADIUS = 0.07
+#: Yaw of the gripper's x axis at pick and place, rad: the object is put down turned
+#: by 90 degrees about the vertical, which makes the wrist roll W2 take part.
+PICK_YAW = math.radians(160.0)
+PLACE_YAW = math.radians(250.0)
+#: Times at which the path passes the five waypoints, s.
+WAYPOINT_TIMES = (0.0, 1.5, 3.0, 4.5, 6.0)
+#: Nominal posture the IK is pulled towards (Baxter's "neutral" pose), rad.
+NEUTRAL_POSTURE = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
+#: Duration of the motion, s.
+DURATION = 6.0
+
+#: Waypoints S0...W2 (rad): pick, above A, over the block, above B, place; output of
+#: :func:`solve_waypoints` rounded to 1e-4.
+WAYPOINTS = np.array([
+    [0.3505, -0.2392, 0.0716, 0.8240, -0.0808, 0.9903, -0.0241],
+    [0.2926, -0.7360, 0.1833, 0.9625, -0.1378, 1.3565, -0.3791],
+    [0.5733, -0.9796, 0.3810, 1.1574, -0.2068, 1.4330, -0.2950],
+    [1.0329, -0.6934, 0.3625, 0.9200, -0.2767, 1.3845, -0.2883],
+    [1.0797, -0.2049, 0.2948, 0.7891, -0.3400, 1.0205, -0.6765],
+])
+
+#: Frames along the chain whose connecting segments stand for the arm's links.
+CHAIN_FRAMES = ("upper_shoulder", "lower_shoulder", "upper_elbow", "lower_elbow",
+                "upper_forearm", "lower_forearm", "wrist", "hand", "gripper")
+
+
+def waypoint_targets() -> list[tuple[np.ndarray, float]]:
+    """Gripper (position, yaw) the five waypoints are solved for; yaw turns evenly."""
+    def at(p, z):
+        return np.array([p[0], p[1], z])
+
+    over = at(0.5 * (PICK_POINT + PLACE_POINT), OVER_Z)
+    points = [PICK_POINT, at(PICK_POINT, LIFT_Z), over, at(PLACE_POINT, LIFT_Z), PLACE_POINT]
+    yaws = np.linspace(PICK_YAW, PLACE_YAW, len(points))
+    return list(zip(points, yaws))
+
+
+def solve_waypoints(arm: str = "right") -> np.ndarray:
+    """Inverse kinematics of :func:`waypoint_targets` (gripper down), as stored above."""
+    from scipy.optimize import least_squares
+
+    from armlab.models.kinematics import ArmChainFK
+
+    fk = ArmChainFK(arm, "gripper")
+    lo, hi = fk.lower + 0.2, fk.upper - 0.2
+    down = np.array([0.0, 0.0, -1.0])
+    out = []
+    for p, yaw in waypoint_targets():
+        x_axis = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+
+        def residual(q, p=p, x_axis=x_axis):
+            X = fk.poses(q[None])[0]
+            return np.concatenate([X[:3, 3] - p, 0.3 * (X[:3, 2] - down),
+                                   0.3 * (X[:3, 0] - x_axis), 0.03 * (q - NEUTRAL_POSTURE)])
+
+        sol = least_squares(residual, np.clip(NEUTRAL_POSTURE, lo, hi), bounds=(lo, hi))
+        out.append(sol.x)
+    return np.array(out)
+
+
+@dataclass(frozen=True)
+class DesiredSample:
+    """q_des, its velocity and acceleration at one time."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+
+class PickPlacePath:
+    """The desired joint path q_des(t) (Assumption 1), a Drake BsplineTrajectory.
+
+    Args:
+        waypoints: (k, 7) joint waypoints (default :data:`WAYPOINTS`).
+        duration: length of the motion, s.
+        waypoint_times: when the path passes them (default :data:`WAYPOINT_TIMES`
+            scaled to ``duration``; evenly spaced for other waypoints).
+    """
+
+    def __init__(self, waypoints=None, duration: float = DURATION, waypoint_times=None):
+        self.duration = positive_float("duration", duration)
+        if waypoints is None:
+            waypoints = WAYPOINTS
+            if waypoint_times is None:
+                waypoint_times = np.asarray(WAYPOINT_TIMES) * (self.duration / DURATION)
+        W = np.asarray(waypoints, dtype=float)
+        if W.ndim != 2 or W.shape[1] != 7 or W.shape[0] < 2:
+            raise ValueError(f"waypoints must be (k, 7) with k >= 2, got {W.shape}")
+        k = W.shape[0]
+        times = (np.linspace(0.0, self.duration, k) if waypoint_times is None
+                 else np.asarray(waypoint_times, float))
+        if times.shape != (k,) or times[0] != 0.0 or abs(times[-1] - self.duration) > 1e-12 \
+                or np.any(np.diff(times) <= 0):
+            raise ValueError("waypoint times must rise from 0 to the duration, one per waypoint")
+        order = 6
+        basis = BsplineBasis(order, k + 4, KnotVectorType.kClampedUniform, 0.0, self.duration)
+        # Ends tripled (rest, zero acceleration); the k - 2 interior control points are
+        # solved so that the curve passes through the interior waypoints at their times.
+        control = np.vstack([W[:1], W[:1], W[:1], np.zeros((k - 2, 7)), W[-1:], W[-1:],
+                             W[-1:]])
+        if k > 2:
+            N = np.array([[basis.EvaluateBasisFunctionI(j, float(t)) for j in range(k + 4)]
+                          for t in times[1:-1]])
+            fixed = np.r_[0, 1, 2, k + 1, k + 2, k + 3]
+            free = np.arange(3, k + 1)
+            rhs = W[1:-1] - N[:, fixed] @ control[fixed]
+            control[free] = np.linalg.solve(N[:, free], rhs)
+        self.waypoints = W.copy()
+        self.waypoint_times = times
+        self.trajectory = BsplineTrajectory(basis, [c.reshape(7, 1) for c in control])
+        self._d1 = self.trajectory.MakeDerivative(1)
+        self._d2 = self.trajectory.MakeDerivative(2)
+        self.start = W[0].copy()
+        self.end = W[-1].copy()
+        self._zero = np.zeros(7)
+
+    def q(self, t: float) -> np.ndarray:
+        t = min(max(t, 0.0), self.duration)
+        return self.trajectory.value(t)[:, 0]
+
+    def sample(self, t: float) -> DesiredSample:
+        """(q_des, qd_des, qdd_des) at ``t``, holding the end poses outside [0, T]."""
+        if t <= 0.0:
+            return DesiredSample(self.start.copy(), self._zero.copy(), self._zero.copy())
+        if t >= self.duration:
+            return DesiredSample(self.end.copy(), self._zero.copy(), self._zero.copy())
+        return DesiredSample(self.trajectory.value(t)[:, 0], self._d1.value(t)[:, 0],
+                             self._d2.value(t)[:, 0])
+
+    def sample_many(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(N, 7) arrays of q_des, qd_des, qdd_des at ``times``."""
+        s = [self.sample(float(t)) for t in np.asarray(times, float)]
+        return (np.array([x.q for x in s]), np.array([x.v for x in s]),
+                np.array([x.a for x in s]))
+
+    def bounds(self, samples: int = 6001) -> dict:
+        """Largest |q_des - limits|, |qd_des|, |qdd_des| over a dense grid."""
+        t = np.linspace(0.0, self.duration, samples)
+        q, v, a = self.sample_many(t)
+        return {"max_abs_velocity_rad_s": np.abs(v).max(axis=0),
+                "max_abs_acceleration_rad_s2": np.abs(a).max(axis=0),
+                "min_q_rad": q.min(axis=0), "max_q_rad": q.max(axis=0)}
+
+
+def _box_distance(points: np.ndarray) -> np.ndarray:
+    """Euclidean distance from points (N, 3) to the obstacle box (0 inside)."""
+    d = np.maximum(np.maximum(OBSTACLE_MIN - points, points - OBSTACLE_MAX), 0.0)
+    return np.linalg.norm(d, axis=1)
+
+
+def obstacle_clearance(Q, arm: str = "right", per_segment: int = 8) -> np.ndarray:
+    """Clearance (m) between the arm's links and the block for configurations Q (N, 7).
+
+    Each link is the segment between successive frames of :data:`CHAIN_FRAMES`, taken
+    as a capsule of radius :data:`LINK_RADIUS`; the clearance is the smallest distance
+    from ``per_segment`` points on every segment to the box, minus the radius.
+    """
+    from armlab.models.kinematics import ArmChainFK
+
+    Q = np.atleast_2d(np.asarray(Q, float))
+    frames = [ArmChainFK(arm, f).positions(Q) for f in CHAIN_FRAMES]
+    s = np.linspace(0.0, 1.0, per_segment)
+    best = np.full(Q.shape[0], math.inf)
+    for a, b in zip(frames, frames[1:]):
+        for u in s:
+            best = np.minimum(best, _box_distance((1 - u) * a + u * b))
+    return best - LINK_RADIUS
+
+
+def gripper_positions(Q, arm: str = "right") -> np.ndarray:
+    from armlab.models.kinematics import ArmChainFK
+
+    return ArmChainFK(arm, "gripper").positions(np.atleast_2d(Q))
+
+
+if __name__ == "__main__":
+    np.set_printoptions(precision=4, suppress=True)
+    print(repr(np.round(solve_waypoints(), 4)))
