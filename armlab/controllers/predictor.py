@@ -34,15 +34,35 @@ import numpy as np
 import pinocchio as pin
 
 from armlab.errors import ArmlabInputError
-from armlab.models.spring import spring_gravity_term_scalar
 from armlab.validation import positive_float, positive_int
 
 PREDICTORS = ("none", "rollout", "integral")
-METHODS = ("euler", "symplectic_euler", "heun", "midpoint", "rk4")
+METHODS = ("euler", "symplectic_euler", "heun", "midpoint", "rk4", "heun2")
 #: Defaults chosen by the step-size study (README, ``armlab delay study``).
-DEFAULT_ROLLOUT_METHOD = "heun"
+DEFAULT_ROLLOUT_METHOD = "heun2"
 DEFAULT_ROLLOUT_SUBSTEPS = 1
 DEFAULT_INTEGRAL_METHOD = "rk4"
+
+
+def spring_term_function(params):
+    """The S1 spring's share of G_2 as a closure of one float, constants folded
+    (the formula of :func:`armlab.models.spring.spring_gravity_term_scalar`, which the
+    tests require it to equal)."""
+    import math
+
+    if params is None:
+        return None
+    c0, sign = 0.5 * math.pi, float(params.psi_sign)
+    a2b2, two_ab = params.a * params.a + params.b * params.b, 2.0 * params.a * params.b
+    k, x0 = -params.psi_sign * params.k_eq * params.a * params.b, params.x0
+    cos, sin, sqrt = math.cos, math.sin, math.sqrt
+
+    def term(q2: float) -> float:
+        th = c0 + sign * q2
+        length = sqrt(a2b2 - two_ab * cos(th))
+        return k * (x0 - length) * sin(th) / length
+
+    return term
 
 
 class ArmModel:
@@ -54,7 +74,7 @@ class ArmModel:
         self.dyn = dyn
         self.n = dyn.n
         self._model, self._data = dyn.model, dyn.data
-        self._spring = dyn.options.spring
+        self._spring = spring_term_function(dyn.options.spring)
         self._s1 = int(dyn._s1[0])
         self._damping = dyn.damping if dyn.options.damping else None
 
@@ -63,10 +83,36 @@ class ArmModel:
         if self._spring is not None or self._damping is not None:
             tau = tau.copy()
             if self._spring is not None:
-                tau[self._s1] -= spring_gravity_term_scalar(float(q[self._s1]), self._spring)
+                tau[self._s1] -= self._spring(float(q[self._s1]))
             if self._damping is not None:
                 tau -= self._damping * v
         return pin.aba(self._model, self._data, q, v, tau)
+
+    def rollout_heun2(self, q, v, seq, h: float):
+        """:func:`heun_two_periods` over pairs of ``seq`` (even length), inlined: the
+        hot loop of the default roll-out, about one model evaluation per period."""
+        if self._damping is not None:
+            for j in range(0, seq.shape[0], 2):
+                q, v = heun_two_periods(self, q, v, seq[j], seq[j + 1], h)
+            return q, v
+        aba, model, data = pin.aba, self._model, self._data
+        spring, s1 = self._spring, self._s1
+        two_h, c1, c2 = 2.0 * h, 1.5 * h * h, 0.5 * h * h
+        buf = np.empty(self.n)
+        for j in range(0, seq.shape[0], 2):
+            buf[:] = seq[j]
+            if spring is not None:
+                buf[s1] -= spring(float(q[s1]))
+            a1 = aba(model, data, q, v, buf)
+            qe = q + two_h * v
+            ve = v + two_h * a1
+            buf[:] = seq[j + 1]
+            if spring is not None:
+                buf[s1] -= spring(float(qe[s1]))
+            a2 = aba(model, data, qe, ve, buf)
+            q = qe + c1 * a1 + c2 * a2
+            v = v + h * (a1 + a2)
+        return q, v
 
 
 def integrate_period(model: ArmModel, q, v, tau, h: float, substeps: int, method: str):
@@ -110,9 +156,32 @@ def integrate_period(model: ArmModel, q, v, tau, h: float, substeps: int, method
             k4v = acc(q + dt * v3, v4, tau)
             q = q + sixth * (v + 2.0 * (v2 + v3) + v4)
             v = v + sixth * (k1v + 2.0 * (k2v + k3v) + k4v)
+    elif method == "heun2":
+        raise ArmlabInputError("heun2 spans two periods: it is a roll-out method only")
     else:
         raise ArmlabInputError(f"unknown integration method {method!r}; choose from {METHODS}")
     return q, v
+
+
+def heun_two_periods(model: ArmModel, q, v, tau_a, tau_b, h: float):
+    """One two-stage step over two periods, each stage with the torque held in its
+    own period (a ZOH-aware explicit trapezoid):
+
+        a1 = a(q, v, tau_a),  a2 = a(q + 2h v, v + 2h a1, tau_b),
+        v+ = v + h (a1 + a2),  q+ = q + 2h v + h^2 (1.5 a1 + 0.5 a2).
+
+    The exact solution is v + h (A_a + A_b) + O(h^2) and
+    q + 2h v + h^2 (1.5 A_a + 0.5 A_b) + O(h^3) (tau_a acts on q for longer), with A
+    the accelerations at the start under each torque: the position update is exact to
+    third order and the velocity update to O(h^3) + O(h^2 |dv a| |A_b - A_a|), so the
+    scheme is second order and stays so when the torques jump (noise), at half the
+    model evaluations of Heun per period.
+    """
+    a1 = model.accel(q, v, tau_a)
+    two_h = 2.0 * h
+    a2 = model.accel(q + two_h * v, v + two_h * a1, tau_b)
+    hh = h * h
+    return q + two_h * v + (1.5 * hh) * a1 + (0.5 * hh) * a2, v + h * (a1 + a2)
 
 
 def _check_method(method: str) -> str:
@@ -169,6 +238,16 @@ class RolloutPredictor:
         n = self.n
         q, v = x[:n].copy(), x[n:].copy()
         h, m, sub, meth = self.period, self.model, self.substeps, self.method
+        if meth == "heun2":
+            dt = h / sub
+            # each period split into ``sub`` sub-periods with the same torque; pairs of
+            # sub-periods make one step
+            seq = np.repeat(inputs, sub, axis=0) if sub > 1 else inputs
+            even = seq.shape[0] - seq.shape[0] % 2
+            q, v = m.rollout_heun2(q, v, seq[:even], dt)
+            if even < seq.shape[0]:
+                q, v = integrate_period(m, q, v, seq[-1], dt, 1, "heun")
+            return np.concatenate([q, v])
         for tau in inputs:
             q, v = integrate_period(m, q, v, tau, h, sub, meth)
         return np.concatenate([q, v])

@@ -139,10 +139,14 @@ class DelayExperiment:
         return ctx
 
 
+#: Radius of the payload sphere, m (a small object held at the gripper endpoint).
+PAYLOAD_RADIUS = 0.03
+
+
 def add_payload(plant: MultibodyPlant, arm: str, mass: float, instance) -> None:
-    """A point mass at the gripper endpoint (unmodelled by the controller)."""
+    """A solid sphere centred on the gripper endpoint, unknown to every model."""
     body = plant.AddRigidBody(f"{arm}_payload", instance,
-                              SpatialInertia.PointMass(mass, np.zeros(3)))
+                              SpatialInertia.SolidSphereWithMass(mass, PAYLOAD_RADIUS))
     plant.WeldFrames(plant.GetFrameByName(f"{arm}_gripper"), body.body_frame())
 
 
@@ -300,8 +304,10 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
 
 #: Error-controlled integration of the continuous plant (see README: chosen by the
 #: accuracy/speed study in ``armlab delay study``).
-DEFAULT_INTEGRATOR = "runge_kutta3"
+DEFAULT_INTEGRATOR = "runge_kutta5"
 DEFAULT_ACCURACY = 1e-6
+#: Drake schemes without an error estimate (fixed step = ``max_step``).
+FIXED_STEP_INTEGRATORS = ("runge_kutta2", "explicit_euler", "semi_explicit_euler")
 #: Divergence bounds (the watches of :func:`delay_watches`).
 ERROR_BOUND_RAD = 1.0
 JOINT_RANGE_MARGIN_RAD = 0.5
@@ -325,9 +331,16 @@ def delay_watches(exp: DelayExperiment, error_bound: float = ERROR_BOUND_RAD):
     plant, path = exp.plant, exp.path
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     n = exp.q0.size
+    port = plant.get_state_output_port()
+    cache = {"t": None}
 
     def state(root):
-        return plant.get_state_output_port().Eval(plant.GetMyContextFromRoot(root))
+        # the monitor asks every watch at the end of each step: read the state once
+        t = root.get_time()
+        if cache["t"] != t:
+            cache["x"] = port.Eval(plant.GetMyContextFromRoot(root))
+            cache["t"] = t
+        return cache["x"]
 
     def outside(root):
         q = state(root)[:n]
@@ -381,9 +394,14 @@ def collect(exp: DelayExperiment, simulator) -> tuple:
 
 def simulate_experiment(exp: DelayExperiment, duration: float, *,
                         integrator: str = DEFAULT_INTEGRATOR,
-                        accuracy: float = DEFAULT_ACCURACY, watches=None,
-                        context=None) -> DelayRun:
-    """Run ``exp`` for ``duration`` s through the shared divergence mechanism."""
+                        accuracy: float = DEFAULT_ACCURACY, max_step: float | None = None,
+                        watches=None, context=None) -> DelayRun:
+    """Run ``exp`` for ``duration`` s through the shared divergence mechanism.
+
+    A continuous plant is integrated by ``integrator`` (a Drake scheme name) with at
+    most ``max_step`` (default Ts) per step and, when the scheme estimates its error,
+    the target ``accuracy``; a discrete plant steps at its own time step.
+    """
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
     from armlab.diagrams.simulate import run_simulation
@@ -391,8 +409,9 @@ def simulate_experiment(exp: DelayExperiment, duration: float, *,
     context = context or exp.initial_context()
     simulator = Simulator(exp.diagram, context)
     if exp.config["plant_time_step_s"] == 0.0:
-        ResetIntegratorFromFlags(simulator, integrator, exp.config["period_s"])
-        simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+        ResetIntegratorFromFlags(simulator, integrator, max_step or exp.config["period_s"])
+        if integrator not in FIXED_STEP_INTEGRATORS:
+            simulator.get_mutable_integrator().set_target_accuracy(accuracy)
     watches = delay_watches(exp) if watches is None else watches
     outcome, simulator = run_simulation(exp.diagram, duration, watches, simulator=simulator)
     t, x, t_hold, cmd, app, pred = collect(exp, simulator)

@@ -76,9 +76,10 @@ def first_violation(watches, root_context) -> str | None:
         x = np.asarray(w.value(root_context), dtype=float)
         if x.size == 0:
             continue
-        if not np.all(np.isfinite(x)):
+        # one reduction: the largest |x| is NaN or inf exactly when some entry is
+        worst = float(np.abs(x).max())
+        if not math.isfinite(worst):
             return f"{w.name} is not finite"
-        worst = float(np.max(np.abs(x)))
         if worst > w.bound:
             return f"|{w.name}| reached {worst:.4g} > bound {w.bound:.4g}"
     return None

@@ -1,0 +1,97 @@
+"""``armlab bench predictor``: cost of one predictor step and of the delayed closed loop.
+
+``step_ms``: wall time of one control step's prediction at D = 1.0 s, Ts = 0.01 s
+(N = 100 periods), 7 DOF, for each scheme, best of ``--repeat`` timings over a run's
+worth of states and inputs. ``realtime_factor``: simulated over wall seconds of the
+6 s delayed closed loop (plant, spring, controller, predictor, loggers, watches) with
+each predictor's default scheme, best of ``--repeat``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+NAME = "predictor"
+HELP = "ms per predictor step (D = 1 s, Ts = 0.01 s, 7 DOF) and closed-loop real-time factor"
+
+#: (label, predictor, method, substeps) timed by ``step_ms``.
+SCHEMES = (
+    ("rollout_heun2", "rollout", "heun2", 1),
+    ("rollout_heun", "rollout", "heun", 1),
+    ("rollout_rk4", "rollout", "rk4", 1),
+    ("integral_rk4", "integral", "rk4", 1),
+)
+
+
+def register(parser) -> None:
+    from armlab.cli import positive_int
+
+    parser.add_argument("--repeat", type=positive_int, default=3,
+                        help="timings to take the best of (default 3)")
+    parser.add_argument("--steps", type=positive_int, default=200,
+                        help="predictor steps per timing (default 200)")
+    parser.add_argument("--no-closed-loop", action="store_true",
+                        help="skip the 6 s closed-loop timing")
+
+
+def time_steps(predictor, x0, u0, steps: int, repeat: int, seed: int = 0) -> float:
+    """Best-of-``repeat`` seconds per ``predictor.step`` over varied states/inputs."""
+    rng = np.random.default_rng(seed)
+    n = x0.size // 2
+    xs = x0 + np.concatenate([rng.normal(0, 0.01, (steps, n)), rng.normal(0, 0.05, (steps, n))],
+                             axis=1)
+    us = u0 + rng.normal(0, 0.5, (steps, n))
+    best = np.inf
+    for _ in range(repeat):
+        s = predictor.initial_state(x0, u0)
+        start = time.perf_counter()
+        for k in range(steps):
+            predictor.step(s, xs[k], us[k])
+        best = min(best, (time.perf_counter() - start) / steps)
+    return best
+
+
+def run(args) -> dict:
+    from armlab.controllers.predictor import make_predictor
+    from armlab.diagrams.delay import make_delay_diagram, simulate_experiment
+    from armlab.diagrams.pick_place_path import PickPlacePath
+    from armlab.models.dynamics import ArmDynamics
+
+    delay, period = 1.0, 0.01
+    steps_n = int(round(delay / period))
+    dyn = ArmDynamics("right")
+    path = PickPlacePath()
+    q0 = path.start
+    x0 = np.concatenate([q0, np.zeros(7)])
+    u0 = dyn.gravity(q0)
+    step_ms = {}
+    for label, name, method, substeps in SCHEMES:
+        pred = make_predictor(name, dyn, period, steps_n, method=method, substeps=substeps)
+        step_ms[label] = 1e3 * time_steps(pred, x0, u0, args.steps, args.repeat)
+    # a model evaluation, for scale
+    from armlab.controllers.predictor import ArmModel
+    from armlab.benchmarks import time_call
+
+    model = ArmModel(dyn)
+    v0 = np.full(7, 0.1)
+    result = {"delay_s": delay, "period_s": period, "predictor_periods": steps_n,
+              "step_ms": step_ms,
+              "model_evaluation_us": 1e6 * time_call(lambda: model.accel(q0, v0, u0)),
+              "step_target_ms": 1.0}
+    if not args.no_closed_loop:
+        rtf, wall = {}, {}
+        for name in ("rollout", "integral", "none"):
+            best = np.inf
+            for _ in range(args.repeat):
+                exp = make_delay_diagram(delay if name != "none" else 0.0, name, path=path)
+                r = simulate_experiment(exp, path.duration)
+                best = min(best, r.wall_s)
+            key = name if name != "none" else "delay_free"
+            wall[key] = best
+            rtf[key] = path.duration / best
+        result["realtime_factor"] = rtf
+        result["closed_loop_wall_s"] = wall
+        result["realtime_target"] = 5.0
+    return result
