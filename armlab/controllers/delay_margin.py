@@ -152,3 +152,39 @@ def delay_margin_report(alpha: float, beta: float, ts: float, lams) -> dict:
         "worst_mode_stiffness_1_s2": float(lams[k]),
         "mode_stiffness_range_1_s2": [float(lams.min()), float(lams.max())],
     }
+
+
+def predictor_loop_radius(kp: float, kd: float, ts: float, steps: int, assumed_steps: int,
+                          lam: float = 0.0, lam_model: float | None = None,
+                          input_gain: float = 1.0) -> float:
+    """Spectral radius of one linearized mode under predictor feedback with mismatch.
+
+    Plant mode y'' = -lam y + g u(t - N Ts) (g = ``input_gain``: the plant's response
+    to torque relative to the model's), sampled with a ZOH; the predictor rolls the
+    *model* mode (lam_model, g = 1) out over the last N^ = ``assumed_steps`` commands,
+    and u_k = K P_k with K the linearized kappa of the model. N^ = N, g = 1 and
+    lam_model = lam give the delay-free loop's poles (plus zeros): perfect prediction.
+    """
+    lam_model = lam if lam_model is None else lam_model
+    phi_m, gam_m, K = _mode_matrices(kp, kd, lam_model, ts)
+    phi_p, gam_p, _ = _mode_matrices(kp, kd, lam, ts)
+    gam_p = gam_p * input_gain
+    N, Nh = int(steps), int(assumed_steps)
+    M = max(N, Nh, 1)
+    size = 2 + M
+    F = np.zeros((size, size))
+    row = np.zeros(size)
+    row[:2] = (K @ np.linalg.matrix_power(phi_m, Nh))[0]
+    power = np.eye(2)
+    for i in range(1, Nh + 1):  # P_k = phi^Nh z_k + sum_i phi^(i-1) gam u_{k-i}
+        row[2 + i - 1] += float((K @ power @ gam_m)[0, 0])
+        power = power @ phi_m
+    F[:2, :2] = phi_p
+    if N == 0:
+        F[:2, :] += gam_p @ row[None, :]
+    else:
+        F[:2, 2 + N - 1] += gam_p[:, 0]
+    F[2, :] = row
+    for i in range(1, M):
+        F[2 + i, 2 + i - 1] = 1.0
+    return float(max(abs(np.linalg.eigvals(F))))

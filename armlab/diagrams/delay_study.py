@@ -254,3 +254,49 @@ def margin_study(alpha: float, beta: float, period: float = DEFAULT_PERIOD) -> d
     from armlab.controllers.delay_margin import delay_margin_report
 
     return delay_margin_report(alpha, beta, period, path_mode_stiffnesses())
+
+
+def radius_curve(alpha: float, beta: float, max_delay: float, period: float = DEFAULT_PERIOD,
+                 configurations: int = 13):
+    """(delays, worst spectral radius over the path's modes) of the uncompensated loop."""
+    from armlab.controllers.delay_margin import sampled_spectral_radius
+
+    lams = np.unique(np.round(path_mode_stiffnesses(configurations), 6))
+    steps = np.arange(0, int(round(max_delay / period)) + 1)
+    kp, kd = alpha * beta, alpha + beta
+    rho = [max(sampled_spectral_radius(kp, kd, lam, period, int(n)) for lam in lams)
+           for n in steps]
+    return steps * period, np.array(rho)
+
+
+def mismatch_analysis(alpha: float, beta: float, delay: float,
+                      period: float = DEFAULT_PERIOD) -> dict:
+    """Linearized predictor loop (double-integrator mode, and the stiffest path mode)
+    under the study's mismatches: the spectral radius (< 1 stable)."""
+    from armlab.controllers.delay_margin import predictor_loop_radius
+
+    kp, kd = alpha * beta, alpha + beta
+    N = int(round(delay / period))
+    lam_max = float(path_mode_stiffnesses(13).max())
+    out = {"delay_s": delay, "kp": kp, "kd": kd, "stiffest_mode_1_s2": lam_max, "cases": []}
+    for label, Nh, gain in (("exact", N, 1.0), ("assumed delay 0.9 D", round(0.9 * N), 1.0),
+                            ("assumed delay 1.1 D", round(1.1 * N), 1.0),
+                            ("assumed delay 0.99 D", round(0.99 * N), 1.0),
+                            ("torque gain 1/1.1 (model +10 %)", N, 1 / 1.1),
+                            ("torque gain 1/0.9 (model -10 %)", N, 1 / 0.9)):
+        out["cases"].append({
+            "case": label,
+            "radius_double_integrator": predictor_loop_radius(kp, kd, period, N, Nh, 0.0,
+                                                              input_gain=gain),
+            "radius_stiffest_mode": predictor_loop_radius(kp, kd, period, N, Nh, lam_max,
+                                                          input_gain=gain),
+        })
+    # the largest relative delay mismatch the double-integrator mode tolerates
+    tol = 0
+    for k in range(1, N):
+        if max(predictor_loop_radius(kp, kd, period, N, N - k, 0.0),
+               predictor_loop_radius(kp, kd, period, N, N + k, 0.0)) >= 1.0:
+            break
+        tol = k
+    out["tolerated_delay_mismatch_s"] = tol * period
+    return out

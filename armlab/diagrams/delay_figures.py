@@ -1,0 +1,167 @@
+"""Figures of the delay study (the seed's Figs. 3.3-3.10 and the delay margin), PNG.
+
+Every figure is written with :func:`armlab.io.atomic_savefig`; matplotlib runs on the
+Agg backend (no window).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+JOINTS = ("S0", "S1", "E0", "E1", "W0", "W1", "W2")
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _grid(plt, title: str):
+    fig, axes = plt.subplots(4, 2, figsize=(11, 11), sharex=True)
+    axes = axes.ravel()
+    axes[-1].axis("off")
+    fig.suptitle(title)
+    return fig, axes
+
+
+def _finish(fig, axes, path: Path, ylabel: str):
+    from armlab.io import atomic_savefig
+
+    for i, ax in enumerate(axes[:7]):
+        ax.set_title(JOINTS[i], loc="left", fontsize=10)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+    axes[5].set_xlabel("t (s)")
+    axes[6].set_xlabel("t (s)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    if handles:
+        axes[7].legend(handles, labels, loc="center", frameon=False)
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=90)
+    _plt().close(fig)
+    return path
+
+
+def joint_paths(runs, path: Path, title: str) -> Path:
+    """q(t) of each run and q_des(t) (cf. Figs. 3.3, 3.5). ``runs``: [(label, DelayRun)]."""
+    plt = _plt()
+    fig, axes = _grid(plt, title)
+    for label, r in runs:
+        for i in range(7):
+            axes[i].plot(r.t, r.x[:, i], lw=1.2, label=label)
+    if runs:
+        r = max((r for _, r in runs), key=lambda r: r.t.size)
+        for i in range(7):
+            axes[i].plot(r.t, r.q_des[:, i], "k--", lw=1.0, label="q_des" if i == 0 else None)
+    return _finish(fig, axes, path, "rad")
+
+
+def torques(runs, path: Path, title: str) -> Path:
+    """Applied torque of each run (cf. Figs. 3.4, 3.6), as held (steps)."""
+    plt = _plt()
+    fig, axes = _grid(plt, title)
+    for label, r in runs:
+        for i in range(7):
+            axes[i].step(r.t_hold, r.applied[:, i], where="post", lw=1.0, label=label)
+    return _finish(fig, axes, path, "N m")
+
+
+def tracking_errors(run, path: Path, title: str) -> Path:
+    """e1 = q_des - q of every joint in one run (cf. Figs. 3.7-3.10)."""
+    from armlab.io import atomic_savefig
+
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    e = run.q_des - run.x[:, :7]
+    for i in range(7):
+        a1.plot(run.t, e[:, i], lw=1.1, label=JOINTS[i])
+        a2.semilogy(run.t, np.maximum(np.abs(e[:, i]), 1e-8), lw=1.0)
+    a1.set_ylabel("e1 (rad)")
+    a2.set_ylabel("|e1| (rad)")
+    a2.set_xlabel("t (s)")
+    a1.legend(ncol=7, fontsize=8, loc="upper right")
+    for a in (a1, a2):
+        a.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def prediction_errors(runs, path: Path, title: str) -> Path:
+    """max over joints of |P(t_k) - X(t_k + D)| against t_k + D. ``runs``:
+    [(label, DelayRun, D)]."""
+    from armlab.io import atomic_savefig
+
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    for label, r, delay in runs:
+        N = int(round(delay / np.median(np.diff(r.t)))) if r.t.size > 1 else 0
+        k = np.arange(r.prediction.shape[0])
+        k = k[k + N < r.x.shape[0]]
+        if not k.size:
+            continue
+        d = r.prediction[k] - r.x[k + N]
+        a1.semilogy(r.t[k + N], np.maximum(np.abs(d[:, :7]).max(axis=1), 1e-12), lw=1.0,
+                    label=label)
+        a2.semilogy(r.t[k + N], np.maximum(np.abs(d[:, 7:]).max(axis=1), 1e-12), lw=1.0)
+    a1.set_ylabel("max |P_q - q| (rad)")
+    a2.set_ylabel("max |P_v - qd| (rad/s)")
+    a2.set_xlabel("t_k + D (s)")
+    a1.legend(fontsize=8)
+    for a in (a1, a2):
+        a.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def delay_margin_plot(sweep, margin: dict, radius_curve, path: Path) -> Path:
+    """Uncompensated sweep against the linearized prediction.
+
+    Args:
+        sweep: rows with ``delay_s``, ``status``, ``max_abs_error_whole_run_rad``,
+            ``diverged_at_s``.
+        margin: :func:`delay_margin_report` of the gains.
+        radius_curve: (delays, spectral radius of the worst mode) of the sampled model.
+    """
+    from armlab.io import atomic_savefig
+
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    d = np.array([r["delay_s"] for r in sweep])
+    ok = np.array([r["status"] == "ok" for r in sweep])
+    err = np.array([r["max_abs_error_whole_run_rad"] or np.nan for r in sweep])
+    a1.semilogy(d[ok], err[ok], "o-", color="tab:blue", label="stable run: max |e| (whole run)")
+    if (~ok).any():
+        a1.semilogy(d[~ok], np.full((~ok).sum(), max(np.nanmax(err), 1.0)), "x", color="tab:red",
+                    ms=9, label="diverged (stopped by a watch)")
+    for a in (a1, a2):
+        a.axvline(margin["continuous_margin_s"], color="tab:green", ls="--",
+                  label=f"continuous-time margin {margin['continuous_margin_s']:.3f} s")
+        a.axvline(margin["first_unstable_delay_s"], color="tab:orange", ls=":",
+                  label=f"sampled model: first unstable {margin['first_unstable_delay_s']:.2f} s")
+        a.grid(True, alpha=0.3)
+    a1.set_ylabel("max |q_des - q| (rad)")
+    a1.legend(fontsize=8)
+    dd, rho = radius_curve
+    a2.plot(dd, rho, color="k", lw=1.2, label="spectral radius, worst path mode (linearized)")
+    a2.axhline(1.0, color="tab:red", lw=0.8)
+    a2.set_ylabel("spectral radius")
+    a2.set_xlabel("input delay D (s), no predictor")
+    a2.legend(fontsize=8)
+    fig.suptitle(f"Delay margin of kappa (3.72), alpha = {margin['alpha']:g}, "
+                 f"beta = {margin['beta']:g} 1/s, Ts = {margin['ts_s']:g} s")
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=90)
+    plt.close(fig)
+    return path
