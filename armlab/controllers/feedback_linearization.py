@@ -36,7 +36,9 @@ from armlab.errors import ArmlabInputError
 from armlab.models.spring import spring_gravity_term_scalar
 from armlab.validation import positive_float
 
-#: Default error-dynamics rates alpha = beta (1/s): see :mod:`armlab.controllers.gains`.
+#: Default error-dynamics rates alpha = beta (1/s): the largest integer rate whose
+#: sampled-data delay margin (:mod:`armlab.controllers.delay_margin`) stays >= 0.1 s
+#: at every configuration of the desired path (README, "The controller").
 DEFAULT_ALPHA = 5.0
 DEFAULT_BETA = 5.0
 

@@ -98,18 +98,16 @@ class ArmModel:
         aba, model, data = pin.aba, self._model, self._data
         spring, s1 = self._spring, self._s1
         two_h, c1, c2 = 2.0 * h, 1.5 * h * h, 0.5 * h * h
-        buf = np.empty(self.n)
-        for j in range(0, seq.shape[0], 2):
-            buf[:] = seq[j]
+        net = np.array(seq, dtype=float)  # torques less the spring, filled in as we go
+        rows = iter(net)
+        for ta, tb in zip(rows, rows):
             if spring is not None:
-                buf[s1] -= spring(float(q[s1]))
-            a1 = aba(model, data, q, v, buf)
+                ta[s1] -= spring(float(q[s1]))
+            a1 = aba(model, data, q, v, ta)
             qe = q + two_h * v
-            ve = v + two_h * a1
-            buf[:] = seq[j + 1]
             if spring is not None:
-                buf[s1] -= spring(float(qe[s1]))
-            a2 = aba(model, data, qe, ve, buf)
+                tb[s1] -= spring(float(qe[s1]))
+            a2 = aba(model, data, qe, v + two_h * a1, tb)
             q = qe + c1 * a1 + c2 * a2
             v = v + h * (a1 + a2)
         return q, v

@@ -8,7 +8,6 @@ from armlab.diagrams.delay import (
     JointMeasurementNoise,
     delay_steps,
     make_delay_diagram,
-    plant_holding_torque,
     simulate_experiment,
 )
 from armlab.diagrams.delay_study import check_case, equivalence_gap, metrics, run_case
