@@ -18,10 +18,11 @@ HELP = "ms per predictor step (D = 1 s, Ts = 0.01 s, 7 DOF) and closed-loop real
 
 #: (label, predictor, method, substeps) timed by ``step_ms``.
 SCHEMES = (
-    ("rollout_heun2", "rollout", "heun2", 1),
-    ("rollout_heun", "rollout", "heun", 1),
-    ("rollout_rk4", "rollout", "rk4", 1),
-    ("integral_rk4", "integral", "rk4", 1),
+    ("rollout_heun2", "rollout", "heun2", 1, 0),
+    ("rollout_heun", "rollout", "heun", 1, 0),
+    ("rollout_rk4", "rollout", "rk4", 1, 0),
+    ("integral_rk4", "integral", "rk4", 1, 0),
+    ("integral_rk4_resync_every_N", "integral", "rk4", 1, 100),  # averaged over a window
 )
 
 
@@ -67,8 +68,9 @@ def run(args) -> dict:
     x0 = np.concatenate([q0, np.zeros(7)])
     u0 = dyn.gravity(q0)
     step_ms = {}
-    for label, name, method, substeps in SCHEMES:
-        pred = make_predictor(name, dyn, period, steps_n, method=method, substeps=substeps)
+    for label, name, method, substeps, resync in SCHEMES:
+        pred = make_predictor(name, dyn, period, steps_n, method=method, substeps=substeps,
+                              resync=resync)
         step_ms[label] = 1e3 * time_steps(pred, x0, u0, args.steps, args.repeat)
     # a model evaluation, for scale
     from armlab.controllers.predictor import ArmModel

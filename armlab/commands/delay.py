@@ -58,6 +58,9 @@ def _add_case_options(p) -> None:
                         "(integral default), euler, symplectic_euler")
     p.add_argument("--substeps", type=nonnegative_int, default=None,
                    help="predictor steps per control period (default 1)")
+    p.add_argument("--resync", type=nonnegative_int, default=0, metavar="K",
+                   help="integral predictor: re-anchor its window on a roll-out from the "
+                        "measured state every K steps (default 0: (3.8) as printed)")
     p.add_argument("--initial-input", default="hold", choices=("hold", "zero"),
                    help="what the delay line holds for t < D (default: holding torque)")
 
@@ -90,7 +93,8 @@ def _case_kwargs(args) -> dict:
     return {"model_error": args.model_error, "payload_kg": args.payload,
             "assumed_delay": args.assumed_delay, "noise": args.noise, "seed": args.seed,
             "alpha": args.alpha, "beta": args.beta, "predictor_method": args.method,
-            "predictor_substeps": args.substeps, "initial_input": args.initial_input}
+            "predictor_substeps": args.substeps, "initial_input": args.initial_input,
+            "predictor_resync": args.resync}
 
 
 def _validate_case(delay, kwargs, duration):
@@ -184,8 +188,21 @@ ROBUSTNESS = (
     ("noise 1e-4 rad", {"noise": 1e-4}),
     ("noise 1e-3 rad", {"noise": 1e-3}),
 )
+#: Delays of the roll-out's robustness cases: the issue's 1 s, and shorter ones to show
+#: how the sensitivity to mismatch grows with D.
+ROBUSTNESS_DELAYS = (0.2, 0.5, 1.0)
 PARTS = ("margin", "sweep", "scenarios", "robustness", "prediction", "equivalence",
          "integration")
+
+
+def _scheme(label: str, delay: float) -> tuple[str, dict]:
+    """(predictor, options) of a study label: ``integral+resync`` re-anchors once a
+    window (every N steps), ``integral+resync10`` every 10 steps."""
+    if label == "integral+resync":
+        return "integral", {"predictor_resync": int(round(delay / 0.01))}
+    if label == "integral+resync10":
+        return "integral", {"predictor_resync": 10}
+    return label, {}
 
 
 def _row(result: dict, **extra) -> dict:
@@ -247,8 +264,9 @@ def run_study(args) -> int:
         free = _row(r, scenario="delay-free")
         rows.append(free)
         for d in PREDICTOR_DELAYS:
-            for p in ("rollout", "integral", "none"):
-                r, run, _ = st.run_case(d, p)
+            for p in ("rollout", "integral", "integral+resync", "none"):
+                name, kw = _scheme(p, d)
+                r, run, _ = st.run_case(d, name, **kw)
                 runs[(p, d)] = run
                 rows.append(_row(r, scenario=f"{p}, D = {d:g} s"))
         res["scenarios"] = rows
@@ -260,7 +278,7 @@ def run_study(args) -> int:
                 "delay_free_same_window_rad": free_same,
                 "ratio": (_get(rows, f"{p}, D = 1 s") or math.inf) / free["max_abs_error_rad"],
                 "target_ratio": 2.0}
-            for p in ("rollout", "integral")}
+            for p in ("rollout", "integral", "integral+resync")}
         for p in ("rollout", "integral"):
             group = [(f"D = {d:g} s", runs[(p, d)]) for d in PREDICTOR_DELAYS]
             figs.joint_paths(group, out / f"{p}_joint_paths.png",
@@ -272,7 +290,8 @@ def run_study(args) -> int:
                                      f"Tracking errors, {p} predictor, D = {d:g} s "
                                      "(cf. Figs. 3.7-3.10)")
         figs.prediction_errors([(f"{p}, D = {d:g} s", runs[(p, d)], d)
-                                for p in ("rollout", "integral") for d in PREDICTOR_DELAYS],
+                                for p in ("rollout", "integral", "integral+resync")
+                                for d in PREDICTOR_DELAYS],
                                out / "prediction_error.png",
                                "Prediction error |P(t_k) - X(t_k + D)|")
         figs.tracking_errors(runs[("free", 0.0)], out / "delay_free_errors.png",
@@ -281,15 +300,22 @@ def run_study(args) -> int:
     if "robustness" in parts:
         rows = []
         d = 1.0
-        for p in ("rollout", "integral"):
-            for label, kw in ROBUSTNESS:
-                kw = dict(kw)
-                factor = kw.pop("assumed_delay_factor", None)
-                if factor is not None:
-                    kw["assumed_delay"] = round(factor * d, 10)
-                r, run, _ = st.run_case(d, p, **kw)
-                runs[("robust", p, label)] = run
-                rows.append(_row(r, scenario=f"{p}, D = {d:g} s, {label}"))
+        for p, delays in (("none", (0.0,)), ("rollout", ROBUSTNESS_DELAYS),
+                          ("integral", (1.0,)), ("integral+resync", (1.0,)),
+                          ("integral+resync10", (1.0,))):
+            for dd in delays:
+                for label, kw in ROBUSTNESS:
+                    kw = dict(kw)
+                    factor = kw.pop("assumed_delay_factor", None)
+                    if factor is not None:
+                        if dd == 0.0:
+                            continue  # the delay-free loop has no delay to mis-state
+                        kw["assumed_delay"] = round(factor * dd, 10)
+                    name, extra = _scheme(p, dd)
+                    r, run, _ = st.run_case(dd, name, **kw, **extra)
+                    if dd == d:
+                        runs[("robust", p, label)] = run
+                    rows.append(_row(r, scenario=f"{p}, D = {dd:g} s, {label}"))
         res["robustness"] = rows
         figs.prediction_errors([(label, runs[("robust", "rollout", label)], d)
                                 for label, _ in ROBUSTNESS],
@@ -380,7 +406,7 @@ def _study_text(res: dict) -> str:
                          f"delay-free {_fmt(t['delay_free_max_abs_error_rad'])} rad "
                          f"(ratio {t['ratio']:.2f}, target <= 2)")
     if "robustness" in res:
-        lines += ["robustness at D = 1 s:"] + _table(res["robustness"])
+        lines += ["robustness:"] + _table(res["robustness"])
     if "prediction_error_study" in res:
         lines.append("prediction error along the D = 1 s loop (P(t_k) vs X(t_k + D)):")
         for r in res["prediction_error_study"]:

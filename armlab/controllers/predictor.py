@@ -17,7 +17,8 @@ for one period. Two schemes, chosen by name (:func:`make_predictor`):
   (3.35)). A window of the last N increments and their running sum make a step O(1):
   one new increment (one step of ``method`` from P(t_{k-1}) under U_{k-1}) enters and
   the oldest leaves. The initial window over theta in [-D, 0] is (3.9): a roll-out
-  from X(0) through the initial contents of the delay line.
+  from X(0) through the initial contents of the delay line. As printed the recursion
+  is numerically unstable; ``resync`` re-anchors it (see :class:`IntegralPredictor`).
 
 Both work on the controller's model (an :class:`armlab.models.dynamics.ArmDynamics`,
 exact or perturbed) and call Pinocchio's ABA directly, with the S1 spring added as a
@@ -254,8 +255,18 @@ class RolloutPredictor:
 class IntegralPredictor:
     """(3.8) evaluated recursively over a sliding window of N increments, O(1) a step.
 
-    State layout: [increments ring (N * 2n), running sum (2n), last prediction (2n),
-    ring head (1), steps since the last exact re-summation (1)].
+    Feeding its own past predictions back makes the recursion numerically unstable:
+    its quadrature error grows even with a perfect model (README, "Findings";
+    ``tests/diagrams/test_delay.py``), as is known for distributed-delay control laws
+    implemented by quadrature. ``resync = K > 0`` re-anchors the window every K steps:
+    the N increments are recomputed along a roll-out of the model from the measured
+    X(t_k) through the recorded inputs (the same quadrature), which resets the
+    accumulated error; K = N costs one roll-out per window, O(1) amortized. The
+    default, 0, is (3.8) as printed.
+
+    State layout: [increments ring (N * 2n), inputs ring (N * n), running sum (2n),
+    last prediction (2n), ring head (1), steps since the last exact re-summation (1),
+    steps since the last re-anchoring (1)].
 
     Args:
         dyn: the predictor's model (ArmDynamics).
@@ -263,30 +274,38 @@ class IntegralPredictor:
         steps: N = D / Ts.
         method: one-period quadrature of f along P(theta) (one of :data:`METHODS`).
         substeps: steps of ``method`` per period (default 1).
+        resync: re-anchor every ``resync`` steps (0: never).
     """
 
     name = "integral"
 
     def __init__(self, dyn, period: float, steps: int, method: str = DEFAULT_INTEGRAL_METHOD,
-                 substeps: int = 1):
+                 substeps: int = 1, resync: int = 0):
         self.model = ArmModel(dyn)
         self.period = positive_float("period", period)
         self.steps = positive_int("predictor steps", steps)
         self.substeps = positive_int("substeps", substeps)
         self.method = _check_method(method)
+        if isinstance(resync, bool) or not isinstance(resync, (int, np.integer)) or resync < 0:
+            raise ArmlabInputError(f"resync must be an integer >= 0 steps, got {resync!r}")
+        self.resync = int(resync)
         self.n = self.model.n
-        m = 2 * self.n
+        m, n = 2 * self.n, self.n
         N = self.steps
         self._ring = slice(0, N * m)
-        self._sum = slice(N * m, N * m + m)
-        self._last = slice(N * m + m, N * m + 2 * m)
-        self._head = N * m + 2 * m
+        self._inputs = slice(N * m, N * (m + n))
+        base = N * (m + n)
+        self._sum = slice(base, base + m)
+        self._last = slice(base + m, base + 2 * m)
+        self._head = base + 2 * m
         self._age = self._head + 1
-        self.size = self._age + 1
+        self._since = self._head + 2
+        self.size = self._head + 3
 
     def describe(self) -> dict:
         return {"predictor": self.name, "method": self.method, "substeps": self.substeps,
-                "assumed_delay_steps": self.steps, "period_s": self.period}
+                "assumed_delay_steps": self.steps, "period_s": self.period,
+                "resync_steps": self.resync}
 
     def _increment(self, p, tau) -> np.ndarray:
         n = self.n
@@ -308,6 +327,7 @@ class IntegralPredictor:
         m, N = 2 * self.n, self.steps
         s = np.zeros(self.size)
         ring = s[self._ring].reshape(N, m)
+        s[self._inputs] = np.tile(u_init, N)
         p = x0.copy()
         for j in range(1, N):
             ring[j] = self._increment(p, u_init)
@@ -320,27 +340,48 @@ class IntegralPredictor:
 
     def step(self, s, x, u_last) -> np.ndarray:
         """Add the increment from the last prediction under U_{k-1}; drop the oldest."""
-        m, N = 2 * self.n, self.steps
+        m, N, n = 2 * self.n, self.steps, self.n
         ring = s[self._ring].reshape(N, m)
+        inputs = s[self._inputs].reshape(N, n)
         head = int(s[self._head])
         new = self._increment(s[self._last], u_last)
         total = s[self._sum]
         total += new - ring[head]
         ring[head] = new
+        inputs[head] = u_last
         head = (head + 1) % N
         s[self._head] = head
         s[self._age] += 1
-        if s[self._age] >= N:  # re-sum once a window: no round-off drift, O(1) amortized
+        s[self._since] += 1
+        if self.resync and s[self._since] >= self.resync:
+            self._reanchor(x, ring, inputs, head, total)
+            s[self._since] = 0.0
+            s[self._age] = 0.0
+        elif s[self._age] >= N:  # re-sum once a window: no round-off drift, O(1) amortized
             total[:] = ring.sum(axis=0)
             s[self._age] = 0.0
         p = x + total
         s[self._last] = p
         return p
 
+    def _reanchor(self, x, ring, inputs, head, total) -> None:
+        """Recompute the window along a roll-out from the measured state."""
+        N, n = self.steps, self.n
+        q, v = x[:n].copy(), x[n:].copy()
+        for i in range(N):
+            j = (head + i) % N  # oldest first
+            q1, v1 = integrate_period(self.model, q, v, inputs[j], self.period,
+                                      self.substeps, self.method)
+            ring[j, :n] = q1 - q
+            ring[j, n:] = v1 - v
+            q, v = q1, v1
+        total[:] = ring.sum(axis=0)
+
 
 def make_predictor(name: str, dyn, period: float, steps: int, method: str | None = None,
-                   substeps: int | None = None):
-    """A predictor by name (:data:`PREDICTORS`); ``"none"`` gives None."""
+                   substeps: int | None = None, resync: int = 0):
+    """A predictor by name (:data:`PREDICTORS`); ``"none"`` gives None. ``resync``
+    applies to the integral scheme only."""
     if name not in PREDICTORS:
         raise ArmlabInputError(f"unknown predictor {name!r}; choose from {', '.join(PREDICTORS)}")
     if name == "none":
@@ -350,4 +391,4 @@ def make_predictor(name: str, dyn, period: float, steps: int, method: str | None
                                 substeps=substeps or DEFAULT_ROLLOUT_SUBSTEPS,
                                 method=method or DEFAULT_ROLLOUT_METHOD)
     return IntegralPredictor(dyn, period, steps, method=method or DEFAULT_INTEGRAL_METHOD,
-                             substeps=substeps or 1)
+                             substeps=substeps or 1, resync=resync)

@@ -172,7 +172,8 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
                        initial_input: str = "hold", arm: str = "right",
                        options: ModelOptions | None = None, plant_time_step: float = 0.0,
                        predictor_method: str | None = None,
-                       predictor_substeps: int | None = None, q0=None,
+                       predictor_substeps: int | None = None,
+                       predictor_resync: int = 0, q0=None,
                        preview: float | None = None) -> DelayExperiment:
     """Build the delayed closed loop of Chapter 3.
 
@@ -186,7 +187,7 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
         alpha, beta: gains of (3.72) (default :mod:`feedback_linearization` defaults).
         model_error: relative error of the controller's and predictor's link masses
             (e.g. 0.1 for +10 %); the plant keeps the URDF's.
-        payload_kg: a point mass on the plant's gripper that no model knows of.
+        payload_kg: a 3 cm sphere of this mass at the plant's gripper, unknown to every model.
         noise: std of joint-angle measurement noise, rad (:class:`JointMeasurementNoise`).
         seed: noise seed.
         initial_input: ``"hold"`` or ``"zero"`` (module docstring).
@@ -194,6 +195,8 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
         plant_time_step: 0 for a continuous plant (error-controlled integration, the
             default), > 0 for a discrete MultibodyPlant.
         predictor_method, predictor_substeps: numerical scheme of the predictor.
+        predictor_resync: re-anchor the integral predictor every so many steps (0: (3.8)
+            as printed; :class:`armlab.controllers.predictor.IntegralPredictor`).
         q0: initial configuration (default: the path's start, at rest).
         preview: how far ahead the desired source looks (default: D^ with a
             predictor, 0 without).
@@ -249,7 +252,7 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
                              DEFAULT_BETA if beta is None else beta)
     law = KappaLaw(model, gains)
     scheme = make_predictor(predictor, model, period, max(N_hat, 1), method=predictor_method,
-                            substeps=predictor_substeps)
+                            substeps=predictor_substeps, resync=predictor_resync)
     x0 = np.concatenate([q0, np.zeros(n)])
     controller = builder.AddNamedSystem("controller", FeedbackLinearizingController(
         law, period, initial_torque=u_init, predictor=scheme, initial_state=x0))

@@ -169,3 +169,21 @@ def test_bad_predictor_options(bad):
     with pytest.raises(ArmlabInputError):
         p = make_predictor(name, DYN, TS, 10, **bad)
         p.step(p.initial_state(np.zeros(14), np.zeros(7)), np.zeros(14), np.zeros(7))
+
+
+def test_reanchoring_gives_the_rollout_of_the_same_quadrature():
+    x0 = np.concatenate([Q0, np.zeros(7)])
+    u0 = DYN.gravity(Q0)
+    N = 12
+    integral = IntegralPredictor(DYN, TS, N, method="rk4", resync=5)
+    rollout = RolloutPredictor(DYN, TS, N, method="rk4")
+    si, sr = integral.initial_state(x0, u0), rollout.initial_state(x0, u0)
+    rng = np.random.default_rng(2)
+    for k in range(1, 16):
+        x = x0 + rng.normal(0, 1e-3, 14)
+        u = u0 + rng.normal(0, 0.2, 7)
+        pi, pr = integral.step(si, x, u), rollout.step(sr, x, u)
+        if k % 5 == 0:  # just re-anchored: the window is the roll-out from x
+            np.testing.assert_allclose(pi, pr, rtol=0, atol=1e-12)
+    with pytest.raises(ArmlabInputError, match="resync"):
+        IntegralPredictor(DYN, TS, N, resync=-1)

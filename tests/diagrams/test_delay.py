@@ -105,6 +105,10 @@ def test_recursive_integral_is_numerically_unstable_where_the_rollout_is_not():
     assert integral["max_abs_error_rad"] > 10 * rollout["max_abs_error_rad"]
     assert integral["max_prediction_error"]["q_rad"] > 100 * \
         rollout["max_prediction_error"]["q_rad"]
+    # re-anchoring the window on a roll-out once per window (O(1) amortized) cures it
+    fixed, _, _ = run_case(0.3, "integral", predictor_resync=30)
+    assert fixed["max_abs_error_rad"] < 3e-3
+    assert fixed["max_prediction_error"]["q_rad"] < 1e-6
 
 
 def test_perfect_prediction_reproduces_the_delay_free_loop():
