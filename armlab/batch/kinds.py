@@ -91,6 +91,53 @@ register_kind(Kind(
 ))
 
 
+def _optional_positive(v):
+    return None if v is None else positive(v)
+
+
+register_kind(Kind(
+    name="delay",
+    run="armlab.batch.experiments:delay_scenario",
+    help="one delayed closed loop of the 7-DOF arm (Chapter 3)",
+    timing_keys=("wall_s",),
+    params={
+        "delay": Param((int, float), 1.0, at_least(0), "true input delay D, s"),
+        "predictor": Param((str,), "rollout", one_of("none", "rollout", "integral")),
+        "duration": Param((int, float), 6.0, positive, "simulated seconds"),
+        "period": Param((int, float), 0.01, positive, "control period Ts, s"),
+        "model_error": Param((int, float), 0.0, lambda v: None if v > -1 else "must be > -1",
+                             "relative error of the model's link masses"),
+        "payload_kg": Param((int, float), 0.0, at_least(0), "unmodelled payload, kg"),
+        "assumed_delay_factor": Param((int, float), 1.0, positive, "D^ / D"),
+        "noise": Param((int, float), 0.0, at_least(0), "joint-angle noise std, rad"),
+        "method": Param((str,), "", one_of("", "heun2", "heun", "midpoint", "rk4", "euler",
+                                            "symplectic_euler"), "predictor integration"),
+    },
+))
+register_kind(Kind(
+    name="energy-ga",
+    run="armlab.batch.experiments:energy_ga_scenario",
+    help="one genetic-algorithm run of the energy problem (Chapter 2)",
+    params={
+        "generations": Param((int,), 400, at_least(1)),
+        "population": Param((int,), 200, at_least(2)),
+        "islands": Param((bool,), False),
+        "spring": Param((bool,), True),
+    },
+))
+register_kind(Kind(
+    name="energy-es",
+    run="armlab.batch.experiments:energy_es_scenario",
+    help="one extremum-seeking run of the energy problem (Chapter 2)",
+    params={
+        "gain": Param((int, float, type(None)), None, _optional_positive,
+                      "eps*K (default: the documented design)"),
+        "amplitude": Param((int, float), 10.0, positive, "dither amplitude, normalized"),
+        "spring": Param((bool,), True),
+    },
+))
+
+
 def get_kind(name) -> Kind:
     if not isinstance(name, str) or name not in KINDS:
         raise ArmlabInputError(

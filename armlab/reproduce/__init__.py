@@ -37,6 +37,18 @@ class StepResult:
     data: dict = field(default_factory=dict)
 
 
+def run_command(argv: list[str]) -> dict:
+    """Run ``armlab ARGV --json`` in this process: the report's figures come from the
+    very commands its rows name."""
+    from armlab.batch.experiments import run_cli_json
+
+    return run_cli_json(argv)
+
+
+def command_text(argv: list[str]) -> str:
+    return "armlab " + " ".join(argv)
+
+
 def step_modules():
     mods = []
     for info in pkgutil.iter_modules(__path__):

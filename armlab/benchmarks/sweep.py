@@ -1,0 +1,60 @@
+"""``armlab bench sweep``: Dask scaling of a 16-scenario delay sweep, 1 vs 2 workers.
+
+Runs the same sweep on a local Dask cluster with one worker and with two (one thread
+each, separate processes), checks that the stored results are byte-identical, and
+reports the speed-up. Needs two free cores to show it.
+"""
+
+from __future__ import annotations
+
+NAME = "sweep"
+HELP = "16-scenario delay sweep on Dask with 1 and 2 workers: wall times, speed-up, same bytes"
+
+SPEC = {
+    "name": "bench-delay-16",
+    "kind": "delay",
+    "params": {"predictor": "rollout"},
+    "grid": {"delay": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
+             "model_error": [0.0, 0.05]},
+}
+
+
+def register(parser) -> None:
+    parser.add_argument("--keep", default=None, metavar="DIR",
+                        help="keep the two result folders under DIR")
+
+
+def _files(root):
+    return {p.relative_to(root).as_posix(): p.read_bytes()
+            for p in sorted(root.rglob("*")) if p.is_file() and "timing" not in p.parts}
+
+
+def run(args) -> dict:
+    import tempfile
+    import time
+    from pathlib import Path
+
+    from distributed import LocalCluster
+
+    from armlab.batch.runner import run_sweep
+    from armlab.batch.spec import sweep_from_dict
+
+    sweep = sweep_from_dict(SPEC)
+    root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="armlab-bench-"))
+    wall = {}
+    for n in (1, 2):
+        out = root / f"workers{n}"
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster:
+            # warm every worker up (imports, JIT) so the timing is the sweep's
+            from distributed import Client
+
+            with Client(cluster) as client:
+                client.run(lambda: __import__("armlab.diagrams.delay_study"))
+            start = time.perf_counter()
+            run_sweep(sweep, out, scheduler=cluster.scheduler_address, progress=False)
+            wall[n] = time.perf_counter() - start
+    same = _files(root / "workers1") == _files(root / "workers2")
+    return {"scenarios": len(sweep.scenarios), "wall_1_worker_s": wall[1],
+            "wall_2_workers_s": wall[2], "speedup": wall[1] / wall[2],
+            "target_speedup": 1.7, "identical_results": same}

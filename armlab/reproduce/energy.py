@@ -1,0 +1,90 @@
+"""Report step: energy-optimal S-curve motions (Chapter 2, Sec. 2.3-2.6)."""
+
+from __future__ import annotations
+
+from armlab.reproduce import Row, StepResult, command_text, run_command
+
+ORDER = 20
+TITLE = "Energy-optimal S-curve motions (Chapter 2, Sec. 2.3-2.6)"
+
+SEED = {
+    "nominal": "E = 45.34 J",
+    "es": "36.527 J, 19.44 %, 137 s",
+    "ga": "36.631 J, 19.21 %, 46 400 evaluations, 2876 s",
+    "ga-islands": "(GA with migration: as above)",
+    "nlp": "- (not in the seed)",
+}
+WHY = {
+    "nominal": "our S1 spring constants are our own choice (the seed publishes none), and "
+               "the spring carries most of the energy",
+    "es": "same pattern of B at the optimum; the saving depends on the spring, which is ours",
+    "ga": "our energy evaluation is compiled and batched (0.6 ms), the seed's GA spent about "
+          "62 ms per evaluation",
+    "ga-islands": "4 ring islands of 50, migration 0.2 every 20 generations",
+    "nlp": "the reference optimum ES and GA are judged against (SNOPT, exact gradients)",
+}
+
+
+def _opt_row(method: str, spring: bool, out_dir, fast: bool):
+    folder = out_dir / "energy" / ("spring_on" if spring else "spring_off")
+    argv = ["energy", "optimize", "--method", method, "--seed", "0", "--out", str(folder)]
+    if method.startswith("ga"):
+        argv += ["--workers", "2"]
+        if fast:
+            argv += ["--generations", "100"]
+    if not spring:
+        argv.append("--no-spring")
+    r = run_command(argv)
+    ours = (f"{r['energy_J']:.3f} J, {r['saving_pct']:.2f} %, {r['evaluations']} evaluations, "
+            f"{r['wall_s']:.1f} s")
+    label = f"{method} optimum, spring {'on' if spring else 'off'}"
+    return Row(label, SEED[method] if spring else "-", ours, command_text(argv),
+               WHY[method]), r
+
+
+def run(out_dir, fast: bool) -> StepResult:
+    rows, data = [], {}
+    for spring in (True, False):
+        argv = ["energy", "nominal"] + ([] if spring else ["--no-spring"])
+        r = run_command(argv)
+        data[f"nominal_spring_{spring}"] = r
+        rows.append(Row(f"nominal energy (2.20), spring {'on' if spring else 'off'}",
+                        SEED["nominal"] if spring else "-",
+                        f"{r['energy_J']:.3f} J; S1 share "
+                        f"{100 * r['per_joint_J']['S1'] / r['energy_J']:.0f} %",
+                        command_text(argv), WHY["nominal"]))
+    methods = ("es", "ga", "ga-islands", "nlp")
+    for spring in (True, False):
+        for method in methods:
+            if fast and not spring and method.startswith("ga"):
+                continue
+            row, r = _opt_row(method, spring, out_dir, fast)
+            rows.append(row)
+            data[f"{method}_spring_{spring}"] = {k: v for k, v in r.items() if k != "wall_s"}
+    argv = ["energy", "sensitivity", "--method", "sobol", "--samples", "256" if fast else "1024",
+            "--out", str(out_dir / "energy")]
+    s = run_command(argv)
+    rows.append(Row("global sensitivity (Figs. 2.5-2.6)", "B dominates C",
+                    f"B dominates C: {s['B_dominates_C']} (every joint: "
+                    f"{s['B_dominates_C_every_joint']})", command_text(argv),
+                    "the verdict depends on the C range [2.5, 3.5], our choice; the seed "
+                    "gives none"))
+    data["sensitivity"] = {k: v for k, v in s.items() if k != "wall_s"}
+    argv = ["energy", "time-energy", "--gamma", "5", "--out", str(out_dir / "energy")]
+    te = run_command(argv)
+    fit = te["models"]["fit"]
+    rows.append(Row("time-energy, gamma = 5 (Table 2.9)",
+                    "cost 76.81 -> 65.97, t_f 8 -> 4.9087 s, E 41.43 J",
+                    f"nominal {fit['nominal_tf_8s']['time_energy']:.2f}; SNOPT "
+                    f"{fit['nlp']['time_energy']:.2f} at t_f {fit['nlp']['t_f_s']:.3f} s, "
+                    f"E {fit['nlp']['energy_J']:.2f} J; ES {fit['es']['time_energy']:.2f} "
+                    f"({fit['es_stopped_by']})", command_text(argv),
+                    "outside the seed's range its fitted t_f(min B) (2.64) rewards ever "
+                    "faster motion; the seed's nominal 76.81 uses E = 36.81 J, not 45.34 J"))
+    data["time_energy"] = te
+    figures = [f"energy/spring_on/optimize_{m}_{kind}.png"
+               for m, kind in (("es", "B"), ("es", "energy"), ("ga", "energy"), ("nlp", "paths"),
+                               ("nlp", "torques"))]
+    figures += ["energy/sensitivity_sobol_indices.png", "energy/time_energy_fit_cost.png"]
+    figures = [f for f in figures if (out_dir / f).exists()]
+    return StepResult(TITLE, rows, figures, data=data)
