@@ -64,9 +64,25 @@ def _seed(value, where: str) -> int:
     return value
 
 
+BUILTIN_SPECS = Path(__file__).resolve().parent / "specs"
+
+
+def builtin_specs() -> list[str]:
+    """Names of the sweeps shipped with armlab (``armlab sweep NAME`` runs one)."""
+    return sorted(p.stem for p in BUILTIN_SPECS.glob("*.toml"))
+
+
+def resolve_spec(spec: str | Path) -> Path:
+    """A spec file path, or the shipped spec of that name."""
+    path = Path(spec)
+    if not path.exists() and (BUILTIN_SPECS / f"{spec}.toml").exists():
+        return BUILTIN_SPECS / f"{spec}.toml"
+    return path
+
+
 def load_sweep(path: str | Path) -> Sweep:
-    """Read and check a spec file; every problem is one line naming the key."""
-    path = Path(path)
+    """Read and check a spec file (or a shipped spec by name); problems are one line."""
+    path = resolve_spec(path)
     try:
         text = path.read_text()
     except OSError as exc:

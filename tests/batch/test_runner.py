@@ -96,3 +96,16 @@ def test_ctrl_c_leaves_only_complete_files_and_rerun_resumes(tmp_path):
     assert rerun.returncode == 0, rerun.stderr
     assert '"skipped_completed": %d' % len(finished) in rerun.stdout
     assert len(list((out / "scenarios").glob("*.json"))) == 6
+
+
+def test_delay_kind_runs_and_scores(tmp_path):
+    spec = {"kind": "delay", "params": {"duration": 2.0},
+            "grid": {"delay": [0.05], "predictor": ["none", "rollout"]}}
+    run_sweep(sweep_from_dict(spec), tmp_path, progress=False)
+    from armlab.batch.store import ResultStore
+
+    store = ResultStore(tmp_path)
+    results = [store.load(s)["result"] for s in sweep_from_dict(spec).scenarios]
+    assert [r["status"] for r in results] == ["ok", "ok"]
+    assert results[1]["max_prediction_error"]["q_rad"] < 1e-3
+    assert "wall_s" not in results[0]  # timings are stored apart

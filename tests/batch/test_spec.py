@@ -86,3 +86,21 @@ def test_balsi_kind_checks_its_params():
         sweep_from_dict({"kind": "balsi", "grid": {"case": ["hover"]}})
     sweep = sweep_from_dict({"kind": "balsi", "grid": {"identifier": ["balsi", "none"]}})
     assert [s.params["identifier"] for s in sweep.scenarios] == ["balsi", "none"]
+
+
+@pytest.mark.parametrize("name", ["delay-stability", "predictor-accuracy", "ga-seeds",
+                                  "delay-stability-fast", "predictor-accuracy-fast",
+                                  "ga-seeds-fast"])
+def test_shipped_specs_load(name):
+    from armlab.batch.spec import builtin_specs
+
+    assert name in builtin_specs()
+    sweep = load_sweep(name)
+    assert sweep.name == name and len(sweep.scenarios) >= 3
+
+
+def test_delay_kind_rejects_bad_values():
+    with pytest.raises(ArmlabInputError, match="grid.model_error must be > -1"):
+        sweep_from_dict({"kind": "delay", "grid": {"model_error": [-1.0]}})
+    with pytest.raises(ArmlabInputError, match="grid.predictor must be one of"):
+        sweep_from_dict({"kind": "delay", "grid": {"predictor": ["smith"]}})

@@ -1,0 +1,105 @@
+"""Figures of the shipped sweeps: stability and accuracy maps, GA over seeds."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _records(store, sweep):
+    out = []
+    for s in sweep.scenarios:
+        rec = store.load(s)
+        if rec is not None:
+            out.append((s, rec["result"]))
+    return out
+
+
+def stability_map(store, sweep, path, title="Stability over delay and model error"):
+    """One panel per predictor: max |e| (log colour) or 'diverged' over (D, mass error)."""
+    plt = _plt()
+    recs = _records(store, sweep)
+    preds = sorted({s.params["predictor"] for s, _ in recs})
+    delays = sorted({s.params["delay"] for s, _ in recs})
+    errors = sorted({s.params["model_error"] for s, _ in recs})
+    fig, axes = plt.subplots(1, len(preds), figsize=(5.5 * len(preds), 4.2), squeeze=False)
+    for ax, p in zip(axes[0], preds):
+        grid = np.full((len(errors), len(delays)), np.nan)
+        div = np.zeros_like(grid, dtype=bool)
+        for s, r in recs:
+            if s.params["predictor"] != p:
+                continue
+            i, j = errors.index(s.params["model_error"]), delays.index(s.params["delay"])
+            if r.get("status") == "ok" and r.get("max_abs_error_rad"):
+                grid[i, j] = np.log10(r["max_abs_error_rad"])
+            else:
+                div[i, j] = True
+        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", vmin=-3.5, vmax=0)
+        for i, j in zip(*np.nonzero(div)):
+            ax.text(j, i, "x", ha="center", va="center", color="red", fontsize=12)
+        ax.set_xticks(range(len(delays)), [f"{d:g}" for d in delays])
+        ax.set_yticks(range(len(errors)), [f"{100 * e:+.0f} %" for e in errors])
+        ax.set_xlabel("delay D (s)")
+        ax.set_ylabel("model link-mass error")
+        ax.set_title(f"predictor: {p}  (x = diverged)")
+        fig.colorbar(im, ax=ax, label="log10 max |e| over [D+3 s, end] (rad)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def accuracy_map(store, sweep, path):
+    """Prediction error in q over (D, Ts), one curve per (predictor, Ts)."""
+    plt = _plt()
+    recs = _records(store, sweep)
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    keys = sorted({(s.params["predictor"], s.params["period"]) for s, _ in recs})
+    for pred, period in keys:
+        pts = sorted((s.params["delay"], (r.get("max_prediction_error") or {}).get("q_rad"))
+                     for s, r in recs
+                     if s.params["predictor"] == pred and s.params["period"] == period)
+        xs = [d for d, e in pts if e]
+        ys = [e for d, e in pts if e]
+        ax.semilogy(xs, ys, "o-" if pred == "rollout" else "s--", label=f"{pred}, Ts = {period:g} s")
+    ax.set_xlabel("delay D (s)")
+    ax.set_ylabel("max |P(t) - q(t + D)| (rad)")
+    ax.set_title("Predictor accuracy over D and Ts (exact model)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def ga_seed_plot(store, sweep, path):
+    """GA optimum per seed (one population and islands)."""
+    plt = _plt()
+    recs = _records(store, sweep)
+    fig, ax = plt.subplots(figsize=(6.5, 4.0))
+    for islands in sorted({s.params["islands"] for s, _ in recs}):
+        pts = sorted((s.seed, r["energy_J"]) for s, r in recs
+                     if s.params["islands"] == islands and "energy_J" in r)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-",
+                label="islands" if islands else "one population")
+    ax.set_xlabel("seed")
+    ax.set_ylabel("best energy (J)")
+    ax.set_title("GA optimum over seeds")
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _save(fig, path):
+    from armlab.io import atomic_savefig
+
+    atomic_savefig(fig, path, dpi=110)
+    _plt().close(fig)
+    return path

@@ -1,0 +1,76 @@
+"""Report step: input delay and predictor feedback on the 7-DOF arm (Chapter 3)."""
+
+from __future__ import annotations
+
+from armlab.reproduce import Row, StepResult, command_text, run_command
+
+ORDER = 30
+TITLE = "Input delay and predictor feedback, 7-DOF arm (Chapter 3)"
+
+
+def _fmt(x, spec=".2e"):
+    return "n/a" if x is None else format(x, spec)
+
+
+def _status(r: dict) -> str:
+    if r["status"] == "ok":
+        return f"ok, max |e| {_fmt(r['max_abs_error_rad'])} rad over [D + 3 s, 6 s]"
+    return f"diverged at {r['diverged_at_s']:.2f} s"
+
+
+def run(out_dir, fast: bool) -> StepResult:
+    parts = "margin,sweep,scenarios" if fast else "margin,sweep,scenarios,robustness"
+    argv = ["delay", "study", "--parts", parts, "--out", str(out_dir / "delay")]
+    res = run_command(argv)
+    cmd = command_text(argv)
+    rows = []
+    margin = res["delay_margin"]
+    unc = {r["delay_s"]: r for r in res["uncompensated"]}
+    rows.append(Row("delay margin of kappa (3.72), no predictor", "not stated",
+                    f"predicted {margin['sampled_margin_s']:.2f} s (sampled, worst mode on the "
+                    f"path; {margin['continuous_margin_s']:.3f} s continuous); simulated: "
+                    f"stable up to {res['uncompensated_largest_stable_s']:g} s, unstable from "
+                    f"{res['uncompensated_smallest_unstable_s']:g} s", cmd,
+                    f"gains alpha = beta = {margin['alpha']:g} 1/s chosen for a 0.1 s margin; "
+                    "the seed's gains are not stated"))
+    seed_unc = {0.01: "tracks, larger torques", 0.02: "unstable", 0.04: "unstable"}
+    for d, says in seed_unc.items():
+        rows.append(Row(f"no predictor, D = {d:g} s (Figs. 3.3-3.4)", says, _status(unc[d]), cmd,
+                        "with our gains the loop tolerates 0.13 s; the seed's boundary "
+                        "(0.01-0.02 s) corresponds to gains of about 30 1/s"
+                        if unc[d]["status"] == "ok" else ""))
+    scen = {r["scenario"]: r for r in res["scenarios"]}
+    free = scen["delay-free"]
+    rows.append(Row("delay-free loop", "-", _status(free), cmd, "the reference of the target"))
+    for d in (0.8, 0.9, 1.0):
+        for p in ("rollout", "integral", "none"):
+            r = scen[f"{p}, D = {d:g} s"]
+            seed = ("no torque before t = D, peak at t = D, errors converge after ~4 s"
+                    if p != "none" else "- (not shown)")
+            ours = _status(r)
+            if r["status"] == "ok":
+                ours += (f"; peak torque at t = {r['peak_torque_time_s']:.2f} s, "
+                         f"S1 {r['peak_torque_Nm'][1]:.0f} N m")
+            note = {"rollout": "forward roll-out of the model over the input buffer (3.8)",
+                    "integral": "recursive integral (3.8), numerically unstable as printed "
+                                "over long runs (a test shows it)",
+                    "none": "kappa without predictor, aimed at q_des(t)"}[p]
+            rows.append(Row(f"{p} predictor, D = {d:g} s (Figs. 3.5-3.10)", seed, ours, cmd, note))
+    target = res["target_D1"]["rollout"]
+    rows.append(Row("target: D = 1 s, exact model, max |e| vs delay-free", "-",
+                    f"ratio {target['ratio']:.2f} (target <= {target['target_ratio']:g})", cmd, ""))
+    if "robustness" in res:
+        for r in res["robustness"]:
+            if ", D = 1 s," in r["scenario"] and r["predictor"] == "rollout":
+                rows.append(Row(f"robustness: {r['scenario']}", "robust (ISS, Sec. 3.2.3)",
+                                _status(r), cmd,
+                                "the gains the delay margin allows leave little room; a "
+                                "linearized analysis shows 10 % delay mismatch unstable at "
+                                "D = 1 s"))
+    figures = [f"delay/{n}" for n in ("delay_margin.png", "uncompensated_joint_paths.png",
+                                      "uncompensated_torques.png", "rollout_joint_paths.png",
+                                      "rollout_torques.png", "rollout_errors_D1.png",
+                                      "prediction_error.png")]
+    figures = [f for f in figures if (out_dir / f).exists()]
+    data = {k: v for k, v in res.items() if k != "files_under"}
+    return StepResult(TITLE, rows, figures, data=data)

@@ -1,0 +1,58 @@
+"""Report step: robustness maps from the shipped sweeps (issue "Sweeps")."""
+
+from __future__ import annotations
+
+from armlab.reproduce import Row, StepResult
+
+ORDER = 50
+TITLE = "Robustness maps and sweeps (beyond the seed)"
+
+
+def run(out_dir, fast: bool) -> StepResult:
+    from armlab.batch.maps import accuracy_map, ga_seed_plot, stability_map
+    from armlab.batch.runner import run_sweep
+    from armlab.batch.spec import load_sweep
+    from armlab.batch.store import ResultStore
+
+    suffix = "-fast" if fast else ""
+    rows, figures, data = [], [], {}
+    plans = (("delay-stability", stability_map), ("predictor-accuracy", accuracy_map),
+             ("ga-seeds", ga_seed_plot))
+    for name, plot in plans:
+        sweep = load_sweep(name + suffix)
+        folder = out_dir / "sweeps" / sweep.name
+        report = run_sweep(sweep, folder, workers=2, progress=False)
+        store = ResultStore(folder)
+        fig = plot(store, sweep, out_dir / f"{name}.png")
+        figures.append(fig.name)
+        results = [store.load(s)["result"] for s in sweep.scenarios]
+        data[name] = {"scenarios": report.total, "errors": report.errors}
+        cmd = f"armlab sweep {name}{suffix} --workers 2"
+        if name == "delay-stability":
+            for pred in ("none", "rollout"):
+                sel = [(s, r) for s, r in zip(sweep.scenarios, results)
+                       if s.params["predictor"] == pred]
+                ok = [s for s, r in sel if r["status"] == "ok"]
+                exact_ok = [s.params["delay"] for s in ok if s.params["model_error"] == 0.0]
+                rows.append(Row(f"stable cases, predictor {pred}", "ISS: robust to small errors",
+                                f"{len(ok)} of {len(sel)} stable; exact model stable up to "
+                                f"D = {max(exact_ok) if exact_ok else 0:g} s", cmd,
+                                "noise 1e-4 rad; see the map for which (D, error) fail"))
+        elif name == "predictor-accuracy":
+            best = {}
+            for s, r in zip(sweep.scenarios, results):
+                e = (r.get("max_prediction_error") or {}).get("q_rad")
+                if e is not None and s.params["delay"] == 1.0:
+                    best[(s.params["predictor"], s.params["period"])] = e
+            text = ", ".join(f"{p} Ts={ts:g}: {e:.1e}" for (p, ts), e in sorted(best.items()))
+            rows.append(Row("prediction error at D = 1 s (rad)", "-", text, cmd,
+                            "exact model; error grows with Ts (coarser roll-out)"))
+        else:
+            energies = [r["energy_J"] for r in results if "energy_J" in r]
+            rows.append(Row("GA optimum over seeds", "36.631 J (one run)",
+                            f"{min(energies):.3f} to {max(energies):.3f} J over "
+                            f"{len(energies)} runs", cmd,
+                            "the GA finds the same optimum from every seed" if
+                            max(energies) - min(energies) < 0.05 else "the GA's result "
+                            "depends on its seed"))
+    return StepResult(TITLE, rows, figures, data=data)
