@@ -63,3 +63,49 @@ def atomic_save_npz(path: str | Path, **arrays) -> Path:
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
     return atomic_write_bytes(path, buf.getvalue())
+
+
+#: Result keys that describe the execution (wall-clock measurements, worker counts),
+#: not the result: kept out of result files so that they compare byte for byte.
+TIMING_KEYS = frozenset({"wall_s", "realtime_factor", "build_s", "update_ms",
+                         "build_and_run_wall_s", "workers"})
+
+
+def _is_timing(key: str) -> bool:
+    return key in TIMING_KEYS or key.endswith("_wall_s")
+
+
+def split_timing(obj, prefix: str = ""):
+    """(results, timings): ``obj`` without its timing keys, and those keys by dotted path.
+
+    Same seed, same bytes: a result file must not change with the machine's load, so
+    every writer of results passes them through here and stores the timings apart.
+    """
+    if not isinstance(obj, dict):
+        return obj, {}
+    kept, timing = {}, {}
+    for key, value in obj.items():
+        path = f"{prefix}{key}"
+        if _is_timing(key):
+            timing[path] = value
+        elif isinstance(value, dict):
+            kept[key], sub = split_timing(value, f"{path}.")
+            timing.update(sub)
+        elif isinstance(value, list) and any(isinstance(v, dict) for v in value):
+            kept[key] = []
+            for i, item in enumerate(value):
+                k, sub = split_timing(item, f"{path}[{i}].")
+                kept[key].append(k)
+                timing.update(sub)
+        else:
+            kept[key] = value
+    return kept, timing
+
+
+def write_result_json(path: str | Path, result: dict) -> Path:
+    """``result`` without timings to ``path`` and its timings to ``<stem>.timing.json``."""
+    path = Path(path)
+    kept, timing = split_timing(result)
+    if timing:
+        atomic_write_json(path.with_name(f"{path.stem}.timing.json"), timing)
+    return atomic_write_json(path, kept)

@@ -113,7 +113,7 @@ def _text(s: dict) -> str:
 def run_balsi(args) -> int:
     from armlab.diagrams.balsi import run_case
     from armlab.diagrams.balsi_figures import comparison_figures, run_figures
-    from armlab.io import atomic_save_npz, atomic_write_json
+    from armlab.io import atomic_save_npz, write_result_json
 
     case = case_from_args(args)
     out = Path(args.out)
@@ -130,7 +130,7 @@ def run_balsi(args) -> int:
         run.summary["files"] = files + [f"{stem}.npz", f"{stem}.json"]
         atomic_save_npz(out / f"{stem}.npz", t=run.t, state=run.state, desired=run.desired,
                         torque=run.torque, theta_hat=run.theta_hat, V=run.V)
-        atomic_write_json(out / f"{stem}.json", _finite(run.summary))
+        write_result_json(out / f"{stem}.json", _finite(run.summary))
         runs[ident] = run
     if not args.no_figures:
         stem = f"balsi_{case.name}_{args.identifier}"

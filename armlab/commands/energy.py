@@ -226,7 +226,7 @@ def run_optimize(args) -> int:
 
 
 def _write(out_dir, stem, result, figures) -> None:
-    from armlab.io import atomic_savefig, atomic_write_json
+    from armlab.io import atomic_savefig, write_result_json
 
     out = Path(out_dir)
     files = {}
@@ -235,9 +235,7 @@ def _write(out_dir, stem, result, figures) -> None:
         files[name] = f"{stem}_{name}.png"
     files["json"] = f"{stem}.json"
     result["files"] = files
-    saved = {k: v for k, v in result.items() if k != "wall_s"}
-    saved["wall_s"] = result["wall_s"]
-    atomic_write_json(out / f"{stem}.json", saved)
+    write_result_json(out / f"{stem}.json", result)
 
 
 def _es_design_args(args):
