@@ -128,9 +128,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _join_negative_numbers(argv: list[str]) -> list[str]:
+    """``--noise -1e-3`` as ``--noise=-1e-3``: argparse takes "-1e-3" for an option
+    (its negative-number test misses exponents) and would not name the value."""
+    out: list[str] = []
+    for tok in argv:
+        prev = out[-1] if out else ""
+        if (tok.startswith("-") and prev.startswith("--") and "=" not in prev
+                and _is_number(tok)):
+            out[-1] = f"{prev}={tok}"
+        else:
+            out.append(tok)
+    return out
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def main(argv=None) -> int:
     try:
         parser = build_parser()
+        argv = _join_negative_numbers(list(sys.argv[1:] if argv is None else argv))
         args = parser.parse_args(argv)
         return int(args.run(args) or 0)
     except ArmlabInputError as exc:

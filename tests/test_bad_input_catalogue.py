@@ -1,0 +1,150 @@
+"""The bad-input catalogue: every malformed input costs one line naming it, exit 2.
+
+Across every command (and below, the public Python API): the CLI prints exactly one
+line ``armlab: error: ...`` that contains the offending value, exits with status 2,
+prints no traceback, writes nothing to stdout, and leaves ``--out`` uncreated.
+"""
+
+import numpy as np
+import pytest
+
+from armlab.cli import main
+from armlab.errors import ArmlabInputError
+
+OUT = "{out}"  # replaced by a fresh folder per case
+
+CLI = [
+    # model
+    (["model", "--arm", "middle"], "'middle'"),
+    (["model", "--gravity", "nan"], "'nan'"),
+    (["model", "--gravity", "-9.81"], "-9.81"),
+    (["model", "verify", "--samples", "0", "--out", OUT], "'0'"),
+    (["model", "verify", "--samples", "ten", "--out", OUT], "'ten'"),
+    (["model", "verify", "--seed", "-1", "--out", OUT], "-1"),
+    (["model", "verify", "--urdf", "/no/such/baxter.urdf", "--out", OUT], "/no/such/baxter.urdf"),
+    (["model", "terms", "--q", "0,0,0"], "7 entries, got 3"),
+    (["model", "terms", "--q", "0,0,0,nan,0,0,0"], "--q[3] is nan"),
+    (["model", "terms", "--q", "0,0,0,0,0,0,inf"], "--q[6] is inf"),
+    (["model", "terms", "--q", "0,a,0,0,0,0,0"], "'0,a,0,0,0,0,0'"),
+    # workspace
+    (["workspace", "--samples", "0", "--out", OUT], "'0'"),
+    (["workspace", "--resolution", "-0.1", "--out", OUT], "-0.1"),
+    (["workspace", "--resolution", "inf", "--out", OUT], "'inf'"),
+    # energy (Chapter 2)
+    (["energy", "nominal", "--B", "1,2,3", "--out", OUT], "7 entries, got 3"),
+    (["energy", "nominal", "--B", "0.001,0.0149,0.015,0.0151,0.0149,0.0151,0.0149",
+      "--out", OUT], "0.001"),
+    (["energy", "nominal", "--N", "0", "--out", OUT], "'0'"),
+    (["energy", "nominal", "--dt", "0", "--out", OUT], "'0'"),
+    (["energy", "optimize", "--method", "sgd", "--out", OUT], "'sgd'"),
+    (["energy", "optimize", "--method", "es", "--es-phases", "3,3,3,3,3,3,3", "--out", OUT],
+     "phi[0] = 3"),
+    (["energy", "time-energy", "--gamma", "-1", "--out", OUT], "-1"),
+    (["energy", "sensitivity", "--method", "fast", "--out", OUT], "'fast'"),
+    # delay (Chapter 3)
+    (["delay", "run", "--delay", "-0.1", "--out", OUT], "-0.1"),
+    (["delay", "run", "--delay", "0.015", "--out", OUT], "0.015"),
+    (["delay", "run", "--delay", "7", "--out", OUT], "7.0"),
+    (["delay", "run", "--delay", "0.5", "--predictor", "smith", "--out", OUT], "'smith'"),
+    (["delay", "run", "--delay", "0.5", "--model-error", "-1", "--out", OUT], "-1"),
+    (["delay", "run", "--delay", "0.5", "--noise", "-1e-3", "--out", OUT], "-0.001"),
+    (["delay", "run", "--delay", "0.5", "--payload", "-1", "--out", OUT], "-1"),
+    (["delay", "study", "--parts", "everything", "--out", OUT], "'everything'"),
+    # BaLSI (Chapter 4)
+    (["balsi", "run", "--case", "hover", "--out", OUT], "'hover'"),
+    (["balsi", "run", "--case", "regulation", "--identifier", "magic", "--out", OUT], "'magic'"),
+    (["balsi", "run", "--case", "regulation", "--T", "0", "--out", OUT], "0.0"),
+    (["balsi", "run", "--case", "regulation", "--V", "1,-1", "--out", OUT], "[1.0, -1.0]"),
+    (["balsi", "run", "--case", "regulation", "--a", "0,0", "--out", OUT], "[0.0, 0.0]"),
+    (["balsi", "run", "--case", "regulation", "--theta0", "1,2,3", "--out", OUT],
+     "4 entries, got 3"),
+    (["balsi", "run", "--case", "regulation", "--theta0", "100,100,100,100", "--out", OUT],
+     "100.0"),
+    # sweeps and reproduce
+    (["sweep", "/no/such/spec.toml", "--out", OUT], "/no/such/spec.toml"),
+    (["sweep", "{spec_unknown_key}", "--out", OUT], "'colour'"),
+    (["sweep", "{spec_empty_grid}", "--out", OUT], "grid.delay is empty"),
+    (["sweep", "{spec_bad_type}", "--out", OUT], "'soon'"),
+    (["sweep", "{spec_empty_grid}", "--scheduler", "tcp://127.0.0.1:9", "--out", OUT],
+     "grid.delay is empty"),
+    (["sweep", "{spec_ok}", "--scheduler", "tcp://127.0.0.1:9", "--out", OUT],
+     "tcp://127.0.0.1:9"),
+    (["reproduce", "--only", "everything", "--out", OUT], "'everything'"),
+    (["nosuchcommand"], "'nosuchcommand'"),
+]
+
+
+@pytest.fixture()
+def specs(tmp_path):
+    files = {
+        "spec_unknown_key": "kind = 'delay'\ncolour = 'red'\n[grid]\ndelay = [0.1]\n",
+        "spec_empty_grid": "kind = 'delay'\n[grid]\ndelay = []\n",
+        "spec_bad_type": "kind = 'delay'\n[grid]\ndelay = ['soon']\n",
+        "spec_ok": "kind = 'delay'\n[params]\nduration = 1.0\n[grid]\ndelay = [0.1]\n",
+    }
+    out = {}
+    for name, text in files.items():
+        path = tmp_path / f"{name}.toml"
+        path.write_text(text)
+        out[name] = str(path)
+    return out
+
+
+def test_catalogue_is_large_enough():
+    assert len(CLI) >= 30 and len({tuple(a) for a, _ in CLI}) == len(CLI)
+
+
+@pytest.mark.parametrize("argv,named", CLI, ids=[" ".join(a[:4]) for a, _ in CLI])
+def test_cli_bad_input(argv, named, tmp_path, capsys, specs):
+    out = tmp_path / "out"
+    argv = [a.replace(OUT, str(out)).format(**specs) if "{" in a else a for a in argv]
+    code = main(argv)
+    stdout, stderr = capsys.readouterr()
+    lines = stderr.strip().splitlines()
+    assert code == 2, stderr
+    assert len(lines) == 1 and lines[0].startswith("armlab: error:"), stderr
+    assert named in lines[0], lines[0]
+    assert "Traceback" not in stderr and stdout == ""
+    assert not out.exists()
+
+
+def _api_cases():
+    from armlab.batch.spec import sweep_from_dict
+    from armlab.diagrams.balsi_cases import make_case
+    from armlab.diagrams.delay import make_delay_diagram
+    from armlab.diagrams.simulate import run_simulation
+    from armlab.models.baxter import make_baxter_plant
+    from armlab.models.baxter_urdf import load_urdf_text
+    from armlab.models.dynamics import ArmDynamics
+    from armlab.models.options import ModelOptions
+    from armlab.models.spring import S1SpringParams
+    from armlab.models.workspace import sample_workspace
+    from armlab.optimization.trajectory import check_B
+
+    dyn = ArmDynamics()
+    return [
+        (lambda: dyn.mass_matrix(np.zeros(6)), "7 entries, got 6"),
+        (lambda: dyn.gravity([0, 0, float("nan"), 0, 0, 0, 0]), "q[2] is nan"),
+        (lambda: dyn.inverse_dynamics(np.zeros(7), np.zeros(7), [1.0] * 6), "a must have 7"),
+        (lambda: make_baxter_plant("middle"), "'middle'"),
+        (lambda: make_baxter_plant("right", time_step=-1.0), "-1.0"),
+        (lambda: ModelOptions(gravity=float("inf")), "inf"),
+        (lambda: S1SpringParams(k_eq=-5.0, x0=0.2, a=0.06, b=0.1), "-5.0"),
+        (lambda: load_urdf_text(("right",), path="/no/such.urdf"), "/no/such.urdf"),
+        (lambda: sample_workspace(0), "0"),
+        (lambda: check_B([0.01] * 5), "got 5"),
+        (lambda: make_delay_diagram(0.015), "0.015"),
+        (lambda: make_case("hover"), "'hover'"),
+        (lambda: run_simulation(None, -1.0), "-1.0"),
+        (lambda: sweep_from_dict({"kind": "delay", "grid": {"delay": [0.1]}, "x": 1}), "'x'"),
+    ]
+
+
+def test_api_bad_input_names_the_value():
+    cases = _api_cases()
+    assert len(cases) >= 14
+    for call, named in cases:
+        with pytest.raises(ArmlabInputError) as err:
+            call()
+        message = str(err.value)
+        assert named in message and "\n" not in message, message
