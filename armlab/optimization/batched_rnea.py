@@ -32,43 +32,17 @@ import numpy as np
 from numba import njit
 
 from armlab.errors import ArmlabInputError
-
-
-# 3-vectors are tuples (kept in registers); tangents live in small arrays.
-@njit(cache=True, inline="always")
-def _v_cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-@njit(cache=True, inline="always")
-def _v_add(a, b):
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-@njit(cache=True, inline="always")
-def _v_mat(R, x):
-    return (R[0, 0] * x[0] + R[0, 1] * x[1] + R[0, 2] * x[2],
-            R[1, 0] * x[0] + R[1, 1] * x[1] + R[1, 2] * x[2],
-            R[2, 0] * x[0] + R[2, 1] * x[1] + R[2, 2] * x[2])
-
-
-@njit(cache=True, inline="always")
-def _v_mat_T(R, x):
-    return (R[0, 0] * x[0] + R[1, 0] * x[1] + R[2, 0] * x[2],
-            R[0, 1] * x[0] + R[1, 1] * x[1] + R[2, 1] * x[2],
-            R[0, 2] * x[0] + R[1, 2] * x[1] + R[2, 2] * x[2])
-
-
-@njit(cache=True, inline="always")
-def _v_to_child(R0, c, s, x):
-    y = _v_mat_T(R0, x)
-    return (c * y[0] + s * y[1], c * y[1] - s * y[0], y[2])
-
-
-@njit(cache=True, inline="always")
-def _v_to_parent(R0, c, s, x):
-    y = (c * x[0] - s * x[1], s * x[0] + c * x[1], x[2])
-    return _v_mat(R0, y)
+from armlab.models.compiled import (
+    ChainConstants,
+    spring_torque,
+    spring_vector,
+    v_add,
+    v_cross,
+    v_mat,
+    v_scale,
+    v_to_child,
+    v_to_parent,
+)
 
 
 @njit(cache=True, inline="always")
@@ -85,20 +59,20 @@ def _rnea_one(R0, P, mass, com, inertia, grav, q, v, a, Fs, Ns, cs, sn, tau):
         sn[i] = s
         p = (P[i, 0], P[i, 1], P[i, 2])
         if i > 0:
-            acc = _v_add(acc, _v_add(_v_cross(dw, p), _v_cross(w, _v_cross(w, p))))
-        acc = _v_to_child(R0[i], c, s, acc)
-        wc = _v_to_child(R0[i], c, s, w)
-        dwc = _v_to_child(R0[i], c, s, dw)
+            acc = v_add(acc, v_add(v_cross(dw, p), v_cross(w, v_cross(w, p))))
+        acc = v_to_child(R0[i], c, s, acc)
+        wc = v_to_child(R0[i], c, s, w)
+        dwc = v_to_child(R0[i], c, s, dw)
         vi = v[i]
         dw = (dwc[0] + wc[1] * vi, dwc[1] - wc[0] * vi, dwc[2] + a[i])
         w = (wc[0], wc[1], wc[2] + vi)
         cm = (com[i, 0], com[i, 1], com[i, 2])
-        lc = _v_add(acc, _v_add(_v_cross(dw, cm), _v_cross(w, _v_cross(w, cm))))
+        lc = v_add(acc, v_add(v_cross(dw, cm), v_cross(w, v_cross(w, cm))))
         m = mass[i]
         F = (m * lc[0], m * lc[1], m * lc[2])
-        Iw = _v_mat(inertia[i], w)
-        Nb = _v_add(_v_mat(inertia[i], dw), _v_cross(w, Iw))
-        Nb = _v_add(Nb, _v_cross(cm, F))
+        Iw = v_mat(inertia[i], w)
+        Nb = v_add(v_mat(inertia[i], dw), v_cross(w, Iw))
+        Nb = v_add(Nb, v_cross(cm, F))
         Fs[i, 0], Fs[i, 1], Fs[i, 2] = F
         Ns[i, 0], Ns[i, 1], Ns[i, 2] = Nb
     f = (Fs[n - 1, 0], Fs[n - 1, 1], Fs[n - 1, 2])
@@ -106,11 +80,11 @@ def _rnea_one(R0, P, mass, com, inertia, grav, q, v, a, Fs, Ns, cs, sn, tau):
     tau[n - 1] = mo[2]
     for i in range(n - 2, -1, -1):
         j = i + 1
-        Rf = _v_to_parent(R0[j], cs[j], sn[j], f)
-        Rn = _v_to_parent(R0[j], cs[j], sn[j], mo)
+        Rf = v_to_parent(R0[j], cs[j], sn[j], f)
+        Rn = v_to_parent(R0[j], cs[j], sn[j], mo)
         pj = (P[j, 0], P[j, 1], P[j, 2])
         f = (Fs[i, 0] + Rf[0], Fs[i, 1] + Rf[1], Fs[i, 2] + Rf[2])
-        mo = _v_add((Ns[i, 0], Ns[i, 1], Ns[i, 2]), _v_add(Rn, _v_cross(pj, Rf)))
+        mo = v_add((Ns[i, 0], Ns[i, 1], Ns[i, 2]), v_add(Rn, v_cross(pj, Rf)))
         tau[i] = mo[2]
 
 
@@ -145,7 +119,6 @@ def _energy_kernel(R0, P, mass, com, inertia, grav, A, D, B, tc, tc1, tc2, sprin
     a = np.empty(n)
     tau = np.empty(n)
     acc = np.empty(n)
-    k_eq, x0, sa, sb, sig, on = spring[0], spring[1], spring[2], spring[3], spring[4], spring[5]
     for r in range(m):
         for i in range(n):
             acc[i] = 0.0
@@ -161,19 +134,12 @@ def _energy_kernel(R0, P, mass, com, inertia, grav, A, D, B, tc, tc1, tc2, sprin
                 v[i] = A[i] * s * ud
                 a[i] = A[i] * s * (udd - 2.0 * T * ud * ud)
             _rnea_one(R0, P, mass, com, inertia, grav, q, v, a, Fs, Ns, cs, sn, tau)
-            if on > 0.0:
-                th = 0.5 * math.pi + sig * q[s1]
-                L = math.sqrt(sa * sa + sb * sb - 2.0 * sa * sb * math.cos(th))
-                tau[s1] += -sig * k_eq * (x0 - L) * sa * sb * math.sin(th) / L
+            if spring[5] > 0.0:
+                tau[s1] += spring_torque(spring, q[s1])
             for i in range(n):
                 acc[i] += abs(tau[i] * v[i])
         for i in range(n):
             per_joint[r, i] = dt * acc[i]
-
-
-@njit(cache=True, inline="always")
-def _v_scale(k, a):
-    return (k * a[0], k * a[1], k * a[2])
 
 
 @njit(cache=True, inline="always")
@@ -226,12 +192,12 @@ def _rnea_tangent_kernel(R0, P, mass, com, inertia, grav, q, v, a, dq, dv, da, t
             sn[i] = s
             p = (P[i, 0], P[i, 1], P[i, 2])
             if i > 0:
-                acc_in = _v_add(acc, _v_add(_v_cross(dw, p), _v_cross(w, _v_cross(w, p))))
+                acc_in = v_add(acc, v_add(v_cross(dw, p), v_cross(w, v_cross(w, p))))
             else:
                 acc_in = acc
-            accc = _v_to_child(R0[i], c, s, acc_in)
-            wc = _v_to_child(R0[i], c, s, w)
-            dwc = _v_to_child(R0[i], c, s, dw)
+            accc = v_to_child(R0[i], c, s, acc_in)
+            wc = v_to_child(R0[i], c, s, w)
+            dwc = v_to_child(R0[i], c, s, dw)
             vi = v[k, i]
             cm = (com[i, 0], com[i, 1], com[i, 2])
             m = mass[i]
@@ -248,12 +214,12 @@ def _rnea_tangent_kernel(R0, P, mass, com, inertia, grav, q, v, a, dq, dv, da, t
                     wpt = _ld(Wt, i - 1, t)
                     dwpt = _ld(DWt, i - 1, t)
                     accpt = _ld(ACCt, i - 1, t)
-                    acc_in_t = _v_add(accpt, _v_add(
-                        _v_cross(dwpt, p),
-                        _v_add(_v_cross(wpt, _v_cross(w, p)), _v_cross(w, _v_cross(wpt, p)))))
-                    acct = _v_to_child(R0[i], c, s, acc_in_t)
-                    wct = _v_to_child(R0[i], c, s, wpt)
-                    dwct = _v_to_child(R0[i], c, s, dwpt)
+                    acc_in_t = v_add(accpt, v_add(
+                        v_cross(dwpt, p),
+                        v_add(v_cross(wpt, v_cross(w, p)), v_cross(w, v_cross(wpt, p)))))
+                    acct = v_to_child(R0[i], c, s, acc_in_t)
+                    wct = v_to_child(R0[i], c, s, wpt)
+                    dwct = v_to_child(R0[i], c, s, dwpt)
                 else:
                     acct = (0.0, 0.0, 0.0)
                     wct = (0.0, 0.0, 0.0)
@@ -268,23 +234,23 @@ def _rnea_tangent_kernel(R0, P, mass, com, inertia, grav, q, v, a, dq, dv, da, t
                 _st(Wt, i, t, wt)
                 _st(DWt, i, t, dwt)
                 _st(ACCt, i, t, acct)
-                lct = _v_add(acct, _v_add(_v_cross(dwt, cm), _v_add(
-                    _v_cross(wt, _v_cross(w_new, cm)), _v_cross(w_new, _v_cross(wt, cm)))))
-                Fti = _v_scale(m, lct)
-                Iw = _v_mat(inertia[i], w_new)
-                Iwt = _v_mat(inertia[i], wt)
-                Nti = _v_add(_v_mat(inertia[i], dwt),
-                             _v_add(_v_cross(wt, Iw), _v_cross(w_new, Iwt)))
-                Nti = _v_add(Nti, _v_cross(cm, Fti))
+                lct = v_add(acct, v_add(v_cross(dwt, cm), v_add(
+                    v_cross(wt, v_cross(w_new, cm)), v_cross(w_new, v_cross(wt, cm)))))
+                Fti = v_scale(m, lct)
+                Iw = v_mat(inertia[i], w_new)
+                Iwt = v_mat(inertia[i], wt)
+                Nti = v_add(v_mat(inertia[i], dwt),
+                             v_add(v_cross(wt, Iw), v_cross(w_new, Iwt)))
+                Nti = v_add(Nti, v_cross(cm, Fti))
                 _st(Ft, i, t, Fti)
                 _st(Nt, i, t, Nti)
             acc = accc
             w = w_new
             dw = dw_new
-            lc = _v_add(acc, _v_add(_v_cross(dw, cm), _v_cross(w, _v_cross(w, cm))))
-            F = _v_scale(m, lc)
-            Nb = _v_add(_v_mat(inertia[i], dw), _v_cross(w, _v_mat(inertia[i], w)))
-            Nb = _v_add(Nb, _v_cross(cm, F))
+            lc = v_add(acc, v_add(v_cross(dw, cm), v_cross(w, v_cross(w, cm))))
+            F = v_scale(m, lc)
+            Nb = v_add(v_mat(inertia[i], dw), v_cross(w, v_mat(inertia[i], w)))
+            Nb = v_add(Nb, v_cross(cm, F))
             Fs[i, 0], Fs[i, 1], Fs[i, 2] = F
             Ns[i, 0], Ns[i, 1], Ns[i, 2] = Nb
         # ---- backward pass
@@ -309,30 +275,30 @@ def _rnea_tangent_kernel(R0, P, mass, com, inertia, grav, q, v, a, dq, dv, da, t
             # Rz(q) x value and its q-derivative R0 (z x Rz x)
             yf = (c * f[0] - s * f[1], s * f[0] + c * f[1], f[2])
             ym = (c * mo[0] - s * mo[1], s * mo[0] + c * mo[1], mo[2])
-            Rf = _v_mat(R0[j], yf)
-            Rn = _v_mat(R0[j], ym)
+            Rf = v_mat(R0[j], yf)
+            Rn = v_mat(R0[j], ym)
             for t in range(T):
                 qt = dq[k, t, j]
                 fct = (ft[t, 0], ft[t, 1], ft[t, 2])
                 mct = (mt[t, 0], mt[t, 1], mt[t, 2])
-                Rft = _v_add(_v_to_parent(R0[j], c, s, fct),
-                             _v_mat(R0[j], (-qt * yf[1], qt * yf[0], 0.0)))
-                Rnt = _v_add(_v_to_parent(R0[j], c, s, mct),
-                             _v_mat(R0[j], (-qt * ym[1], qt * ym[0], 0.0)))
+                Rft = v_add(v_to_parent(R0[j], c, s, fct),
+                             v_mat(R0[j], (-qt * yf[1], qt * yf[0], 0.0)))
+                Rnt = v_add(v_to_parent(R0[j], c, s, mct),
+                             v_mat(R0[j], (-qt * ym[1], qt * ym[0], 0.0)))
                 if first[t] <= i:
                     fi = _ld(Ft, i, t)
                     ni = _ld(Nt, i, t)
                 else:
                     fi = (0.0, 0.0, 0.0)
                     ni = (0.0, 0.0, 0.0)
-                nf = _v_add(fi, Rft)
-                nm = _v_add(ni, _v_add(Rnt, _v_cross(pj, Rft)))
+                nf = v_add(fi, Rft)
+                nm = v_add(ni, v_add(Rnt, v_cross(pj, Rft)))
                 for e in range(3):
                     ft[t, e] = nf[e]
                     mt[t, e] = nm[e]
                 dtau[k, t, i] = nm[2]
             f = (Fs[i, 0] + Rf[0], Fs[i, 1] + Rf[1], Fs[i, 2] + Rf[2])
-            mo = _v_add((Ns[i, 0], Ns[i, 1], Ns[i, 2]), _v_add(Rn, _v_cross(pj, Rf)))
+            mo = v_add((Ns[i, 0], Ns[i, 1], Ns[i, 2]), v_add(Rn, v_cross(pj, Rf)))
             tau[k, i] = mo[2]
 
 
@@ -345,21 +311,14 @@ class BatchedRNEA:
     """
 
     def __init__(self, model):
-        n = model.njoints - 1
-        for i in range(1, n + 1):
-            if model.parents[i] != i - 1 or model.joints[i].shortname() != "JointModelRZ":
-                raise ArmlabInputError(
-                    f"BatchedRNEA needs a serial chain of revolute-z joints; joint "
-                    f"{model.names[i]!r} is {model.joints[i].shortname()} with parent "
-                    f"{model.parents[i]}")
-        self.n = n
-        rng = range(1, n + 1)
-        self.R0 = np.ascontiguousarray([model.jointPlacements[i].rotation for i in rng])
-        self.P = np.ascontiguousarray([model.jointPlacements[i].translation for i in rng])
-        self.mass = np.array([model.inertias[i].mass for i in rng], dtype=float)
-        self.com = np.ascontiguousarray([model.inertias[i].lever for i in rng])
-        self.inertia = np.ascontiguousarray([model.inertias[i].inertia for i in rng])
-        self.gravity = np.array(model.gravity.linear, dtype=float)
+        c = ChainConstants.from_model(model, "BatchedRNEA")
+        if np.any(c.armature != 0.0):
+            # pinocchio.rnea adds armature * qdd; these kernels do not
+            raise ArmlabInputError(f"BatchedRNEA does not model rotor armature, got "
+                                   f"{c.armature.tolist()}")
+        self.n = c.n
+        self.R0, self.P, self.mass, self.com = c.R0, c.P, c.mass, c.com
+        self.inertia, self.gravity = c.inertia, c.gravity
 
     def __call__(self, q, v, a):
         """tau of shape (M, n) for q, v, a of shape (M, n) (samples along axis 0)."""
@@ -380,8 +339,7 @@ class BatchedRNEA:
             spring: S1SpringParams or None; s1: index of the S1 joint; dt: s.
         """
         B = np.ascontiguousarray(B, dtype=float)
-        sp = (np.zeros(6) if spring is None else
-              np.array([spring.k_eq, spring.x0, spring.a, spring.b, spring.psi_sign, 1.0]))
+        sp = spring_vector(spring)
         out = np.empty(B.shape)
         tc, tc1, tc2 = (np.ascontiguousarray(x, dtype=float) for x in powers)
         _energy_kernel(self.R0, self.P, self.mass, self.com, self.inertia, self.gravity,
