@@ -21,8 +21,15 @@ for one period. Two schemes, chosen by name (:func:`make_predictor`):
   is numerically unstable; ``resync`` re-anchors it (see :class:`IntegralPredictor`).
 
 Both work on the controller's model (an :class:`armlab.models.dynamics.ArmDynamics`,
-exact or perturbed) and call Pinocchio's ABA directly, with the S1 spring added as a
-scalar: about 5 us per model evaluation from Python.
+exact or perturbed), with one of two backends:
+
+* ``"compiled"`` (default): one predictor step is one Numba call
+  (:mod:`armlab.controllers.predictor_kernels`: buffer push, S1 spring, damping, the
+  compiled articulated-body algorithm :mod:`armlab.models.compiled_aba`, the
+  integration loop); about 2 us per model evaluation.
+* ``"python"``: the reference, NumPy around Pinocchio's ABA with the S1 spring added
+  as a scalar: about 5 us per model evaluation. The compiled kernels repeat its
+  operations one for one; the two agree to the ABA's round-off (tests).
 
 State lives in the Drake context (the controller's discrete state), as a flat vector
 whose layout each predictor defines; ``step(s, x, u_last)`` updates it in place and
@@ -39,6 +46,8 @@ from armlab.validation import positive_float, positive_int
 
 PREDICTORS = ("none", "rollout", "integral")
 METHODS = ("euler", "symplectic_euler", "heun", "midpoint", "rk4", "heun2")
+BACKENDS = ("compiled", "python")
+DEFAULT_BACKEND = "compiled"
 #: Defaults chosen by the step-size study (README, ``armlab delay study``).
 DEFAULT_ROLLOUT_METHOD = "heun2"
 DEFAULT_ROLLOUT_SUBSTEPS = 1
@@ -190,6 +199,22 @@ def _check_method(method: str) -> str:
     return method
 
 
+def _check_backend(backend: str) -> str:
+    if backend not in BACKENDS:
+        raise ArmlabInputError(f"unknown predictor backend {backend!r}; choose from "
+                               f"{', '.join(BACKENDS)}")
+    return backend
+
+
+def _f64(a) -> np.ndarray:
+    """``a`` as a writable, C-contiguous float64 array (no copy when it already is):
+    one array type for the kernels, so one compiled specialization."""
+    if type(a) is np.ndarray and a.dtype == np.float64 and a.flags.c_contiguous \
+            and a.flags.writeable:
+        return a
+    return np.array(a, dtype=float)
+
+
 class RolloutPredictor:
     """Forward roll-out of the model from X(t_k) over the N inputs already sent.
 
@@ -201,22 +226,34 @@ class RolloutPredictor:
         steps: N = D / Ts (the delay the predictor assumes, in periods).
         substeps: integration steps per period.
         method: one of :data:`METHODS`.
+        backend: ``"compiled"`` (one Numba call per step) or ``"python"`` (the
+            reference); module docstring.
+
+    ``evaluations`` counts the model evaluations of the last step (compiled backend).
     """
 
     name = "rollout"
 
     def __init__(self, dyn, period: float, steps: int, substeps: int = DEFAULT_ROLLOUT_SUBSTEPS,
-                 method: str = DEFAULT_ROLLOUT_METHOD):
+                 method: str = DEFAULT_ROLLOUT_METHOD, backend: str = DEFAULT_BACKEND):
         self.model = ArmModel(dyn)
         self.period = positive_float("period", period)
         self.steps = positive_int("predictor steps", steps)
         self.substeps = positive_int("substeps", substeps)
         self.method = _check_method(method)
+        self.backend = _check_backend(backend)
         self.n = self.model.n
+        self.evaluations = 0
+        if self.backend == "compiled":
+            from armlab.controllers.predictor_kernels import METHOD_CODES, KernelModel
+
+            self._kernel = KernelModel(dyn)
+            self._code = METHOD_CODES[self.method]
 
     def describe(self) -> dict:
         return {"predictor": self.name, "method": self.method, "substeps": self.substeps,
-                "assumed_delay_steps": self.steps, "period_s": self.period}
+                "assumed_delay_steps": self.steps, "period_s": self.period,
+                "backend": self.backend}
 
     def initial_state(self, x0, u_init) -> np.ndarray:
         """The line before t = 0 holds ``u_init`` in every slot."""
@@ -226,8 +263,23 @@ class RolloutPredictor:
         return s.reshape(self.steps, self.n)
 
     def step(self, s, x, u_last) -> np.ndarray:
-        """Push the torque sent last period, then roll out N periods from x."""
+        """Push the torque sent last period, then roll out N periods from x.
+        ``s`` (a float64 vector, as :meth:`initial_state` makes it) is updated in place."""
         n = self.n
+        if self.backend == "compiled":
+            from armlab.controllers.predictor_kernels import rollout_step_kernel
+
+            if not (type(s) is np.ndarray and s.dtype == np.float64 and s.flags.c_contiguous
+                    and s.flags.writeable and s.shape == (self.steps * n,)):
+                raise ArmlabInputError(f"the predictor state must be a writable float64 "
+                                       f"vector of {self.steps * n}, got {type(s).__name__} "
+                                       f"{getattr(s, 'shape', '')}")
+            k = self._kernel
+            out = np.empty(2 * n)
+            self.evaluations = rollout_step_kernel(k.chain, k.extra, self._code, s, _f64(x),
+                                                   _f64(u_last), self.period, self.substeps,
+                                                   out)
+            return out
         s[:-n] = s[n:]
         s[-n:] = u_last
         return self.predict(x, s.reshape(self.steps, n))
@@ -235,6 +287,17 @@ class RolloutPredictor:
     def predict(self, x, inputs) -> np.ndarray:
         """X after the input sequence (N, n), each held for one period, from x."""
         n = self.n
+        if self.backend == "compiled":
+            from armlab.controllers.predictor_kernels import rollout_kernel
+
+            k = self._kernel
+            out = np.empty(2 * n)
+            inputs = np.ascontiguousarray(inputs, dtype=float)
+            if inputs.ndim != 2 or inputs.shape[1] != n:
+                raise ArmlabInputError(f"inputs must have shape (N, {n}), got {inputs.shape}")
+            self.evaluations = rollout_kernel(k.chain, k.extra, self._code, _f64(x),
+                                              _f64(inputs), self.period, self.substeps, out)
+            return out
         q, v = x[:n].copy(), x[n:].copy()
         h, m, sub, meth = self.period, self.model, self.substeps, self.method
         if meth == "heun2":
@@ -275,21 +338,34 @@ class IntegralPredictor:
         method: one-period quadrature of f along P(theta) (one of :data:`METHODS`).
         substeps: steps of ``method`` per period (default 1).
         resync: re-anchor every ``resync`` steps (0: never).
+        backend: ``"compiled"`` (one Numba call per step) or ``"python"`` (the
+            reference); module docstring.
+
+    ``evaluations`` counts the model evaluations of the last step (compiled backend).
     """
 
     name = "integral"
 
     def __init__(self, dyn, period: float, steps: int, method: str = DEFAULT_INTEGRAL_METHOD,
-                 substeps: int = 1, resync: int = 0):
+                 substeps: int = 1, resync: int = 0, backend: str = DEFAULT_BACKEND):
         self.model = ArmModel(dyn)
         self.period = positive_float("period", period)
         self.steps = positive_int("predictor steps", steps)
         self.substeps = positive_int("substeps", substeps)
         self.method = _check_method(method)
+        if self.method == "heun2":
+            raise ArmlabInputError("heun2 spans two periods: it is a roll-out method only")
         if isinstance(resync, bool) or not isinstance(resync, (int, np.integer)) or resync < 0:
             raise ArmlabInputError(f"resync must be an integer >= 0 steps, got {resync!r}")
         self.resync = int(resync)
+        self.backend = _check_backend(backend)
         self.n = self.model.n
+        self.evaluations = 0
+        if self.backend == "compiled":
+            from armlab.controllers.predictor_kernels import METHOD_CODES, KernelModel
+
+            self._kernel = KernelModel(dyn)
+            self._code = METHOD_CODES[self.method]
         m, n = 2 * self.n, self.n
         N = self.steps
         self._ring = slice(0, N * m)
@@ -305,12 +381,20 @@ class IntegralPredictor:
     def describe(self) -> dict:
         return {"predictor": self.name, "method": self.method, "substeps": self.substeps,
                 "assumed_delay_steps": self.steps, "period_s": self.period,
-                "resync_steps": self.resync}
+                "resync_steps": self.resync, "backend": self.backend}
 
     def _increment(self, p, tau) -> np.ndarray:
         n = self.n
-        q, v = integrate_period(self.model, p[:n], p[n:], tau, self.period, self.substeps,
-                                self.method)
+        if self.backend == "compiled":
+            from armlab.controllers.predictor_kernels import period_kernel
+
+            k = self._kernel
+            q, v = np.array(p[:n], dtype=float), np.array(p[n:], dtype=float)
+            period_kernel(k.chain, k.extra, self._code, q, v, _f64(tau), self.period,
+                          self.substeps)
+        else:
+            q, v = integrate_period(self.model, p[:n], p[n:], tau, self.period, self.substeps,
+                                    self.method)
         return np.concatenate([q - p[:n], v - p[n:]])
 
     def initial_state(self, x0, u_init) -> np.ndarray:
@@ -339,8 +423,23 @@ class IntegralPredictor:
         return s
 
     def step(self, s, x, u_last) -> np.ndarray:
-        """Add the increment from the last prediction under U_{k-1}; drop the oldest."""
+        """Add the increment from the last prediction under U_{k-1}; drop the oldest.
+        ``s`` (a float64 vector, as :meth:`initial_state` makes it) is updated in place."""
         m, N, n = 2 * self.n, self.steps, self.n
+        if self.backend == "compiled":
+            from armlab.controllers.predictor_kernels import integral_step_kernel
+
+            if not (type(s) is np.ndarray and s.dtype == np.float64 and s.flags.c_contiguous
+                    and s.flags.writeable and s.shape == (self.size,)):
+                raise ArmlabInputError(f"the predictor state must be a writable float64 "
+                                       f"vector of {self.size}, got {type(s).__name__} "
+                                       f"{getattr(s, 'shape', '')}")
+            k = self._kernel
+            out = np.empty(m)
+            self.evaluations = integral_step_kernel(k.chain, k.extra, self._code, s, _f64(x),
+                                                    _f64(u_last), self.period, self.substeps,
+                                                    N, self.resync, out)
+            return out
         ring = s[self._ring].reshape(N, m)
         inputs = s[self._inputs].reshape(N, n)
         head = int(s[self._head])
@@ -379,9 +478,10 @@ class IntegralPredictor:
 
 
 def make_predictor(name: str, dyn, period: float, steps: int, method: str | None = None,
-                   substeps: int | None = None, resync: int = 0):
+                   substeps: int | None = None, resync: int = 0,
+                   backend: str = DEFAULT_BACKEND):
     """A predictor by name (:data:`PREDICTORS`); ``"none"`` gives None. ``resync``
-    applies to the integral scheme only."""
+    applies to the integral scheme only; ``backend`` is ``"compiled"`` or ``"python"``."""
     if name not in PREDICTORS:
         raise ArmlabInputError(f"unknown predictor {name!r}; choose from {', '.join(PREDICTORS)}")
     if name == "none":
@@ -389,6 +489,6 @@ def make_predictor(name: str, dyn, period: float, steps: int, method: str | None
     if name == "rollout":
         return RolloutPredictor(dyn, period, steps,
                                 substeps=substeps or DEFAULT_ROLLOUT_SUBSTEPS,
-                                method=method or DEFAULT_ROLLOUT_METHOD)
+                                method=method or DEFAULT_ROLLOUT_METHOD, backend=backend)
     return IntegralPredictor(dyn, period, steps, method=method or DEFAULT_INTEGRAL_METHOD,
-                             substeps=substeps or 1, resync=resync)
+                             substeps=substeps or 1, resync=resync, backend=backend)

@@ -173,8 +173,8 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
                        options: ModelOptions | None = None, plant_time_step: float = 0.0,
                        predictor_method: str | None = None,
                        predictor_substeps: int | None = None,
-                       predictor_resync: int = 0, q0=None,
-                       preview: float | None = None) -> DelayExperiment:
+                       predictor_resync: int = 0, predictor_backend: str = "compiled",
+                       q0=None, preview: float | None = None) -> DelayExperiment:
     """Build the delayed closed loop of Chapter 3.
 
     Args:
@@ -197,6 +197,8 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
         predictor_method, predictor_substeps: numerical scheme of the predictor.
         predictor_resync: re-anchor the integral predictor every so many steps (0: (3.8)
             as printed; :class:`armlab.controllers.predictor.IntegralPredictor`).
+        predictor_backend: ``"compiled"`` (default) or ``"python"`` (the reference
+            implementation; :mod:`armlab.controllers.predictor`).
         q0: initial configuration (default: the path's start, at rest).
         preview: how far ahead the desired source looks (default: D^ with a
             predictor, 0 without).
@@ -252,7 +254,8 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
                              DEFAULT_BETA if beta is None else beta)
     law = KappaLaw(model, gains)
     scheme = make_predictor(predictor, model, period, max(N_hat, 1), method=predictor_method,
-                            substeps=predictor_substeps, resync=predictor_resync)
+                            substeps=predictor_substeps, resync=predictor_resync,
+                            backend=predictor_backend)
     x0 = np.concatenate([q0, np.zeros(n)])
     controller = builder.AddNamedSystem("controller", FeedbackLinearizingController(
         law, period, initial_torque=u_init, predictor=scheme, initial_state=x0))

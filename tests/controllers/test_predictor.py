@@ -115,16 +115,21 @@ class _Counting(ArmModel):
 
 
 @pytest.mark.parametrize("method,per_step", [("rk4", 4), ("heun", 2)])
-def test_integral_step_is_o1(method, per_step):
+@pytest.mark.parametrize("backend", ["python", "compiled"])
+def test_integral_step_is_o1(method, per_step, backend):
     x0 = np.concatenate([Q0, np.zeros(7)])
     for N in (10, 200):
-        p = IntegralPredictor(DYN, TS, N, method=method)
+        p = IntegralPredictor(DYN, TS, N, method=method, backend=backend)
         p.model = _Counting(DYN)
         s = p.initial_state(x0, DYN.gravity(Q0))
         _Counting.calls = 0
+        counted = 0
         for _ in range(5):
             p.step(s, x0, DYN.gravity(Q0))
-        assert _Counting.calls == 5 * per_step
+            counted += p.evaluations
+        if backend == "python":
+            counted = _Counting.calls
+        assert counted == 5 * per_step
 
 
 def test_integral_running_sum_has_no_drift():
@@ -139,8 +144,10 @@ def test_integral_running_sum_has_no_drift():
 
 
 def test_rollout_uses_one_model_evaluation_per_period_with_heun2():
+    """The reference backend, by counting pinocchio.aba calls (the compiled one counts
+    its own: test_predictor_kernels.py)."""
     x0 = np.concatenate([Q0, np.zeros(7)])
-    p = RolloutPredictor(DYN, TS, 100, method="heun2")
+    p = RolloutPredictor(DYN, TS, 100, method="heun2", backend="python")
     calls = []
     real = __import__("pinocchio").aba
     import armlab.controllers.predictor as mod

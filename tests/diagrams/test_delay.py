@@ -124,6 +124,21 @@ def test_perfect_prediction_reproduces_the_delay_free_loop():
     assert fine["gap_q_rad"] < coarse["gap_q_rad"] / 4  # second order: 16x in theory
 
 
+@pytest.mark.parametrize("predictor,noise", [("rollout", 0.0), ("integral", 1e-4)])
+def test_compiled_and_reference_predictors_give_the_same_closed_loop(predictor, noise):
+    """The compiled kernels in the loop (default) against the NumPy/Pinocchio reference:
+    the same run to the round-off of the ABA (observed: 1e-14 rad for the roll-out,
+    2e-13 rad for the integral, whose recursion amplifies round-off; at D = 1 s over
+    6 s, 6e-14 and 1e-10 rad)."""
+    runs = [simulate_experiment(make_delay_diagram(0.5, predictor, noise=noise,
+                                                   predictor_backend=b), 2.0)
+            for b in ("compiled", "python")]
+    assert all(r.outcome.status == "ok" for r in runs)
+    assert runs[0].x.shape == runs[1].x.shape
+    np.testing.assert_allclose(runs[0].x, runs[1].x, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(runs[0].prediction, runs[1].prediction, rtol=0, atol=1e-10)
+
+
 def test_noise_is_seeded_and_sample_held():
     a = make_delay_diagram(0.2, "rollout", noise=1e-3, seed=4)
     b = make_delay_diagram(0.2, "rollout", noise=1e-3, seed=4)
