@@ -2,9 +2,13 @@
 
 ``step_ms``: wall time of one control step's prediction at D = 1.0 s, Ts = 0.01 s
 (N = 100 periods), 7 DOF, for each scheme, best of ``--repeat`` timings over a run's
-worth of states and inputs. ``realtime_factor``: simulated over wall seconds of the
-6 s delayed closed loop (plant, spring, controller, predictor, loggers, watches) with
-each predictor's default scheme, best of ``--repeat``.
+worth of states and inputs, with the default (compiled) backend; ``step_ms_python``
+the same with the NumPy/Pinocchio reference backend. ``realtime_factor``: simulated
+over wall seconds of the 6 s delayed closed loop (plant, spring, controller,
+predictor, loggers, watches) with each predictor's default scheme, best of
+``--repeat``. ``compiled_first_use_s``: building the first compiled predictor in this
+process (Numba's start-up and loading the cached kernel; the first run after an
+install also compiles it).
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ def register(parser) -> None:
                         help="predictor steps per timing (default 200)")
     parser.add_argument("--no-closed-loop", action="store_true",
                         help="skip the 6 s closed-loop timing")
+    parser.add_argument("--no-reference", action="store_true",
+                        help="skip timing the Python reference backend")
 
 
 def time_steps(predictor, x0, u0, steps: int, repeat: int, seed: int = 0) -> float:
@@ -67,21 +73,39 @@ def run(args) -> dict:
     q0 = path.start
     x0 = np.concatenate([q0, np.zeros(7)])
     u0 = dyn.gravity(q0)
-    step_ms = {}
-    for label, name, method, substeps, resync in SCHEMES:
-        pred = make_predictor(name, dyn, period, steps_n, method=method, substeps=substeps,
-                              resync=resync)
-        step_ms[label] = 1e3 * time_steps(pred, x0, u0, args.steps, args.repeat)
+    start = time.perf_counter()
+    make_predictor("rollout", dyn, period, steps_n)
+    first_use = time.perf_counter() - start
+    timings = {"compiled": {}, "python": {}}
+    for backend in ("compiled",) + (() if args.no_reference else ("python",)):
+        for label, name, method, substeps, resync in SCHEMES:
+            pred = make_predictor(name, dyn, period, steps_n, method=method, substeps=substeps,
+                                  resync=resync, backend=backend)
+            timings[backend][label] = 1e3 * time_steps(pred, x0, u0, args.steps, args.repeat)
     # a model evaluation, for scale
-    from armlab.controllers.predictor import ArmModel
     from armlab.benchmarks import time_call
+    from armlab.controllers.predictor import ArmModel
+    from armlab.controllers.predictor_kernels import KernelModel
 
-    model = ArmModel(dyn)
+    model, kernel = ArmModel(dyn), KernelModel(dyn)
     v0 = np.full(7, 0.1)
+    per_eval = {}
+    for label, method in (("rollout_heun2", "heun2"), ("rollout_rk4", "rk4")):
+        evals = make_predictor("rollout", dyn, period, steps_n, method=method)
+        evals.step(evals.initial_state(x0, u0), x0, u0)
+        per_eval[label] = 1e3 * timings["compiled"][label] / evals.evaluations
     result = {"delay_s": delay, "period_s": period, "predictor_periods": steps_n,
-              "step_ms": step_ms,
+              "step_ms": timings["compiled"],
+              "step_target_ms": 1.0,
+              # one f(X, U) from Python (reference), and compiled: one call from
+              # Python, and per evaluation inside a compiled step
               "model_evaluation_us": 1e6 * time_call(lambda: model.accel(q0, v0, u0)),
-              "step_target_ms": 1.0}
+              "model_evaluation_compiled_us": {
+                  "call": 1e6 * time_call(lambda: kernel.accel(q0, v0, u0)),
+                  "inside_step": per_eval},
+              "compiled_first_use_s": first_use}
+    if timings["python"]:
+        result["step_ms_python"] = timings["python"]
     if not args.no_closed_loop:
         rtf, wall = {}, {}
         for name in ("rollout", "integral", "none"):

@@ -206,6 +206,16 @@ def _check_backend(backend: str) -> str:
     return backend
 
 
+def _warm_up(predictor) -> None:
+    """One step on a scratch state, so that loading the compiled kernel (about 0.5 s for
+    Numba's start-up in a fresh process; compiling it, once per install, about 15 s)
+    happens when the predictor is built, not inside the first control step of a run."""
+    n = predictor.n
+    x = np.zeros(2 * n)
+    predictor.step(predictor.initial_state(x, np.zeros(n)), x, np.zeros(n))
+    predictor.evaluations = 0
+
+
 def _f64(a) -> np.ndarray:
     """``a`` as a writable, C-contiguous float64 array (no copy when it already is):
     one array type for the kernels, so one compiled specialization."""
@@ -249,6 +259,7 @@ class RolloutPredictor:
 
             self._kernel = KernelModel(dyn)
             self._code = METHOD_CODES[self.method]
+            _warm_up(self)
 
     def describe(self) -> dict:
         return {"predictor": self.name, "method": self.method, "substeps": self.substeps,
@@ -377,6 +388,8 @@ class IntegralPredictor:
         self._age = self._head + 1
         self._since = self._head + 2
         self.size = self._head + 3
+        if self.backend == "compiled":
+            _warm_up(self)
 
     def describe(self) -> dict:
         return {"predictor": self.name, "method": self.method, "substeps": self.substeps,

@@ -81,8 +81,13 @@ def _accel_kernel(chain, extra, q, v, tau, out):
 @njit(cache=True)
 def integrate_period_into(chain, extra, method, q, v, tau, h, substeps, ws):
     """(q, v) <- after ``substeps`` steps of ``method`` of size h / substeps, tau held
-    (``integrate_period`` of :mod:`armlab.controllers.predictor`). Returns the
-    number of model evaluations."""
+    (``integrate_period`` of :mod:`armlab.controllers.predictor`, the same operations).
+    Returns the number of model evaluations.
+
+    Written as a loop over stages with one model-evaluation site (compiled once, not
+    once per method and stage); stage s > 0 starts from
+    (q + c_s w_{s-1}, v + c_s a_{s-1}), w_0 = v, w_1 = v2, w_2 = v3.
+    """
     n = q.shape[0]
     vec = ws[1]
     a1, a2, a3, a4, qt, v2, v3, v4 = vec[0], vec[1], vec[2], vec[3], vec[4], vec[5], vec[6], \
@@ -90,59 +95,46 @@ def integrate_period_into(chain, extra, method, q, v, tau, h, substeps, ws):
     dt = h / substeps
     half = 0.5 * dt
     sixth = dt / 6.0
-    evals = 0
+    if method == _EULER or method == _SYMPLECTIC:
+        stages = 1
+    elif method == _RK4:
+        stages = 4
+    else:
+        stages = 2
     for _ in range(substeps):
+        for st in range(stages):
+            if st == 0:
+                accel_into(chain, extra, q, v, tau, a1, ws)
+                continue
+            c = dt if (method == _HEUN or st == 3) else half
+            a_prev = vec[st - 1]
+            w_prev = v if st == 1 else vec[3 + st]
+            vs = vec[4 + st]
+            for i in range(n):
+                vs[i] = v[i] + c * a_prev[i]
+                qt[i] = q[i] + c * w_prev[i]
+            accel_into(chain, extra, qt, vs, tau, vec[st], ws)
         if method == _SYMPLECTIC:
-            accel_into(chain, extra, q, v, tau, a1, ws)
             for i in range(n):
                 v[i] = v[i] + dt * a1[i]
                 q[i] = q[i] + dt * v[i]
-            evals += 1
         elif method == _EULER:
-            accel_into(chain, extra, q, v, tau, a1, ws)
             for i in range(n):
                 q[i] = q[i] + dt * v[i]
                 v[i] = v[i] + dt * a1[i]
-            evals += 1
         elif method == _HEUN:
-            accel_into(chain, extra, q, v, tau, a1, ws)
-            for i in range(n):
-                v2[i] = v[i] + dt * a1[i]
-                qt[i] = q[i] + dt * v[i]
-            accel_into(chain, extra, qt, v2, tau, a2, ws)
             for i in range(n):
                 q[i] = q[i] + half * (v[i] + v2[i])
                 v[i] = v[i] + half * (a1[i] + a2[i])
-            evals += 2
         elif method == _MIDPOINT:
-            accel_into(chain, extra, q, v, tau, a1, ws)
-            for i in range(n):
-                v2[i] = v[i] + half * a1[i]
-                qt[i] = q[i] + half * v[i]
-            accel_into(chain, extra, qt, v2, tau, a2, ws)
             for i in range(n):
                 q[i] = q[i] + dt * v2[i]
                 v[i] = v[i] + dt * a2[i]
-            evals += 2
         else:  # _RK4
-            accel_into(chain, extra, q, v, tau, a1, ws)
-            for i in range(n):
-                v2[i] = v[i] + half * a1[i]
-                qt[i] = q[i] + half * v[i]
-            accel_into(chain, extra, qt, v2, tau, a2, ws)
-            for i in range(n):
-                v3[i] = v[i] + half * a2[i]
-                qt[i] = q[i] + half * v2[i]
-            accel_into(chain, extra, qt, v3, tau, a3, ws)
-            for i in range(n):
-                v4[i] = v[i] + dt * a3[i]
-                qt[i] = q[i] + dt * v3[i]
-            accel_into(chain, extra, qt, v4, tau, a4, ws)
             for i in range(n):
                 q[i] = q[i] + sixth * (v[i] + 2.0 * (v2[i] + v3[i]) + v4[i])
                 v[i] = v[i] + sixth * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i])
-            evals += 4
-    return evals
+    return stages * substeps
 
 
 @njit(cache=True)
@@ -172,6 +164,7 @@ def rollout_into(chain, extra, method, x, inputs, h, substeps, out, ws):
         q[i] = x[i]
         v[i] = x[n + i]
     evals = 0
+    meth, k0, sub, hk = method, 0, substeps, h
     if method == _HEUN2:
         dt = h / substeps
         # the period sequence repeated ``substeps`` times; pairs of sub-periods make a step
@@ -181,12 +174,10 @@ def rollout_into(chain, extra, method, x, inputs, h, substeps, out, ws):
             _heun2_pair(chain, extra, q, v, inputs[j // substeps], inputs[(j + 1) // substeps],
                         dt, ws)
             evals += 2
-        if even < total:
-            evals += integrate_period_into(chain, extra, _HEUN, q, v, inputs[N - 1], dt, 1, ws)
-    else:
-        for k in range(N):
-            evals += integrate_period_into(chain, extra, method, q, v, inputs[k], h, substeps,
-                                           ws)
+        # an odd sub-period left: one Heun step under the last torque
+        meth, k0, sub, hk = _HEUN, N - 1 if even < total else N, 1, dt
+    for k in range(k0, N):
+        evals += integrate_period_into(chain, extra, meth, q, v, inputs[k], hk, sub, ws)
     return evals
 
 
