@@ -13,9 +13,13 @@ perturbed model (:mod:`armlab.models.perturb`) is read as it is; nothing is copi
 hand. Only serial chains of revolute-z joints (each Baxter arm) are accepted.
 
 3-vectors are tuples (Numba keeps them in registers); the primitives are inlined into
-the kernels that call them. Numba's on-disk cache (``cache=True``) keys a kernel on its
-own file only: after editing a primitive here, clear the ``__pycache__`` ``*.nbi``/
-``*.nbc`` files of the kernels' modules.
+the kernels that call them.
+
+Numba's on-disk cache (``cache=True``) checks a kernel against its own source file only,
+not the files of the functions it calls: after editing this module or
+:mod:`armlab.models.compiled_aba`, delete the ``*.nbi``/``*.nbc`` files under
+``armlab/*/__pycache__`` (the tests against Pinocchio and the reference predictor
+would show a stale kernel).
 """
 
 from __future__ import annotations
