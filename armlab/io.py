@@ -50,10 +50,18 @@ def atomic_write_json(path: str | Path, obj) -> Path:
     return atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=True) + "\n")
 
 
-def atomic_savefig(fig, path: str | Path, **kwargs) -> Path:
-    """Save a matplotlib figure as PNG atomically (metadata stripped for determinism)."""
+def atomic_savefig(fig, path: str | Path, close: bool = True, **kwargs) -> Path:
+    """Save a matplotlib figure as PNG atomically (metadata stripped for determinism).
+
+    The figure is closed afterwards unless ``close=False``: pyplot keeps every open
+    figure alive, and batch runs draw hundreds.
+    """
     buf = io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None}, **kwargs)
+    if close:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
     return atomic_write_bytes(path, buf.getvalue())
 
 

@@ -101,5 +101,4 @@ def _save(fig, path):
     from armlab.io import atomic_savefig
 
     atomic_savefig(fig, path, dpi=110)
-    _plt().close(fig)
     return path

@@ -16,7 +16,7 @@ Method codes (:data:`METHOD_CODES`) select the scheme inside the kernels.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from armlab.models.numba_cache import njit
 
 from armlab.models.compiled import ChainConstants, spring_torque, spring_vector
 from armlab.models.compiled_aba import aba_into, aba_workspace, chain_tuple

@@ -46,7 +46,6 @@ def _events(ax, run) -> None:
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     atomic_savefig(fig, path, dpi=110)
-    plt.close(fig)
     return path
 
 

@@ -44,7 +44,6 @@ def _finish(fig, axes, path: Path, ylabel: str):
         axes[7].legend(handles, labels, loc="center", frameon=False)
     fig.tight_layout()
     atomic_savefig(fig, path, dpi=90)
-    _plt().close(fig)
     return path
 
 
@@ -91,7 +90,6 @@ def tracking_errors(run, path: Path, title: str) -> Path:
     fig.suptitle(title)
     fig.tight_layout()
     atomic_savefig(fig, path, dpi=90)
-    plt.close(fig)
     return path
 
 
@@ -121,7 +119,6 @@ def prediction_errors(runs, path: Path, title: str) -> Path:
     fig.suptitle(title)
     fig.tight_layout()
     atomic_savefig(fig, path, dpi=90)
-    plt.close(fig)
     return path
 
 
@@ -163,5 +160,4 @@ def delay_margin_plot(sweep, margin: dict, radius_curve, path: Path) -> Path:
                  f"beta = {margin['beta']:g} 1/s, Ts = {margin['ts_s']:g} s")
     fig.tight_layout()
     atomic_savefig(fig, path, dpi=90)
-    plt.close(fig)
     return path

@@ -15,11 +15,9 @@ hand. Only serial chains of revolute-z joints (each Baxter arm) are accepted.
 3-vectors are tuples (Numba keeps them in registers); the primitives are inlined into
 the kernels that call them.
 
-Numba's on-disk cache (``cache=True``) checks a kernel against its own source file only,
-not the files of the functions it calls: after editing this module or
-:mod:`armlab.models.compiled_aba`, delete the ``*.nbi``/``*.nbc`` files under
-``armlab/*/__pycache__`` (the tests against Pinocchio and the reference predictor
-would show a stale kernel).
+Kernels are cached on disk in a folder keyed by the hash of every kernel source
+(:mod:`armlab.models.numba_cache`), so editing a shared primitive here never leaves a
+stale kernel behind.
 """
 
 from __future__ import annotations
@@ -28,7 +26,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from armlab.models.numba_cache import njit
 
 from armlab.errors import ArmlabInputError
 

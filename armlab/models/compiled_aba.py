@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from armlab.models.numba_cache import njit
 
 from armlab.models.compiled import ChainConstants, v_add, v_cross, v_dot, v_mat, v_mat_T
 

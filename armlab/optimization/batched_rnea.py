@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from armlab.models.numba_cache import njit
 
 from armlab.errors import ArmlabInputError
 from armlab.models.compiled import (

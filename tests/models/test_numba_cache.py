@@ -1,0 +1,25 @@
+"""Compiled kernels are cached in a folder keyed by every kernel source."""
+
+import numba
+
+from armlab.models import numba_cache
+
+
+def test_cache_folder_is_keyed_by_the_kernel_sources():
+    import armlab.optimization.batched_rnea  # noqa: F401  (decorates with the cache dir)
+
+    digest = numba_cache.kernel_digest()
+    assert numba.config.CACHE_DIR.endswith(f"numba-{digest}")
+    assert all(p.exists() for p in numba_cache.KERNEL_SOURCES)
+
+
+def test_digest_changes_when_a_source_changes(tmp_path, monkeypatch):
+    copies = []
+    for src in numba_cache.KERNEL_SOURCES:
+        dst = tmp_path / src.name
+        dst.write_bytes(src.read_bytes())
+        copies.append(dst)
+    monkeypatch.setattr(numba_cache, "KERNEL_SOURCES", tuple(copies))
+    before = numba_cache.kernel_digest()
+    copies[0].write_bytes(copies[0].read_bytes() + b"\n# edited\n")
+    assert numba_cache.kernel_digest() != before
