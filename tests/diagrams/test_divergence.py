@@ -34,3 +34,20 @@ def test_diverged_cli_run_is_a_result_with_files(tmp_path, capsys):
     assert summary["t_end_s"] < 5.0
     assert (out / "balsi_regulation_none.json").exists()
     assert list(out.glob("*.png"))
+
+
+def test_uncompensated_delay_diverges_fast_and_writes_files(tmp_path, capsys):
+    """The seed's unstable case, D = 0.02 s without predictor, with gains of 30 1/s
+    (at our default 5 1/s the loop tolerates 0.13 s; see the delay margin)."""
+    runs = {}
+    for d in ("0.01", "0.02"):
+        out = tmp_path / d
+        code = main(["delay", "run", "--delay", d, "--predictor", "none", "--alpha", "30",
+                     "--beta", "30", "--out", str(out), "--json"])
+        runs[d] = json.loads(capsys.readouterr().out)
+        assert code == 0
+        assert (out / "run.json").exists() and (out / "joint_paths.png").exists()
+    assert runs["0.01"]["status"] == "ok"
+    bad = runs["0.02"]
+    assert bad["status"] == "diverged" and 0 < bad["diverged_at_s"] < 6.0
+    assert bad["wall_s"] <= 2.0 * runs["0.01"]["wall_s"] + 0.5
