@@ -76,16 +76,25 @@ def register(sub) -> None:
                    help="NLP solver (default snopt)")
     o.add_argument("--limits", action="store_true",
                    help="NLP: add the URDF effort and velocity limits as constraints")
-    o.add_argument("--es-gain", type=positive_float, default=None, metavar="EPS_K",
-                   help="ES gain epsilon*K (default: the documented design)")
+    o.add_argument("--es-scheme", default="averaged", choices=("averaged", "plain"),
+                   help="ES scheme: averaged (period-averaged gradient, rate limit, adapted "
+                        "gain, u = ln B; the default) or plain (Fig. 2.7 as printed, fixed "
+                        "gain, normalized B; the first implementation)")
+    o.add_argument("--es-gain", type=positive_float, default=None, metavar="KAPPA",
+                   help="ES averaged gain kappa, eps K = kappa/|W| (default: the design rule "
+                        "of the scheme)")
     o.add_argument("--es-amplitude", type=positive_float, default=None, metavar="A",
-                   help="ES dither amplitude, normalized units (default 8)")
+                   help="ES dither amplitude in the scheme's coordinates (default 0.05 in ln B "
+                        "for averaged, 10 in B_n for plain)")
+    o.add_argument("--es-sigma", type=positive_float, default=None, metavar="SIGMA",
+                   help="ES time-scale separation: at most SIGMA dither amplitudes of motion "
+                        "per iteration (default 0.35)")
     o.add_argument("--es-h", type=float, default=None, metavar="H",
                    help="ES washout pole, 0 < h < 1 (default 0.5)")
     o.add_argument("--es-phases", type=float_list, default=None, metavar="P1,...,P7",
                    help="ES demodulation phases, rad (default: -arg W(e^jw))")
     o.add_argument("--es-max-iterations", type=positive_int, default=None,
-                   help="ES iteration cap (default 4000)")
+                   help="ES iteration cap (default 8000)")
     o.add_argument("--out", default=None, metavar="DIR",
                    help="write optimize_<method>.json and the figures into DIR")
     add_json_flag(o)
@@ -219,7 +228,9 @@ def run_optimize(args) -> int:
         f"{'19.44' if args.method == 'es' else '19.21'} %)",
         f"B = {np.array2string(np.asarray(result['B']), precision=5)}",
         f"{result['evaluations']} evaluations, {result['wall_s']:.2f} s wall"
-        f" (spring {'on' if result['spring'] else 'off'})",
+        f" (spring {'on' if result['spring'] else 'off'})"
+        + (f"; {result['iterations']} iterations, stopped by the {result['stopped_by']}"
+           if args.method == "es" else ""),
     ])
     emit(args, result, text)
     return 0
@@ -243,33 +254,52 @@ def _write(out_dir, stem, result, figures) -> None:
 def _es_design_args(args):
     """Validate the ES options up front (a bad design costs one line, nothing runs)."""
     from armlab.optimization.extremum_seeking import (
-        DEFAULT_AMPLITUDE,
         DEFAULT_H,
         DEFAULT_MAX_ITERATIONS,
+        DEFAULT_SIGMA,
+        MapScales,
         es_design_for,
     )
     from armlab.optimization.trajectory import B_MAX, B_MIN, normalize
 
-    kw = {"a": args.es_amplitude or DEFAULT_AMPLITUDE,
+    kw = {"scheme": args.es_scheme, "a": args.es_amplitude,
           "h": DEFAULT_H if args.es_h is None else args.es_h,
+          "sigma": DEFAULT_SIGMA if args.es_sigma is None else args.es_sigma,
           "kappa": args.es_gain, "phases": args.es_phases,
           "max_iterations": args.es_max_iterations or DEFAULT_MAX_ITERATIONS}
-    # build once with a placeholder gradient scale: every check runs now
-    es_design_for(normalize(B_MIN + B_MAX) / 2, normalize(B_MIN), normalize(B_MAX), 1.0, **kw)
+    # build once with placeholder scales: every check runs now
+    placeholder = MapScales(np.ones(7), np.ones(7), 1.0, 0)
+    es_design_for(normalize(B_MIN + B_MAX) / 2, normalize(B_MIN), normalize(B_MAX), placeholder,
+                  gradient_scale=1.0 if args.es_scheme == "plain" else None, **kw)
     return kw
 
 
 def _optimize_es(args, cost, kw):
-    from armlab.optimization.extremum_seeking import es_design_for, run_es
+    from armlab.optimization.es_design import DEFAULT_AMPLITUDE
+    from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales, run_es
     from armlab.optimization.figures import plot_B_history, plot_energy_history, plot_paths, \
         plot_torques
     from armlab.optimization.results import optimizer_result
     from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize
 
     B0 = cost.trajectory.B
-    _, g0 = cost.gradient(B0)
-    scale = float(np.max(np.abs(denormalize(g0))))  # dE/dB_n, J per normalized unit
-    design = es_design_for(normalize(B0), normalize(B_MIN), normalize(B_MAX), scale, **kw)
+    lo, hi = normalize(B_MIN), normalize(B_MAX)
+
+    def fn(Bn):
+        return cost.energy(denormalize(Bn))
+
+    start = time.perf_counter()
+    if kw["scheme"] == "plain":
+        # the first implementation's rule: the model's exact gradient at B0 sets the gain
+        _, g0 = cost.gradient(B0)
+        scale = float(np.max(np.abs(denormalize(g0))))  # dE/dB_n, J per normalized unit
+        design = es_design_for(normalize(B0), lo, hi, gradient_scale=scale, **kw)
+    else:
+        # the averaged scheme measures the map's curvature at B0 with 2n + 1 probes
+        a = kw["a"] or DEFAULT_AMPLITUDE["averaged"]
+        scales = estimate_map_scales(fn, normalize(B0), lo, hi, a, "log")
+        scale = scales.gradient_scale
+        design = es_design_for(normalize(B0), lo, hi, scales, **kw)
     bar = _progress(design.max_iterations, "ES")
     last = [0]
 
@@ -277,23 +307,23 @@ def _optimize_es(args, cost, kw):
         bar.update(it - last[0])
         last[0] = it
 
-    start = time.perf_counter()
-    r = run_es(design, lambda Bn: cost.energy(denormalize(Bn)), progress)
+    r = run_es(design, fn, progress)
     wall = time.perf_counter() - start
     bar.close()
     B = denormalize(r.B_hat)
     window = design.window
     result = optimizer_result(
-        "es", cost, B, r.evaluations, wall, args.seed,
-        iterations=r.iterations, stopped_by=r.stopped,
+        "es", cost, B, r.evaluations + design.design_evaluations, wall, args.seed,
+        iterations=r.iterations, es_evaluations=r.evaluations,
+        design_evaluations=design.design_evaluations, stopped_by=r.stopped,
         running_mean_energy_J=float(r.history_mean[-1]),
-        es_design=design.describe(), gradient_scale_J_per_unit=scale,
-        kappa=float(design.averaged_gain()[0]), simulation=r.outcome)
+        es_design=design.describe(), es_scheme=kw["scheme"],
+        gradient_scale_at_B0=scale, kappa=float(design.averaged_gain()[0]),
+        gain_adaptation=r.gain_adaptation, simulation=r.outcome)
     it = np.arange(len(r.history_E))
     reports = {"nominal": cost.report(), "ES optimum": cost.report(B)}
     figures = {
-        "B": plot_B_history(it, r.history_B_hat, (normalize(B_MIN), normalize(B_MAX)),
-                            "ES: B_n estimates (Fig. 2.8)"),
+        "B": plot_B_history(it, r.history_B_hat, (lo, hi), "ES: B_n estimates (Fig. 2.8)"),
         "energy": plot_energy_history(it, {"E(l) (probe)": r.history_E,
                                            f"running mean ({window} it.)": r.history_mean},
                                       "ES: energy (Fig. 2.10)"),
@@ -414,9 +444,12 @@ def run_time_energy(args) -> int:
         n = r["nominal"]
         lines.append(f"  t_f model {m}: nominal TE {n['time_energy']:.3f} (E {n['energy_J']:.3f}"
                      f" J, t_f {n['t_f_s']:.3f} s)")
-        for key in ("es", "nlp"):
+        for key in ("es", "nlp", "nlp_from_es"):
             x = r[key]
-            lines.append(f"    {x['label']:<6} TE {x['time_energy']:.3f} ({x['saving_pct_TE']:.2f}"
-                         f" %), E {x['energy_J']:.3f} J, t_f {x['t_f_s']:.3f} s")
+            lines.append(f"    {x['label']:<13} TE {x['time_energy']:.3f} "
+                         f"({x['saving_pct_TE']:.2f} %), E {x['energy_J']:.3f} J, "
+                         f"t_f {x['t_f_s']:.3f} s")
+        lines.append(f"    ES: {r['es_iterations']} iterations ({r['es_stopped_by']}), "
+                     f"{r['es_evaluations']} evaluations, {r['es_wall_s']:.2f} s")
     emit(args, out, "\n".join(lines))
     return 0

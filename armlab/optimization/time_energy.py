@@ -99,11 +99,11 @@ class TimeEnergy:
 
 
 def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DEG,
-                         seed=0, starts=6, progress=None) -> dict:
+                         seed=0, starts=6, progress=None, max_iterations=8000) -> dict:
     """ES (2.26)-(2.30) and SNOPT on (2.63); nominal and both optima with E and t_f."""
     from pydrake.solvers import MathematicalProgram
 
-    from armlab.optimization.extremum_seeking import es_design_for, run_es
+    from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales, run_es
     from armlab.optimization.nlp import _autodiff_call, _options, _solver
 
     te = TimeEnergy(cost, gamma, tf_model, tol_deg)
@@ -115,8 +115,8 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
                              for _ in range(starts - 1)]
     slv = _solver("snopt")
     t0 = time.perf_counter()
-    runs = []
-    for x0 in x0s:
+
+    def solve_from(x0):
         prog = MathematicalProgram()
         x = prog.NewContinuousVariables(7, "Bn")
         prog.AddBoundingBoxConstraint(lo, hi, x)
@@ -132,18 +132,30 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
         prog.SetInitialGuess(x, x0)
         res = slv.Solve(prog, solver_options=_options("snopt"))
         xs = np.clip(res.GetSolution(x), lo, hi)
-        runs.append((te.value(denormalize(xs)), xs, bool(res.is_success())))
+        return te.value(denormalize(xs)), xs, bool(res.is_success())
+
+    runs = [solve_from(x0) for x0 in x0s]
     nlp_wall = time.perf_counter() - t0
     nlp_evals = te.evaluations
-    best_val, best_x, _ = min(runs, key=lambda r: r[0])
-    # ES from the nominal B, gain scaled to TE's gradient there
-    _, g0 = te.value_and_gradient(B0)
-    scale = float(np.max(np.abs(g0 * 1e-4)))
-    design = es_design_for(normalize(B0), lo, hi, scale, max_iterations=8000)
+    _, best_x, _ = min(runs, key=lambda r: r[0])
+    # ES from the nominal B: the averaged scheme in u = ln B on the guard box, its gain
+    # from the map's curvature at B0 (2n + 1 probes, counted), adapted online
+    from armlab.optimization.es_design import DEFAULT_AMPLITUDE
+
+    def te_n(Bn):
+        return te.value(denormalize(Bn))
+
     te.evaluations = 0
     t0 = time.perf_counter()
-    r = run_es(design, lambda Bn: te.value(denormalize(Bn)), progress)
+    scales = estimate_map_scales(te_n, normalize(B0), lo, hi, DEFAULT_AMPLITUDE["averaged"],
+                                 "log")
+    design = es_design_for(normalize(B0), lo, hi, scales, max_iterations=max_iterations)
+    r = run_es(design, te_n, progress)
     es_wall = time.perf_counter() - t0
+    es_evals = te.evaluations
+    # SNOPT once more, started at the ES optimum: is the ES point a local minimum of the
+    # (nonsmooth) TE map, or does a gradient method still descend from it?
+    polish = solve_from(np.asarray(r.B_hat))
 
     def row(B, label):
         E, tf = te.parts(B)
@@ -157,7 +169,8 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
                       time_energy=nominal["energy_J"] + gamma * 8.0)
     es_row = row(denormalize(r.B_hat), "ES")
     nlp_row = row(denormalize(best_x), "SNOPT")
-    for rw in (es_row, nlp_row):
+    polish_row = row(denormalize(polish[1]), "SNOPT from ES")
+    for rw in (es_row, nlp_row, polish_row):
         rw["saving_pct_TE"] = 100 * (nominal["time_energy"] - rw["time_energy"]) / nominal[
             "time_energy"]
         rw["saving_pct_E"] = 100 * (nominal["energy_J"] - rw["energy_J"]) / nominal["energy_J"]
@@ -168,8 +181,13 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
     return {"gamma": gamma, "tf_model": tf_model,
             "tolerance_deg": tol_deg if tf_model == "settle" else None,
             "nominal": nominal, "nominal_tf_8s": nominal_8s, "es": es_row, "nlp": nlp_row,
-            "es_iterations": r.iterations, "es_evaluations": r.evaluations, "es_wall_s": es_wall,
-            "es_stopped_by": r.stopped, "nlp_evaluations": nlp_evals, "nlp_wall_s": nlp_wall,
+            "nlp_from_es": polish_row,
+            "es_iterations": r.iterations, "es_evaluations": es_evals,
+            "es_design_evaluations": design.design_evaluations, "es_wall_s": es_wall,
+            "es_stopped_by": r.stopped, "es_gain_adaptation": r.gain_adaptation,
+            "es_design": design.describe(),
+            "es_running_mean": float(r.history_mean[-1]),
+            "nlp_evaluations": nlp_evals, "nlp_wall_s": nlp_wall,
             "nlp_minima": sorted({round(v, 4) for v, _, _ in runs}),
             "es_history_B_hat": r.history_B_hat, "es_history_cost": r.history_E,
             "es_history_mean": r.history_mean}

@@ -65,7 +65,9 @@ def test_optimize_es_keys_files_and_saving(capsys, tmp_path):
                 "wall_s", "seed", "within_bounds"):
         assert key in r
     assert r["method"] == "es" and r["within_bounds"] and r["stopped_by"] == "stopping rule"
-    assert r["saving_pct"] > 10.0
+    assert r["saving_pct"] > 10.0 and r["es_scheme"] == "averaged"
+    assert r["evaluations"] == r["es_evaluations"] + r["design_evaluations"]
+    assert r["design_evaluations"] == 15 and r["iterations"] <= r["es_evaluations"]
     for name in ("B", "energy", "paths", "torques"):
         assert (tmp_path / f"optimize_es_{name}.png").stat().st_size > 0
     saved = json.loads((tmp_path / "optimize_es.json").read_text())
@@ -94,6 +96,8 @@ def test_optimize_nlp_small(capsys):
     (["--es-phases", "0,0,0,0,0,0,3.1416"], "phi[6]"),
     (["--es-h", "1.5"], "0 < h < 1"),
     (["--es-amplitude", "900"], "does not fit"),
+    (["--es-scheme", "plain", "--es-amplitude", "900"], "does not fit"),
+    (["--es-sigma", "-1"], "'-1'"),
     (["--es-phases", "0,0"], "phi must have 7 entries"),
 ])
 def test_bad_es_design_is_one_line_and_exit_2(capsys, extra, needle):

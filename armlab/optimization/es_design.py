@@ -1,0 +1,455 @@
+"""Design of the discrete-time extremum seeking scheme (2.26)-(2.30): parameters, the
+build-time checks of Theorem 1, the averaged-loop analysis that sets the gain, and the
+designs used on the energy maps.
+
+Two schemes share one :class:`ESDesign`:
+
+* ``plain``: Fig. 2.7 as printed. The demodulated signal zeta (2.27) drives the
+  integrator (2.26) directly; the estimate is projected so that every probe
+  Bhat + S lies in the box ("center" projection).
+* ``averaged`` (the default on the energy maps): the same washout, dither and
+  demodulation, plus four elements, each with its reason:
+
+  1. *Period averaging.* zeta is averaged over the common period P of the dithers
+     before the integrator (an FIR low-pass, G(z) = (1/P) sum_{m<P} z^-m, in the place of
+     the classic ES low-pass filter). Every omega_k is a multiple of 2 pi / P, so every
+     beat term of (2.44)-(2.50) (C^-, S^-, C^+, S^+: frequencies omega_i +- omega_k != 0)
+     and every harmonic of the map's quadratic part is annihilated exactly: what drives
+     the integrator is the averaged gradient of (2.59), not the ripple around it.
+  2. *Bounded update rate.* |Bhat_k(l+1) - Bhat_k(l)| <= sigma a_k: the estimate moves
+     at most sigma dither amplitudes per iteration, wherever the gradient is large
+     (the time-scale separation that averaging needs, enforced as a slew-rate limit
+     instead of by a gain set once at B0; cf. Scheinker & Krstic, Systems & Control
+     Letters 63 (2014), extremum seeking with bounded update rates).
+  3. *Gain from the averaged loop.* With averaging, the averaged error system of one
+     Hessian eigen-direction lambda is x(l+1) = x(l) - (kappa lambda / P) sum_{m<P}
+     x(l-m); it is stable iff kappa lambda < mu_max(P) (:func:`averaged_loop_limit`,
+     0.154 for P = 32). kappa0 = mu_max / (2 lambda_hat), a gain margin of 2 (6 dB)
+     against the largest curvature |d^2 E / du_k^2| measured at B0 by 2n + 1 probes
+     (:func:`estimate_map_scales`, counted as evaluations).
+  4. *Gain adaptation.* Theorem 1 holds for eps < eps*, unknown. After every window
+     the running mean of E is compared with the previous one: if it rose, the
+     averaged descent failed (eps above eps*, or a kink in the map), eps K is halved;
+     if it fell, eps K grows by 25 %. (The "bold driver" rule of step-size adaptation.)
+
+  and the probe, not the estimate, is clipped to the box ("probe" projection): Bhat
+  can sit on a bound, where 5 of the 7 energy-optimal B_i are. A clipped dither is a
+  half-wave-rectified cosine: its fundamental keeps the sign of the gradient estimate
+  (with half its size) and its other harmonics are even multiples of omega_k.
+
+Frequencies (``averaged``): omega_k = m_k 2 pi / 32, m_k = 3, 5, ..., 15 (b_k = m_k / 16).
+All m_k are odd, so every omega_i +- omega_j and every even harmonic of a clipped dither
+(even multiples) differs from every omega_k by at least 2 pi / 32 (0.0625 pi): no DC
+term from the quadratic part of the map or from a clipped probe reaches any
+demodulator. P = 32 is the shortest common period with 7 such frequencies above the
+lowest two bins (searched); the running mean and the stopping rule use it as window.
+
+Coordinates (``averaged``): u = ln B. The S-curve (2.9) moves on the time scale
+B^(-1/C), so a relative change of B is what changes the motion; in these coordinates
+the energy map's gradient and curvature are of one size for every joint
+(|dE/du| 0.26-0.52 J for the five joints on bounds at the optimum, where dE/dB_n spans
+1.9e-4 to 7.5e-3 J), which the seed's normalization (2.25) is not: a scalar eps K then
+suits every coordinate, and the dither a = 0.05 is a 5 % perturbation of each B_i.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from armlab.errors import ArmlabInputError
+from armlab.validation import as_vector
+
+#: omega_k / pi of the ``averaged`` scheme: odd multiples of 1/16 (period 32).
+ODD_B_FREQ = (3 / 16, 5 / 16, 7 / 16, 9 / 16, 11 / 16, 13 / 16, 15 / 16)
+#: omega_k / pi of the ``plain`` scheme (the first implementation): multiples of 0.02,
+#: period 100, every omega_k >= 0.04 pi from every 2 omega_i, omega_i +- omega_j.
+PLAIN_B_FREQ = (0.36, 0.40, 0.44, 0.48, 0.54, 0.60, 0.64)
+DEFAULT_B_FREQ = ODD_B_FREQ
+
+SCHEMES = ("averaged", "plain")
+COORDINATES = ("linear", "log")
+PROJECTIONS = ("probe", "center")
+AVERAGING = ("period", "none")
+
+#: dither amplitude: ``averaged`` in u = ln B (5 % of B); ``plain`` in B_n units
+DEFAULT_AMPLITUDE = {"averaged": 0.05, "plain": 10.0}
+#: washout pole of W(z) = (z - 1)/(z + h)
+DEFAULT_H = 0.5
+#: time-scale separation: at most SIGMA dither amplitudes of motion per iteration.
+#: ``plain``: enforced only at the start, through the gain (kappa |grad E(B0)|_inf =
+#: SIGMA a); ``averaged``: enforced at every iteration as a rate limit.
+DEFAULT_SIGMA = 0.35
+#: gain adaptation per window: (growth after a fall of the mean, cut after a rise)
+DEFAULT_ADAPT = (1.25, 0.5)
+#: gain margin against the largest curvature measured at B0
+GAIN_MARGIN = 2.0
+DEFAULT_MAX_ITERATIONS = 8000
+#: stopping rule: relative change of the window mean (the GA's TolFun, Sec. 2.5.3)
+DEFAULT_TOL_E = 1e-6
+
+
+def washout_response(omega, h):
+    """W(e^{j omega}) for W(z) = (z - 1)/(z + h)."""
+    z = np.exp(1j * np.asarray(omega, dtype=float))
+    return (z - 1.0) / (z + h)
+
+
+def _fold(b):
+    b = abs(b) % 2.0
+    return 2.0 - b if b > 1.0 else b
+
+
+def _choice(name, value, options):
+    if value not in options:
+        raise ArmlabInputError(f"ES {name} must be one of {', '.join(options)}, got {value!r}")
+    return value
+
+
+@dataclass
+class ESDesign:
+    """Parameters of (2.26)-(2.30) and of the ``averaged`` additions.
+
+    Attributes:
+        lower, upper: bounds of B (the map's units; > 0 for log coordinates).
+        B0: initial estimate Bhat(0).
+        a: dither amplitudes a_k > 0, in the ES coordinates (B, or ln B).
+        b: omega_k / pi, distinct rationals with |b_k| in (0, 1).
+        h: washout pole, 0 < h < 1.
+        gain: eps K (diagonal), > 0.
+        phi: demodulation phases; default -arg W(e^{j omega_k}).
+        coordinates: "linear" (u = B) or "log" (u = ln B).
+        averaging: "period" (zeta averaged over the window) or "none" (2.26) as printed.
+        slew: rate limit sigma (|Delta Bhat_k| <= sigma a_k per iteration) or None.
+        adapt: (growth, cut) of eps K per window, or None (fixed gain).
+        projection: "probe" (clip the probe; Bhat in the box) or "center" (Bhat in
+            [lower + a, upper - a], probes unclipped).
+        tol_E, tol_B: stopping rule (see :class:`ExtremumSeeker`).
+        max_iterations: iteration cap.
+        window: running-mean window (default: the common period of the dithers).
+        design_evaluations: cost evaluations spent on the design (probes at B0).
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    B0: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    h: float
+    gain: np.ndarray
+    phi: np.ndarray | None = None
+    coordinates: str = "linear"
+    averaging: str = "none"
+    slew: float | None = None
+    adapt: tuple | None = None
+    projection: str = "center"
+    tol_E: float = 1e-5
+    tol_B: float = 0.5
+    max_iterations: int = 4000
+    window: int | None = None
+    design_evaluations: int = 0
+    notes: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+
+    def __post_init__(self):
+        _choice("coordinates", self.coordinates, COORDINATES)
+        _choice("averaging", self.averaging, AVERAGING)
+        _choice("projection", self.projection, PROJECTIONS)
+        self.lower = as_vector("lower", self.lower)
+        n = self.lower.size
+        self.upper = as_vector("upper", self.upper, n)
+        self.B0 = as_vector("B0", self.B0, n)
+        self.a = _broadcast("a", self.a, n)
+        self.b = _broadcast("b (omega/pi)", self.b, n)
+        self.gain = _broadcast("gain", self.gain, n)
+        if not (isinstance(self.h, (int, float)) and math.isfinite(self.h) and 0 < self.h < 1):
+            raise ArmlabInputError(f"ES washout pole h must satisfy 0 < h < 1, got {self.h!r}")
+        for name in ("a", "gain"):
+            x = getattr(self, name)
+            bad = np.flatnonzero(x <= 0)
+            if bad.size:
+                raise ArmlabInputError(f"ES {name}[{bad[0]}] = {float(x[bad[0]])!r} must be > 0")
+        if self.slew is not None and not (math.isfinite(self.slew) and self.slew > 0):
+            raise ArmlabInputError(f"ES rate limit sigma must be > 0, got {self.slew!r}")
+        if self.adapt is not None:
+            grow, cut = self.adapt
+            if not (grow >= 1.0 and 0.0 < cut < 1.0):
+                raise ArmlabInputError(f"ES gain adaptation (growth, cut) must satisfy growth >= 1"
+                                       f" and 0 < cut < 1, got {self.adapt!r}")
+        for k, bk in enumerate(self.b):
+            if not 0 < abs(bk) < 1:
+                raise ArmlabInputError(
+                    f"ES frequency b[{k}] = omega/pi = {float(bk)!r} must satisfy 0 < |b| < 1")
+            frac = Fraction(float(bk)).limit_denominator(10000)
+            if abs(float(frac) - bk) > 1e-12:
+                raise ArmlabInputError(f"ES frequency b[{k}] = {float(bk)!r} is not a rational "
+                                       "p/q with q <= 10000")
+        for i in range(n):
+            for j in range(i + 1, n):
+                if abs(abs(self.b[i]) - abs(self.b[j])) < 1e-12:
+                    raise ArmlabInputError(
+                        f"ES frequencies must be distinct: b[{i}] = b[{j}] = {float(self.b[i])!r}")
+        W = washout_response(np.pi * self.b, self.h)
+        if self.phi is None:
+            self.phi = -np.angle(W)
+        self.phi = _broadcast("phi", self.phi, n)
+        re = np.real(np.exp(1j * self.phi) * W)
+        bad = np.flatnonzero(re <= 0)
+        if bad.size:
+            k = bad[0]
+            raise ArmlabInputError(
+                f"ES phase phi[{k}] = {float(self.phi[k]):.4g} rad violates "
+                f"Re{{e^(j phi) W(e^(j omega))}} > 0 (it is {re[k]:.3g} at omega = "
+                f"{float(self.b[k]):g} pi, h = {self.h:g})")
+        self.re_phase = re
+        if self.coordinates == "log":
+            for name in ("lower", "B0"):
+                x = getattr(self, name)
+                bad = np.flatnonzero(x <= 0)
+                if bad.size:
+                    raise ArmlabInputError(f"ES {name}[{bad[0]}] = {float(x[bad[0]])!r} must be > 0"
+                                           " in log coordinates")
+        out = np.flatnonzero((self.B0 < self.lower) | (self.B0 > self.upper))
+        if out.size:
+            k = out[0]
+            raise ArmlabInputError(f"ES B0[{k}] = {float(self.B0[k])!r} is outside "
+                                   f"[{self.lower[k]:g}, {self.upper[k]:g}]")
+        ulo, uhi = self.to_u(self.lower), self.to_u(self.upper)
+        bad = np.flatnonzero(ulo + self.a > uhi - self.a)
+        if bad.size:
+            k = bad[0]
+            raise ArmlabInputError(f"ES dither a[{k}] = {float(self.a[k])!r} does not fit in the "
+                                   f"bounds [{self.lower[k]:g}, {self.upper[k]:g}]")
+        if self.window is None:
+            # one period of the fundamental (the common period of all cos(omega_k l));
+            # if that is impractically long, one period of the slowest dither
+            period = _common_period(self.b)
+            self.window = int(period if period <= 1000
+                              else math.ceil(2.0 / float(np.min(np.abs(self.b)))))
+        if self.window < 1:
+            raise ArmlabInputError(f"ES window must be >= 1, got {self.window!r}")
+        self.warnings = self.warnings or _intermodulation_warnings(
+            self.b, rectified=self.projection == "probe")
+
+    @property
+    def n(self) -> int:
+        return self.lower.size
+
+    def to_u(self, B):
+        """Map units -> ES coordinates."""
+        B = np.asarray(B, dtype=float)
+        return np.log(B) if self.coordinates == "log" else B
+
+    def from_u(self, u):
+        """ES coordinates -> map units."""
+        u = np.asarray(u, dtype=float)
+        return np.exp(u) if self.coordinates == "log" else u
+
+    def dither(self, l):
+        """S(l) of (2.29), in the ES coordinates."""
+        return self.a * np.cos(np.pi * self.b * l)
+
+    def demodulation(self, l):
+        """M(l) of (2.30)."""
+        return (2.0 / self.a) * np.cos(np.pi * self.b * l - self.phi)
+
+    def averaged_gain(self) -> np.ndarray:
+        """eps K_k Re{e^{j phi_k} W(e^{j omega_k})}: the averaged gradient step (2.59)."""
+        return self.gain * self.re_phase
+
+    def describe(self) -> dict:
+        return {"coordinates": self.coordinates, "averaging": self.averaging,
+                "projection": self.projection, "rate_limit_sigma": self.slew,
+                "gain_adaptation": None if self.adapt is None else list(self.adapt),
+                "a": self.a.tolist(), "omega_over_pi": self.b.tolist(), "h": self.h,
+                "phi_rad": self.phi.tolist(), "eps_K": self.gain.tolist(),
+                "re_phase_condition": self.re_phase.tolist(),
+                "averaged_gain": self.averaged_gain().tolist(), "window": self.window,
+                "tol_E": self.tol_E, "tol_B": None if math.isinf(self.tol_B) else self.tol_B,
+                "max_iterations": self.max_iterations,
+                "design_evaluations": self.design_evaluations, **self.notes,
+                "warnings": list(self.warnings)}
+
+
+def _broadcast(name, x, n):
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    return as_vector(name, arr, n)
+
+
+def _common_period(b) -> int:
+    """Smallest L >= 1 with b_k L even for every k (cos(b_k pi l) all repeat)."""
+    L = 1
+    for bk in b:
+        f = Fraction(float(abs(bk))).limit_denominator(10000)
+        # b L = 2 m  <=>  L multiple of 2 q / gcd(2 q, p) with b = p / q
+        need = (2 * f.denominator) // math.gcd(2 * f.denominator, f.numerator)
+        L = L * need // math.gcd(L, need)
+    return L
+
+
+def _intermodulation_warnings(b, rectified: bool = False) -> list[str]:
+    """Frequencies that coincide with 2 omega_i or omega_i +- omega_j of two others, or
+    (``rectified``: probes clipped at a bound) with an even harmonic 2 m omega_i.
+
+    Not a condition of Theorem 1, but such a coincidence leaves a DC term from the
+    quadratic part of the map (or from a clipped dither) after demodulation: an O(a)
+    bias of the estimate.
+    """
+    b = [abs(float(x)) for x in b]
+    out = []
+    for k, bk in enumerate(b):
+        others = [i for i in range(len(b)) if i != k]
+        for ii, i in enumerate(others):
+            for j in others[ii:]:
+                combos = [("+", _fold(b[i] + b[j]))]
+                if i != j:
+                    combos.append(("-", _fold(b[i] - b[j])))
+                for label, s in combos:
+                    if abs(s - bk) < 1e-9:
+                        out.append(f"omega[{k}] = omega[{i}] {label} omega[{j}] (folded): "
+                                   "the gradient estimate is biased by O(a)")
+        if rectified:
+            for i in others:
+                for m in range(2, 2 * _common_period(b) + 1, 2):
+                    if abs(_fold(m * b[i]) - bk) < 1e-9:
+                        out.append(f"omega[{k}] = {m} omega[{i}] (folded): a clipped probe of "
+                                   f"joint {i} biases the estimate of {k}")
+                        break
+    return out
+
+
+def averaged_loop_limit(window: int, averaging: str = "period") -> float:
+    """mu_max: the averaged loop x(l+1) = x(l) - mu G(z)[x] is stable iff 0 < mu < mu_max.
+
+    G(z) = 1 without averaging: mu_max = 2. With the window mean G(z) = (1/P) sum_{m<P}
+    z^-m the characteristic equation is z - 1 + mu G(z) = 0; on the unit circle,
+    mu = -(z - 1)/G(z) = -2jP sin^2(theta/2) e^{j P theta/2} / sin(P theta/2), which is real
+    and positive at theta_k = (2k + 1) pi / P, mu_k = 2P sin^2(theta_k / 2): the first
+    crossing is mu_max = 2P sin^2(pi / (2P)) (about pi^2 / (2P); 0.1541 for P = 32).
+    ``tests/optimization/test_extremum_seeking.py`` checks it against the roots.
+    """
+    if averaging == "none" or window <= 1:
+        return 2.0
+    P = int(window)
+    return 2.0 * P * math.sin(math.pi / (2.0 * P)) ** 2
+
+
+@dataclass
+class MapScales:
+    """Gradient and curvature of the map at B0 along each ES coordinate, measured
+    with 2n + 1 probes u0, u0 +- a e_k (central differences of step a)."""
+
+    gradient: np.ndarray
+    curvature: np.ndarray
+    value: float
+    evaluations: int
+
+    @property
+    def curvature_scale(self) -> float:
+        return float(np.max(np.abs(self.curvature)))
+
+    @property
+    def gradient_scale(self) -> float:
+        return float(np.max(np.abs(self.gradient)))
+
+
+def estimate_map_scales(fn, B0, lower, upper, a, coordinates: str = "log") -> MapScales:
+    """Probe the map at B0 +- a along each coordinate (the probes stay in the box)."""
+    _choice("coordinates", coordinates, COORDINATES)
+    B0 = as_vector("B0", B0)
+    n = B0.size
+    lower, upper = as_vector("lower", lower, n), as_vector("upper", upper, n)
+    a = _broadcast("a", a, n)
+    to_u = np.log if coordinates == "log" else (lambda x: np.asarray(x, dtype=float))
+    from_u = np.exp if coordinates == "log" else (lambda x: np.asarray(x, dtype=float))
+    u0 = np.clip(to_u(B0), to_u(lower) + a, to_u(upper) - a)
+    E0 = float(fn(from_u(u0)))
+    g, c = np.empty(n), np.empty(n)
+    for k in range(n):
+        e = np.zeros(n)
+        e[k] = a[k]
+        Ep = float(fn(np.clip(from_u(u0 + e), lower, upper)))
+        Em = float(fn(np.clip(from_u(u0 - e), lower, upper)))
+        g[k] = (Ep - Em) / (2 * a[k])
+        c[k] = (Ep - 2 * E0 + Em) / a[k] ** 2
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(c))):
+        raise ArmlabInputError("ES design: the cost is not finite near B0")
+    return MapScales(g, c, E0, 2 * n + 1)
+
+
+def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
+                  gradient_scale=None, a=None, h=DEFAULT_H, sigma=DEFAULT_SIGMA, kappa=None,
+                  phases=None, b=None, max_iterations=DEFAULT_MAX_ITERATIONS,
+                  tol_E=None, adapt=DEFAULT_ADAPT, coordinates=None,
+                  projection=None) -> ESDesign:
+    """The ES designs used on the energy maps.
+
+    In both schemes eps K_k = kappa / |W(e^{j omega_k})| and phi_k = -arg W(e^{j omega_k}),
+    so Re{e^{j phi} W} = |W| and the averaged system (2.59) is
+    Btilde(l+1) = (I - kappa H) Btilde for every coordinate alike.
+
+    ``averaged`` (module docstring): kappa = mu_max(P) / (GAIN_MARGIN lambda_hat) with
+    lambda_hat = ``scales.curvature_scale`` (:func:`estimate_map_scales` at B0), rate
+    limit sigma, gain adaptation, probe projection, u = ln B. If the map shows no
+    curvature at B0, kappa falls back to sigma a / |grad|_inf (time-scale separation).
+
+    ``plain`` (the first implementation, kept for comparison): kappa = sigma a /
+    gradient_scale, with gradient_scale = |dE/du|_inf at B0; no averaging, no rate limit,
+    fixed gain, center projection, u = B (normalized units).
+
+    The stopping rule watches the running mean of J only (tol_B = inf): a coordinate that
+    barely changes J (W2's B) wanders within the ripple without mattering.
+    """
+    _choice("scheme", scheme, SCHEMES)
+    averaged = scheme == "averaged"
+    coordinates = coordinates or ("log" if averaged else "linear")
+    projection = projection or ("probe" if averaged else "center")
+    a = DEFAULT_AMPLITUDE[scheme] if a is None else a
+    b = np.asarray(ODD_B_FREQ if (b is None and averaged) else
+                   PLAIN_B_FREQ if b is None else b, dtype=float)
+    averaging = "period" if averaged else "none"
+    # plain: the first implementation's 1e-5; averaged: the GA's TolFun 1e-6
+    tol_E = (DEFAULT_TOL_E if averaged else 1e-5) if tol_E is None else tol_E
+    notes = {"scheme": scheme}
+    evaluations = 0
+    if kappa is None:
+        if averaged:
+            if scales is None:
+                raise ArmlabInputError("ES design: the averaged scheme needs the map's scales at "
+                                       "B0 (estimate_map_scales)")
+            evaluations = scales.evaluations
+            window = _common_period(b)
+            window = window if window <= 1000 else math.ceil(2.0 / float(np.min(np.abs(b))))
+            mu_max = averaged_loop_limit(window, averaging)
+            lam = scales.curvature_scale
+            amax = float(np.max(a))
+            if lam > 0 and math.isfinite(lam):
+                kappa = mu_max / (GAIN_MARGIN * lam)
+            elif scales.gradient_scale > 0:
+                kappa = sigma * amax / scales.gradient_scale
+            else:
+                raise ArmlabInputError("ES design: the map is flat at B0 (no gradient, no "
+                                       "curvature at the dither amplitude)")
+            notes.update(mu_max=mu_max, curvature_scale=lam, gain_margin=GAIN_MARGIN,
+                         gradient_at_B0=scales.gradient.tolist(),
+                         curvature_at_B0=scales.curvature.tolist())
+        else:
+            gs = gradient_scale if gradient_scale is not None else (
+                scales.gradient_scale if scales is not None else None)
+            if gs is None or not (math.isfinite(gs) and gs > 0):
+                raise ArmlabInputError(f"ES gradient scale must be > 0, got {gs!r}")
+            kappa = sigma * float(np.max(a)) / gs
+            if scales is not None and gradient_scale is None:
+                evaluations = scales.evaluations
+    notes["kappa"] = float(kappa)
+    W = np.abs(washout_response(np.pi * b, h)) if 0 < h < 1 else np.ones_like(b)
+    return ESDesign(lower=lower, upper=upper, B0=B0, a=a, b=b, h=h, gain=kappa / W,
+                    phi=phases, coordinates=coordinates, averaging=averaging,
+                    slew=sigma if averaged else None, adapt=adapt if averaged else None,
+                    projection=projection, tol_E=tol_E, tol_B=math.inf,
+                    max_iterations=max_iterations, design_evaluations=evaluations, notes=notes)
