@@ -44,6 +44,9 @@ term from the quadratic part of the map or from a clipped probe reaches any
 demodulator. P = 32 is the shortest common period with 7 such frequencies above the
 lowest two bins (searched); the running mean and the stopping rule use it as window.
 
+A Newton variant (``newton``) divides each component of the averaged gradient by an
+online estimate of its curvature; see :func:`es_design_for`.
+
 Coordinates (``averaged``): u = ln B. The S-curve (2.9) moves on the time scale
 B^(-1/C), so a relative change of B is what changes the motion; in these coordinates
 the energy map's gradient and curvature are of one size for every joint
@@ -69,8 +72,15 @@ ODD_B_FREQ = (3 / 16, 5 / 16, 7 / 16, 9 / 16, 11 / 16, 13 / 16, 15 / 16)
 #: period 100, every omega_k >= 0.04 pi from every 2 omega_i, omega_i +- omega_j.
 PLAIN_B_FREQ = (0.36, 0.40, 0.44, 0.48, 0.54, 0.60, 0.64)
 DEFAULT_B_FREQ = ODD_B_FREQ
+#: omega_k / pi of the ``newton`` scheme: m_k / 46 (period 92), the shortest period
+#: (searched) whose 7 frequencies keep every 2 omega_k, the Hessian demodulation
+#: frequency, apart from every omega_i, omega_i +- omega_j and 2 omega_j (j != k).
+NEWTON_B_FREQ = (3 / 46, 4 / 46, 14 / 46, 21 / 46, 23 / 46, 30 / 46, 40 / 46)
+#: Newton scheme: curvatures below this fraction of the largest are raised to it
+#: (the step along a nearly flat coordinate is then bounded by the rate limit)
+NEWTON_FLOOR = 0.1
 
-SCHEMES = ("averaged", "plain")
+SCHEMES = ("averaged", "plain", "newton")
 COORDINATES = ("linear", "log")
 PROJECTIONS = ("probe", "center")
 AVERAGING = ("period", "none")
@@ -127,6 +137,10 @@ class ESDesign:
         adapt: (growth, cut) of eps K per window, or None (fixed gain).
         projection: "probe" (clip the probe; Bhat in the box) or "center" (Bhat in
             [lower + a, upper - a], probes unclipped).
+        newton: divide each gradient estimate by a curvature estimate, demodulated at
+            2 omega_k with N_k = (8/a_k^2) cos(2 omega_k l - psi_k) (Ghaffari, Krstic &
+            Nesic, Automatica 48 (2012), diagonal part); ``curvature0`` (|.|) is used
+            until the first window is full; ``newton_floor`` (see NEWTON_FLOOR).
         tol_E, tol_B: stopping rule (see :class:`ExtremumSeeker`).
         max_iterations: iteration cap.
         window: running-mean window (default: the common period of the dithers).
@@ -146,6 +160,9 @@ class ESDesign:
     slew: float | None = None
     adapt: tuple | None = None
     projection: str = "center"
+    newton: bool = False
+    curvature0: np.ndarray | None = None
+    newton_floor: float = NEWTON_FLOOR
     tol_E: float = 1e-5
     tol_B: float = 0.5
     max_iterations: int = 4000
@@ -231,8 +248,20 @@ class ESDesign:
                               else math.ceil(2.0 / float(np.min(np.abs(self.b)))))
         if self.window < 1:
             raise ArmlabInputError(f"ES window must be >= 1, got {self.window!r}")
-        self.warnings = self.warnings or _intermodulation_warnings(
+        if self.newton:
+            if self.averaging != "period":
+                raise ArmlabInputError("ES Newton scheme needs averaging = 'period' (the "
+                                       "curvature is a window mean)")
+            c0 = np.ones(n) if self.curvature0 is None else self.curvature0
+            self.curvature0 = np.abs(_broadcast("curvature0", c0, n))
+            W2 = washout_response(2 * np.pi * self.b, self.h)
+            if np.any(np.abs(W2) < 1e-12):
+                raise ArmlabInputError("ES Newton scheme: W(e^(2 j omega)) vanishes")
+            self.psi = -np.angle(W2)
+            self.W2_abs = np.abs(W2)
+        self.warnings = self.warnings or (_intermodulation_warnings(
             self.b, rectified=self.projection == "probe")
+            + (_hessian_warnings(self.b) if self.newton else []))
 
     @property
     def n(self) -> int:
@@ -262,6 +291,7 @@ class ESDesign:
 
     def describe(self) -> dict:
         return {"coordinates": self.coordinates, "averaging": self.averaging,
+                "newton": self.newton,
                 "projection": self.projection, "rate_limit_sigma": self.slew,
                 "gain_adaptation": None if self.adapt is None else list(self.adapt),
                 "a": self.a.tolist(), "omega_over_pi": self.b.tolist(), "h": self.h,
@@ -314,12 +344,37 @@ def _intermodulation_warnings(b, rectified: bool = False) -> list[str]:
                         out.append(f"omega[{k}] = omega[{i}] {label} omega[{j}] (folded): "
                                    "the gradient estimate is biased by O(a)")
         if rectified:
+            # the rectified cosine's 2nd, 4th and 6th harmonics (42, 8.5 and 3.6 % of its
+            # fundamental; higher ones are below 2 %)
             for i in others:
-                for m in range(2, 2 * _common_period(b) + 1, 2):
+                for m in (2, 4, 6):
                     if abs(_fold(m * b[i]) - bk) < 1e-9:
                         out.append(f"omega[{k}] = {m} omega[{i}] (folded): a clipped probe of "
                                    f"joint {i} biases the estimate of {k}")
                         break
+    return out
+
+
+def _hessian_warnings(b) -> list[str]:
+    """2 omega_k (the curvature demodulation) coinciding with omega_i, omega_i +- omega_j
+    ({i, j} != {k, k}) or 2 omega_j: that curvature estimate is contaminated."""
+    b = [abs(float(x)) for x in b]
+    n = len(b)
+    out = []
+    for k in range(n):
+        t = _fold(2 * b[k])
+        hits = [f"omega[{i}]" for i in range(n) if abs(_fold(b[i]) - t) < 1e-9]
+        hits += [f"2 omega[{j}]" for j in range(n) if j != k and abs(_fold(2 * b[j]) - t) < 1e-9]
+        for i in range(n):
+            for j in range(i, n):
+                if i == j == k:
+                    continue
+                if abs(_fold(b[i] + b[j]) - t) < 1e-9:
+                    hits.append(f"omega[{i}] + omega[{j}]")
+                if i != j and abs(_fold(b[i] - b[j]) - t) < 1e-9:
+                    hits.append(f"omega[{i}] - omega[{j}]")
+        out += [f"2 omega[{k}] = {h} (folded): the curvature estimate of {k} is biased"
+                for h in hits]
     return out
 
 
@@ -386,7 +441,7 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
                   gradient_scale=None, a=None, h=DEFAULT_H, sigma=DEFAULT_SIGMA, kappa=None,
                   phases=None, b=None, max_iterations=DEFAULT_MAX_ITERATIONS,
                   tol_E=None, adapt=DEFAULT_ADAPT, coordinates=None,
-                  projection=None) -> ESDesign:
+                  projection=None, averaging=None, rate_limit=True) -> ESDesign:
     """The ES designs used on the energy maps.
 
     In both schemes eps K_k = kappa / |W(e^{j omega_k})| and phi_k = -arg W(e^{j omega_k}),
@@ -398,6 +453,11 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
     limit sigma, gain adaptation, probe projection, u = ln B. If the map shows no
     curvature at B0, kappa falls back to sigma a / |grad|_inf (time-scale separation).
 
+    ``newton``: the averaged scheme with each gradient component divided by its
+    curvature, estimated online (diagonal of Ghaffari, Krstic & Nesic 2012, saddle-free:
+    |H_kk|, floored at NEWTON_FLOOR of the largest), kappa = mu_max / GAIN_MARGIN, the
+    frequencies NEWTON_B_FREQ (period 92). Evaluated, not the default (README).
+
     ``plain`` (the first implementation, kept for comparison): kappa = sigma a /
     gradient_scale, with gradient_scale = |dE/du|_inf at B0; no averaging, no rate limit,
     fixed gain, center projection, u = B (normalized units).
@@ -406,13 +466,15 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
     barely changes J (W2's B) wanders within the ripple without mattering.
     """
     _choice("scheme", scheme, SCHEMES)
-    averaged = scheme == "averaged"
+    newton = scheme == "newton"
+    averaged = scheme in ("averaged", "newton")
     coordinates = coordinates or ("log" if averaged else "linear")
     projection = projection or ("probe" if averaged else "center")
-    a = DEFAULT_AMPLITUDE[scheme] if a is None else a
-    b = np.asarray(ODD_B_FREQ if (b is None and averaged) else
-                   PLAIN_B_FREQ if b is None else b, dtype=float)
-    averaging = "period" if averaged else "none"
+    a = DEFAULT_AMPLITUDE["plain" if scheme == "plain" else "averaged"] if a is None else a
+    if b is None:
+        b = NEWTON_B_FREQ if newton else ODD_B_FREQ if averaged else PLAIN_B_FREQ
+    b = np.asarray(b, dtype=float)
+    averaging = ("period" if averaged else "none") if averaging is None else averaging
     # plain: the first implementation's 1e-5; averaged: the GA's TolFun 1e-6
     tol_E = (DEFAULT_TOL_E if averaged else 1e-5) if tol_E is None else tol_E
     notes = {"scheme": scheme}
@@ -428,7 +490,9 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
             mu_max = averaged_loop_limit(window, averaging)
             lam = scales.curvature_scale
             amax = float(np.max(a))
-            if lam > 0 and math.isfinite(lam):
+            if newton:
+                kappa = mu_max / GAIN_MARGIN  # the curvature is divided out online
+            elif lam > 0 and math.isfinite(lam):
                 kappa = mu_max / (GAIN_MARGIN * lam)
             elif scales.gradient_scale > 0:
                 kappa = sigma * amax / scales.gradient_scale
@@ -450,6 +514,8 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
     W = np.abs(washout_response(np.pi * b, h)) if 0 < h < 1 else np.ones_like(b)
     return ESDesign(lower=lower, upper=upper, B0=B0, a=a, b=b, h=h, gain=kappa / W,
                     phi=phases, coordinates=coordinates, averaging=averaging,
-                    slew=sigma if averaged else None, adapt=adapt if averaged else None,
-                    projection=projection, tol_E=tol_E, tol_B=math.inf,
+                    slew=sigma if (averaged and rate_limit) else None,
+                    adapt=adapt if averaged else None, projection=projection,
+                    newton=newton, curvature0=None if scales is None else scales.curvature,
+                    tol_E=tol_E, tol_B=math.inf,
                     max_iterations=max_iterations, design_evaluations=evaluations, notes=notes)

@@ -45,6 +45,7 @@ from armlab.optimization.es_design import (  # noqa: F401  (re-exported)
     DEFAULT_H,
     DEFAULT_MAX_ITERATIONS,
     DEFAULT_SIGMA,
+    NEWTON_B_FREQ,
     ODD_B_FREQ,
     PLAIN_B_FREQ,
     SCHEMES,
@@ -60,16 +61,18 @@ from armlab.optimization.es_design import (  # noqa: F401  (re-exported)
 class _Layout:
     """Slices of the one discrete-state vector of :class:`ExtremumSeeker`."""
 
-    def __init__(self, n: int, P: int, averaging: bool):
+    VECTORS = ("u", "u_prev", "E", "Z", "Z_sum", "Hz", "Hz_sum")
+
+    def __init__(self, n: int, P: int, averaging: bool, newton: bool = False):
         fields = [("u", n), ("w", 1), ("l", 1), ("E", P), ("E_sum", 1), ("prev_mean", 1),
                   ("u_prev", n), ("stop", 1), ("scale", 1), ("cuts", 1), ("grows", 1)]
         if averaging:
             fields += [("Z", P * n), ("Z_sum", n)]
+        if newton:
+            fields += [("Hz", P * n), ("Hz_sum", n)]
         i = 0
         for name, size in fields:
-            setattr(self, name, slice(i, i + size) if size > 1 or name in ("u", "u_prev",
-                                                                            "E", "Z", "Z_sum")
-                    else i)
+            setattr(self, name, slice(i, i + size) if name in self.VECTORS else i)
             i += size
         self.size = i
 
@@ -95,7 +98,11 @@ class ExtremumSeeker(LeafSystem):
         n, P = d.n, d.window
         self._n, self._P = n, P
         self._avg = d.averaging == "period"
-        self._L = L = _Layout(n, P, self._avg)
+        self._newton = d.newton
+        self._L = L = _Layout(n, P, self._avg, self._newton)
+        if self._newton:
+            self._eight_over_a2 = 8.0 / (d.a ** 2 * d.W2_abs)
+            self._psi = d.psi.copy()
         ulo, uhi = d.to_u(d.lower), d.to_u(d.upper)
         if d.projection == "center":
             self._lo, self._hi = ulo + d.a, uhi - d.a
@@ -167,6 +174,15 @@ class ExtremumSeeker(LeafSystem):
             zeta = x[L.Z_sum] / P
         # (2.26): uhat <- Proj[uhat - s eps K zeta], rate-limited
         step = x[L.scale] * self._gain * zeta
+        if self._newton:
+            # diagonal Newton: divide by |curvature| (window mean of N_k y), floored
+            k = L.Hz.start + (l % P) * self._n
+            row = slice(k, k + self._n)
+            hz = self._eight_over_a2 * np.cos(2.0 * self._omega * l - self._psi) * y
+            x[L.Hz_sum] += hz - x[row]
+            x[row] = hz
+            curv = np.abs(x[L.Hz_sum] / P) if l + 1 >= P else d.curvature0
+            step = step / np.maximum(curv, d.newton_floor * max(float(curv.max()), 1e-300))
         if self._max_step is not None:
             step = np.minimum(np.maximum(step, -self._max_step), self._max_step)
         x[L.u] = np.minimum(np.maximum(x[L.u] - step, self._lo), self._hi)
@@ -182,6 +198,8 @@ class ExtremumSeeker(LeafSystem):
             mean /= P
             if self._avg:
                 x[L.Z_sum] = x[L.Z].reshape(P, self._n).sum(axis=0)
+            if self._newton:
+                x[L.Hz_sum] = x[L.Hz].reshape(P, self._n).sum(axis=0)
             if l >= 2 * P:
                 prev_mean = x[L.prev_mean]
                 dE = abs(mean - prev_mean) / max(abs(mean), 1e-300)

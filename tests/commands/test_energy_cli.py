@@ -149,3 +149,12 @@ def test_ctrl_c_leaves_no_partial_output(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted" in err
     assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_bench_es_keys(capsys):
+    code, out, _ = run(capsys, "bench", "es", "--repeat", "1", "--json")
+    r = json.loads(out)
+    assert code == 0 and r["map"] == "energy"
+    assert r["es_iterations"] < r["es_evaluations"] < 2 * r["es_iterations"]
+    assert abs(r["es_gap_to_reference"]) < 5e-3
+    assert 0 < r["simulator_overhead_ms_per_iteration"] < r["es_ms_per_iteration"]

@@ -140,6 +140,19 @@ def test_converges_to_the_minimizer_of_a_quadratic_within_O_a(scheme):
         assert err.max() <= 0.05 * a and r.iterations < 1500
 
 
+def test_newton_variant_converges_on_a_quadratic_and_its_frequencies_are_clean():
+    from armlab.optimization.extremum_seeking import NEWTON_B_FREQ
+
+    d = averaged_design(scheme="newton", tol_E=1e-9)
+    assert d.newton and d.window == 92 and list(d.b) == list(NEWTON_B_FREQ)
+    assert not any("curvature" in w for w in d.warnings)
+    r = run_es(d, quadratic)
+    assert r.stopped == "stopping rule" and np.abs(r.B_hat - B_STAR).max() <= 1.0
+    # with the odd set (period 32) the curvature channels collide: reported
+    odd = averaged_design(scheme="newton", b=ODD_B_FREQ)
+    assert any("2 omega[3] = 2 omega[2]" in w for w in odd.warnings)
+
+
 @pytest.mark.parametrize("projection", ["probe", "center"])
 def test_projection_keeps_every_probe_in_the_box(projection):
     # the minimizer outside the box: Bhat sits on (probe) or a inside (center) the bound

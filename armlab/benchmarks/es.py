@@ -1,0 +1,182 @@
+"""``armlab bench es``: extremum seeking on the energy map (2.24) to convergence.
+
+Reports, in one run: the ES design's iterations, evaluations (design probes
+included), wall time (probes + diagram + simulation, best of ``--repeat``), the energy
+at the estimate against SNOPT's optimum (the reference), the Drake simulator's cost
+per ES iteration beside the cost evaluation's; with ``--ga`` the GA with the seed's
+settings (population 200, 400 generations, TolFun 1e-6 stall rule, ``--workers``) and
+the GA/ES wall-time ratio; with ``--ablation`` one run of each design variant
+(what each element of the averaged scheme buys).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+NAME = "es"
+HELP = "ES on the energy map: iterations, wall, gap to the NLP optimum; GA/ES ratio; ablation"
+
+
+def register(parser) -> None:
+    parser.add_argument("--repeat", type=int, default=3, help="ES runs, best wall kept (3)")
+    parser.add_argument("--ga", action="store_true",
+                        help="also run the GA with the seed's settings and report GA/ES")
+    parser.add_argument("--ga-repeat", type=int, default=1, help="GA runs, best kept (1)")
+    parser.add_argument("--workers", type=int, default=2, help="GA workers (2)")
+    parser.add_argument("--ablation", action="store_true",
+                        help="one run of each design variant (about 25 s)")
+    parser.add_argument("--no-spring", action="store_true", help="the model without S1 spring")
+    parser.add_argument("--map", default="energy", choices=("energy", "te-fit", "te-settle"),
+                        help="the map: energy (2.24) in the box (2.15)-(2.16), or time-energy "
+                             "(2.63), gamma = 5, t_f by (2.64) or by settling, on the guard box")
+
+
+def _variants():
+    """(label, keyword arguments of es_design_for, how the gain scale is measured)."""
+    return [
+        ("averaged (default)", {}, "probes"),
+        ("plain: Fig. 2.7, fixed gain, u = B_n (the first implementation)",
+         {"scheme": "plain"}, "model gradient"),
+        ("plain in u = ln B (a = 0.05)", {"scheme": "plain", "coordinates": "log", "a": 0.05},
+         "probes"),
+        ("averaged without period averaging (mu_max = 2)", {"averaging": "none"}, "probes"),
+        ("averaged without the rate limit", {"rate_limit": False}, "probes"),
+        ("averaged without gain adaptation", {"adapt": None}, "probes"),
+        ("averaged, center projection", {"projection": "center"}, "probes"),
+        ("averaged in u = B_n (a = 10)", {"coordinates": "linear", "a": 10.0}, "probes"),
+        ("averaged, plain frequencies (P = 100)",
+         {"b": (0.36, 0.40, 0.44, 0.48, 0.54, 0.60, 0.64)}, "probes"),
+        ("newton (diagonal, P = 92)", {"scheme": "newton"}, "probes"),
+    ]
+
+
+class _Map:
+    """The map B_n -> J, its box, the start and the model gradient at the start."""
+
+    def __init__(self, cost, which: str = "energy"):
+        from armlab.optimization.time_energy import GUARD, TimeEnergy
+        from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize
+
+        self.which = which
+        self.B0 = normalize(cost.trajectory.B)
+        if which == "energy":
+            self.lo, self.hi = normalize(B_MIN), normalize(B_MAX)
+            self.fn = lambda Bn: cost.energy(denormalize(Bn))
+            self.grad = lambda B: cost.gradient(B)[1]
+            self.te = None
+        else:
+            self.te = TimeEnergy(cost, 5.0, "fit" if which == "te-fit" else "settle")
+            self.lo, self.hi = np.full(7, GUARD[0]), np.full(7, GUARD[1])
+            self.fn = lambda Bn: self.te.value(denormalize(Bn))
+            self.grad = lambda B: self.te.value_and_gradient(B)[1]
+        self.B0_physical = cost.trajectory.B
+
+
+def run_variant(m: _Map, kw, scale_from="probes") -> dict:
+    """Design (probes counted) and run one ES variant; wall time covers both."""
+    from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales, run_es
+
+    kw = dict(kw, max_iterations=8000)
+    start = time.perf_counter()
+    if scale_from == "model gradient":
+        g0 = m.grad(m.B0_physical)
+        design = es_design_for(m.B0, m.lo, m.hi, gradient_scale=float(np.max(np.abs(g0))) * 1e-4,
+                               **kw)
+    else:
+        coords = kw.get("coordinates", "linear" if kw.get("scheme") == "plain" else "log")
+        a = kw.get("a", 10.0 if coords == "linear" else 0.05)
+        scales = estimate_map_scales(m.fn, m.B0, m.lo, m.hi, a, coords)
+        design = es_design_for(m.B0, m.lo, m.hi, scales, **kw)
+    r = run_es(design, m.fn)
+    wall = time.perf_counter() - start
+    return {"iterations": r.iterations, "evaluations": r.evaluations + design.design_evaluations,
+            "stopped_by": r.stopped, "wall_s": wall, "value": m.fn(r.B_hat),
+            "running_mean": float(r.history_mean[-1]), "B_normalized": r.B_hat.tolist(),
+            "gain_adaptation": r.gain_adaptation, "kappa": design.notes.get("kappa")}
+
+
+def simulator_overhead_ms(iterations: int = 2000) -> float:
+    """Per-iteration cost of the ES diagram itself (Drake stepping, the ES update, the
+    ports and the four loggers), measured with a map that costs ~5 us."""
+    from armlab.optimization.extremum_seeking import MapScales, es_design_for, run_es
+    from armlab.optimization.trajectory import B_MAX, B_MIN, normalize
+
+    target = normalize(B_MAX) * 0.5
+
+    def cheap(Bn):
+        return float(np.sum((Bn - target) ** 2)) * 1e-6
+
+    d = es_design_for(normalize(B_MIN) * 2, normalize(B_MIN), normalize(B_MAX),
+                      MapScales(np.ones(7), np.ones(7), 0.0, 0), max_iterations=iterations,
+                      tol_E=-1.0)
+    n = 2000
+    t = time.perf_counter()
+    for _ in range(n):
+        cheap(target)
+    per_map = (time.perf_counter() - t) / n
+    best = min(run_es(d, cheap).wall_s for _ in range(3))
+    return 1e3 * (best / iterations - per_map)
+
+
+def _reference(cost, m: _Map) -> dict:
+    """SNOPT's optimum: multi-start (energy: 8 starts, as ``optimize --method nlp``;
+    time-energy: the command's 6 starts plus one from the ES optimum, the best kept)."""
+    from armlab.optimization.nlp import solve_nlp
+    from armlab.optimization.time_energy import optimize_time_energy
+
+    if m.which == "energy":
+        r = solve_nlp(cost, seed=0, starts=8)
+        return {"value": cost.energy(r["B"]), "wall_s": r["wall_s"], "B": r["B"].tolist()}
+    r = optimize_time_energy(cost, 5.0, m.te.tf_model)
+    best = min((r["nlp"], r["nlp_from_es"]), key=lambda x: x["time_energy"])
+    return {"value": best["time_energy"], "wall_s": r["nlp_wall_s"], "B": best["B"],
+            "label": best["label"], "multi_start_value": r["nlp"]["time_energy"]}
+
+
+def run(args) -> dict:
+    from armlab.benchmarks import time_call
+    from armlab.models.options import ModelOptions
+    from armlab.optimization.energy import EnergyCost
+
+    start = time.perf_counter()
+    options = ModelOptions()
+    if args.no_spring:
+        options = options.with_(spring=None)
+    cost = EnergyCost(options)
+    B = cost.trajectory.B
+    cost.energy(B)
+    cost.gradient(B)
+    m = _Map(cost, args.map)
+    ref = _reference(cost, m)
+    runs = [run_variant(m, {}) for _ in range(max(1, args.repeat))]
+    best = min(runs, key=lambda r: r["wall_s"])
+    out = {"map": args.map, "spring": not args.no_spring, "reference": ref,
+           "nominal_value": m.fn(m.B0), "es": best,
+           "es_wall_s": best["wall_s"], "es_wall_s_runs": [r["wall_s"] for r in runs],
+           "es_iterations": best["iterations"], "es_evaluations": best["evaluations"],
+           "es_value": best["value"], "es_gap_to_reference": best["value"] - ref["value"],
+           "energy_eval_ms": 1e3 * time_call(lambda: cost.energy(B), 5, min_time=0.2),
+           "simulator_overhead_ms_per_iteration": simulator_overhead_ms(),
+           "es_ms_per_iteration": 1e3 * best["wall_s"] / best["iterations"]}
+    if args.ga and args.map == "energy":
+        from armlab.optimization.ga import run_ga_core
+
+        ga = [run_ga_core(cost, seed=0, population=200, generations=400, workers=args.workers)
+              for _ in range(max(1, args.ga_repeat))]
+        g = min(ga, key=lambda r: r["wall_s"])
+        out["ga"] = {"wall_s": g["wall_s"], "evaluations": g["evaluations"],
+                     "generations": g["generations"], "energy_J": g["energy_J"],
+                     "stopped_by": g["stopped_by"], "workers": args.workers,
+                     "wall_s_runs": [r["wall_s"] for r in ga]}
+        out["ga_es_wall_ratio"] = g["wall_s"] / best["wall_s"]
+        out["ga_es_ratio_target"] = 20.0
+    if args.ablation:
+        out["ablation"] = {label: {**run_variant(m, kw, how), "gain_scale_from": how}
+                           for label, kw, how in _variants()}
+        for r in out["ablation"].values():
+            r["gap_to_reference"] = r["value"] - ref["value"]
+    out["targets"] = {"es_wall_s": 5.0}
+    out["wall_s"] = time.perf_counter() - start
+    return out
