@@ -28,6 +28,9 @@ def register(parser) -> None:
     parser.add_argument("--ablation", action="store_true",
                         help="one run of each design variant (about 25 s)")
     parser.add_argument("--no-spring", action="store_true", help="the model without S1 spring")
+    parser.add_argument("--random-starts", type=int, default=0, metavar="N",
+                        help="also run the default design from N seeded random B0 "
+                             "(log-uniform in the box; ES is a local method)")
     parser.add_argument("--map", default="energy", choices=("energy", "te-fit", "te-settle"),
                         help="the map: energy (2.24) in the box (2.15)-(2.16), or time-energy "
                              "(2.63), gamma = 5, t_f by (2.64) or by settling, on the guard box")
@@ -74,21 +77,22 @@ class _Map:
         self.B0_physical = cost.trajectory.B
 
 
-def run_variant(m: _Map, kw, scale_from="probes") -> dict:
+def run_variant(m: _Map, kw, scale_from="probes", B0=None) -> dict:
     """Design (probes counted) and run one ES variant; wall time covers both."""
     from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales, run_es
 
     kw = dict(kw, max_iterations=8000)
+    B0 = m.B0 if B0 is None else B0
     start = time.perf_counter()
     if scale_from == "model gradient":
         g0 = m.grad(m.B0_physical)
-        design = es_design_for(m.B0, m.lo, m.hi, gradient_scale=float(np.max(np.abs(g0))) * 1e-4,
+        design = es_design_for(B0, m.lo, m.hi, gradient_scale=float(np.max(np.abs(g0))) * 1e-4,
                                **kw)
     else:
         coords = kw.get("coordinates", "linear" if kw.get("scheme") == "plain" else "log")
         a = kw.get("a", 10.0 if coords == "linear" else 0.05)
-        scales = estimate_map_scales(m.fn, m.B0, m.lo, m.hi, a, coords)
-        design = es_design_for(m.B0, m.lo, m.hi, scales, **kw)
+        scales = estimate_map_scales(m.fn, B0, m.lo, m.hi, a, coords)
+        design = es_design_for(B0, m.lo, m.hi, scales, **kw)
     r = run_es(design, m.fn)
     wall = time.perf_counter() - start
     return {"iterations": r.iterations, "evaluations": r.evaluations + design.design_evaluations,
@@ -177,6 +181,19 @@ def run(args) -> dict:
                            for label, kw, how in _variants()}
         for r in out["ablation"].values():
             r["gap_to_reference"] = r["value"] - ref["value"]
+    if args.random_starts > 0:
+        rng = np.random.default_rng(0)
+        starts = [np.exp(rng.uniform(np.log(m.lo), np.log(np.minimum(m.hi, 1390.0))))
+                  for _ in range(args.random_starts)]
+        rs = [run_variant(m, {}, B0=b0) for b0 in starts]
+        out["random_starts"] = {"B0_normalized": [b.tolist() for b in starts],
+                                "value": [r["value"] for r in rs],
+                                "iterations": [r["iterations"] for r in rs],
+                                "stopped_by": [r["stopped_by"] for r in rs],
+                                "within_1e-3_of_reference": sum(
+                                    abs(r["value"] - ref["value"]) <= 1e-3 for r in rs),
+                                "within_1e-2_of_reference": sum(
+                                    abs(r["value"] - ref["value"]) <= 1e-2 for r in rs)}
     out["targets"] = {"es_wall_s": 5.0}
     out["wall_s"] = time.perf_counter() - start
     return out

@@ -76,10 +76,11 @@ def register(sub) -> None:
                    help="NLP solver (default snopt)")
     o.add_argument("--limits", action="store_true",
                    help="NLP: add the URDF effort and velocity limits as constraints")
-    o.add_argument("--es-scheme", default="averaged", choices=("averaged", "plain"),
+    o.add_argument("--es-scheme", default="averaged", choices=("averaged", "plain", "newton"),
                    help="ES scheme: averaged (period-averaged gradient, rate limit, adapted "
-                        "gain, u = ln B; the default) or plain (Fig. 2.7 as printed, fixed "
-                        "gain, normalized B; the first implementation)")
+                        "gain, u = ln B; the default), plain (Fig. 2.7 as printed, fixed "
+                        "gain, normalized B; the first implementation) or newton (averaged, "
+                        "each gradient component divided by its online curvature estimate)")
     o.add_argument("--es-gain", type=positive_float, default=None, metavar="KAPPA",
                    help="ES averaged gain kappa, eps K = kappa/|W| (default: the design rule "
                         "of the scheme)")
@@ -288,6 +289,7 @@ def _optimize_es(args, cost, kw):
     def fn(Bn):
         return cost.energy(denormalize(Bn))
 
+    cost.energy(B0)  # load the compiled kernel (~0.5 s once per process) before the clock
     start = time.perf_counter()
     if kw["scheme"] == "plain":
         # the first implementation's rule: the model's exact gradient at B0 sets the gain
@@ -295,7 +297,7 @@ def _optimize_es(args, cost, kw):
         scale = float(np.max(np.abs(denormalize(g0))))  # dE/dB_n, J per normalized unit
         design = es_design_for(normalize(B0), lo, hi, gradient_scale=scale, **kw)
     else:
-        # the averaged scheme measures the map's curvature at B0 with 2n + 1 probes
+        # the averaged/newton schemes measure the map's curvature at B0 with 2n + 1 probes
         a = kw["a"] or DEFAULT_AMPLITUDE["averaged"]
         scales = estimate_map_scales(fn, normalize(B0), lo, hi, a, "log")
         scale = scales.gradient_scale
