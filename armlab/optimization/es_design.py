@@ -478,13 +478,13 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
     # plain: the first implementation's 1e-5; averaged: the GA's TolFun 1e-6
     tol_E = (DEFAULT_TOL_E if averaged else 1e-5) if tol_E is None else tol_E
     notes = {"scheme": scheme}
-    evaluations = 0
+    # probes spent on the design count as evaluations whenever the scales were measured
+    evaluations = 0 if scales is None else scales.evaluations
     if kappa is None:
         if averaged:
             if scales is None:
                 raise ArmlabInputError("ES design: the averaged scheme needs the map's scales at "
                                        "B0 (estimate_map_scales)")
-            evaluations = scales.evaluations
             window = _common_period(b)
             window = window if window <= 1000 else math.ceil(2.0 / float(np.min(np.abs(b))))
             mu_max = averaged_loop_limit(window, averaging)
@@ -508,8 +508,6 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
             if gs is None or not (math.isfinite(gs) and gs > 0):
                 raise ArmlabInputError(f"ES gradient scale must be > 0, got {gs!r}")
             kappa = sigma * float(np.max(a)) / gs
-            if scales is not None and gradient_scale is None:
-                evaluations = scales.evaluations
     notes["kappa"] = float(kappa)
     W = np.abs(washout_response(np.pi * b, h)) if 0 < h < 1 else np.ones_like(b)
     return ESDesign(lower=lower, upper=upper, B0=B0, a=a, b=b, h=h, gain=kappa / W,
