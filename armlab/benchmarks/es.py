@@ -52,6 +52,7 @@ def _variants():
         ("averaged, plain frequencies (P = 100)",
          {"b": (0.36, 0.40, 0.44, 0.48, 0.54, 0.60, 0.64)}, "probes"),
         ("newton (diagonal, P = 92)", {"scheme": "newton"}, "probes"),
+        ("averaged, dither x 0.9 at every gain cut", {"dither_cut": 0.9}, "probes"),
     ]
 
 

@@ -137,6 +137,9 @@ class ESDesign:
         adapt: (growth, cut) of eps K per window, or None (fixed gain).
         projection: "probe" (clip the probe; Bhat in the box) or "center" (Bhat in
             [lower + a, upper - a], probes unclipped).
+        dither_cut: with adaptation, multiply the dither amplitude (and the rate limit)
+            by this factor at every gain cut, down to ``dither_floor`` a (a decaying
+            dither: a smaller O(a) neighbourhood once the gain has settled); None: fixed a.
         newton: divide each gradient estimate by a curvature estimate, demodulated at
             2 omega_k with N_k = (8/a_k^2) cos(2 omega_k l - psi_k) (Ghaffari, Krstic &
             Nesic, Automatica 48 (2012), diagonal part); ``curvature0`` (|.|) is used
@@ -160,6 +163,8 @@ class ESDesign:
     slew: float | None = None
     adapt: tuple | None = None
     projection: str = "center"
+    dither_cut: float | None = None
+    dither_floor: float = 0.1
     newton: bool = False
     curvature0: np.ndarray | None = None
     newton_floor: float = NEWTON_FLOOR
@@ -196,6 +201,10 @@ class ESDesign:
             if not (grow >= 1.0 and 0.0 < cut < 1.0):
                 raise ArmlabInputError(f"ES gain adaptation (growth, cut) must satisfy growth >= 1"
                                        f" and 0 < cut < 1, got {self.adapt!r}")
+        if self.dither_cut is not None and not (0 < self.dither_cut <= 1
+                                                and 0 < self.dither_floor <= 1):
+            raise ArmlabInputError(f"ES dither cut must be in (0, 1] with a floor in (0, 1], got "
+                                   f"{self.dither_cut!r}, {self.dither_floor!r}")
         for k, bk in enumerate(self.b):
             if not 0 < abs(bk) < 1:
                 raise ArmlabInputError(
@@ -294,6 +303,7 @@ class ESDesign:
                 "newton": self.newton,
                 "projection": self.projection, "rate_limit_sigma": self.slew,
                 "gain_adaptation": None if self.adapt is None else list(self.adapt),
+                "dither_cut": self.dither_cut,
                 "a": self.a.tolist(), "omega_over_pi": self.b.tolist(), "h": self.h,
                 "phi_rad": self.phi.tolist(), "eps_K": self.gain.tolist(),
                 "re_phase_condition": self.re_phase.tolist(),
@@ -441,7 +451,8 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
                   gradient_scale=None, a=None, h=DEFAULT_H, sigma=DEFAULT_SIGMA, kappa=None,
                   phases=None, b=None, max_iterations=DEFAULT_MAX_ITERATIONS,
                   tol_E=None, adapt=DEFAULT_ADAPT, coordinates=None,
-                  projection=None, averaging=None, rate_limit=True) -> ESDesign:
+                  projection=None, averaging=None, rate_limit=True,
+                  dither_cut=None) -> ESDesign:
     """The ES designs used on the energy maps.
 
     In both schemes eps K_k = kappa / |W(e^{j omega_k})| and phi_k = -arg W(e^{j omega_k}),
@@ -515,5 +526,6 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
                     slew=sigma if (averaged and rate_limit) else None,
                     adapt=adapt if averaged else None, projection=projection,
                     newton=newton, curvature0=None if scales is None else scales.curvature,
+                    dither_cut=dither_cut if averaged else None,
                     tol_E=tol_E, tol_B=math.inf,
                     max_iterations=max_iterations, design_evaluations=evaluations, notes=notes)

@@ -65,7 +65,8 @@ class _Layout:
 
     def __init__(self, n: int, P: int, averaging: bool, newton: bool = False):
         fields = [("u", n), ("w", 1), ("l", 1), ("E", P), ("E_sum", 1), ("prev_mean", 1),
-                  ("u_prev", n), ("stop", 1), ("scale", 1), ("cuts", 1), ("grows", 1)]
+                  ("u_prev", n), ("stop", 1), ("scale", 1), ("cuts", 1), ("grows", 1),
+                  ("ascale", 1)]
         if averaging:
             fields += [("Z", P * n), ("Z_sum", n)]
         if newton:
@@ -117,6 +118,7 @@ class ExtremumSeeker(LeafSystem):
         x0[L.u] = np.clip(d.to_u(d.B0), self._lo, self._hi)
         x0[L.u_prev] = x0[L.u]
         x0[L.scale] = 1.0
+        x0[L.ascale] = 1.0
         self._state = self.DeclareDiscreteState(BasicVector(x0))
         self._cost_port = self.DeclareVectorInputPort("cost", 1)
         self._h, self._phi, self._gain = float(d.h), d.phi.copy(), d.gain.copy()
@@ -131,17 +133,17 @@ class ExtremumSeeker(LeafSystem):
     def _x(self, context):
         return context.get_discrete_state(self._state).value()
 
-    def probe(self, u, l):
+    def probe(self, u, l, ascale=1.0):
         """B(l) for the estimate u (ES coordinates) at iteration l."""
         d = self.design
-        v = u + d.a * np.cos(self._omega * l)
+        v = u + (ascale * d.a) * np.cos(self._omega * l)
         if self._clip_probe:
             v = np.minimum(np.maximum(v, self._ulo), self._uhi)
         return np.minimum(np.maximum(d.from_u(v), d.lower), d.upper)
 
     def _calc_B(self, context, output):
         x = self._x(context)
-        output.SetFromVector(self.probe(x[self._L.u], int(x[self._L.l])))
+        output.SetFromVector(self.probe(x[self._L.u], int(x[self._L.l]), x[self._L.ascale]))
 
     def _calc_B_hat(self, context, output):
         output.SetFromVector(self.design.from_u(self._x(context)[self._L.u]))
@@ -165,7 +167,8 @@ class ExtremumSeeker(LeafSystem):
         y = E - (1.0 + h) * w
         x[L.w] = -h * w + E
         # (2.27), (2.30)
-        zeta = self._two_over_a * np.cos(self._omega * l - self._phi) * y
+        sa = x[L.ascale]
+        zeta = (self._two_over_a / sa) * np.cos(self._omega * l - self._phi) * y
         if self._avg:
             k = L.Z.start + (l % P) * self._n
             row = slice(k, k + self._n)
@@ -178,14 +181,19 @@ class ExtremumSeeker(LeafSystem):
             # diagonal Newton: divide by |curvature| (window mean of N_k y), floored
             k = L.Hz.start + (l % P) * self._n
             row = slice(k, k + self._n)
-            hz = self._eight_over_a2 * np.cos(2.0 * self._omega * l - self._psi) * y
+            hz = (self._eight_over_a2 / sa ** 2) * np.cos(2.0 * self._omega * l - self._psi) * y
             x[L.Hz_sum] += hz - x[row]
             x[row] = hz
             curv = np.abs(x[L.Hz_sum] / P) if l + 1 >= P else d.curvature0
             step = step / np.maximum(curv, d.newton_floor * max(float(curv.max()), 1e-300))
         if self._max_step is not None:
-            step = np.minimum(np.maximum(step, -self._max_step), self._max_step)
-        x[L.u] = np.minimum(np.maximum(x[L.u] - step, self._lo), self._hi)
+            m = sa * self._max_step
+            step = np.minimum(np.maximum(step, -m), m)
+        if self._clip_probe:
+            lo, hi = self._lo, self._hi
+        else:  # center projection: one (current) dither amplitude inside the box
+            lo, hi = self._ulo + sa * d.a, self._uhi - sa * d.a
+        x[L.u] = np.minimum(np.maximum(x[L.u] - step, lo), hi)
         i = L.E.start + l % P
         x[L.E_sum] += E - x[i]
         x[i] = E
@@ -209,6 +217,8 @@ class ExtremumSeeker(LeafSystem):
                     if mean > prev_mean:
                         x[L.scale] *= d.adapt[1]
                         x[L.cuts] += 1
+                        if d.dither_cut is not None:
+                            x[L.ascale] = max(x[L.ascale] * d.dither_cut, d.dither_floor)
                     else:
                         x[L.scale] *= d.adapt[0]
                         x[L.grows] += 1
@@ -231,7 +241,7 @@ class ExtremumSeeker(LeafSystem):
         x = self._x(context)
         L = self._L
         return {"final_gain_scale": float(x[L.scale]), "cuts": int(x[L.cuts]),
-                "growths": int(x[L.grows])}
+                "growths": int(x[L.grows]), "final_dither_scale": float(x[L.ascale])}
 
 
 class StaticMap(LeafSystem):

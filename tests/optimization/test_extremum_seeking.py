@@ -197,6 +197,12 @@ def test_gain_adaptation_lets_es_stop_at_a_kink():
     r = run_es(averaged_design(J, max_iterations=3000), J)
     assert r.stopped == "stopping rule" and r.gain_adaptation["cuts"] >= 1
     assert np.abs(r.B_hat - B_STAR).max() <= 1.0
+    # a decaying dither (x 0.9 per gain cut) ends with a smaller amplitude, still converged
+    rd = run_es(averaged_design(J, max_iterations=3000, dither_cut=0.9), J)
+    cuts = rd.gain_adaptation["cuts"]
+    assert rd.stopped == "stopping rule" and cuts >= 1
+    assert rd.gain_adaptation["final_dither_scale"] == pytest.approx(max(0.9 ** cuts, 0.1))
+    assert np.abs(rd.B_hat - B_STAR).max() <= 1.0
 
 
 def test_runs_are_deterministic():
