@@ -57,7 +57,7 @@ def _energy_optimize(method: str, params: dict, seed: int, extra: list[str]) -> 
         argv.append("--no-spring")
     r = run_cli_json(argv)
     keep = ("method", "B", "energy_J", "nominal_energy_J", "saving_pct", "evaluations",
-            "within_bounds", "iterations", "stopped_by", "generations", "wall_s")
+            "within_bounds", "iterations", "stopped_by", "generations", "kappa", "wall_s")
     out = {k: r[k] for k in keep if k in r}
     out["status"] = "ok"
     return out
@@ -71,8 +71,10 @@ def energy_ga_scenario(params: dict, seed: int) -> dict:
 
 
 def energy_es_scenario(params: dict, seed: int) -> dict:
-    """Kind ``energy-es``: one ES run for one tuning (gain eps*K, dither amplitude a)."""
-    extra = ["--es-amplitude", repr(float(params["amplitude"]))]
+    """Kind ``energy-es``: one ES run for one tuning (gain kappa, dither amplitude a)."""
+    extra = []
+    if params["amplitude"] is not None:
+        extra += ["--es-amplitude", repr(float(params["amplitude"]))]
     if params["gain"] is not None:
         extra += ["--es-gain", repr(float(params["gain"]))]
     return _energy_optimize("es", params, seed, extra)

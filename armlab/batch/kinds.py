@@ -131,8 +131,9 @@ register_kind(Kind(
     help="one extremum-seeking run of the energy problem (Chapter 2)",
     params={
         "gain": Param((int, float, type(None)), None, _optional_positive,
-                      "eps*K (default: the documented design)"),
-        "amplitude": Param((int, float), 10.0, positive, "dither amplitude, normalized"),
+                      "kappa (default: derived from the averaged-loop limit)"),
+        "amplitude": Param((int, float, type(None)), None, _optional_positive,
+                           "dither amplitude a in ln B (default: the documented design)"),
         "spring": Param((bool,), True),
     },
 ))

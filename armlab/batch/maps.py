@@ -102,3 +102,32 @@ def _save(fig, path):
 
     atomic_savefig(fig, path, dpi=110)
     return path
+
+
+def es_tuning_map(store, sweep, path):
+    """ES over (kappa, a): gap to the best energy found (log colour) and iterations."""
+    plt = _plt()
+    recs = [(s, r) for s, r in _records(store, sweep) if "energy_J" in r]
+    gains = sorted({s.params["gain"] for s, _ in recs})
+    amps = sorted({s.params["amplitude"] for s, _ in recs})
+    best = min(r["energy_J"] for _, r in recs)
+    gap = np.full((len(amps), len(gains)), np.nan)
+    its = np.zeros_like(gap)
+    for s, r in recs:
+        i, j = amps.index(s.params["amplitude"]), gains.index(s.params["gain"])
+        gap[i, j] = np.log10(max(r["energy_J"] - best, 1e-6))
+        its[i, j] = r.get("iterations") or 0
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    im = ax.imshow(gap, origin="lower", aspect="auto", cmap="magma_r", vmin=-6, vmax=1)
+    for i in range(len(amps)):
+        for j in range(len(gains)):
+            ax.text(j, i, f"{int(its[i, j])}", ha="center", va="center", fontsize=8,
+                    color="w" if gap[i, j] > -2 else "k")
+    ax.set_xticks(range(len(gains)), [f"{g:g}" for g in gains])
+    ax.set_yticks(range(len(amps)), [f"{a:g}" for a in amps])
+    ax.set_xlabel("gain kappa")
+    ax.set_ylabel("dither amplitude a (ln B)")
+    ax.set_title("ES tuning: log10(E - E_best) in J; numbers: iterations")
+    fig.colorbar(im, ax=ax)
+    fig.tight_layout()
+    return _save(fig, path)

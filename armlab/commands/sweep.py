@@ -11,7 +11,7 @@ def register(sub) -> None:
     p = sub.add_parser("sweep", help="run a sweep spec (TOML/YAML) on local workers or Dask")
     p.add_argument("spec", metavar="SPEC",
                    help="sweep spec file (.toml or .yaml), or the name of a shipped sweep: "
-                        "delay-stability, predictor-accuracy, ga-seeds (and their -fast "
+                        "delay-stability, predictor-accuracy, ga-seeds, es-tuning (and their -fast "
                         "versions)")
     p.add_argument("--workers", type=positive_int, default=1,
                    help="local worker processes (default 1: in this process)")

@@ -17,12 +17,17 @@ SEED = {
 WHY = {
     "nominal": "our S1 spring constants are our own choice (the seed publishes none), and "
                "the spring carries most of the energy",
-    "es": "same pattern of B at the optimum; the saving depends on the spring, which is ours",
+    "es": "same pattern of B at the optimum (S0, S1, E1 at B_min, E0, W0 at B_max); the "
+          "saving depends on the spring, which is ours; ES in ln B with period averaging "
+          "and a gain from the averaged-loop limit converges in ~320 iterations",
     "ga": "our energy evaluation is compiled and batched (0.6 ms), the seed's GA spent about "
           "62 ms per evaluation",
     "ga-islands": "4 ring islands of 50, migration 0.2 every 20 generations",
     "nlp": "the reference optimum ES and GA are judged against (SNOPT, exact gradients)",
 }
+
+
+_walls: dict = {}
 
 
 def _opt_row(method: str, spring: bool, out_dir, fast: bool):
@@ -35,8 +40,9 @@ def _opt_row(method: str, spring: bool, out_dir, fast: bool):
     if not spring:
         argv.append("--no-spring")
     r = run_command(argv)
-    ours = (f"{r['energy_J']:.3f} J, {r['saving_pct']:.2f} %, {r['evaluations']} evaluations, "
-            f"{r['wall_s']:.1f} s")
+    _walls[method, spring] = r["wall_s"]
+    ours = (f"{r['energy_J']:.4f} J, {r['saving_pct']:.2f} %, {r['evaluations']} evaluations, "
+            f"{r['wall_s']:.2f} s")
     label = f"{method} optimum, spring {'on' if spring else 'off'}"
     return Row(label, SEED[method] if spring else "-", ours, command_text(argv),
                WHY[method]), r
@@ -61,6 +67,14 @@ def run(out_dir, fast: bool) -> StepResult:
             row, r = _opt_row(method, spring, out_dir, fast)
             rows.append(row)
             data[f"{method}_spring_{spring}"] = {k: v for k, v in r.items() if k != "wall_s"}
+    es, ga = data.get("es_spring_True"), data.get("ga_spring_True")
+    if es and ga:
+        # data holds results only; the wall times were noted as each command ran
+        ratio = _walls["ga", True] / _walls["es", True]
+        rows.append(Row("GA / ES wall-time ratio", "2876 s / 137 s = 21",
+                        f"{ratio:.1f} ({_walls['ga', True]:.1f} s / {_walls['es', True]:.2f} s)",
+                        "armlab bench es --ga", "GA with the seed's settings and stall rule, "
+                        "2 workers" + (", 100 generations (--fast)" if fast else "")))
     argv = ["energy", "sensitivity", "--method", "sobol", "--samples", "256" if fast else "1024",
             "--out", str(out_dir / "energy")]
     s = run_command(argv)

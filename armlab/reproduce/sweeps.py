@@ -9,7 +9,7 @@ TITLE = "Robustness maps and sweeps (beyond the seed)"
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    from armlab.batch.maps import accuracy_map, ga_seed_plot, stability_map
+    from armlab.batch.maps import accuracy_map, es_tuning_map, ga_seed_plot, stability_map
     from armlab.batch.runner import run_sweep
     from armlab.batch.spec import load_sweep
     from armlab.batch.store import ResultStore
@@ -17,7 +17,7 @@ def run(out_dir, fast: bool) -> StepResult:
     suffix = "-fast" if fast else ""
     rows, figures, data = [], [], {}
     plans = (("delay-stability", stability_map), ("predictor-accuracy", accuracy_map),
-             ("ga-seeds", ga_seed_plot))
+             ("ga-seeds", ga_seed_plot), ("es-tuning", es_tuning_map))
     for name, plot in plans:
         sweep = load_sweep(name + suffix)
         folder = out_dir / "sweeps" / sweep.name
@@ -47,6 +47,14 @@ def run(out_dir, fast: bool) -> StepResult:
             text = ", ".join(f"{p} Ts={ts:g}: {e:.1e}" for (p, ts), e in sorted(best.items()))
             rows.append(Row("prediction error at D = 1 s (rad)", "-", text, cmd,
                             "exact model; error grows with Ts (coarser roll-out)"))
+        elif name == "es-tuning":
+            ok = [(s, r) for s, r in zip(sweep.scenarios, results) if "energy_J" in r]
+            best = min(r["energy_J"] for _, r in ok)
+            near = [s for s, r in ok if r["energy_J"] - best < 1e-3]
+            rows.append(Row("ES tuning (kappa, a)", "tuning not stated",
+                            f"{len(near)} of {len(ok)} tunings end within 1 mJ of the best "
+                            f"({best:.4f} J)", cmd,
+                            "the map shows the iterations and the gap for each tuning"))
         else:
             energies = [r["energy_J"] for r in results if "energy_J" in r]
             rows.append(Row("GA optimum over seeds", "36.631 J (one run)",

@@ -88,7 +88,7 @@ def test_balsi_kind_checks_its_params():
     assert [s.params["identifier"] for s in sweep.scenarios] == ["balsi", "none"]
 
 
-@pytest.mark.parametrize("name", ["delay-stability", "predictor-accuracy", "ga-seeds",
+@pytest.mark.parametrize("name", ["delay-stability", "predictor-accuracy", "ga-seeds", "es-tuning", "es-tuning-fast",
                                   "delay-stability-fast", "predictor-accuracy-fast",
                                   "ga-seeds-fast"])
 def test_shipped_specs_load(name):
