@@ -10,18 +10,28 @@ from __future__ import annotations
 NAME = "sweep"
 HELP = "16-scenario delay sweep on Dask with 1 and 2 workers: wall times, speed-up, same bytes"
 
+#: Stable cases of similar cost (the scenarios of the predictor study at more delays):
+#: a sweep of runs that diverge after a few tenths of a second would measure Dask's
+#: per-task overhead, not the sweep.
 SPEC = {
     "name": "bench-delay-16",
     "kind": "delay",
-    "params": {"predictor": "rollout"},
-    "grid": {"delay": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
-             "model_error": [0.0, 0.05]},
+    "grid": {"delay": [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0],
+             "predictor": ["rollout", "integral"]},
 }
 
 
 def register(parser) -> None:
     parser.add_argument("--keep", default=None, metavar="DIR",
                         help="keep the two result folders under DIR")
+
+
+def _warm_up():
+    from armlab.batch.runner import run_scenario
+
+    for predictor in ("rollout", "integral"):
+        run_scenario({"kind": "delay", "seed": 0,
+                      "params": {"delay": 0.02, "duration": 0.05, "predictor": predictor}})
 
 
 def _files(root):
@@ -46,11 +56,11 @@ def run(args) -> dict:
         out = root / f"workers{n}"
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                           dashboard_address=None) as cluster:
-            # warm every worker up (imports, JIT) so the timing is the sweep's
+            # warm every worker up (imports, compiled kernels) so the timing is the sweep's
             from distributed import Client
 
             with Client(cluster) as client:
-                client.run(lambda: __import__("armlab.diagrams.delay_study"))
+                client.run(_warm_up)
             start = time.perf_counter()
             run_sweep(sweep, out, scheduler=cluster.scheduler_address, progress=False)
             wall[n] = time.perf_counter() - start

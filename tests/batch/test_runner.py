@@ -109,3 +109,12 @@ def test_delay_kind_runs_and_scores(tmp_path):
     assert [r["status"] for r in results] == ["ok", "ok"]
     assert results[1]["max_prediction_error"]["q_rad"] < 1e-3
     assert "wall_s" not in results[0]  # timings are stored apart
+
+
+@pytest.mark.slow
+def test_bench_sweep_gives_identical_results_with_1_and_2_dask_workers(capsys):
+    import json
+
+    code = main(["bench", "sweep", "--json"])
+    r = json.loads(capsys.readouterr().out)
+    assert code == 0 and r["scenarios"] == 16 and r["identical_results"] is True
