@@ -73,7 +73,8 @@ def run(out_dir, fast: bool) -> StepResult:
         ratio = _walls["ga", True] / _walls["es", True]
         rows.append(Row("GA / ES wall-time ratio", "2876 s / 137 s = 21",
                         f"{ratio:.1f} ({_walls['ga', True]:.1f} s / {_walls['es', True]:.2f} s)",
-                        "armlab bench es --ga", "GA with the seed's settings and stall rule, "
+                        "(the es and ga rows above; also armlab bench es --ga)",
+                        "GA with the seed's settings and stall rule, "
                         "2 workers" + (", 100 generations (--fast)" if fast else "")))
     argv = ["energy", "sensitivity", "--method", "sobol", "--samples", "256" if fast else "1024",
             "--out", str(out_dir / "energy")]
