@@ -128,6 +128,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
 def _join_negative_numbers(argv: list[str]) -> list[str]:
     """``--noise -1e-3`` as ``--noise=-1e-3``: argparse takes "-1e-3" for an option
     (its negative-number test misses exponents) and would not name the value."""
@@ -163,8 +173,9 @@ def main(argv=None) -> int:
         print("armlab: interrupted; no partial result files were left", file=sys.stderr)
         return EXIT_INTERRUPTED
     except ImportError as exc:
-        # Ctrl-C while a compiled module (pydrake) initializes surfaces as ImportError
-        if isinstance(exc.__context__, KeyboardInterrupt) or "initialization failed" in str(exc):
+        # Ctrl-C while a compiled module (pydrake) initializes can surface as ImportError;
+        # a genuine import failure (a broken install) keeps its traceback
+        if _caused_by_interrupt(exc):
             print("armlab: interrupted while starting; nothing was written", file=sys.stderr)
             return EXIT_INTERRUPTED
         raise
