@@ -1,7 +1,5 @@
 """Same seed, same bytes: result files do not depend on reruns, workers or load."""
 
-import pytest
-
 from armlab.cli import main
 
 

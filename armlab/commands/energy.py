@@ -401,7 +401,6 @@ def run_time_energy(args) -> int:
     for m in models:
         TimeEnergy(cost, args.gamma, m, args.tolerance_deg)  # checks gamma up front
     start = time.perf_counter()
-    from armlab.optimization.energy import EnergyCost  # noqa: F401  (kernels warm)
     from armlab.optimization.nlp import solve_nlp
 
     energy_opt = solve_nlp(cost, seed=0, starts=4)

@@ -10,7 +10,6 @@ import numpy as np
 from armlab.cli import (
     add_json_flag,
     add_model_options,
-    add_out_option,
     emit,
     float_list,
     model_options_from,

@@ -163,9 +163,6 @@ def _rnea_tangent_kernel(R0, P, mass, com, inertia, grav, q, v, a, dq, dv, da, t
     Ns = np.empty((n, 3))
     cs = np.empty(n)
     sn = np.empty(n)
-    W = np.empty((n, 3))     # values, child frame
-    DW = np.empty((n, 3))
-    ACC = np.empty((n, 3))
     Wt = np.zeros((n, T, 3))   # tangents
     DWt = np.zeros((n, T, 3))
     ACCt = np.zeros((n, T, 3))

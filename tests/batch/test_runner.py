@@ -1,6 +1,5 @@
 """Sweeps: same bytes for any executor, resume after interruption, Dask, bad input."""
 
-import os
 import signal
 import subprocess
 import sys

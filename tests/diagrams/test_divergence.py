@@ -2,8 +2,6 @@
 
 import json
 
-import pytest
-
 from armlab.cli import main
 from armlab.diagrams.balsi import run_case
 from armlab.diagrams.balsi_cases import make_case

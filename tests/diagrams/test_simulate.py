@@ -1,7 +1,6 @@
 """The shared divergence mechanism."""
 
 import math
-import time
 
 import numpy as np
 import pytest

@@ -1,7 +1,5 @@
 """The S1 spring (2.3)-(2.4): formulas, the Drake system, and how its constants were chosen."""
 
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given
