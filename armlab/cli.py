@@ -82,7 +82,14 @@ def add_model_options(p: argparse.ArgumentParser, arms=("right", "left")) -> Non
     p.add_argument("--gravity", type=positive_float, default=None, metavar="G",
                    help="gravitational acceleration, m/s^2 (default 9.81)")
     p.add_argument("--urdf", default=None, metavar="PATH",
-                   help="an alternative URDF with the same joint and link names")
+                   help="a URDF: a Baxter with the manufacturer's joint names, or any "
+                        "serial arm (the chain from --base to --tip)")
+    p.add_argument("--base", default=None, metavar="LINK",
+                   help="the chain's base link, welded to the world (default: Baxter's "
+                        "'base', or the URDF's root link)")
+    p.add_argument("--tip", default=None, metavar="LINK",
+                   help="the chain's tip link (default: Baxter's <arm>_hand, or the end of "
+                        "the URDF's only chain)")
 
 
 def model_options_from(args):
@@ -90,7 +97,7 @@ def model_options_from(args):
 
     changes = {"hand": args.hand, "damping": args.damping,
                "gravity": DEFAULT_GRAVITY if args.gravity is None else args.gravity,
-               "urdf": args.urdf}
+               "urdf": args.urdf, "base": args.base, "tip": args.tip}
     if args.no_spring:
         changes["spring"] = None
     return ModelOptions(**changes)

@@ -113,8 +113,8 @@ def _api_cases():
     from armlab.diagrams.balsi_cases import make_case
     from armlab.diagrams.delay import make_delay_diagram
     from armlab.diagrams.simulate import run_simulation
-    from armlab.models.baxter import make_baxter_plant
-    from armlab.models.baxter_urdf import load_urdf_text
+    from armlab.models.plant import make_arm_plant as make_baxter_plant
+    from armlab.models.arm import load_arm
     from armlab.models.dynamics import ArmDynamics
     from armlab.models.options import ModelOptions
     from armlab.models.spring import S1SpringParams
@@ -130,7 +130,7 @@ def _api_cases():
         (lambda: make_baxter_plant("right", time_step=-1.0), "-1.0"),
         (lambda: ModelOptions(gravity=float("inf")), "inf"),
         (lambda: S1SpringParams(k_eq=-5.0, x0=0.2, a=0.06, b=0.1), "-5.0"),
-        (lambda: load_urdf_text(("right",), path="/no/such.urdf"), "/no/such.urdf"),
+        (lambda: load_arm("right", ModelOptions(urdf="/no/such.urdf")), "/no/such.urdf"),
         (lambda: sample_workspace(0), "0"),
         (lambda: check_B([0.01] * 5), "got 5"),
         (lambda: make_delay_diagram(0.015), "0.015"),

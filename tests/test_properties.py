@@ -15,7 +15,8 @@ from pydrake.systems.framework import DiagramBuilder
 
 from armlab.controllers.balsi_update import LeastIncrementUpdater
 from armlab.controllers.predictor import RolloutPredictor
-from armlab.models.baxter import add_baxter, add_s1_springs
+from armlab.models.arm import load_arm
+from armlab.models.plant import add_arm as add_baxter, add_s1_springs
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 
@@ -50,7 +51,7 @@ def _drake_future(x0, inputs):
     options = ModelOptions()
     add_baxter(plant, "right", options)
     plant.Finalize()
-    add_s1_springs(builder, plant, "right", options)
+    add_s1_springs(builder, plant, load_arm("right", options), options)
     builder.ExportInput(plant.get_actuation_input_port(), "actuation")
     diagram = builder.Build()
     sim = Simulator(diagram)

@@ -14,7 +14,7 @@ def register(parser) -> None:
 
 def run(args) -> dict:
     from armlab.benchmarks import time_call
-    from armlab.models.baxter import make_baxter_plant
+    from armlab.models.plant import make_arm_plant
     from armlab.models.dynamics import ArmDynamics
 
     dyn = ArmDynamics("right")
@@ -22,7 +22,7 @@ def run(args) -> dict:
     q = rng.uniform(dyn.lower, dyn.upper)
     v = rng.uniform(-1, 1, 7)
     a = rng.uniform(-1, 1, 7)
-    plant = make_baxter_plant("right")
+    plant = make_arm_plant("right")
     ctx = plant.CreateDefaultContext()
     plant.SetPositions(ctx, q)
     plant.SetVelocities(ctx, v)

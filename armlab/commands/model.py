@@ -48,11 +48,11 @@ def register(sub) -> None:
 
 def describe_model(arm: str, options) -> dict:
     """Joints, limits, masses and switches of the model, as JSON-ready data."""
-    from armlab.models.baxter import make_baxter_plant, resolve_arms
     from armlab.models.dynamics import ArmDynamics
+    from armlab.models.plant import make_arm_plant
 
     dyn = ArmDynamics(arm, options)
-    plant = make_baxter_plant(arm, options)
+    plant = make_arm_plant(arm, options)
     joints = []
     for k, name in enumerate(dyn.joint_names):
         joints.append({
@@ -64,14 +64,10 @@ def describe_model(arm: str, options) -> dict:
             "damping_nms_rad": float(dyn.damping[k]),
         })
     links = []
-    for a in resolve_arms(arm):
-        from armlab.models.baxter_urdf import arm_link_names
-
-        names = arm_link_names(a) + [f"{a}_hand"]
-        for name in names:
-            body = plant.GetBodyByName(name)
-            links.append({"name": name, "mass_kg": body.default_mass(),
-                          "com_m": np.asarray(body.default_com()).tolist()})
+    for name in list(dyn.chain.link_names) + [f"{a}_hand" for a in dyn.chain.arms]:
+        body = plant.GetBodyByName(name)
+        links.append({"name": name, "mass_kg": body.default_mass(),
+                      "com_m": np.asarray(body.default_com()).tolist()})
     # Evidence for the damping default: time constants of M qdd = -B qd at q = 0
     # with the manufacturer's 0.7 N m s/rad on every joint.
     M = dyn.mass_matrix(np.zeros(dyn.n))

@@ -91,13 +91,14 @@ class KappaLaw:
     """
 
     def __init__(self, dyn, gains: TrackingGains):
-        if not dyn._identity:
-            raise ArmlabInputError("the fast kappa needs a one-arm model (joint order identity)")
+        if not dyn.native_order:
+            raise ArmlabInputError("the fast kappa needs a one-chain model (joint order "
+                                   "identity)")
         self.dyn = dyn
         self.gains = gains
         self._model, self._data = dyn.model, dyn.data
-        self._spring = dyn.options.spring
-        self._s1 = int(dyn._s1[0])
+        self._spring = dyn.spring
+        self._s1 = dyn.spring_indices[0] if dyn.spring_indices else 0
         self._damping = dyn.damping if dyn.options.damping else None
         self._kp, self._kd = gains.kp, gains.kd
 

@@ -79,13 +79,14 @@ class ArmModel:
     """f(X, U) of (3.1) for one arm, the fast way (Pinocchio ABA + scalar spring)."""
 
     def __init__(self, dyn):
-        if not dyn._identity:
-            raise ArmlabInputError("the predictor needs a one-arm model (joint order identity)")
+        if not dyn.native_order:
+            raise ArmlabInputError("the predictor needs a one-chain model (joint order "
+                                   "identity)")
         self.dyn = dyn
         self.n = dyn.n
         self._model, self._data = dyn.model, dyn.data
-        self._spring = spring_term_function(dyn.options.spring)
-        self._s1 = int(dyn._s1[0])
+        self._spring = spring_term_function(dyn.spring)
+        self._s1 = dyn.spring_indices[0] if dyn.spring_indices else 0
         self._damping = dyn.damping if dyn.options.damping else None
 
     def accel(self, q, v, tau) -> np.ndarray:

@@ -35,8 +35,8 @@ class KernelModel:
         n = dyn.n
         self.n = n
         self.chain = chain_tuple(ChainConstants.from_model(dyn.model, "the compiled predictor"))
-        self.spring = spring_vector(dyn.options.spring)
-        self.s1 = int(dyn._s1[0])
+        self.spring = spring_vector(dyn.spring)
+        self.s1 = dyn.spring_indices[0] if dyn.spring_indices else 0
         damping = np.asarray(dyn.damping, float) if dyn.options.damping else np.zeros(n)
         self.damping = np.ascontiguousarray(damping)
         # (spring vector, s1, damping, damping on): the "extra" tuple of the kernels

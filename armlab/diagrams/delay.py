@@ -54,7 +54,8 @@ from armlab.controllers.feedback_linearization import (
 )
 from armlab.controllers.predictor import PREDICTORS, make_predictor
 from armlab.errors import ArmlabInputError
-from armlab.models.baxter import add_baxter, add_s1_springs, arm_indices
+from armlab.models.arm import load_arm
+from armlab.models.plant import add_arm, add_s1_springs, arm_indices
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 from armlab.models.perturb import scale_link_masses
@@ -158,7 +159,7 @@ def plant_holding_torque(plant, q0, options: ModelOptions, arm: str) -> np.ndarr
     plant.SetPositions(ctx, q0)
     g = -plant.CalcGravityGeneralizedForces(ctx)  # tau_g is the force; G = -tau_g
     if options.spring is not None:
-        idx = arm_indices(plant, arm)
+        idx = arm_indices(plant, load_arm(arm, options))
         s1 = idx.joint_names.index(f"{arm}_s1")
         g[idx.velocity_indices[s1]] += spring_gravity_term(q0[idx.position_indices[s1]],
                                                            options.spring)
@@ -231,17 +232,18 @@ def make_delay_diagram(delay: float, predictor: str = "none", *, path=None,
 
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem("plant", MultibodyPlant(plant_time_step))
-    instance = add_baxter(plant, arm, options)
+    chain = load_arm(arm, options)
+    instance = add_arm(plant, arm, options, chain=chain)
     if payload_kg > 0:
         add_payload(plant, arm, float(payload_kg), instance)
     plant.Finalize()
-    idx = arm_indices(plant, arm)
+    idx = arm_indices(plant, chain)
     n = len(idx.joint_names)
     ident = np.arange(n)
     if not (np.array_equal(idx.position_indices, ident) and np.array_equal(
             idx.velocity_indices, ident) and np.array_equal(idx.actuator_indices, ident)):
         raise ArmlabInputError("the delay diagram expects one arm in joint order S0...W2")
-    add_s1_springs(builder, plant, arm, options)
+    add_s1_springs(builder, plant, chain, options)
 
     q0 = np.array(path.start if q0 is None else q0, dtype=float)
     hold = plant_holding_torque(plant, q0, options, arm)

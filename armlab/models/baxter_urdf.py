@@ -1,4 +1,5 @@
-"""The project's Baxter URDF: how it is derived from the manufacturer's file and loaded.
+"""The project's Baxter URDF: how it is derived from the manufacturer's file, and
+Baxter's names (loading is :func:`armlab.models.arm.load_arm`).
 
 The shipped ``urdf/baxter.urdf`` is *derived*, never hand-edited: :func:`derive_urdf`
 turns Rethink Robotics' own ``baxter.urdf`` (baxter_common 1.2.0, vendored under
@@ -17,8 +18,8 @@ What is dropped, and why (Sec. 2.1 lists 7 links per arm):
   frames that matter (arm mount, hand, gripper endpoint) are kept as massless links.
 
 The hand link (0.19125 kg) is kept in the file; whether its mass is *used* is a
-load-time switch (:func:`load_urdf_text`), because the seed's Tables 2.3-2.4 stop at
-the wrist.
+load-time switch (``ModelOptions.hand``, :mod:`armlab.models.arm`), because the seed's
+Tables 2.3-2.4 stop at the wrist.
 """
 
 from __future__ import annotations
@@ -32,7 +33,6 @@ MODELS_DIR = Path(__file__).resolve().parent
 PACKAGE_NAME = "armlab_models"
 PACKAGE_XML = MODELS_DIR / "package.xml"
 URDF_PATH = MODELS_DIR / "urdf" / "baxter.urdf"
-URDF_URL = f"package://{PACKAGE_NAME}/urdf/baxter.urdf"
 MANUFACTURER_URDF = MODELS_DIR / "reference" / "baxter_manufacturer.urdf"
 
 ARMS = ("right", "left")
@@ -142,58 +142,6 @@ def derive_urdf(manufacturer_text: str) -> str:
             robot.append(_transmission(f"{arm}_{suffix}", i, arm))
     ET.indent(robot, space="  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"
-
-
-def _prune(root: ET.Element, arms: tuple[str, ...], hand: bool) -> None:
-    drop = [a for a in ARMS if a not in arms]
-    for el in list(root):
-        name = el.get("name", "")
-        if el.tag == "joint" and el.find("parent") is not None:
-            name = el.find("child").get("link")
-        if el.tag == "transmission":
-            name = el.find("joint").get("name")
-        if any(name.startswith(f"{a}_") for a in drop):
-            root.remove(el)
-    if not hand:
-        for arm in arms:
-            link = root.find(f"link[@name='{arm}_hand']")
-            inertial = link.find("inertial")
-            if inertial is not None:
-                link.remove(inertial)
-
-
-def load_urdf_text(
-    arms: tuple[str, ...] = ("right",), hand: bool = False, path: str | Path | None = None
-) -> str:
-    """URDF text of the requested arms, read from the shipped model (or ``path``).
-
-    Args:
-        arms: which arms to keep, a subset of ``("right", "left")``.
-        hand: keep the hand link's mass (0.19125 kg per arm) if True; otherwise
-            the model has exactly the 7 links per arm of the seed's Tables 2.3-2.4.
-        path: an alternative URDF with the same link and joint names.
-
-    Both Drake and Pinocchio are fed this same text, so they see one model.
-    """
-    if not arms:
-        raise ArmlabInputError("no arm selected: expected 'right', 'left' or both")
-    for arm in arms:
-        check_arm(arm)
-    path = URDF_PATH if path is None else Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ArmlabInputError(f"cannot read model file {str(path)!r}: {exc.strerror}") from None
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise ArmlabInputError(f"malformed model file {str(path)!r}: {exc}") from None
-    for arm in arms:
-        for joint in arm_joint_names(arm):
-            if root.find(f"joint[@name='{joint}']") is None:
-                raise ArmlabInputError(f"model file {str(path)!r} has no joint {joint!r}")
-    _prune(root, tuple(arms), hand)
-    return ET.tostring(root, encoding="unicode")
 
 
 def _main() -> None:

@@ -1,7 +1,8 @@
 """Joint-space dynamics M(q) qdd + C(q, qd) qd + G(q) = tau of (2.5), for hot loops.
 
 Pinocchio reads the very URDF text that Drake's parser reads
-(:func:`armlab.models.baxter_urdf.load_urdf_text`), so both libraries see one model;
+(:func:`armlab.models.arm.load_arm`, for Baxter or any serial arm), so both libraries
+see one model;
 ``armlab model verify`` shows they agree to round-off with each other and with an
 independent Euler-Lagrange derivation. Drake is the simulator; this class is the
 fast path for controllers, predictors, identifiers and the energy cost, where a
@@ -21,40 +22,58 @@ import numpy as np
 import pinocchio as pin
 
 from armlab.errors import ArmlabInputError
-from armlab.models.baxter import resolve_arms
-from armlab.models.baxter_urdf import arm_joint_names, load_urdf_text
+from armlab.models.arm import ArmChain, load_arm, sampling_bounds
 from armlab.models.options import ModelOptions
 from armlab.models.spring import spring_gravity_term_scalar
 from armlab.validation import as_vector
 
 
 class ArmDynamics:
-    """Dynamics of one Baxter arm (or both), joints ordered S0...W2 (right first).
+    """Dynamics of an arm: one Baxter arm (or both), or any serial chain.
+
+    Joints are ordered base to tip (Baxter: S0...W2, right arm first).
 
     Args:
-        arm: ``"right"``, ``"left"`` or ``"both"``.
-        options: modelling switches (hand, damping, spring, gravity).
+        arm: Baxter preset ``"right"``, ``"left"`` or ``"both"`` (ignored for a
+            non-Baxter URDF, see :func:`armlab.models.arm.load_arm`).
+        options: modelling switches (URDF, base and tip, hand, damping, spring,
+            gravity).
+
+    Attributes:
+        chain: the :class:`~armlab.models.arm.ArmChain` the model was read from.
+        model, data: Pinocchio's model of the chain and its workspace.
+        lower, upper: position limits, rad (m for a prismatic joint); +-inf for a
+            continuous joint.
+        velocity_limits, effort_limits, damping: per joint, from the URDF (damping
+            zero unless ``options.damping``).
+        spring: the S1 spring's constants when the model has the spring, else None.
+        spring_indices: the joints the spring acts on (Baxter's S1), possibly empty.
+        native_order: True when Pinocchio's joint order is armlab's (one chain),
+            so vectors pass to Pinocchio without reordering.
     """
 
     def __init__(self, arm: str = "right", options: ModelOptions | None = None):
         self.options = options or ModelOptions()
-        self.arms = resolve_arms(arm)
         self.arm = arm
-        text = load_urdf_text(self.arms, hand=self.options.hand, path=self.options.urdf)
-        self.model = pin.buildModelFromXML(text)
+        self.chain: ArmChain = load_arm(arm, self.options)
+        self.arms = self.chain.arms
+        self.model = pin.buildModelFromXML(self.chain.text)
         self.model.gravity.linear = np.array([0.0, 0.0, -self.options.gravity])
         self.data = self.model.createData()
-        self.joint_names = [n for a in self.arms for n in arm_joint_names(a)]
+        self.joint_names = list(self.chain.joint_names)
         self.n = len(self.joint_names)
         if self.model.nq != self.n or self.model.nv != self.n:
             raise ArmlabInputError(
-                f"model has {self.model.nq} positions, expected {self.n} revolute joints")
-        # Pinocchio orders joints depth-first; armlab orders them arm by arm, S0..W2.
+                f"URDF {self.chain.source!r}: the model has {self.model.nq} positions, "
+                f"expected {self.n} one-degree-of-freedom joints")
+        # Pinocchio orders joints depth-first; armlab orders them chain by chain.
         self._perm = np.array([self.model.joints[self.model.getJointId(n)].idx_q
                                for n in self.joint_names])
-        self._identity = bool(np.all(self._perm == np.arange(self.n)))
+        self.native_order = bool(np.all(self._perm == np.arange(self.n)))
         self.lower = self._from_pin(self.model.lowerPositionLimit)
         self.upper = self._from_pin(self.model.upperPositionLimit)
+        cont = np.asarray(self.chain.continuous, bool)
+        self.lower[cont], self.upper[cont] = -math.inf, math.inf
         self.velocity_limits = self._from_pin(self.model.velocityLimit)
         self.effort_limits = self._from_pin(self.model.effortLimit)
         self.damping = (self._from_pin(self.model.damping) if self.options.damping
@@ -62,11 +81,30 @@ class ArmDynamics:
         rows, cols = np.tril_indices(self.n, -1)
         self._lower_flat = rows * self.n + cols
         self._upper_flat = cols * self.n + rows
-        self._s1 = np.array([self.joint_names.index(f"{a}_s1") for a in self.arms])
+        self.spring_indices = tuple(self.joint_names.index(j)
+                                    for j in self.chain.spring_joints)
+        self.spring = self.options.spring if self.spring_indices else None
+        self._check_mass_matrix()
+
+    def _check_mass_matrix(self) -> None:
+        """A link beyond a joint with no inertia about its axis makes M singular: the
+        forward dynamics would be inf. Say so at load time, naming the file."""
+        lo, hi = self.sampling_bounds()
+        M = self.mass_matrix(0.5 * (lo + hi))
+        eig = np.linalg.eigvalsh(M)
+        if not np.all(np.isfinite(eig)) or eig[0] <= 1e-12 * max(1.0, eig[-1]):
+            k = int(np.argmin(np.abs(np.diag(M))))
+            raise ArmlabInputError(
+                f"URDF {self.chain.source!r}: the mass matrix is singular (smallest "
+                f"eigenvalue {eig[0]:.3g}); joint {self.joint_names[k]!r} moves no mass")
+
+    def sampling_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint ranges to sample from: the limits, [-pi, pi] for a continuous joint."""
+        return sampling_bounds(self.lower, self.upper, self.chain.continuous)
 
     # -- ordering -------------------------------------------------------------
     def _to_pin(self, x):
-        if self._identity:
+        if self.native_order:
             return x
         out = np.empty_like(x)
         out[self._perm] = x
@@ -74,11 +112,11 @@ class ArmDynamics:
 
     def _from_pin(self, x):
         # Pinocchio returns views into its data buffers: copy before handing out.
-        return np.array(x) if self._identity else np.asarray(x)[self._perm]
+        return np.array(x) if self.native_order else np.asarray(x)[self._perm]
 
     def _from_pin_matrix(self, m):
         m = np.asarray(m)
-        return m.copy() if self._identity else m[np.ix_(self._perm, self._perm)]
+        return m.copy() if self.native_order else m[np.ix_(self._perm, self._perm)]
 
     def check_q(self, q, name: str = "q") -> np.ndarray:
         """``q`` as a finite vector of length n, or a one-line error naming it."""
@@ -95,7 +133,7 @@ class ArmDynamics:
         M = np.array(pin.crba(self.model, self.data, self._to_pin(q)))
         flat = M.reshape(-1)
         flat[self._lower_flat] = flat[self._upper_flat]  # crba fills the upper triangle only
-        return M if self._identity else M[np.ix_(self._perm, self._perm)]
+        return M if self.native_order else M[np.ix_(self._perm, self._perm)]
 
     def bias(self, q, v) -> np.ndarray:
         """C(q, qd) qd: Coriolis and centrifugal torques, without gravity."""
@@ -124,10 +162,8 @@ class ArmDynamics:
 
     def _spring(self, q) -> np.ndarray:
         out = np.zeros(self.n)
-        spring = self.options.spring
-        if spring is not None:
-            for i in self._s1:
-                out[i] = spring_gravity_term_scalar(float(q[i]), spring)
+        for i in self.spring_indices:
+            out[i] = spring_gravity_term_scalar(float(q[i]), self.spring)
         return out
 
     def spring_term(self, q) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Modelling switches shared by every Baxter model builder, in one place.
+"""Modelling switches shared by every model builder, in one place.
 
 Defaults reproduce the seed's model (2.5): 7 links per arm, no joint friction or
 damping, the S1 spring on, g = 9.81 m/s^2. Every choice is switchable.
@@ -20,7 +20,7 @@ DEFAULT_GRAVITY = 9.81
 
 @dataclass(frozen=True)
 class ModelOptions:
-    """What goes into a Baxter model.
+    """What goes into an arm model (Baxter by default).
 
     Attributes:
         hand: include the hand link's mass (0.19125 kg, manufacturer's URDF). Default
@@ -36,7 +36,13 @@ class ModelOptions:
         spring: the S1 spring (2.3)-(2.4), or None for no spring.
         gravity: magnitude of gravitational acceleration in m/s^2, along -z of the
             robot's base frame.
-        urdf: optional path to an alternative URDF with the same names.
+        urdf: a URDF file (default: the shipped Baxter). A Baxter URDF with the
+            manufacturer's joint names loads as the Baxter presets; any other file as
+            the serial chain from ``base`` to ``tip`` (:mod:`armlab.models.arm`).
+        base: the chain's base link, welded to the world (default: Baxter's
+            ``base``, or the file's root link).
+        tip: the chain's tip link (default: Baxter's ``<arm>_hand``, or the end of
+            the file's only chain of moving joints).
     """
 
     hand: bool = False
@@ -44,6 +50,8 @@ class ModelOptions:
     spring: S1SpringParams | None = field(default_factory=lambda: DEFAULT_S1_SPRING)
     gravity: float = DEFAULT_GRAVITY
     urdf: str | Path | None = None
+    base: str | None = None
+    tip: str | None = None
 
     def __post_init__(self):
         if not isinstance(self.gravity, (int, float)) or not math.isfinite(self.gravity):
@@ -52,6 +60,10 @@ class ModelOptions:
             raise ArmlabInputError(f"gravity must be >= 0 m/s^2, got {self.gravity!r}")
         if self.spring is not None and not isinstance(self.spring, S1SpringParams):
             raise ArmlabInputError(f"spring must be S1SpringParams or None, got {self.spring!r}")
+        for name in ("base", "tip"):
+            value = getattr(self, name)
+            if value is not None and (not isinstance(value, str) or not value.strip()):
+                raise ArmlabInputError(f"{name} must be a link name, got {value!r}")
 
     def with_(self, **changes) -> "ModelOptions":
         """A copy with some fields changed."""
@@ -65,4 +77,6 @@ class ModelOptions:
             "spring": None if self.spring is None else self.spring.as_dict(),
             "gravity_m_s2": self.gravity,
             "urdf": None if self.urdf is None else str(self.urdf),
+            "base": self.base,
+            "tip": self.tip,
         }

@@ -307,16 +307,17 @@ def drake_energy(B, options: ModelOptions | None = None, trajectory: SCurve | No
     """
     from pydrake.multibody.tree import MultibodyForces
 
-    from armlab.models.baxter import arm_indices, make_baxter_plant
+    from armlab.models.arm import load_arm
+    from armlab.models.plant import arm_indices, make_arm_plant
 
     options = options or ModelOptions()
     trajectory = trajectory or seed_trajectory()
     B = check_B(B, bounded=bounded)
     t = sample_times(N, dt)
     s = trajectory.evaluate(t, B)
-    plant = make_baxter_plant(arm, options.with_(damping=False))
+    plant = make_arm_plant(arm, options.with_(damping=False))
     ctx = plant.CreateDefaultContext()
-    idx = arm_indices(plant, arm)
+    idx = arm_indices(plant, load_arm(arm, options))
     forces = MultibodyForces(plant)
     tau = np.empty((len(t), 7))
     nq = plant.num_positions()

@@ -24,9 +24,9 @@ import numpy as np
 from pydrake.math import RigidTransform
 from scipy.optimize import least_squares
 
-from armlab.models.baxter import make_baxter_plant
 from armlab.models.baxter_urdf import arm_joint_names, check_arm
 from armlab.models.options import ModelOptions
+from armlab.models.plant import make_arm_plant
 
 SEED_TABLES = Path(__file__).resolve().parent / "seed_tables.json"
 
@@ -58,7 +58,7 @@ def dh_fk(q, d, a, alpha, delta) -> np.ndarray:
 
 class _PlantFK:
     def __init__(self, arm: str):
-        self.plant = make_baxter_plant(arm, ModelOptions(spring=None))
+        self.plant = make_arm_plant(arm, ModelOptions(spring=None))
         self.context = self.plant.CreateDefaultContext()
         self.base = self.plant.GetJointByName(f"{arm}_s0").frame_on_parent()
         self.hand = self.plant.GetFrameByName(f"{arm}_hand")

@@ -17,12 +17,18 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import DiagramBuilder
 
-from armlab.models.baxter import add_baxter, add_s1_springs, arm_indices
-from armlab.models.baxter_urdf import check_arm, load_urdf_text
+from armlab.errors import ArmlabInputError
+from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
+from armlab.models.plant import add_arm, add_s1_springs, arm_indices
 from armlab.models.options import ModelOptions
 from armlab.validation import positive_int
 from armlab.verification.lagrange import LagrangeArm
+
+
+#: Caps of the random draws where the URDF gives no finite limit (rad/s, N m).
+RANDOM_SPEED_CAP = 10.0
+RANDOM_EFFORT_CAP = 1000.0
 
 
 def _rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -36,9 +42,10 @@ class DrakeArm:
     def __init__(self, arm: str, options: ModelOptions):
         builder = DiagramBuilder()
         plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
-        add_baxter(plant, arm, options)
+        chain = load_arm(arm, options)
+        add_arm(plant, arm, options, chain=chain)
         plant.Finalize()
-        self.spring = add_s1_springs(builder, plant, arm, options)
+        self.spring = add_s1_springs(builder, plant, chain, options)
         if self.spring is None:
             builder.ExportInput(plant.get_applied_generalized_force_input_port(),
                                 "applied_generalized_force")
@@ -49,7 +56,7 @@ class DrakeArm:
         self.plant_context = plant.GetMyMutableContextFromRoot(self.context)
         if self.spring is None:
             self.diagram.get_input_port(0).FixValue(self.context, np.zeros(plant.num_velocities()))
-        self.idx = arm_indices(plant, arm)
+        self.idx = arm_indices(plant, chain)
         self.ad = plant.ToAutoDiffXd()
         self.ad_context = self.ad.CreateDefaultContext()
 
@@ -109,26 +116,29 @@ class ThreeWayCheck:
     """Drake, the Euler-Lagrange oracle and Pinocchio on one arm, state by state."""
 
     def __init__(self, arm: str = "right", options: ModelOptions | None = None):
-        check_arm(arm)  # one arm at a time: the oracle is a serial chain
         self.options = options or ModelOptions()
         self.pin = ArmDynamics(arm, self.options)
+        if self.pin.chain.preset == "both":  # the oracle is a serial chain
+            raise ArmlabInputError("the three-way check takes one arm at a time, got 'both'")
         self.drake = DrakeArm(arm, self.options)
         spring = None
-        if self.options.spring is not None:
-            s = self.options.spring
-            spring = (s.k_eq, s.x0, s.a, s.b, s.psi_sign, self.pin.joint_names.index(f"{arm}_s1"))
-        self.oracle = LagrangeArm(
-            load_urdf_text(self.pin.arms, hand=self.options.hand, path=self.options.urdf),
-            self.pin.joint_names, self.options.gravity, spring)
-        if not np.array_equal(self.drake.idx.position_indices, np.arange(self.pin.n)):
-            raise RuntimeError("Drake's coordinates are not in S0..W2 order")
+        if self.pin.spring is not None:
+            s = self.pin.spring
+            spring = (s.k_eq, s.x0, s.a, s.b, s.psi_sign, self.pin.spring_indices[0])
+        self.oracle = LagrangeArm(self.pin.chain.text, self.pin.joint_names,
+                                  self.options.gravity, spring)
+        if not self.drake.idx.native_order:
+            raise RuntimeError("Drake's coordinates are not in the chain's order")
 
     def random_state(self, rng: np.random.Generator):
         """q uniform in the joint ranges, qd in the velocity limits, tau in the efforts."""
         p = self.pin
-        return (rng.uniform(p.lower, p.upper),
-                rng.uniform(-p.velocity_limits, p.velocity_limits),
-                rng.uniform(-p.effort_limits, p.effort_limits))
+        lo, hi = p.sampling_bounds()
+        # a continuous joint may declare no speed or effort limit: cap the draw
+        v_max = np.minimum(p.velocity_limits, RANDOM_SPEED_CAP)
+        tau_max = np.minimum(p.effort_limits, RANDOM_EFFORT_CAP)
+        return (rng.uniform(lo, hi), rng.uniform(-v_max, v_max),
+                rng.uniform(-tau_max, tau_max))
 
     def errors(self, q, v, tau) -> dict:
         """Relative disagreements and invariant residuals at one state."""

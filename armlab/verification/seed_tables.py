@@ -18,9 +18,10 @@ from decimal import Decimal
 
 import numpy as np
 
-from armlab.models.baxter import arm_indices, make_baxter_plant
+from armlab.models.arm import load_arm
 from armlab.models.baxter_urdf import JOINT_SUFFIXES, check_arm
 from armlab.models.options import ModelOptions
+from armlab.models.plant import arm_indices, make_arm_plant
 from armlab.verification.dh import SEED_TABLES
 
 _JOINT_LABELS = [s.upper() for s in JOINT_SUFFIXES]
@@ -60,8 +61,8 @@ def compare_seed_tables(arm: str = "right", dh: dict | None = None) -> list[dict
     """Every discrepancy between the printed Tables 2.1-2.4 and the model."""
     check_arm(arm)
     tables = load_seed_tables()
-    plant = make_baxter_plant(arm, ModelOptions(spring=None))
-    idx = arm_indices(plant, arm)
+    plant = make_arm_plant(arm, ModelOptions(spring=None))
+    idx = arm_indices(plant, load_arm(arm))
     out: list[dict] = []
 
     # Table 2.1 against the DH parameters that reproduce the plant exactly.

@@ -5,8 +5,9 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from armlab.errors import ArmlabInputError
-from armlab.models.baxter import arm_indices, make_baxter_plant
-from armlab.models.baxter_urdf import URDF_URL
+from armlab.models.arm import load_arm
+from armlab.models.plant import arm_indices, make_arm_plant as make_baxter_plant
+from armlab.models.baxter_urdf import PACKAGE_NAME
 from armlab.models.options import ModelOptions
 
 EFFORT = [50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0]
@@ -18,7 +19,7 @@ def test_one_arm_has_seven_actuated_joints_with_manufacturer_limits(arm):
     plant = make_baxter_plant(arm)
     assert plant.num_positions() == 7 and plant.num_velocities() == 7
     assert plant.num_actuators() == 7
-    idx = arm_indices(plant, arm)
+    idx = arm_indices(plant, load_arm(arm))
     efforts = [plant.get_joint_actuator(i).effort_limit() for i in plant.GetJointActuatorIndices()]
     np.testing.assert_array_equal(np.array(efforts)[idx.actuator_indices], EFFORT)
     np.testing.assert_array_equal(plant.GetVelocityUpperLimits()[idx.velocity_indices], VELOCITY)
@@ -57,7 +58,7 @@ def test_package_url_resolves_through_the_package_map():
     plant = MultibodyPlant(0.0)
     parser = Parser(plant)
     parser.package_map().AddPackageXml(str(PACKAGE_XML))
-    parser.AddModels(url=URDF_URL)
+    parser.AddModels(url=f"package://{PACKAGE_NAME}/urdf/baxter.urdf")
     assert plant.num_joints() > 14
 
 

@@ -6,6 +6,8 @@ import pytest
 
 from armlab.errors import ArmlabInputError
 from armlab.models import baxter_urdf as bu
+from armlab.models.arm import load_arm
+from armlab.models.options import ModelOptions
 
 
 def test_shipped_urdf_is_exactly_the_derivation_of_the_manufacturer_file():
@@ -47,9 +49,9 @@ def test_placeholder_masses_are_dropped_and_frames_kept():
     assert len(root.findall("transmission")) == 14
 
 
-@pytest.mark.parametrize("arms,expected", [(("right",), 7), (("left",), 7), (("right", "left"), 14)])
-def test_load_keeps_only_requested_arms(arms, expected):
-    root = ET.fromstring(bu.load_urdf_text(arms))
+@pytest.mark.parametrize("arm,expected", [("right", 7), ("left", 7), ("both", 14)])
+def test_load_keeps_only_requested_arms(arm, expected):
+    root = ET.fromstring(load_arm(arm).text)
     revolute = [j for j in root.findall("joint") if j.get("type") == "revolute"]
     assert len(revolute) == expected
     assert len(root.findall("transmission")) == expected
@@ -57,7 +59,7 @@ def test_load_keeps_only_requested_arms(arms, expected):
 
 @pytest.mark.parametrize("hand,has_mass", [(False, False), (True, True)])
 def test_hand_switch(hand, has_mass):
-    root = ET.fromstring(bu.load_urdf_text(("right",), hand=hand))
+    root = ET.fromstring(load_arm("right", ModelOptions(hand=hand)).text)
     link = root.find("link[@name='right_hand']")
     assert (link.find("inertial") is not None) == has_mass
 
@@ -65,24 +67,24 @@ def test_hand_switch(hand, has_mass):
 def test_missing_model_file_names_the_path(tmp_path):
     missing = tmp_path / "nope.urdf"
     with pytest.raises(ArmlabInputError, match="nope.urdf"):
-        bu.load_urdf_text(("right",), path=missing)
+        load_arm("right", ModelOptions(urdf=missing))
 
 
 def test_malformed_model_file_is_reported(tmp_path):
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot><link name='x'></robot>")
-    with pytest.raises(ArmlabInputError, match="malformed model file"):
-        bu.load_urdf_text(("right",), path=bad)
+    with pytest.raises(ArmlabInputError, match="not well-formed XML"):
+        load_arm("right", ModelOptions(urdf=bad))
 
 
-def test_model_file_without_the_arm_is_reported(tmp_path):
+def test_model_file_without_a_chain_is_reported(tmp_path):
     other = tmp_path / "other.urdf"
     other.write_text("<robot name='r'><link name='base'/></robot>")
-    with pytest.raises(ArmlabInputError, match="right_s0"):
-        bu.load_urdf_text(("right",), path=other)
+    with pytest.raises(ArmlabInputError, match="other.urdf.*0 chains"):
+        load_arm("right", ModelOptions(urdf=other))
 
 
 @pytest.mark.parametrize("arm", ["middle", "", "Right"])
 def test_unknown_arm(arm):
     with pytest.raises(ArmlabInputError, match="unknown arm"):
-        bu.load_urdf_text((arm,))
+        load_arm(arm)

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from pydrake.multibody.plant import MultibodyPlant
 
 from armlab.errors import ArmlabInputError
-from armlab.models.baxter import add_baxter
+from armlab.models.plant import add_arm as add_baxter
 from armlab.models.compiled import ChainConstants
 from armlab.models.compiled_aba import CompiledABA
 from armlab.models.dynamics import ArmDynamics

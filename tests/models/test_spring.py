@@ -8,7 +8,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.multibody.plant import MultibodyPlant
 
 from armlab.errors import ArmlabInputError
-from armlab.models.baxter import add_baxter, add_s1_springs
+from armlab.models.arm import load_arm
+from armlab.models.plant import add_arm as add_baxter, add_s1_springs
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 from armlab.models.spring import (
@@ -68,7 +69,7 @@ def _plant_with_spring(options):
     plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
     add_baxter(plant, "right", options)
     plant.Finalize()
-    spring = add_s1_springs(builder, plant, "right", options)
+    spring = add_s1_springs(builder, plant, load_arm("right", options), options)
     builder.ExportInput(plant.get_actuation_input_port(), "actuation")
     return builder.Build(), plant, spring
 
