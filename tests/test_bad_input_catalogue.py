@@ -5,6 +5,8 @@ line ``armlab: error: ...`` that contains the offending value, exits with status
 prints no traceback, writes nothing to stdout, and leaves ``--out`` uncreated.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -12,6 +14,25 @@ from armlab.cli import main
 from armlab.errors import ArmlabInputError
 
 OUT = "{out}"  # replaced by a fresh folder per case
+LAB6 = str(Path(__file__).resolve().parents[1] / "examples" / "data" / "lab6.urdf")
+#: Bad URDFs: lab6 with one edit each (old text, new text).
+URDF_EDITS = {
+    "urdf_not_xml": ('<robot name="lab6">', '<robot name="lab6" <<'),
+    "urdf_branching": ('<link name="camera_link"/>',
+                       '<link name="camera_link"/><link name="probe"><inertial><mass '
+                       'value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" '
+                       'ixz="0" iyz="0"/></inertial></link><joint name="probe_joint" '
+                       'type="revolute"><parent link="camera_link"/><child link="probe"/>'
+                       '<axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" '
+                       'velocity="1"/></joint>'),
+    "urdf_floating": ('<joint name="mount_joint" type="fixed">',
+                      '<joint name="mount_joint" type="floating">'),
+    "urdf_no_limits": ('<limit lower="-3.1416" upper="3.1416" effort="150" velocity="3.15"/>'
+                       '<dynamics damping="0.5"/></joint>\n  <joint name="elbow_joint"',
+                       '<dynamics damping="0.5"/></joint>\n  <joint name="elbow_joint"'),
+    "urdf_bad_inertia": ('ixx="0.0002" ixy="0" ixz="0" iyy="0.0003"',
+                         'ixx="-0.0002" ixy="0" ixz="0" iyy="0.0003"'),
+}
 
 CLI = [
     # model
@@ -71,6 +92,24 @@ CLI = [
      "tcp://127.0.0.1:9"),
     (["reproduce", "--only", "everything", "--out", OUT], "'everything'"),
     (["nosuchcommand"], "'nosuchcommand'"),
+    # URDFs of any arm (every command that takes a model)
+    (["model", "--urdf", "/no/such/arm.urdf"], "/no/such/arm.urdf"),
+    (["model", "--urdf", "{urdf_not_xml}"], "not well-formed XML"),
+    (["model", "--urdf", LAB6, "--base", "nowhere"], "no base link 'nowhere'"),
+    (["model", "verify", "--urdf", LAB6, "--tip", "nowhere", "--out", OUT],
+     "no tip link 'nowhere'"),
+    (["model", "--urdf", LAB6, "--base", "forearm_link", "--tip", "shoulder_link"],
+     "not below link 'forearm_link'"),
+    (["model", "terms", "--q", "0,0,0,0,0,0", "--urdf", "{urdf_branching}"],
+     "2 chains below"),
+    (["workspace", "--urdf", "{urdf_floating}", "--tip", "tool0", "--out", OUT],
+     "'mount_joint' on the chain is floating"),
+    (["delay", "run", "--delay", "0.5", "--urdf", "{urdf_no_limits}", "--out", OUT],
+     "'shoulder_lift_joint' has no <limit>"),
+    (["energy", "nominal", "--urdf", "{urdf_bad_inertia}", "--out", OUT],
+     "'flange' has an inertia that is not positive definite"),
+    (["energy", "optimize", "--method", "nlp", "--urdf", LAB6, "--out", OUT],
+     "Baxter's 7 joints"),
 ]
 
 
@@ -86,6 +125,12 @@ def specs(tmp_path):
     for name, text in files.items():
         path = tmp_path / f"{name}.toml"
         path.write_text(text)
+        out[name] = str(path)
+    lab6 = Path(LAB6).read_text()
+    for name, (old, new) in URDF_EDITS.items():
+        assert old in lab6, name
+        path = tmp_path / f"{name}.urdf"
+        path.write_text(lab6.replace(old, new))
         out[name] = str(path)
     return out
 
@@ -112,6 +157,7 @@ def _api_cases():
     from armlab.batch.spec import sweep_from_dict
     from armlab.diagrams.balsi_cases import make_case
     from armlab.diagrams.delay import make_delay_diagram
+    from armlab.diagrams.delay_config import DelayConfig
     from armlab.diagrams.simulate import run_simulation
     from armlab.models.plant import make_arm_plant as make_baxter_plant
     from armlab.models.arm import load_arm
@@ -133,7 +179,8 @@ def _api_cases():
         (lambda: load_arm("right", ModelOptions(urdf="/no/such.urdf")), "/no/such.urdf"),
         (lambda: sample_workspace(0), "0"),
         (lambda: check_B([0.01] * 5), "got 5"),
-        (lambda: make_delay_diagram(0.015), "0.015"),
+        (lambda: DelayConfig(0.015), "0.015"),
+        (lambda: make_delay_diagram(0.5), "takes a DelayConfig, got float"),
         (lambda: make_case("hover"), "'hover'"),
         (lambda: run_simulation(None, -1.0), "-1.0"),
         (lambda: sweep_from_dict({"kind": "delay", "grid": {"delay": [0.1]}, "x": 1}), "'x'"),

@@ -1,35 +1,17 @@
 """Batch entry points of the experiment kinds (see :mod:`armlab.batch.kinds`).
 
-Each takes the checked parameters and the scenario's seed and returns a JSON-ready
-dict with a ``status``. They build their own Drake objects, so they run in any worker.
+Each takes the checked parameters and the scenario's seed, calls the experiment layer
+(:mod:`armlab.experiments`) and returns a JSON-ready dict with a ``status``. They
+build their own Drake objects, so they run in any worker.
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
-import json
-
-from armlab.errors import ArmlabInputError
-
-
-def run_cli_json(argv: list[str]) -> dict:
-    """Run ``armlab ARGV --json`` in this process and return its JSON object."""
-    from armlab.cli import main
-
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(list(argv) + ["--json"])
-    if code != 0:
-        raise ArmlabInputError(err.getvalue().strip().splitlines()[-1] if err.getvalue()
-                               else f"armlab {' '.join(argv)} exited with {code}")
-    return json.loads(out.getvalue())
-
 
 def delay_scenario(params: dict, seed: int) -> dict:
     """Kind ``delay``: one delayed closed loop of Chapter 3, scored as ``armlab delay run``."""
-    from armlab.diagrams.delay import delay_steps
-    from armlab.diagrams.delay_study import run_case
+    from armlab.diagrams.delay_config import DelayConfig, delay_steps
+    from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
     period = float(params["period"])
     delay = float(params["delay"])
@@ -38,11 +20,12 @@ def delay_scenario(params: dict, seed: int) -> dict:
     if params["assumed_delay_factor"] != 1.0:
         # the assumed delay must also be whole periods: take the nearest, and say so
         assumed = round(params["assumed_delay_factor"] * delay / period) * period
-    result, _, _ = run_case(
-        delay, params["predictor"], float(params["duration"]), period=period,
-        model_error=float(params["model_error"]), payload_kg=float(params["payload_kg"]),
-        assumed_delay=assumed, noise=float(params["noise"]), seed=seed,
-        predictor_method=params["method"] or None)
+    case = DelayConfig(delay, params["predictor"], period=period,
+                       model_error=float(params["model_error"]),
+                       payload_kg=float(params["payload_kg"]), assumed_delay=assumed,
+                       noise=float(params["noise"]), seed=seed,
+                       predictor_method=params["method"] or None)
+    result = run_delay(DelayRunConfig(case, float(params["duration"]))).record
     keep = ("status", "diverged_at_s", "divergence_reason", "max_abs_error_rad",
             "rms_error_rad", "max_abs_error_whole_run_rad", "peak_torque_Nm",
             "max_prediction_error", "wall_s")
@@ -51,30 +34,54 @@ def delay_scenario(params: dict, seed: int) -> dict:
     return out
 
 
-def _energy_optimize(method: str, params: dict, seed: int, extra: list[str]) -> dict:
-    argv = ["energy", "optimize", "--method", method, "--seed", str(seed)] + extra
-    if not params.get("spring", True):
-        argv.append("--no-spring")
-    r = run_cli_json(argv)
+def _energy_optimize(method: str, params: dict, seed: int, **settings) -> dict:
+    from armlab.experiments.energy_optimize import OptimizeConfig, run_optimize
+    from armlab.experiments.energy_setup import EnergySetup
+    from armlab.models.options import ModelOptions
+
+    options = ModelOptions() if params.get("spring", True) else ModelOptions(spring=None)
+    r = run_optimize(OptimizeConfig(method, EnergySetup(options=options), seed, **settings))
     keep = ("method", "B", "energy_J", "nominal_energy_J", "saving_pct", "evaluations",
             "within_bounds", "iterations", "stopped_by", "generations", "kappa", "wall_s")
-    out = {k: r[k] for k in keep if k in r}
+    out = {k: r.record[k] for k in keep if k in r.record}
     out["status"] = "ok"
     return out
 
 
 def energy_ga_scenario(params: dict, seed: int) -> dict:
     """Kind ``energy-ga``: one GA run (one population or islands) for one seed."""
-    extra = ["--generations", str(params["generations"]), "--population",
-             str(params["population"])]
-    return _energy_optimize("ga-islands" if params["islands"] else "ga", params, seed, extra)
+    return _energy_optimize("ga-islands" if params["islands"] else "ga", params, seed,
+                            generations=params["generations"],
+                            population=params["population"])
 
 
 def energy_es_scenario(params: dict, seed: int) -> dict:
     """Kind ``energy-es``: one ES run for one tuning (gain kappa, dither amplitude a)."""
-    extra = []
-    if params["amplitude"] is not None:
-        extra += ["--es-amplitude", repr(float(params["amplitude"]))]
-    if params["gain"] is not None:
-        extra += ["--es-gain", repr(float(params["gain"]))]
-    return _energy_optimize("es", params, seed, extra)
+    from armlab.experiments.energy_optimize import ESSettings
+
+    es = ESSettings(amplitude=None if params["amplitude"] is None else float(params["amplitude"]),
+                    gain=None if params["gain"] is None else float(params["gain"]))
+    return _energy_optimize("es", params, seed, es=es)
+
+
+def workspace_scenario(params: dict, seed: int) -> dict:
+    """Kind ``workspace``: volumes for one seed and resolution."""
+    from armlab.experiments.workspace import WorkspaceConfig, run_workspace
+
+    r = run_workspace(WorkspaceConfig(params["samples"], seed, params["resolution"]))
+    keep = [k for k in r.record if k.startswith(("volume_", "voxels_")) and "half" not in k]
+    return {"status": "ok", "resolution_m": r.record["resolution_m"],
+            **{k: r.record[k] for k in keep}}
+
+
+def balsi_scenario(params: dict, seed: int) -> dict:
+    """Kind ``balsi``: one BaLSI / baseline run of the two-link arm (seed unused: the
+    runs are deterministic)."""
+    from armlab.experiments.balsi import BalsiConfig, run_balsi
+
+    r = run_balsi(BalsiConfig(params["case"], (params["identifier"],),
+                              duration=float(params["duration"]),
+                              period=float(params["period"]), alpha=float(params["alpha"]),
+                              beta=float(params["beta"])))
+    s = r.runs[params["identifier"]].summary
+    return {k: v for k, v in s.items() if k != "events"}

@@ -66,7 +66,7 @@ def register_kind(kind: Kind) -> Kind:
 
 register_kind(Kind(
     name="workspace",
-    run="armlab.models.workspace:workspace_scenario",
+    run="armlab.batch.experiments:workspace_scenario",
     help="workspace volumes of both arms",
     params={
         "samples": Param((int,), 100_000, at_least(1), "random configurations per arm"),
@@ -77,7 +77,7 @@ register_kind(Kind(
 
 register_kind(Kind(
     name="balsi",
-    run="armlab.diagrams.balsi_cases:balsi_scenario",
+    run="armlab.batch.experiments:balsi_scenario",
     help="one BaLSI / baseline run of the two-link arm (Chapter 4)",
     timing_keys=("wall_s", "realtime_factor", "build_s", "update_ms"),
     params={

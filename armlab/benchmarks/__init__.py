@@ -1,13 +1,33 @@
 """Targets of ``armlab bench NAME``, one module each.
 
-A module here with ``NAME`` (str), ``HELP`` (str), ``register(parser)`` (its options)
-and ``run(args) -> dict`` is a benchmark. Adding a benchmark is adding a file.
+A module here with ``NAME`` (str), ``HELP`` (str), ``OPTIONS`` (its options, as
+:class:`Option` declarations the ``armlab bench`` command turns into flags) and
+``run(**options) -> dict`` is a benchmark. Adding a benchmark is adding a file.
 """
 
 from __future__ import annotations
 
 import importlib
 import pkgutil
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Option:
+    """One option of a benchmark: ``flag`` (``"--repeat"``), its default, its kind
+    (``"positive_int"``, ``"nonnegative_int"``, ``"positive_float"``, ``"flag"``,
+    ``"str"`` or ``"choice"``), help text, and choices or metavar where they apply."""
+
+    flag: str
+    default: object
+    kind: str
+    help: str
+    choices: tuple | None = None
+    metavar: str | None = None
+
+    @property
+    def dest(self) -> str:
+        return self.flag.lstrip("-").replace("-", "_")
 
 
 def benchmark_modules():

@@ -14,24 +14,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from armlab.cli import positive_float, positive_int
+from armlab.benchmarks import Option
+
 
 NAME = "balsi"
 HELP = "BaLSI update time (Z, G, QP) and real-time factor of 20 s closed-loop simulations"
 
 
-def register(parser) -> None:
-    parser.add_argument("--repeat", type=positive_int, default=3,
-                        help="runs per case, best kept (default 3)")
-    parser.add_argument("--duration", type=positive_float, default=20.0,
-                        help="simulated seconds per run (default 20)")
+OPTIONS = (
+    Option("--repeat", 3, "positive_int", "runs per case, best kept (default 3)"),
+    Option("--duration", 20.0, "positive_float", "simulated seconds per run (default 20)"),
+)
 
 
-def run(args) -> dict:
+def run(repeat: int = 3, duration: float = 20.0) -> dict:
     from armlab.benchmarks import time_call
     from armlab.controllers.balsi import gram_from_accumulators
     from armlab.controllers.balsi_update import LeastIncrementUpdater
-    from armlab.diagrams.balsi import run_case
+    from armlab.diagrams.balsi_run import run_case
     from armlab.diagrams.balsi_cases import make_case
 
     result = {}
@@ -39,10 +39,10 @@ def run(args) -> dict:
     factors = []
     last_event = None
     for name in ("regulation", "tracking"):
-        case = make_case(name, duration=args.duration)
+        case = make_case(name, duration=duration)
         best = None
         per_event = None
-        for _ in range(args.repeat):
+        for _ in range(repeat):
             r = run_case(case, "balsi")
             ms = np.array([ev.update_ms for ev in r.events])
             per_event = ms if per_event is None else np.minimum(per_event, ms)
@@ -69,8 +69,8 @@ def run(args) -> dict:
                                                        updater.update(G, Z, theta))),
         "update_relaxed_4_22_ms": 1e3 * time_call(lambda: relaxed.update(G, Z, theta)),
         "realtime_factor": float(min(factors)),
-        "duration_s": args.duration,
-        "repeat": args.repeat,
+        "duration_s": duration,
+        "repeat": repeat,
         "target_update_ms": 5.0,
         "target_realtime_factor": 20.0,
     })

@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from armlab.benchmarks import Option
+
 NAME = "dynamics"
 HELP = "microseconds per call of M, C, G, inverse and forward dynamics (Pinocchio, Drake)"
 
 
-def register(parser) -> None:
-    pass
+OPTIONS = ()
 
 
-def run(args) -> dict:
+def run() -> dict:
     from armlab.benchmarks import time_call
     from armlab.models.plant import make_arm_plant
     from armlab.models.dynamics import ArmDynamics

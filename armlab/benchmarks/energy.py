@@ -6,23 +6,24 @@ import time
 
 import numpy as np
 
+from armlab.benchmarks import Option
+
 NAME = "energy"
 HELP = "ms per energy evaluation / gradient at N = 800, against a plain MultibodyPlant loop"
 
 
-def register(parser) -> None:
-    parser.add_argument("--quick", action="store_true",
-                        help="fewer repetitions (for tests); figures are noisier")
+OPTIONS = (
+    Option("--quick", False, "flag", "fewer repetitions (for tests); figures are noisier"),
+)
 
 
-def run(args) -> dict:
+def run(quick: bool = False) -> dict:
     import pinocchio as pin
 
     from armlab.benchmarks import time_call
     from armlab.optimization.energy import EnergyCost, drake_energy
     from armlab.optimization.trajectory import B_MAX, B_MIN
 
-    quick = getattr(args, "quick", False)
     repeat = 3 if quick else 5
     min_time = 0.05 if quick else 0.3
     start = time.perf_counter()

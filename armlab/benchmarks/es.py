@@ -15,25 +15,27 @@ import time
 
 import numpy as np
 
+from armlab.benchmarks import Option
+
 NAME = "es"
 HELP = "ES on the energy map: iterations, wall, gap to the NLP optimum; GA/ES ratio; ablation"
 
 
-def register(parser) -> None:
-    parser.add_argument("--repeat", type=int, default=3, help="ES runs, best wall kept (3)")
-    parser.add_argument("--ga", action="store_true",
-                        help="also run the GA with the seed's settings and report GA/ES")
-    parser.add_argument("--ga-repeat", type=int, default=1, help="GA runs, best kept (1)")
-    parser.add_argument("--workers", type=int, default=2, help="GA workers (2)")
-    parser.add_argument("--ablation", action="store_true",
-                        help="one run of each design variant (about 25 s)")
-    parser.add_argument("--no-spring", action="store_true", help="the model without S1 spring")
-    parser.add_argument("--random-starts", type=int, default=0, metavar="N",
-                        help="also run the default design from N seeded random B0 "
-                             "(log-uniform in the box; ES is a local method)")
-    parser.add_argument("--map", default="energy", choices=("energy", "te-fit", "te-settle"),
-                        help="the map: energy (2.24) in the box (2.15)-(2.16), or time-energy "
-                             "(2.63), gamma = 5, t_f by (2.64) or by settling, on the guard box")
+OPTIONS = (
+    Option("--repeat", 3, "positive_int", "ES runs, best wall kept (3)"),
+    Option("--ga", False, "flag", "also run the GA with the seed's settings and report GA/ES"),
+    Option("--ga-repeat", 1, "positive_int", "GA runs, best kept (1)"),
+    Option("--workers", 2, "positive_int", "GA workers (2)"),
+    Option("--ablation", False, "flag", "one run of each design variant (about 25 s)"),
+    Option("--no-spring", False, "flag", "the model without S1 spring"),
+    Option("--random-starts", 0, "nonnegative_int",
+           "also run the default design from N seeded random B0 (log-uniform in the box; "
+           "ES is a local method)", metavar="N"),
+    Option("--map", "energy", "choice",
+           "the map: energy (2.24) in the box (2.15)-(2.16), or time-energy (2.63), gamma = "
+           "5, t_f by (2.64) or by settling, on the guard box",
+           choices=("energy", "te-fit", "te-settle")),
+)
 
 
 def _variants():
@@ -80,7 +82,8 @@ class _Map:
 
 def run_variant(m: _Map, kw, scale_from="probes", B0=None) -> dict:
     """Design (probes counted) and run one ES variant; wall time covers both."""
-    from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales, run_es
+    from armlab.diagrams.extremum_seeking import run_es
+    from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales
 
     kw = dict(kw, max_iterations=8000)
     B0 = m.B0 if B0 is None else B0
@@ -105,7 +108,8 @@ def run_variant(m: _Map, kw, scale_from="probes", B0=None) -> dict:
 def simulator_overhead_ms(iterations: int = 2000) -> float:
     """Per-iteration cost of the ES diagram itself (Drake stepping, the ES update, the
     ports and the four loggers), measured with a map that costs ~5 us."""
-    from armlab.optimization.extremum_seeking import MapScales, es_design_for, run_es
+    from armlab.diagrams.extremum_seeking import run_es
+    from armlab.optimization.extremum_seeking import MapScales, es_design_for
     from armlab.optimization.trajectory import B_MAX, B_MIN, normalize
 
     target = normalize(B_MAX) * 0.5
@@ -129,7 +133,7 @@ def _reference(cost, m: _Map) -> dict:
     """SNOPT's optimum: multi-start (energy: 8 starts, as ``optimize --method nlp``;
     time-energy: the command's 6 starts plus one from the ES optimum, the best kept)."""
     from armlab.optimization.nlp import solve_nlp
-    from armlab.optimization.time_energy import optimize_time_energy
+    from armlab.experiments.energy_time import optimize_time_energy
 
     if m.which == "energy":
         r = solve_nlp(cost, seed=0, starts=8)
@@ -140,24 +144,26 @@ def _reference(cost, m: _Map) -> dict:
             "label": best["label"], "multi_start_value": r["nlp"]["time_energy"]}
 
 
-def run(args) -> dict:
+def run(repeat: int = 3, ga: bool = False, ga_repeat: int = 1, workers: int = 2,
+        ablation: bool = False, no_spring: bool = False, random_starts: int = 0,
+        map: str = "energy") -> dict:
     from armlab.benchmarks import time_call
     from armlab.models.options import ModelOptions
     from armlab.optimization.energy import EnergyCost
 
     start = time.perf_counter()
     options = ModelOptions()
-    if args.no_spring:
+    if no_spring:
         options = options.with_(spring=None)
     cost = EnergyCost(options)
     B = cost.trajectory.B
     cost.energy(B)
     cost.gradient(B)
-    m = _Map(cost, args.map)
+    m = _Map(cost, map)
     ref = _reference(cost, m)
-    runs = [run_variant(m, {}) for _ in range(max(1, args.repeat))]
+    runs = [run_variant(m, {}) for _ in range(max(1, repeat))]
     best = min(runs, key=lambda r: r["wall_s"])
-    out = {"map": args.map, "spring": not args.no_spring, "reference": ref,
+    out = {"map": map, "spring": not no_spring, "reference": ref,
            "nominal_value": m.fn(m.B0), "es": best,
            "es_wall_s": best["wall_s"], "es_wall_s_runs": [r["wall_s"] for r in runs],
            "es_iterations": best["iterations"], "es_evaluations": best["evaluations"],
@@ -165,27 +171,27 @@ def run(args) -> dict:
            "energy_eval_ms": 1e3 * time_call(lambda: cost.energy(B), 5, min_time=0.2),
            "simulator_overhead_ms_per_iteration": simulator_overhead_ms(),
            "es_ms_per_iteration": 1e3 * best["wall_s"] / best["iterations"]}
-    if args.ga and args.map == "energy":
+    if ga and map == "energy":
         from armlab.optimization.ga import run_ga_core
 
-        ga = [run_ga_core(cost, seed=0, population=200, generations=400, workers=args.workers)
-              for _ in range(max(1, args.ga_repeat))]
+        ga = [run_ga_core(cost, seed=0, population=200, generations=400, workers=workers)
+              for _ in range(max(1, ga_repeat))]
         g = min(ga, key=lambda r: r["wall_s"])
         out["ga"] = {"wall_s": g["wall_s"], "evaluations": g["evaluations"],
                      "generations": g["generations"], "energy_J": g["energy_J"],
-                     "stopped_by": g["stopped_by"], "workers": args.workers,
+                     "stopped_by": g["stopped_by"], "workers": workers,
                      "wall_s_runs": [r["wall_s"] for r in ga]}
         out["ga_es_wall_ratio"] = g["wall_s"] / best["wall_s"]
         out["ga_es_ratio_target"] = 20.0
-    if args.ablation:
+    if ablation:
         out["ablation"] = {label: {**run_variant(m, kw, how), "gain_scale_from": how}
                            for label, kw, how in _variants()}
         for r in out["ablation"].values():
             r["gap_to_reference"] = r["value"] - ref["value"]
-    if args.random_starts > 0:
+    if random_starts > 0:
         rng = np.random.default_rng(0)
         starts = [np.exp(rng.uniform(np.log(m.lo), np.log(np.minimum(m.hi, 1390.0))))
-                  for _ in range(args.random_starts)]
+                  for _ in range(random_starts)]
         rs = [run_variant(m, {}, B0=b0) for b0 in starts]
         out["random_starts"] = {"B0_normalized": [b.tolist() for b in starts],
                                 "value": [r["value"] for r in rs],

@@ -17,6 +17,8 @@ import time
 
 import numpy as np
 
+from armlab.benchmarks import Option
+
 NAME = "predictor"
 HELP = "ms per predictor step (D = 1 s, Ts = 0.01 s, 7 DOF) and closed-loop real-time factor"
 
@@ -30,17 +32,12 @@ SCHEMES = (
 )
 
 
-def register(parser) -> None:
-    from armlab.cli import positive_int
-
-    parser.add_argument("--repeat", type=positive_int, default=3,
-                        help="timings to take the best of (default 3)")
-    parser.add_argument("--steps", type=positive_int, default=200,
-                        help="predictor steps per timing (default 200)")
-    parser.add_argument("--no-closed-loop", action="store_true",
-                        help="skip the 6 s closed-loop timing")
-    parser.add_argument("--no-reference", action="store_true",
-                        help="skip timing the Python reference backend")
+OPTIONS = (
+    Option("--repeat", 3, "positive_int", "timings to take the best of (default 3)"),
+    Option("--steps", 200, "positive_int", "predictor steps per timing (default 200)"),
+    Option("--no-closed-loop", False, "flag", "skip the 6 s closed-loop timing"),
+    Option("--no-reference", False, "flag", "skip timing the Python reference backend"),
+)
 
 
 def time_steps(predictor, x0, u0, steps: int, repeat: int, seed: int = 0) -> float:
@@ -60,9 +57,12 @@ def time_steps(predictor, x0, u0, steps: int, repeat: int, seed: int = 0) -> flo
     return best
 
 
-def run(args) -> dict:
+def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
+        no_reference: bool = False) -> dict:
     from armlab.controllers.predictor import make_predictor
-    from armlab.diagrams.delay import make_delay_diagram, simulate_experiment
+    from armlab.diagrams.delay import make_delay_diagram
+    from armlab.diagrams.delay_config import DelayConfig
+    from armlab.diagrams.delay_run import simulate_delay
     from armlab.diagrams.pick_place_path import PickPlacePath
     from armlab.models.dynamics import ArmDynamics
 
@@ -77,11 +77,11 @@ def run(args) -> dict:
     make_predictor("rollout", dyn, period, steps_n)
     first_use = time.perf_counter() - start
     timings = {"compiled": {}, "python": {}}
-    for backend in ("compiled",) + (() if args.no_reference else ("python",)):
+    for backend in ("compiled",) + (() if no_reference else ("python",)):
         for label, name, method, substeps, resync in SCHEMES:
             pred = make_predictor(name, dyn, period, steps_n, method=method, substeps=substeps,
                                   resync=resync, backend=backend)
-            timings[backend][label] = 1e3 * time_steps(pred, x0, u0, args.steps, args.repeat)
+            timings[backend][label] = 1e3 * time_steps(pred, x0, u0, steps, repeat)
     # a model evaluation, for scale
     from armlab.benchmarks import time_call
     from armlab.controllers.predictor import ArmModel
@@ -106,13 +106,14 @@ def run(args) -> dict:
               "compiled_first_use_s": first_use}
     if timings["python"]:
         result["step_ms_python"] = timings["python"]
-    if not args.no_closed_loop:
+    if not no_closed_loop:
         rtf, wall = {}, {}
         for name in ("rollout", "integral", "none"):
             best = np.inf
-            for _ in range(args.repeat):
-                exp = make_delay_diagram(delay if name != "none" else 0.0, name, path=path)
-                r = simulate_experiment(exp, path.duration)
+            for _ in range(repeat):
+                built = make_delay_diagram(DelayConfig(delay if name != "none" else 0.0, name),
+                                           path)
+                r = simulate_delay(built, path.duration)
                 best = min(best, r.wall_s)
             key = name if name != "none" else "delay_free"
             wall[key] = best

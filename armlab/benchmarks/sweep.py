@@ -6,6 +6,7 @@ reports the speed-up. Needs two free cores to show it.
 """
 
 from __future__ import annotations
+from armlab.benchmarks import Option
 
 NAME = "sweep"
 HELP = "16-scenario delay sweep on Dask with 1 and 2 workers: wall times, speed-up, same bytes"
@@ -21,9 +22,9 @@ SPEC = {
 }
 
 
-def register(parser) -> None:
-    parser.add_argument("--keep", default=None, metavar="DIR",
-                        help="keep the two result folders under DIR")
+OPTIONS = (
+    Option("--keep", None, "str", "keep the two result folders under DIR", metavar="DIR"),
+)
 
 
 def _warm_up():
@@ -39,7 +40,7 @@ def _files(root):
             for p in sorted(root.rglob("*")) if p.is_file() and "timing" not in p.parts}
 
 
-def run(args) -> dict:
+def run(keep: str | None = None) -> dict:
     import tempfile
     import time
     from pathlib import Path
@@ -50,7 +51,7 @@ def run(args) -> dict:
     from armlab.batch.spec import sweep_from_dict
 
     sweep = sweep_from_dict(SPEC)
-    root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="armlab-bench-"))
+    root = Path(keep) if keep else Path(tempfile.mkdtemp(prefix="armlab-bench-"))
     wall = {}
     for n in (1, 2):
         out = root / f"workers{n}"

@@ -9,7 +9,6 @@ seed's parametrization (4.47)-(4.50) is exact.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 
@@ -75,23 +74,14 @@ def register(sub) -> None:
     s.set_defaults(run=run_seed_regressor)
 
 
-def case_from_args(args):
-    from armlab.diagrams.balsi_cases import lumped_from_seed, make_case
-    from armlab.errors import ArmlabInputError
-    from armlab.validation import as_vector
+def config_from_args(args):
+    from armlab.experiments.balsi import BalsiConfig
 
-    theta0 = args.theta0
-    if args.theta0_seed is not None:
-        if theta0 is not None:
-            raise ArmlabInputError("give --theta0 or --theta0-seed, not both")
-        theta0 = lumped_from_seed(as_vector("--theta0-seed", args.theta0_seed, 4))
-    tup = (lambda v: None if v is None else tuple(float(x) for x in v))
-    if theta0 is not None:
-        as_vector("theta0", theta0, 4)
-    return make_case(args.case, duration=args.duration, period=args.period, V=tup(args.V),
-                     a=tup(args.a), theta0=tup(theta0), lower=tup(args.theta_lower),
-                     upper=tup(args.theta_upper), law=args.law, gamma=args.gamma,
-                     alpha=args.alpha, beta=args.beta)
+    idents = ("balsi", "none", "slotine-li") if args.identifier == "all" else (args.identifier,)
+    tup = (lambda v: None if v is None else tuple(v))
+    return BalsiConfig(args.case, idents, args.duration, args.period, tup(args.V), tup(args.a),
+                       tup(args.theta0), tup(args.theta0_seed), tup(args.theta_lower),
+                       tup(args.theta_upper), args.law, args.gamma, args.alpha, args.beta)
 
 
 def _text(s: dict) -> str:
@@ -111,51 +101,17 @@ def _text(s: dict) -> str:
 
 
 def run_balsi(args) -> int:
-    from armlab.diagrams.balsi import run_case
-    from armlab.diagrams.balsi_figures import comparison_figures, run_figures
-    from armlab.io import atomic_save_npz, write_result_json
+    from armlab.experiments.balsi import run_balsi as balsi
 
-    case = case_from_args(args)
-    out = Path(args.out)
-    idents = ("balsi", "none", "slotine-li") if args.identifier == "all" else (args.identifier,)
-    runs = {}
-    for ident in idents:
-        run = run_case(case, ident)
-        stem = f"balsi_{case.name}_{ident}"
-        files = []
-        if not args.no_figures:
-            files = [p.name for p in run_figures(run, out, stem)]
-        run.summary["events"] = [ev.as_dict() for ev in run.events]
-        run.summary["settings"] = case.describe()
-        run.summary["files"] = files + [f"{stem}.npz", f"{stem}.json"]
-        atomic_save_npz(out / f"{stem}.npz", t=run.t, state=run.state, desired=run.desired,
-                        torque=run.torque, theta_hat=run.theta_hat, V=run.V)
-        write_result_json(out / f"{stem}.json", _finite(run.summary))
-        runs[ident] = run
-    if not args.no_figures:
-        stem = f"balsi_{case.name}_{args.identifier}"
-        comparison_figures(runs, out, stem)
-    if len(runs) == 1:
-        summary = dict(next(iter(runs.values())).summary)
-        summary.pop("events")
-        emit(args, _finite(summary), _text(summary))
+    r = balsi(config_from_args(args))
+    r.write(args.out, figures=not args.no_figures)
+    result = r.to_json()
+    if len(r.runs) == 1:
+        text = _text(result)
     else:
-        result = {"case": case.name, "identifier": "all",
-                  "runs": {k: _finite({kk: vv for kk, vv in r.summary.items() if kk != "events"})
-                           for k, r in runs.items()}}
-        emit(args, result, "\n".join(_text(r.summary) for r in runs.values()))
+        text = "\n".join(_text(s) for s in result["runs"].values())
+    emit(args, result, text)
     return 0
-
-
-def _finite(obj):
-    """NaN/inf to None so the JSON is strict."""
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if np.isfinite(obj) else None
-    return obj
 
 
 def run_seed_regressor(args) -> int:

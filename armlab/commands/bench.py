@@ -1,10 +1,16 @@
-"""``armlab bench NAME``: speed figures of the hot paths (see armlab.benchmarks)."""
+"""``armlab bench NAME``: speed figures of the hot paths (see armlab.benchmarks).
+
+Parse each benchmark's declared options, call its ``run``, emit.
+"""
 
 from __future__ import annotations
 
 import platform
 
-from armlab.cli import add_json_flag, emit
+from armlab.cli import add_json_flag, emit, nonnegative_int, positive_float, positive_int
+
+_TYPES = {"positive_int": positive_int, "nonnegative_int": nonnegative_int,
+          "positive_float": positive_float, "str": str, "choice": str}
 
 
 def register(sub) -> None:
@@ -15,14 +21,19 @@ def register(sub) -> None:
     bsub.required = True
     for mod in benchmark_modules():
         b = bsub.add_parser(mod.NAME, help=mod.HELP)
-        mod.register(b)
+        for opt in mod.OPTIONS:
+            if opt.kind == "flag":
+                b.add_argument(opt.flag, action="store_true", help=opt.help)
+            else:
+                b.add_argument(opt.flag, type=_TYPES[opt.kind], default=opt.default,
+                               choices=opt.choices, metavar=opt.metavar, help=opt.help)
         add_json_flag(b)
         b.set_defaults(run=_runner(mod))
 
 
 def _runner(mod):
     def run(args) -> int:
-        result = dict(mod.run(args))
+        result = dict(mod.run(**{opt.dest: getattr(args, opt.dest) for opt in mod.OPTIONS}))
         result["benchmark"] = mod.NAME
         result["machine"] = f"{platform.machine()}, {platform.python_implementation()} " \
                             f"{platform.python_version()}"

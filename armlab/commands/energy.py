@@ -1,9 +1,10 @@
-"""``armlab energy``: energy-optimal S-curve motions (seed Sec. 2.3-2.6)."""
+"""``armlab energy``: energy-optimal S-curve motions (seed Sec. 2.3-2.6).
+
+Parse, call :mod:`armlab.experiments` (energy_nominal, energy_optimize,
+energy_sensitivity, energy_time), write, emit.
+"""
 
 from __future__ import annotations
-
-import time
-from pathlib import Path
 
 import numpy as np
 
@@ -17,6 +18,10 @@ from armlab.cli import (
     positive_float,
     positive_int,
 )
+
+
+METHODS = ("es", "ga", "ga-islands", "nlp")  # the experiment layer's; checked by a test
+ES_SCHEMES = ("averaged", "plain", "newton")
 
 
 def _add_common(p) -> None:
@@ -76,7 +81,7 @@ def register(sub) -> None:
                    help="NLP solver (default snopt)")
     o.add_argument("--limits", action="store_true",
                    help="NLP: add the URDF effort and velocity limits as constraints")
-    o.add_argument("--es-scheme", default="averaged", choices=("averaged", "plain", "newton"),
+    o.add_argument("--es-scheme", default="averaged", choices=ES_SCHEMES,
                    help="ES scheme: averaged (period-averaged gradient, rate limit, adapted "
                         "gain, u = ln B; the default), plain (Fig. 2.7 as printed, fixed "
                         "gain, normalized B; the first implementation) or newton (averaged, "
@@ -129,53 +134,37 @@ def register(sub) -> None:
     t.set_defaults(run=run_time_energy)
 
 
-def options_from(args):
+def _setup(args):
+    from armlab.experiments.energy_setup import EnergySetup
+
     options = model_options_from(args)
     if getattr(args, "no_hand", False):
         options = options.with_(hand=False)
-    return options
+    return EnergySetup(args.arm, options, args.N, args.dt)
 
 
-def make_cost(args):
-    from armlab.optimization.energy import EnergyCost
+def _progress(total, desc):
+    """A tqdm bar on stderr when it is a terminal (silent in batch runs and tests)."""
+    from tqdm import tqdm
 
-    return EnergyCost(options_from(args), N=args.N, dt=args.dt, arm=args.arm)
+    bar = tqdm(total=total, desc=desc, disable=None, leave=False)
 
+    def update(k):
+        bar.update(k - bar.n)
 
-def nominal_result(cost, B=None) -> dict:
-    rep = cost.report(B)
-    o = cost.options
-    result = rep.as_dict()
-    result.update({
-        "B": (cost.trajectory.B if B is None else np.asarray(B, dtype=float)).tolist(),
-        "spring": o.spring is not None,
-        "hand": o.hand,
-        "damping": o.damping,
-        "gravity_mps2": o.gravity,
-        "dt_s": cost.dt,
-        "N": cost.N,
-        "t_f_s": cost.N * cost.dt,
-        "arm": cost.arm,
-        "seed_energy_J": 45.34,
-    })
-    return result, rep
+    return bar, update
 
 
 def run_nominal(args) -> int:
-    from armlab.io import atomic_savefig, atomic_write_json
-    from armlab.optimization.trajectory import check_B
+    import time
+
+    from armlab.experiments.energy_nominal import NominalConfig, run_nominal as nominal
 
     start = time.perf_counter()
-    B = None if args.B is None else check_B(args.B, "--B")
-    cost = make_cost(args)
-    result, rep = nominal_result(cost, B)
+    r = nominal(NominalConfig(_setup(args), None if args.B is None else tuple(args.B)))
     if args.out is not None:
-        from armlab.optimization.figures import plot_torques
-
-        out = Path(args.out)
-        atomic_savefig(plot_torques({"nominal": rep}), out / "torques.png", dpi=110)
-        atomic_write_json(out / "nominal.json", result)
-        result["files"] = {"json": "nominal.json", "torques": "torques.png"}
+        r.write(args.out)
+    result = r.to_json()
     result["wall_s"] = time.perf_counter() - start
     joints = "  ".join(f"{k} {v:.3f}" for k, v in result["per_joint_J"].items())
     viol = result["limit_violations"]
@@ -194,34 +183,21 @@ def run_nominal(args) -> int:
     return 0
 
 
-METHODS = ("es", "ga", "ga-islands", "nlp")
-
-
-def _progress(total, desc):
-    """A tqdm bar on stderr when it is a terminal (silent in batch runs and tests)."""
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, disable=None, leave=False)
-
-
 def run_optimize(args) -> int:
-    from armlab.errors import ArmlabInputError
+    from armlab.experiments.energy_optimize import ESSettings, OptimizeConfig, run_optimize
 
-    if args.method not in METHODS:
-        raise ArmlabInputError(f"unknown method {args.method!r}: choose one of "
-                               f"{', '.join(METHODS)}")
-    es_design = _es_design_args(args) if args.method == "es" else None
-    cost = make_cost(args)
-    runner = {"es": _optimize_es, "ga": _optimize_ga, "ga-islands": _optimize_ga,
-              "nlp": _optimize_nlp}[args.method]
-    result, figures = runner(args, cost, es_design)
-    result["model_options"] = cost.options.describe()
-    from armlab.optimization.results import smoothness
-
-    result["smoothness"] = {"nominal": smoothness(cost, cost.trajectory.B),
-                            "optimal": smoothness(cost, np.asarray(result["B"]))}
+    es = ESSettings(args.es_scheme, args.es_amplitude, args.es_gain, args.es_sigma, args.es_h,
+                    None if args.es_phases is None else tuple(args.es_phases),
+                    args.es_max_iterations)
+    config = OptimizeConfig(args.method, _setup(args), args.seed, args.workers,
+                            args.generations, args.population, args.tol_fun, args.starts,
+                            args.solver, args.limits, es)
+    bar, update = _progress(None, args.method)
+    r = run_optimize(config, update)
+    bar.close()
     if args.out is not None:
-        _write(args.out, f"optimize_{args.method}", result, figures)
+        r.write(args.out)
+    result = r.to_json()
     text = "\n".join([
         f"{args.method}: E = {result['energy_J']:.4f} J (nominal {result['nominal_energy_J']:.4f} J,"
         f" saving {result['saving_pct']:.2f} %; the seed: 45.34 -> "
@@ -237,218 +213,62 @@ def run_optimize(args) -> int:
     return 0
 
 
-def _write(out_dir, stem, result, figures) -> None:
-    from armlab.io import atomic_savefig, write_result_json
-
-    out = Path(out_dir)
-    files = {}
-    for name, fig in figures.items():
-        atomic_savefig(fig, out / f"{stem}_{name}.png", dpi=100)
-        files[name] = f"{stem}_{name}.png"
-    files["json"] = f"{stem}.json"
-    result["files"] = files
-    write_result_json(out / f"{stem}.json", result)
-
-
-def _es_design_args(args):
-    """Validate the ES options up front (a bad design costs one line, nothing runs)."""
-    from armlab.optimization.extremum_seeking import (
-        DEFAULT_H,
-        DEFAULT_MAX_ITERATIONS,
-        DEFAULT_SIGMA,
-        MapScales,
-        es_design_for,
-    )
-    from armlab.optimization.trajectory import B_MAX, B_MIN, normalize
-
-    kw = {"scheme": args.es_scheme, "a": args.es_amplitude,
-          "h": DEFAULT_H if args.es_h is None else args.es_h,
-          "sigma": DEFAULT_SIGMA if args.es_sigma is None else args.es_sigma,
-          "kappa": args.es_gain, "phases": args.es_phases,
-          "max_iterations": args.es_max_iterations or DEFAULT_MAX_ITERATIONS}
-    # build once with placeholder scales: every check runs now
-    placeholder = MapScales(np.ones(7), np.ones(7), 1.0, 0)
-    es_design_for(normalize(B_MIN + B_MAX) / 2, normalize(B_MIN), normalize(B_MAX), placeholder,
-                  gradient_scale=1.0 if args.es_scheme == "plain" else None, **kw)
-    return kw
-
-
-def _optimize_es(args, cost, kw):
-    from armlab.optimization.es_design import DEFAULT_AMPLITUDE
-    from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales, run_es
-    from armlab.optimization.figures import plot_B_history, plot_energy_history, plot_paths, \
-        plot_torques
-    from armlab.optimization.results import optimizer_result
-    from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize
-
-    B0 = cost.trajectory.B
-    lo, hi = normalize(B_MIN), normalize(B_MAX)
-
-    def fn(Bn):
-        return cost.energy(denormalize(Bn))
-
-    cost.energy(B0)  # load the compiled kernel (~0.5 s once per process) before the clock
-    start = time.perf_counter()
-    if kw["scheme"] == "plain":
-        # the first implementation's rule: the model's exact gradient at B0 sets the gain
-        _, g0 = cost.gradient(B0)
-        scale = float(np.max(np.abs(denormalize(g0))))  # dE/dB_n, J per normalized unit
-        design = es_design_for(normalize(B0), lo, hi, gradient_scale=scale, **kw)
-    else:
-        # the averaged/newton schemes measure the map's curvature at B0 with 2n + 1 probes
-        a = kw["a"] or DEFAULT_AMPLITUDE["averaged"]
-        scales = estimate_map_scales(fn, normalize(B0), lo, hi, a, "log")
-        scale = scales.gradient_scale
-        design = es_design_for(normalize(B0), lo, hi, scales, **kw)
-    bar = _progress(design.max_iterations, "ES")
-    last = [0]
-
-    def progress(it):
-        bar.update(it - last[0])
-        last[0] = it
-
-    r = run_es(design, fn, progress)
-    wall = time.perf_counter() - start
-    bar.close()
-    B = denormalize(r.B_hat)
-    window = design.window
-    result = optimizer_result(
-        "es", cost, B, r.evaluations + design.design_evaluations, wall, args.seed,
-        iterations=r.iterations, es_evaluations=r.evaluations,
-        design_evaluations=design.design_evaluations, stopped_by=r.stopped,
-        running_mean_energy_J=float(r.history_mean[-1]),
-        es_design=design.describe(), es_scheme=kw["scheme"],
-        gradient_scale_at_B0=scale, kappa=float(design.averaged_gain()[0]),
-        gain_adaptation=r.gain_adaptation, simulation=r.outcome)
-    it = np.arange(len(r.history_E))
-    reports = {"nominal": cost.report(), "ES optimum": cost.report(B)}
-    figures = {
-        "B": plot_B_history(it, r.history_B_hat, (lo, hi), "ES: B_n estimates (Fig. 2.8)"),
-        "energy": plot_energy_history(it, {"E(l) (probe)": r.history_E,
-                                           f"running mean ({window} it.)": r.history_mean},
-                                      "ES: energy (Fig. 2.10)"),
-        "paths": plot_paths(reports),
-        "torques": plot_torques(reports),
-    }
-    return result, figures
-
-
-def _optimize_ga(args, cost, _):
-    from armlab.optimization.ga import run_ga
-
-    return run_ga(cost, args)
-
-
-def _optimize_nlp(args, cost, _):
-    from armlab.optimization.nlp import run_nlp
-
-    return run_nlp(cost, args)
-
-
 def run_sensitivity(args) -> int:
-    from armlab.errors import ArmlabInputError
-    from armlab.optimization.sensitivity import DEFAULT_C_RANGE, METHODS, problem, \
-        run_sensitivity as sensitivity
+    from armlab.experiments.energy_sensitivity import SensitivityConfig, run_energy_sensitivity
+    from armlab.optimization.sensitivity import DEFAULT_C_RANGE
 
-    if args.method not in METHODS:
-        raise ArmlabInputError(f"unknown method {args.method!r}: choose sobol or morris")
     c_range = DEFAULT_C_RANGE if args.c_range is None else tuple(args.c_range)
-    if len(c_range) != 2:
-        raise ArmlabInputError(f"--c-range must be LO,HI, got {args.c_range!r}")
-    problem(c_range)
-    cost = make_cost(args)
-    bar = _progress(None, f"sensitivity ({args.method})")
-    last = [0]
-
-    def progress(k):
-        bar.update(k - last[0])
-        last[0] = k
-
-    r = sensitivity(cost, args.method, args.samples, args.seed, c_range, progress)
+    config = SensitivityConfig(args.method, args.samples, args.seed, c_range, _setup(args))
+    bar, update = _progress(None, f"sensitivity ({args.method})")
+    r = run_energy_sensitivity(config, update)
     bar.close()
-    r["spring"] = cost.options.spring is not None
-    r["model_options"] = cost.options.describe()
-    idx = r["indices"]
     if args.out is not None:
-        from armlab.optimization.figures import plot_sensitivity
-
-        if args.method == "sobol":
-            fig = plot_sensitivity(r["names"], idx["S1"], idx["S1_conf"], idx["ST"],
-                                   idx["ST_conf"], "Sobol indices of E (Figs. 2.5-2.6)")
-        else:
-            fig = plot_sensitivity(r["names"], idx["mu_star"], idx["mu_star_conf"],
-                                   title="Morris mu* of E, J (Figs. 2.5-2.6)",
-                                   labels=("mu*", ""))
-        _write(args.out, f"sensitivity_{args.method}", r, {"indices": fig})
-    key = r["ranking_by"]
-    lines = [f"{args.method}: {r['evaluations']} evaluations, {r['wall_s']:.1f} s; "
+        r.write(args.out)
+    result = r.to_json()
+    idx, key = result["indices"], result["ranking_by"]
+    lines = [f"{args.method}: {result['evaluations']} evaluations, {result['wall_s']:.1f} s; "
              f"{key} (95 % CI):"]
     conf = idx.get(f"{key}_conf", [0.0] * 14)
-    for name, v, c in zip(r["names"], idx[key], conf):
+    for name, v, c in zip(result["names"], idx[key], conf):
         lines.append(f"  {name:<5} {v:9.4f} +- {c:.4f}")
-    lines.append(f"B dominates C: {r['B_dominates_C']} (sum {key}: B {r['sum_B']:.4f}, "
-                 f"C {r['sum_C']:.4f}; every joint: {r['B_dominates_C_every_joint']})")
-    emit(args, r, "\n".join(lines))
+    lines.append(f"B dominates C: {result['B_dominates_C']} (sum {key}: B "
+                 f"{result['sum_B']:.4f}, C {result['sum_C']:.4f}; every joint: "
+                 f"{result['B_dominates_C_every_joint']})")
+    emit(args, result, "\n".join(lines))
     return 0
 
 
 def run_time_energy(args) -> int:
-    from armlab.optimization.results import SEED_FIGURES
-    from armlab.optimization.time_energy import TimeEnergy, optimize_time_energy
+    from armlab.experiments.energy_time import TimeEnergyConfig, run_time_energy as time_energy
 
     models = ("fit", "settle") if args.tf_model == "both" else (args.tf_model,)
-    cost = make_cost(args)
-    for m in models:
-        TimeEnergy(cost, args.gamma, m, args.tolerance_deg)  # checks gamma up front
-    start = time.perf_counter()
-    from armlab.optimization.nlp import solve_nlp
+    config = TimeEnergyConfig(args.gamma, models, args.tolerance_deg, _setup(args))
+    bars = {}
 
-    energy_opt = solve_nlp(cost, seed=0, starts=4)
-    out = {"gamma": args.gamma, "spring": cost.options.spring is not None,
-           "energy_optimum": {"B": energy_opt["B"].tolist(),
-                              "energy_J": cost.energy(energy_opt["B"]), "t_f_s": cost.N * cost.dt},
-           "models": {}, "seed_figures": SEED_FIGURES["time_energy"]}
-    figures = {}
-    for m in models:
-        bar = _progress(None, f"time-energy ({m})")
-        r = optimize_time_energy(cost, args.gamma, m, args.tolerance_deg,
-                                 progress=lambda it: bar.update(it - bar.n))
+    def progress(model, it):
+        if model not in bars:
+            bars[model] = _progress(None, f"time-energy ({model})")
+        bars[model][1](it)
+
+    r = time_energy(config, progress)
+    for bar, _ in bars.values():
         bar.close()
-        hist_B = r.pop("es_history_B_hat")
-        hist_c = r.pop("es_history_cost")
-        hist_m = r.pop("es_history_mean")
-        out["models"][m] = r
-        if args.out is not None:
-            from armlab.optimization.figures import plot_B_history, plot_energy_history, \
-                plot_paths
-
-            it = np.arange(len(hist_c))
-            figures[f"{m}_B"] = plot_B_history(it, hist_B, None,
-                                               f"Time-energy ES ({m} t_f): B_n (Fig. 2.14)")
-            figures[f"{m}_cost"] = plot_energy_history(
-                it, {"TE(l)": hist_c, "running mean": hist_m},
-                f"Time-energy ES ({m} t_f): cost (2.63) (Fig. 2.16)", ylabel="TE")
-            reports = {"nominal": cost.report(),
-                       "energy optimum": cost.report(energy_opt["B"]),
-                       f"time-energy ({m})": cost.report(np.asarray(r["nlp"]["B"]),
-                                                         bounded=False)}
-            figures[f"{m}_paths"] = plot_paths(reports, f"Time-energy paths ({m} t_f), Fig. 2.15")
-    out["wall_s"] = time.perf_counter() - start
     if args.out is not None:
-        _write(args.out, "time_energy", out, figures)
+        r.write(args.out)
+    out = r.to_json()
     lines = [f"time-energy (2.63), gamma = {args.gamma}; seed: TE 76.81 -> 65.97, t_f 8 -> "
              "4.909 s, E 41.43 J",
              f"  energy optimum: E = {out['energy_optimum']['energy_J']:.4f} J at t_f = 8 s"]
-    for m, r in out["models"].items():
-        n = r["nominal"]
+    for m, res in out["models"].items():
+        n = res["nominal"]
         lines.append(f"  t_f model {m}: nominal TE {n['time_energy']:.3f} (E {n['energy_J']:.3f}"
                      f" J, t_f {n['t_f_s']:.3f} s)")
         for key in ("es", "nlp", "nlp_from_es"):
-            x = r[key]
+            x = res[key]
             lines.append(f"    {x['label']:<13} TE {x['time_energy']:.3f} "
                          f"({x['saving_pct_TE']:.2f} %), E {x['energy_J']:.3f} J, "
                          f"t_f {x['t_f_s']:.3f} s")
-        lines.append(f"    ES: {r['es_iterations']} iterations ({r['es_stopped_by']}), "
-                     f"{r['es_evaluations']} evaluations, {r['es_wall_s']:.2f} s")
+        lines.append(f"    ES: {res['es_iterations']} iterations ({res['es_stopped_by']}), "
+                     f"{res['es_evaluations']} evaluations, {res['es_wall_s']:.2f} s")
     emit(args, out, "\n".join(lines))
     return 0

@@ -18,9 +18,9 @@ exact with the Christoffel C of (2.7)-(2.8) and avoids forming M, C, and M^-1.
 C and G as matrices, and the tests require the two to agree to round-off.
 
 :class:`FeedbackLinearizingController` samples its inputs every Ts (Baxter's 100 Hz)
-and holds the torque (zero-order hold); with a predictor
-(:mod:`armlab.controllers.predictor`) it acts on P(t) instead of the measured X(t),
-which is (3.7): U(t) = kappa(P(t)).
+and holds the torque (zero-order hold); behind a predictor
+(:mod:`armlab.controllers.predictor_system`) it acts on P(t) instead of the measured
+X(t), which is (3.7): U(t) = kappa(P(t)).
 """
 
 from __future__ import annotations
@@ -128,53 +128,38 @@ def kappa_literal(dyn, gains: TrackingGains, q, v, q_des, v_des, a_des) -> np.nd
 
 
 class FeedbackLinearizingController(LeafSystem):
-    """kappa (3.72) sampled every ``period`` with a zero-order hold; optional predictor.
+    """kappa (3.72) sampled every ``period`` with a zero-order hold.
 
-    Every period, at t_k, it reads the measured state X(t_k) and the desired sample
-    (q_des, qd_des, qdd_des), forms the state the law acts on (X itself, or the
-    predictor's P(t_k) when a predictor is given) and holds tau_k = kappa(...) until
-    t_{k+1}. With a predictor, connect ``desired`` to a source that runs D ahead
-    (:class:`DesiredTrajectorySource` with ``preview = D``): the torque computed at t
-    acts at t + D, on the predicted state, against the desired path at t + D.
+    Every period, at t_k, it reads the state to act on (the measured X(t_k), or the
+    prediction P(t_k) of a :class:`armlab.controllers.predictor_system.PredictorSystem`
+    upstream, which is (3.7): U(t) = kappa(P(t))) and the desired sample (q_des, qd_des,
+    qdd_des), and holds tau_k = kappa(...) until t_{k+1}. Behind a predictor, connect
+    ``desired`` to a source that runs D ahead (:class:`DesiredTrajectorySource` with
+    ``preview = D``): the torque computed at t acts at t + D, on the predicted state,
+    against the desired path at t + D.
 
     Ports:
-        state (input, 14): measured [q; qd].
-        desired (input, 21): [q_des; qd_des; qdd_des] at the time the torque will act.
-        commanded_torque (output, 7): tau_k, held.
-        prediction (output, 14): the state the law acted on at t_k (P(t_k), or X(t_k)
-            without a predictor), held.
+        state (input, 2n): the [q; qd] the law acts on.
+        desired (input, 3n): [q_des; qd_des; qdd_des] at the time the torque will act.
+        commanded_torque (output, n): tau_k, held.
 
     Args:
         law: :class:`KappaLaw` (the controller's model and gains).
         period: Ts, s.
         initial_torque: what the controller is taken to have sent before t = 0 (the
             contents of the delay line; default zeros).
-        predictor: None, or an object of :mod:`armlab.controllers.predictor`.
-        initial_state: X(0), needed by a predictor to fill its history (3.9).
     """
 
-    def __init__(self, law: KappaLaw, period: float, initial_torque=None, predictor=None,
-                 initial_state=None):
+    def __init__(self, law: KappaLaw, period: float, initial_torque=None):
         super().__init__()
         self._law = law
         self._period = positive_float("period", period)
-        self._predictor = predictor
         n = law.dyn.n
         tau0 = np.zeros(n) if initial_torque is None else np.asarray(initial_torque, float)
         self._state_in = self.DeclareVectorInputPort("state", 2 * n)
         self._desired_in = self.DeclareVectorInputPort("desired", 3 * n)
         self._tau = self.DeclareDiscreteState(BasicVector(tau0))
-        x0 = np.zeros(2 * n) if initial_state is None else np.asarray(initial_state, float)
-        self._pred = self.DeclareDiscreteState(BasicVector(x0))
-        self._groups = [self._tau, self._pred]
-        if predictor is not None:
-            if initial_state is None:
-                raise ArmlabInputError("a predictor needs the initial state X(0) (3.9)")
-            self._scheme = self.DeclareDiscreteState(
-                BasicVector(predictor.initial_state(x0, tau0)))
-            self._groups.append(self._scheme)
         self.DeclareStateOutputPort("commanded_torque", self._tau)
-        self.DeclareStateOutputPort("prediction", self._pred)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         self._n = n
 
@@ -183,23 +168,15 @@ class FeedbackLinearizingController(LeafSystem):
         return self._period
 
     @property
-    def predictor(self):
-        return self._predictor
+    def law(self) -> KappaLaw:
+        return self._law
 
     def _update(self, context, discrete_state):
         x = self._state_in.Eval(context)
         d = self._desired_in.Eval(context)
         n = self._n
-        if self._predictor is not None:
-            tau_prev = context.get_discrete_state(self._tau).value()
-            s = context.get_discrete_state(self._scheme).get_value().copy()
-            p = self._predictor.step(s, x, tau_prev)
-            discrete_state.get_mutable_vector(self._scheme).SetFromVector(s)
-        else:
-            p = x
-        tau = self._law(p[:n], p[n:], d[:n], d[n:2 * n], d[2 * n:])
+        tau = self._law(x[:n], x[n:], d[:n], d[n:2 * n], d[2 * n:])
         discrete_state.get_mutable_vector(self._tau).SetFromVector(tau)
-        discrete_state.get_mutable_vector(self._pred).SetFromVector(p)
 
 
 class DesiredTrajectorySource(LeafSystem):

@@ -171,14 +171,3 @@ def make_case(name: str, **overrides) -> BalsiCase:
     if name == "tracking":
         base = replace(base, V=(1.0, 0.5), a=(0.5, 0.5))
     return validate_case(replace(base, **{k: v for k, v in overrides.items() if v is not None}))
-
-
-def balsi_scenario(params: dict, seed: int) -> dict:
-    """Batch entry point (kind ``balsi``): one run's summary; deterministic, no noise."""
-    from armlab.diagrams.balsi import run_case
-
-    case = make_case(params["case"], duration=float(params["duration"]),
-                     period=float(params["period"]), alpha=float(params["alpha"]),
-                     beta=float(params["beta"]))
-    summary = dict(run_case(case, params["identifier"]).summary)
-    return summary

@@ -37,6 +37,7 @@ import numpy as np
 from pydrake.math import BsplineBasis, KnotVectorType
 from pydrake.trajectories import BsplineTrajectory
 
+from armlab.errors import ArmlabInputError
 from armlab.validation import positive_float
 
 #: Pick and place points of the gripper endpoint, base frame, m.
@@ -124,7 +125,7 @@ class PickPlacePath:
     """The desired joint path q_des(t) (Assumption 1), a Drake BsplineTrajectory.
 
     Args:
-        waypoints: (k, 7) joint waypoints (default :data:`WAYPOINTS`).
+        waypoints: (k, n) joint waypoints (default :data:`WAYPOINTS`, Baxter's).
         duration: length of the motion, s.
         waypoint_times: when the path passes them (default :data:`WAYPOINT_TIMES`
             scaled to ``duration``; evenly spaced for other waypoints).
@@ -137,19 +138,21 @@ class PickPlacePath:
             if waypoint_times is None:
                 waypoint_times = np.asarray(WAYPOINT_TIMES) * (self.duration / DURATION)
         W = np.asarray(waypoints, dtype=float)
-        if W.ndim != 2 or W.shape[1] != 7 or W.shape[0] < 2:
-            raise ValueError(f"waypoints must be (k, 7) with k >= 2, got {W.shape}")
-        k = W.shape[0]
+        if W.ndim != 2 or W.shape[0] < 2 or W.shape[1] < 1 or not np.all(np.isfinite(W)):
+            raise ArmlabInputError(f"waypoints must be a finite (k, n) array with k >= 2, "
+                                   f"got shape {W.shape}")
+        k, n = W.shape
         times = (np.linspace(0.0, self.duration, k) if waypoint_times is None
                  else np.asarray(waypoint_times, float))
         if times.shape != (k,) or times[0] != 0.0 or abs(times[-1] - self.duration) > 1e-12 \
                 or np.any(np.diff(times) <= 0):
-            raise ValueError("waypoint times must rise from 0 to the duration, one per waypoint")
+            raise ArmlabInputError("waypoint times must rise from 0 to the duration, one per "
+                                   "waypoint")
         order = 6
         basis = BsplineBasis(order, k + 4, KnotVectorType.kClampedUniform, 0.0, self.duration)
         # Ends tripled (rest, zero acceleration); the k - 2 interior control points are
         # solved so that the curve passes through the interior waypoints at their times.
-        control = np.vstack([W[:1], W[:1], W[:1], np.zeros((k - 2, 7)), W[-1:], W[-1:],
+        control = np.vstack([W[:1], W[:1], W[:1], np.zeros((k - 2, n)), W[-1:], W[-1:],
                              W[-1:]])
         if k > 2:
             N = np.array([[basis.EvaluateBasisFunctionI(j, float(t)) for j in range(k + 4)]
@@ -160,12 +163,12 @@ class PickPlacePath:
             control[free] = np.linalg.solve(N[:, free], rhs)
         self.waypoints = W.copy()
         self.waypoint_times = times
-        self.trajectory = BsplineTrajectory(basis, [c.reshape(7, 1) for c in control])
+        self.trajectory = BsplineTrajectory(basis, [c.reshape(n, 1) for c in control])
         self._d1 = self.trajectory.MakeDerivative(1)
         self._d2 = self.trajectory.MakeDerivative(2)
         self.start = W[0].copy()
         self.end = W[-1].copy()
-        self._zero = np.zeros(7)
+        self._zero = np.zeros(n)
 
     def q(self, t: float) -> np.ndarray:
         t = min(max(t, 0.0), self.duration)
@@ -181,7 +184,7 @@ class PickPlacePath:
                              self._d2.value(t)[:, 0])
 
     def sample_many(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(N, 7) arrays of q_des, qd_des, qdd_des at ``times``."""
+        """(N, n) arrays of q_des, qd_des, qdd_des at ``times``."""
         s = [self.sample(float(t)) for t in np.asarray(times, float)]
         return (np.array([x.q for x in s]), np.array([x.v for x in s]),
                 np.array([x.a for x in s]))
@@ -224,6 +227,39 @@ def gripper_positions(Q, arm: str = "right") -> np.ndarray:
     from armlab.models.kinematics import ArmChainFK
 
     return ArmChainFK(arm, "gripper").positions(np.atleast_2d(Q))
+
+
+#: The generic path of another arm: from the range centre -/+ this fraction of each
+#: joint's range (at most GENERIC_MAX_TRAVEL_RAD either side), there and back.
+GENERIC_TRAVEL = 0.15
+GENERIC_MAX_TRAVEL_RAD = 0.5
+
+
+def joint_space_path(dyn, duration: float = DURATION) -> PickPlacePath:
+    """The desired path of an arm with no task of its own (any serial arm).
+
+    A documented, generic choice (the seed's task is Baxter's): every joint moves at
+    once, inside its limits, from q_a = c - d to q_b = c + d and back, c the centre of
+    its range (0 for an unbounded joint) and d = min(GENERIC_TRAVEL x range,
+    GENERIC_MAX_TRAVEL_RAD); the same clamped quintic B-spline as the pick-and-place
+    path (rest and zero acceleration at the ends), through (q_a, q_b, q_a) at
+    (0, T/2, T). It exercises gravity, coupling and both directions of every joint.
+    """
+    lo, hi = dyn.sampling_bounds()
+    centre = np.where(np.isfinite(dyn.lower) & np.isfinite(dyn.upper), 0.5 * (lo + hi), 0.0)
+    d = np.minimum(GENERIC_TRAVEL * (hi - lo), GENERIC_MAX_TRAVEL_RAD)
+    qa, qb = centre - d, centre + d
+    return PickPlacePath(np.array([qa, qb, qa]), duration=duration)
+
+
+def default_path(dyn, duration: float = DURATION) -> PickPlacePath:
+    """The pick-and-place path on Baxter's right arm, :func:`joint_space_path` on any
+    other arm (the stored waypoints are the right arm's inverse kinematics)."""
+    if dyn.chain.preset == "right" and duration == DURATION:
+        return PickPlacePath()
+    if dyn.chain.preset == "right":
+        return PickPlacePath(duration=duration)
+    return joint_space_path(dyn, duration)
 
 
 if __name__ == "__main__":

@@ -45,6 +45,7 @@ class ArmChain:
         text: URDF XML of the chain(s), as Drake and Pinocchio read it.
         source: the file it came from.
         base: the link welded to the world.
+        tips: the tip link of each chain.
         joint_names: the moving joints, base to tip (chains one after another).
         link_names: the child link of each moving joint.
         continuous: per joint, True for an unbounded (continuous) joint.
@@ -60,6 +61,7 @@ class ArmChain:
     text: str
     source: str
     base: str
+    tips: tuple[str, ...]
     joint_names: tuple[str, ...]
     link_names: tuple[str, ...]
     continuous: tuple[bool, ...]
@@ -86,7 +88,7 @@ class ArmChain:
         return ARMS if self.preset == "both" else (self.preset,)
 
     def describe(self) -> dict:
-        return {"urdf": self.source, "base": self.base, "tip": list(self.link_names[-1:]),
+        return {"urdf": self.source, "base": self.base, "tip": list(self.tips),
                 "end_effectors": list(self.end_effectors), "joints": list(self.joint_names),
                 "baxter": self.preset, "locked_joints": list(self.locked),
                 "label": self.label}
@@ -182,7 +184,8 @@ def load_arm(arm: str = "right", options: ModelOptions | None = None,
     else:
         label = ET.fromstring(chain.text).get("name", "robot")
     return ArmChain(
-        text=chain.text, source=chain.source, base=chain.base, joint_names=joints,
+        text=chain.text, source=chain.source, base=chain.base, tips=chain.tips,
+        joint_names=joints,
         link_names=tuple(x for c in chain.links for x in c),
         continuous=tuple(x for c in chain.continuous for x in c),
         prismatic=tuple(x for c in chain.prismatic for x in c),

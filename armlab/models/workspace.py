@@ -13,22 +13,29 @@ from __future__ import annotations
 
 import numpy as np
 
+from armlab.models.arm import load_arm
 from armlab.models.baxter_urdf import ARMS
 from armlab.models.kinematics import ArmChainFK
+from armlab.models.options import ModelOptions
 from armlab.validation import positive_float, positive_int
 
 DEFAULT_SAMPLES = 1_000_000
 DEFAULT_RESOLUTION = 0.05
 
 
-def sample_workspace(samples: int = DEFAULT_SAMPLES, seed: int = 0) -> dict[str, np.ndarray]:
-    """End-effector point clouds (samples, 3) of both arms, in the base frame."""
+def sample_workspace(samples: int = DEFAULT_SAMPLES, seed: int = 0,
+                     options: ModelOptions | None = None) -> dict[str, np.ndarray]:
+    """End-effector point clouds (samples, 3) in the base frame: Baxter's two arms
+    (keys ``"right"``, ``"left"``), or the one chain of another arm (key ``"arm"``).
+    Unbounded (continuous) joints are drawn on [-pi, pi]."""
     samples = positive_int("samples", samples)
+    options = options or ModelOptions()
     rng = np.random.default_rng(seed)
+    baxter = load_arm("right", options).is_baxter
     clouds = {}
-    for arm in ARMS:
-        fk = ArmChainFK(arm)
-        clouds[arm] = fk.positions(rng.uniform(fk.lower, fk.upper, size=(samples, 7)))
+    for arm in (ARMS if baxter else ("arm",)):
+        fk = ArmChainFK(arm if baxter else "right", options=options)
+        clouds[arm] = fk.positions(rng.uniform(fk.lower, fk.upper, size=(samples, fk.n)))
     return clouds
 
 
@@ -49,21 +56,22 @@ def _centres(keys: np.ndarray, resolution: float) -> np.ndarray:
 
 def workspace_volumes(clouds: dict[str, np.ndarray],
                       resolution: float = DEFAULT_RESOLUTION) -> dict:
-    """Voxel volumes in m^3 of each arm's workspace and of their intersection."""
+    """Voxel volumes in m^3 of each cloud's workspace and, for two clouds (Baxter's
+    arms), of their intersection."""
     resolution = positive_float("resolution", resolution)
     cells = {arm: _voxels(pts, resolution) for arm, pts in clouds.items()}
-    common = np.intersect1d(cells["right"], cells["left"], assume_unique=True)
     voxel = resolution**3
-    return {
-        "volume_right_m3": cells["right"].size * voxel,
-        "volume_left_m3": cells["left"].size * voxel,
-        "volume_common_m3": common.size * voxel,
-        "resolution_m": resolution,
-        "voxels_right": int(cells["right"].size),
-        "voxels_left": int(cells["left"].size),
-        "voxels_common": int(common.size),
-        "common_voxel_centres": _centres(common, resolution),
-    }
+    out = {f"volume_{arm}_m3": c.size * voxel for arm, c in cells.items()}
+    out["resolution_m"] = resolution
+    out.update({f"voxels_{arm}": int(c.size) for arm, c in cells.items()})
+    if set(cells) == {"right", "left"}:
+        common = np.intersect1d(cells["right"], cells["left"], assume_unique=True)
+        out["volume_common_m3"] = common.size * voxel
+        out["voxels_common"] = int(common.size)
+        out["common_voxel_centres"] = _centres(common, resolution)
+    else:
+        out["common_voxel_centres"] = np.zeros((0, 3))
+    return out
 
 
 def plot_workspace(clouds: dict[str, np.ndarray], common_centres: np.ndarray,
@@ -76,7 +84,7 @@ def plot_workspace(clouds: dict[str, np.ndarray], common_centres: np.ndarray,
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 5))
     views = (("x", "y", 0, 1, "top view"), ("y", "z", 1, 2, "front view"))
-    colours = {"right": "tab:red", "left": "tab:blue"}
+    colours = {"right": "tab:red", "left": "tab:blue", "arm": "tab:green"}
     for ax, (xl, yl, i, j, title) in zip(axes, views):
         for arm, pts in clouds.items():
             sub = pts[:: max(1, len(pts) // max_points)]
@@ -90,14 +98,7 @@ def plot_workspace(clouds: dict[str, np.ndarray], common_centres: np.ndarray,
         ax.set_title(title)
         ax.set_aspect("equal")
     axes[0].legend(loc="upper right", markerscale=10, fontsize=8)
-    fig.suptitle("Baxter workspace (gripper endpoint), base frame")
+    fig.suptitle("Baxter workspace (gripper endpoint), base frame" if "right" in clouds
+                 else "Workspace of the end effector, base frame")
     fig.tight_layout()
     return fig
-
-
-def workspace_scenario(params: dict, seed: int) -> dict:
-    """Batch entry point (kind ``workspace``): volumes for one seed and resolution."""
-    clouds = sample_workspace(params["samples"], seed)
-    vol = workspace_volumes(clouds, params["resolution"])
-    vol.pop("common_voxel_centres")
-    return {"status": "ok", **vol}

@@ -33,7 +33,6 @@ mean fell.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
@@ -262,94 +261,3 @@ class StaticMap(LeafSystem):
     def _calc(self, context, output):
         self.evaluations += 1
         output.SetFromVector([float(self._fn(self.get_input_port(0).Eval(context)))])
-
-
-@dataclass
-class ESResult:
-    B_hat: np.ndarray
-    iterations: int
-    evaluations: int
-    stopped: str
-    history_B: np.ndarray
-    history_B_hat: np.ndarray
-    history_E: np.ndarray
-    history_mean: np.ndarray
-    wall_s: float
-    outcome: dict
-    gain_adaptation: dict
-
-
-def make_es_diagram(design: ESDesign, fn):
-    """Fig. 2.7 as a Diagram: ExtremumSeeker <-> StaticMap(fn), with named loggers.
-
-    Returns:
-        (diagram, parts) with parts = dict(es, cost, log_B, log_B_hat, log_cost, log_mean).
-    """
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import LogVectorOutput
-
-    builder = DiagramBuilder()
-    es = builder.AddNamedSystem("extremum_seeker", ExtremumSeeker(design))
-    cost = builder.AddNamedSystem("cost", StaticMap(fn, design.n))
-    builder.Connect(es.GetOutputPort("B"), cost.get_input_port(0))
-    builder.Connect(cost.get_output_port(0), es.get_input_port(0))
-    logs = {}
-    for name, port in (("log_B", es.GetOutputPort("B")), ("log_B_hat", es.GetOutputPort("B_hat")),
-                       ("log_cost", cost.get_output_port(0)),
-                       ("log_mean", es.GetOutputPort("running_mean"))):
-        logger = LogVectorOutput(port, builder, publish_period=1.0)
-        logger.set_name(name)
-        logs[name] = logger
-    builder.ExportOutput(es.GetOutputPort("B_hat"), "B_hat")
-    diagram = builder.Build()
-    diagram.set_name("extremum_seeking")
-    return diagram, {"es": es, "cost": cost, **logs}
-
-
-#: iterations per simulator call (a whole number of windows): often enough for a
-#: progress bar, rarely enough that the re-initialization of each call (one extra
-#: cost evaluation) stays below 0.5 % of the evaluations
-CHUNK_ITERATIONS = 256
-
-
-def run_es(design: ESDesign, fn, progress=None) -> ESResult:
-    """Run the ES diagram until its stopping rule (or the iteration cap) ends it."""
-    import time
-
-    from armlab.diagrams.simulate import run_simulation
-
-    diagram, parts = make_es_diagram(design, fn)
-    es = parts["es"]
-    start = time.perf_counter()
-    simulator = None
-    outcome = None
-    # advance in chunks of whole windows so a progress bar can follow; the ES system's
-    # own termination event stops the run as soon as the stopping rule holds
-    # (the update itself fails on a non-finite cost, and projection bounds Bhat, so no
-    # per-step watch is needed)
-    chunk = float(design.window * max(1, math.ceil(CHUNK_ITERATIONS / design.window)))
-    while True:
-        outcome, simulator = run_simulation(diagram, chunk, (), simulator=simulator)
-        ctx = es.GetMyContextFromRoot(simulator.get_context())
-        if progress is not None:
-            progress(es.iterations(ctx))
-        if outcome.status != "ok" or es.stopped(ctx):
-            break
-    wall = time.perf_counter() - start
-    root = simulator.get_context()
-    ctx = es.GetMyContextFromRoot(root)
-
-    def data(name):
-        log = parts[name].FindLog(root)
-        return log.sample_times(), log.data().T
-
-    _, hB = data("log_B")
-    _, hBh = data("log_B_hat")
-    _, hE = data("log_cost")
-    _, hM = data("log_mean")
-    it = es.iterations(ctx)
-    reason = ("diverged: " + str(outcome.reason) if outcome.status != "ok" else
-              "iteration cap" if it >= design.max_iterations else "stopping rule")
-    return ESResult(es.GetOutputPort("B_hat").Eval(ctx).copy(), it, parts["cost"].evaluations,
-                    reason, hB, hBh, hE[:, 0], hM[:, 0], wall, outcome.as_dict(),
-                    es.gain_adaptation(ctx))

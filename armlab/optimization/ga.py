@@ -179,51 +179,10 @@ def run_ga_core(cost, seed: int = 0, population: int = 200, generations: int = 4
             "islands": islands, "population": population, "workers": workers}
 
 
-def run_ga(cost, args):
-    """``armlab energy optimize --method ga|ga-islands``: result dict and figures."""
-    from tqdm import tqdm
-
-    from armlab.optimization.figures import (
-        plot_B_history,
-        plot_energy_history,
-        plot_paths,
-        plot_torques,
-    )
-    from armlab.optimization.results import optimizer_result
-
-    islands = ISLANDS if args.method == "ga-islands" else 1
-    generations = args.generations or 400
-    bar = tqdm(total=generations, desc=args.method, disable=None, leave=False)
-    last = [0]
-
-    def progress(g):
-        bar.update(g - last[0])
-        last[0] = g
-
-    r = run_ga_core(cost, seed=args.seed, population=args.population or 200,
-                    generations=generations, islands=islands, workers=args.workers,
-                    progress=progress, tol_fun=TOL_FUN if args.tol_fun is None else args.tol_fun)
-    bar.close()
-    result = optimizer_result(
-        args.method, cost, r["B"], r["evaluations"], r["wall_s"], args.seed,
-        generations=r["generations"], population=r["population"], islands=islands,
-        workers=args.workers, stopped_by=r["stopped_by"],
-        best_history_J=r["best_history"].tolist(),
-        settings={"elite_fraction": ELITE_FRACTION, "crossover_probability": CX_PROB,
-                  "eta_crossover": ETA_CX, "eta_mutation": ETA_MUT,
-                  "stall_generations": STALL_GENERATIONS,
-                  "tol_fun": TOL_FUN if args.tol_fun is None else args.tol_fun,
-                  "migration_fraction": MIGRATION_FRACTION if islands > 1 else None,
-                  "migration_interval": MIGRATION_INTERVAL if islands > 1 else None})
-    gens = np.arange(1, r["generations"] + 1)
-    reports = {"nominal": cost.report(), f"{args.method} optimum": cost.report(r["B"])}
-    figures = {
-        "B": plot_B_history(gens, r["best_B_history"], (normalize(B_MIN), normalize(B_MAX)),
-                            f"{args.method}: best B_n per generation (Fig. 2.9)", "generation"),
-        "energy": plot_energy_history(gens, {"best": r["best_history"],
-                                             "population mean": r["mean_history"]},
-                                      f"{args.method}: energy (Fig. 2.11)", "generation"),
-        "paths": plot_paths(reports),
-        "torques": plot_torques(reports),
-    }
-    return result, figures
+def settings(islands: int, tol_fun: float) -> dict:
+    """The operator settings of a run, as reported with its result."""
+    return {"elite_fraction": ELITE_FRACTION, "crossover_probability": CX_PROB,
+            "eta_crossover": ETA_CX, "eta_mutation": ETA_MUT,
+            "stall_generations": STALL_GENERATIONS, "tol_fun": tol_fun,
+            "migration_fraction": MIGRATION_FRACTION if islands > 1 else None,
+            "migration_interval": MIGRATION_INTERVAL if islands > 1 else None}

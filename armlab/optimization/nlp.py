@@ -26,7 +26,7 @@ from armlab.optimization.trajectory import B_MAX, B_MIN, JOINT_LABELS, denormali
 SOLVERS = ("snopt", "ipopt")
 
 
-def _solver(name: str):
+def make_solver(name: str):
     from pydrake.solvers import IpoptSolver, SnoptSolver
 
     if name not in SOLVERS:
@@ -37,7 +37,7 @@ def _solver(name: str):
     return s
 
 
-def _options(name: str):
+def solver_options(name: str):
     """Solver settings. E is ~35 J while dE/dB_n is ~1e-3 J per unit: IPOPT's
     convergence test works on the unscaled gradient, so its objective is scaled to
     make that gradient O(1); its adaptive barrier update copes with the kinks of |.|.
@@ -55,7 +55,7 @@ def _options(name: str):
     return opts
 
 
-def _autodiff_call(x, value_and_grad):
+def autodiff_cost(x, value_and_grad):
     """Evaluate a scalar function on floats or AutoDiffXd (chain rule on the gradient)."""
     from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 
@@ -115,7 +115,7 @@ def solve_nlp(cost, seed: int = 0, starts: int = 8, solver: str = "snopt",
     """Multi-start local solves of min E(B_n) in the box (or under the URDF limits)."""
     from pydrake.solvers import MathematicalProgram
 
-    slv = _solver(solver)
+    slv = make_solver(solver)
     lo = normalize(B_MIN)
     hi = normalize(B_MAX)
     if limits:
@@ -141,7 +141,7 @@ def solve_nlp(cost, seed: int = 0, starts: int = 8, solver: str = "snopt",
         prog = MathematicalProgram()
         x = prog.NewContinuousVariables(7, "Bn")
         prog.AddBoundingBoxConstraint(lo, hi, x)
-        prog.AddCost(lambda v: _autodiff_call(v, energy_vg), vars=x)
+        prog.AddCost(lambda v: autodiff_cost(v, energy_vg), vars=x)
         if limits:
             def effort(v):
                 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
@@ -156,7 +156,7 @@ def solve_nlp(cost, seed: int = 0, starts: int = 8, solver: str = "snopt",
 
             prog.AddConstraint(effort, np.zeros(7), np.ones(7), x)
         prog.SetInitialGuess(x, x0)
-        res = slv.Solve(prog, solver_options=_options(solver))
+        res = slv.Solve(prog, solver_options=solver_options(solver))
         xs = np.clip(res.GetSolution(x), lo, hi)  # the box is a hard constraint
         runs.append({"x0": x0.tolist(), "B_normalized": xs.tolist(),
                      "energy_J": cost.energy(denormalize(xs), bounded=False),
@@ -169,21 +169,3 @@ def solve_nlp(cost, seed: int = 0, starts: int = 8, solver: str = "snopt",
     return {"B": denormalize(np.array(best["B_normalized"])), "runs": runs,
             "distinct_minima_J": minima, "evaluations": evals[0], "wall_s": wall,
             "solver": solver, "limits": limits}
-
-
-def run_nlp(cost, args):
-    """``armlab energy optimize --method nlp``: result dict and figures."""
-    from armlab.optimization.figures import plot_paths, plot_torques
-    from armlab.optimization.results import optimizer_result
-
-    r = solve_nlp(cost, seed=args.seed, starts=args.starts or 8, solver=args.solver,
-                  limits=args.limits)
-    extra = {"solver": r["solver"], "starts": len(r["runs"]), "runs": r["runs"],
-             "distinct_minima_J": r["distinct_minima_J"], "limits_as_constraints": r["limits"],
-             "limit_bounds": limit_bounds(cost)}
-    result = optimizer_result("nlp", cost, r["B"], r["evaluations"], r["wall_s"], args.seed,
-                              **extra)
-    if r["limits"]:
-        result["effort_peak_fraction"] = effort_peaks(cost, r["B"])[0].tolist()
-    reports = {"nominal": cost.report(), "NLP optimum": cost.report(r["B"], bounded=False)}
-    return result, {"paths": plot_paths(reports), "torques": plot_torques(reports)}

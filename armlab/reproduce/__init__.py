@@ -3,7 +3,9 @@
 A step is a module here defining ``ORDER`` (int, report order), ``TITLE`` and
 ``run(out_dir, fast) -> StepResult``. Steps are discovered, so each feature adds its
 own file. A step compares the seed's printed figures with ours row by row and says,
-in a sentence, why they differ.
+in a sentence, why they differ. Steps call the experiment layer
+(:mod:`armlab.experiments`) with the configuration of the command each row names, so a
+reader can re-run that command and get the row's figure.
 """
 
 from __future__ import annotations
@@ -35,14 +37,6 @@ class StepResult:
     figures: list = field(default_factory=list)   # paths relative to the report folder
     text: str = ""
     data: dict = field(default_factory=dict)
-
-
-def run_command(argv: list[str]) -> dict:
-    """Run ``armlab ARGV --json`` in this process: the report's figures come from the
-    very commands its rows name."""
-    from armlab.batch.experiments import run_cli_json
-
-    return run_cli_json(argv)
 
 
 def command_text(argv: list[str]) -> str:

@@ -40,23 +40,21 @@ def _note(case: str, ident: str, s: dict) -> str:
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    from armlab.diagrams.balsi import run_case
-    from armlab.diagrams.balsi_cases import make_case
+    from armlab.diagrams.balsi_cases import SEED_THETA0, lumped_from_seed
     from armlab.diagrams.balsi_figures import comparison_figures, run_figures
+    from armlab.experiments.balsi import BalsiConfig, run_balsi
     from armlab.models.two_link import lumped_parameters, make_two_link_plant
     from armlab.verification.seed_regressor import residuals
-    from armlab.diagrams.balsi_cases import SEED_THETA0, lumped_from_seed
 
     duration = 10.0 if fast else 20.0
     rows, figures, data = [], [], {}
     for name in ("regulation", "tracking"):
-        case = make_case(name, duration=duration)
-        runs = {}
-        for ident in ("balsi", "none", "slotine-li"):
-            r = run_case(case, ident)
+        result = run_balsi(BalsiConfig(name, ("balsi", "none", "slotine-li"),
+                                       duration=duration))
+        runs = result.runs
+        for ident, r in runs.items():
             s = {k: v for k, v in r.summary.items()
                  if k not in ("wall_s", "realtime_factor", "build_s", "update_ms")}
-            runs[ident] = r
             data[f"{name}/{ident}"] = s
             rows.append(Row(f"{name}, identifier {ident}", _SEED_SAYS[(name, ident)], _ours(s),
                             f"armlab balsi run --case {name} --identifier {ident} "

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from armlab.reproduce import Row, StepResult, command_text, run_command
+from armlab.diagrams.delay_config import DelayConfig
+from armlab.experiments.delay_run import DelayRunConfig, run_delay
+from armlab.experiments.delay_study import DelayStudyConfig, run_delay_study
+from armlab.reproduce import Row, StepResult, command_text
 
 ORDER = 30
 TITLE = "Input delay and predictor feedback, 7-DOF arm (Chapter 3)"
@@ -21,7 +24,9 @@ def _status(r: dict) -> str:
 def run(out_dir, fast: bool) -> StepResult:
     parts = "margin,sweep,scenarios" if fast else "margin,sweep,scenarios,robustness"
     argv = ["delay", "study", "--parts", parts, "--out", str(out_dir / "delay")]
-    res = run_command(argv)
+    study = run_delay_study(DelayStudyConfig(tuple(parts.split(","))))
+    study.write(out_dir / "delay")
+    res = study.to_json()
     cmd = command_text(argv)
     rows = []
     margin = res["delay_margin"]
@@ -40,9 +45,12 @@ def run(out_dir, fast: bool) -> StepResult:
                         "(0.01-0.02 s) corresponds to gains of about 30 1/s"
                         if unc[d]["status"] == "ok" else ""))
     for d in (0.01, 0.02, 0.04):
+        folder = out_dir / "delay" / f"gains30_D{d:g}"
         argv30 = ["delay", "run", "--delay", f"{d:g}", "--predictor", "none", "--alpha", "30",
-                  "--beta", "30", "--out", str(out_dir / "delay" / f"gains30_D{d:g}")]
-        r30 = run_command(argv30)
+                  "--beta", "30", "--out", str(folder)]
+        run30 = run_delay(DelayRunConfig(DelayConfig(d, "none", alpha=30.0, beta=30.0)))
+        run30.write(folder)
+        r30 = run30.to_json()
         rows.append(Row(f"no predictor, D = {d:g} s, gains alpha = beta = 30 1/s",
                         seed_unc[d], _status(r30), command_text(argv30),
                         "with stiffer gains the seed's pattern appears: the delay margin "
@@ -80,5 +88,5 @@ def run(out_dir, fast: bool) -> StepResult:
                                       "rollout_torques.png", "rollout_errors_D1.png",
                                       "prediction_error.png")]
     figures = [f for f in figures if (out_dir / f).exists()]
-    data = {k: v for k, v in res.items() if k != "files_under"}
+    data = dict(res)
     return StepResult(TITLE, rows, figures, data=data)

@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
-from armlab.reproduce import Row, StepResult, command_text, run_command
+from armlab.experiments.energy_nominal import NominalConfig, run_nominal
+from armlab.experiments.energy_optimize import OptimizeConfig, run_optimize
+from armlab.experiments.energy_sensitivity import SensitivityConfig, run_energy_sensitivity
+from armlab.experiments.energy_setup import EnergySetup
+from armlab.experiments.energy_time import TimeEnergyConfig, run_time_energy
+from armlab.models.options import ModelOptions
+from armlab.reproduce import Row, StepResult, command_text
 
 ORDER = 20
 TITLE = "Energy-optimal S-curve motions (Chapter 2, Sec. 2.3-2.6)"
@@ -30,16 +36,25 @@ WHY = {
 _walls: dict = {}
 
 
+def _setup(spring: bool) -> EnergySetup:
+    return EnergySetup(options=ModelOptions() if spring else ModelOptions(spring=None))
+
+
 def _opt_row(method: str, spring: bool, out_dir, fast: bool):
     folder = out_dir / "energy" / ("spring_on" if spring else "spring_off")
     argv = ["energy", "optimize", "--method", method, "--seed", "0", "--out", str(folder)]
+    settings = {}
     if method.startswith("ga"):
         argv += ["--workers", "2"]
+        settings["workers"] = 2
         if fast:
             argv += ["--generations", "100"]
+            settings["generations"] = 100
     if not spring:
         argv.append("--no-spring")
-    r = run_command(argv)
+    result = run_optimize(OptimizeConfig(method, _setup(spring), 0, **settings))
+    result.write(folder)
+    r = result.to_json()
     _walls[method, spring] = r["wall_s"]
     ours = (f"{r['energy_J']:.4f} J, {r['saving_pct']:.2f} %, {r['evaluations']} evaluations, "
             f"{r['wall_s']:.2f} s")
@@ -52,7 +67,7 @@ def run(out_dir, fast: bool) -> StepResult:
     rows, data = [], {}
     for spring in (True, False):
         argv = ["energy", "nominal"] + ([] if spring else ["--no-spring"])
-        r = run_command(argv)
+        r = run_nominal(NominalConfig(_setup(spring))).to_json()
         data[f"nominal_spring_{spring}"] = r
         rows.append(Row(f"nominal energy (2.20), spring {'on' if spring else 'off'}",
                         SEED["nominal"] if spring else "-",
@@ -76,9 +91,12 @@ def run(out_dir, fast: bool) -> StepResult:
                         "(the es and ga rows above; also armlab bench es --ga)",
                         "GA with the seed's settings and stall rule, "
                         "2 workers" + (", 100 generations (--fast)" if fast else "")))
-    argv = ["energy", "sensitivity", "--method", "sobol", "--samples", "256" if fast else "1024",
+    samples = 256 if fast else 1024
+    argv = ["energy", "sensitivity", "--method", "sobol", "--samples", str(samples),
             "--out", str(out_dir / "energy")]
-    s = run_command(argv)
+    sens = run_energy_sensitivity(SensitivityConfig("sobol", samples, 0))
+    sens.write(out_dir / "energy")
+    s = sens.to_json()
     rows.append(Row("global sensitivity (Figs. 2.5-2.6)", "B dominates C",
                     f"B dominates C: {s['B_dominates_C']} (every joint: "
                     f"{s['B_dominates_C_every_joint']})", command_text(argv),
@@ -86,7 +104,9 @@ def run(out_dir, fast: bool) -> StepResult:
                     "gives none"))
     data["sensitivity"] = {k: v for k, v in s.items() if k != "wall_s"}
     argv = ["energy", "time-energy", "--gamma", "5", "--out", str(out_dir / "energy")]
-    te = run_command(argv)
+    timed = run_time_energy(TimeEnergyConfig(5.0))
+    timed.write(out_dir / "energy")
+    te = timed.to_json()
     fit = te["models"]["fit"]
     rows.append(Row("time-energy, gamma = 5 (Table 2.9)",
                     "cost 76.81 -> 65.97, t_f 8 -> 4.9087 s, E 41.43 J",

@@ -9,21 +9,21 @@ TITLE = "Baxter model and workspace (Chapter 2, Sec. 2.1-2.2)"
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    from armlab.commands.model import verify_model
+    from armlab.experiments.model import VerifyConfig, verify_model
+    from armlab.experiments.workspace import WorkspaceConfig, run_workspace
     from armlab.io import atomic_savefig
-    from armlab.models.options import ModelOptions
-    from armlab.models.workspace import plot_workspace, sample_workspace, workspace_volumes
+    from armlab.models.workspace import plot_workspace
 
     samples = 50 if fast else 200
-    v = verify_model("right", ModelOptions(), samples=samples, seed=0)
-    v.pop("wall_s")  # the step's JSON holds results only; timing goes to the summary
-    worst = max(v["max_rel_err_drake_vs_lagrange"], v["max_rel_err_drake_vs_pinocchio"],
-                v["max_rel_err_lagrange_vs_pinocchio"])
+    verified = verify_model(VerifyConfig(samples=samples, seed=0))
+    v = dict(verified.record)  # results only; timing goes to the summary
+    worst = verified.worst_disagreement
     ws_samples = 200_000 if fast else 1_000_000
-    clouds = sample_workspace(ws_samples, seed=0)
-    vol = workspace_volumes(clouds, 0.05)
-    centres = vol.pop("common_voxel_centres")
-    atomic_savefig(plot_workspace(clouds, centres), out_dir / "workspace.png", dpi=110)
+    ws = run_workspace(WorkspaceConfig(ws_samples, 0, 0.05))
+    vol = {k: x for k, x in ws.record.items()
+           if k.startswith(("volume_", "voxels_", "resolution")) and "half" not in k}
+    atomic_savefig(plot_workspace(ws.clouds, ws.common_voxel_centres),
+                   out_dir / "workspace.png", dpi=110)
     kinds = {}
     for d in v["seed_table_discrepancies"]:
         kinds[d["kind"]] = kinds.get(d["kind"], 0) + 1

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from armlab.diagrams.balsi import run_case
+from armlab.diagrams.balsi_run import run_case
 from armlab.diagrams.balsi_cases import make_case
 from armlab.models.two_link import UPRIGHT
 

@@ -4,14 +4,12 @@ delay-free loop, robustness switches, determinism."""
 import numpy as np
 import pytest
 
-from armlab.diagrams.delay import (
-    JointMeasurementNoise,
-    delay_steps,
-    make_delay_diagram,
-    simulate_experiment,
-)
-from armlab.diagrams.delay_study import check_case, equivalence_gap, metrics, run_case
+from armlab.diagrams.delay import JointMeasurementNoise, make_delay_diagram
+from armlab.diagrams.delay_config import DelayConfig, delay_steps
+from armlab.diagrams.delay_run import metrics, simulate_delay
 from armlab.errors import ArmlabInputError
+from armlab.experiments.delay_run import DelayRunConfig, check_duration
+from armlab.experiments.delay_studies import equivalence_gap, run_case
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.perturb import scale_link_masses
 
@@ -24,43 +22,46 @@ def delay_free():
 
 @pytest.mark.parametrize("delay", [0.0, 0.01, 0.05])
 def test_applied_torque_is_the_command_exactly_n_periods_late(delay):
-    exp = make_delay_diagram(delay, "none")
-    run = simulate_experiment(exp, 0.4)
+    exp = make_delay_diagram(DelayConfig(delay, "none"))
+    run = simulate_delay(exp, 0.4)
     N = exp.config["delay_steps"]
     assert N == round(delay / 0.01)
     np.testing.assert_array_equal(run.applied[N:], run.commanded[:len(run.commanded) - N])
-    np.testing.assert_array_equal(run.applied[:N], np.tile(exp.holding_torque, (N, 1)))
+    np.testing.assert_array_equal(run.applied[:N],
+                                  np.tile(exp.handles["holding_torque"], (N, 1)))
     # the command of hold interval j is kappa of the state sampled at its start
-    law = exp.controller._law
+    law = exp["controller"].law
     for j in (3, 17, 30):
-        s = exp.path.sample(run.t[j])
+        s = exp.handles["path"].sample(run.t[j])
         x = run.x[j]
         np.testing.assert_allclose(law(x[:7], x[7:], s.q, s.v, s.a), run.commanded[j],
                                    rtol=0, atol=1e-12)
 
 
 def test_holding_input_keeps_the_arm_still_until_the_first_torque_arrives():
-    exp = make_delay_diagram(0.5, "rollout")
-    run = simulate_experiment(exp, 0.7)
+    exp = make_delay_diagram(DelayConfig(0.5, "rollout"))
+    run = simulate_delay(exp, 0.7)
+    q0 = exp.handles["q0"]
     before = run.t <= 0.5 + 1e-9
-    assert np.abs(run.x[before, :7] - exp.q0).max() < 1e-9
+    assert np.abs(run.x[before, :7] - q0).max() < 1e-9
     assert np.abs(run.x[before, 7:]).max() < 1e-9
-    assert np.abs(run.x[~before, :7] - exp.q0).max() > 1e-3  # and then it moves
+    assert np.abs(run.x[~before, :7] - q0).max() > 1e-3  # and then it moves
 
 
 def test_zero_input_history_drops_the_arm():
-    exp = make_delay_diagram(0.3, "rollout", initial_input="zero")
-    run = simulate_experiment(exp, 0.3)
+    exp = make_delay_diagram(DelayConfig(0.3, "rollout", initial_input="zero"))
+    run = simulate_delay(exp, 0.3)
     np.testing.assert_array_equal(run.applied[:30], 0.0)
-    assert np.abs(run.x[-1, :7] - exp.q0).max() > 0.05
+    assert np.abs(run.x[-1, :7] - exp.handles["q0"]).max() > 0.05
 
 
 def test_holding_torque_includes_spring_and_payload():
-    exp = make_delay_diagram(0.0, "none")
+    exp = make_delay_diagram(DelayConfig(0.0, "none"))
     dyn = ArmDynamics("right")
-    np.testing.assert_allclose(exp.holding_torque, dyn.gravity(exp.q0), rtol=0, atol=1e-9)
-    heavy = make_delay_diagram(0.0, "none", payload_kg=0.5)
-    assert np.abs(heavy.holding_torque - exp.holding_torque).max() > 1.0
+    hold = exp.handles["holding_torque"]
+    np.testing.assert_allclose(hold, dyn.gravity(exp.handles["q0"]), rtol=0, atol=1e-9)
+    heavy = make_delay_diagram(DelayConfig(0.0, "none", payload_kg=0.5))
+    assert np.abs(heavy.handles["holding_torque"] - hold).max() > 1.0
 
 
 def test_delay_free_loop_tracks(delay_free):
@@ -81,6 +82,10 @@ def test_uncompensated_delay_past_the_margin_diverges_early():
     assert result["status"] == "diverged"
     assert result["diverged_at_s"] < 4.0 and result["divergence_reason"]
     assert result["max_abs_error_rad"] is None
+    # the window [D + 3 s, end] was never reached, and the plant itself left its bounds
+    assert result["error_window_s"] is None and result["error_window_reached"] is False
+    assert result["plant_left_bounds_at_s"] is not None
+    assert result["plant_left_bounds_at_s"] <= result["diverged_at_s"] + 1e-9
     assert np.all(np.isfinite(run.x))
 
 
@@ -130,8 +135,8 @@ def test_compiled_and_reference_predictors_give_the_same_closed_loop(predictor, 
     the same run to the round-off of the ABA (observed: 1e-14 rad for the roll-out,
     2e-13 rad for the integral, whose recursion amplifies round-off; at D = 1 s over
     6 s, 6e-14 and 1e-10 rad)."""
-    runs = [simulate_experiment(make_delay_diagram(0.5, predictor, noise=noise,
-                                                   predictor_backend=b), 2.0)
+    runs = [simulate_delay(make_delay_diagram(DelayConfig(0.5, predictor, noise=noise,
+                                                          predictor_backend=b)), 2.0)
             for b in ("compiled", "python")]
     assert all(r.outcome.status == "ok" for r in runs)
     assert runs[0].x.shape == runs[1].x.shape
@@ -140,10 +145,10 @@ def test_compiled_and_reference_predictors_give_the_same_closed_loop(predictor, 
 
 
 def test_noise_is_seeded_and_sample_held():
-    a = make_delay_diagram(0.2, "rollout", noise=1e-3, seed=4)
-    b = make_delay_diagram(0.2, "rollout", noise=1e-3, seed=4)
-    c = make_delay_diagram(0.2, "rollout", noise=1e-3, seed=5)
-    ra, rb, rc = (simulate_experiment(e, 0.5) for e in (a, b, c))
+    a = make_delay_diagram(DelayConfig(0.2, "rollout", noise=1e-3, seed=4))
+    b = make_delay_diagram(DelayConfig(0.2, "rollout", noise=1e-3, seed=4))
+    c = make_delay_diagram(DelayConfig(0.2, "rollout", noise=1e-3, seed=5))
+    ra, rb, rc = (simulate_delay(e, 0.5) for e in (a, b, c))
     assert ra.x.tobytes() == rb.x.tobytes()
     assert ra.x.tobytes() != rc.x.tobytes()
     sensor = JointMeasurementNoise(7, 1e-3, 0.01, seed=4)
@@ -161,9 +166,10 @@ def test_model_error_scales_the_controllers_model_only():
     np.testing.assert_allclose(heavy.gravity_links(q), 1.1 * dyn.gravity_links(q), rtol=1e-12,
                                atol=1e-12)
     np.testing.assert_allclose(heavy.spring_term(q), dyn.spring_term(q), rtol=0)
-    exp = make_delay_diagram(0.0, "none", model_error=0.1)
-    assert exp.controller._law.dyn.total_mass() == pytest.approx(1.1 * dyn.total_mass())
-    np.testing.assert_allclose(exp.holding_torque, dyn.gravity(exp.q0), atol=1e-9)  # plant
+    exp = make_delay_diagram(DelayConfig(0.0, "none", model_error=0.1))
+    assert exp["controller"].law.dyn.total_mass() == pytest.approx(1.1 * dyn.total_mass())
+    np.testing.assert_allclose(exp.handles["holding_torque"], dyn.gravity(exp.handles["q0"]),
+                               atol=1e-9)  # the plant keeps the URDF's masses
 
 
 BAD = [
@@ -186,18 +192,36 @@ def test_bad_input(kwargs, named):
     delay = kwargs.pop("delay")
     predictor = kwargs.pop("predictor", "none")
     with pytest.raises(ArmlabInputError, match=named.replace(".", r"\.").replace("-", r"\-")):
-        make_delay_diagram(delay, predictor, **kwargs)
+        DelayConfig(delay, predictor, **kwargs)
 
 
 def test_delay_longer_than_the_path_is_rejected():
+    class Path6:
+        duration = 6.0
+
     with pytest.raises(ArmlabInputError, match="no computed torque"):
-        check_case(6.0, 8.0, 6.0)
+        check_duration(DelayRunConfig(DelayConfig(6.0), 8.0), Path6)
     with pytest.raises(ArmlabInputError, match="no computed torque"):
-        check_case(2.0, 2.0, 6.0)
+        check_duration(DelayRunConfig(DelayConfig(2.0), 2.0), Path6)
     assert delay_steps("delay", 0.3, 0.01) == 30
 
 
 def test_metrics_of_a_short_run_have_no_window():
-    result, run, _ = run_case(0.0, "none", duration=2.0)
+    result, run, built = run_case(0.0, "none", duration=2.0)
     assert result["max_abs_error_rad"] is None and result["status"] == "ok"
-    assert metrics(run, 0.0)["max_abs_error_whole_run_rad"] < 5e-3
+    assert result["error_window_reached"] is False
+    assert metrics(run, built)["max_abs_error_whole_run_rad"] < 5e-3
+
+
+def test_the_diagram_has_one_shape_named_systems_and_exported_ports():
+    built = make_delay_diagram(DelayConfig(0.2, "rollout", noise=1e-4))
+    assert {"plant", "controller", "predictor", "delay", "sensor", "desired",
+            "s1_spring"} <= set(built.systems)
+    for name, system in built.systems.items():
+        assert system.get_name() == name
+    assert built.port_names()["outputs"] == ["state", "commanded_torque", "applied_torque",
+                                             "predicted_state"]
+    assert set(built.loggers) == {"state", "commanded_torque", "applied_torque",
+                                  "prediction"}
+    with pytest.raises(KeyError, match="identifier"):
+        built["identifier"]

@@ -16,10 +16,9 @@ from armlab.optimization.extremum_seeking import (
     averaged_loop_limit,
     es_design_for,
     estimate_map_scales,
-    make_es_diagram,
-    run_es,
     washout_response,
 )
+from armlab.diagrams.extremum_seeking import make_es_diagram, run_es
 
 N7 = 7
 LO, HI = np.full(N7, 0.0), np.full(N7, 100.0)
@@ -108,13 +107,15 @@ def test_map_scales_are_exact_on_a_quadratic():
 
 
 def test_diagram_is_named_and_the_leaf_system_has_named_ports():
-    diagram, parts = make_es_diagram(design(), quadratic)
-    es = parts["es"]
-    assert isinstance(es, ExtremumSeeker) and es.get_name() == "extremum_seeker"
+    built = make_es_diagram(design(), quadratic)
+    es = built["es"]
+    assert isinstance(es, ExtremumSeeker) and es.get_name() == "es"
     assert {es.get_output_port(i).get_name() for i in range(es.num_output_ports())} == {
         "B", "B_hat", "running_mean"}
     assert es.get_input_port(0).get_name() == "cost"
-    assert diagram.GetSubsystemByName("cost") is parts["cost"]
+    assert built.diagram.GetSubsystemByName("cost") is built["cost"]
+    assert set(built.loggers) == {"B", "B_hat", "cost", "running_mean"}
+    assert built.port_names()["outputs"] == ["B_hat"]
 
 
 @pytest.mark.parametrize("scheme", ["averaged", "plain"])

@@ -1,7 +1,7 @@
-"""The studies behind ``armlab delay run`` / ``armlab delay study``.
+"""The numerical studies behind ``armlab delay study`` (Chapter 3).
 
-* :func:`run_case`: one closed-loop run with its figures of merit (the JSON keys of
-  ``armlab delay run``).
+* :func:`run_case`: one closed-loop run with its figures of merit (a shorthand for
+  :func:`armlab.experiments.delay_run.run_delay`).
 * :func:`prediction_error_study`: each predictor scheme, integration method and step
   replayed along a logged closed loop: P(t_k) against the plant's X(t_k + D).
 * :func:`equivalence_gap`: with a perfect model, the delayed loop for t >= D against
@@ -19,110 +19,35 @@ import time
 
 import numpy as np
 
-from armlab.diagrams.delay import (
+from armlab.diagrams.delay import make_delay_diagram
+from armlab.diagrams.delay_config import DEFAULT_PERIOD, DelayConfig
+from armlab.diagrams.delay_run import (
     DEFAULT_ACCURACY,
     DEFAULT_INTEGRATOR,
-    DEFAULT_PERIOD,
-    make_delay_diagram,
-    simulate_experiment,
+    SETTLE_S,
+    delay_watches,
+    prediction_error,
+    simulate_delay,
 )
-from armlab.errors import ArmlabInputError
-
-#: The error window of the issue: [D + SETTLE_S, end].
-SETTLE_S = 3.0
-
-
-def check_case(delay: float, duration: float, path_duration: float) -> None:
-    """Reject a delay that leaves nothing to track: the path is over before any torque
-    computed by the controller reaches the arm."""
-    if delay >= min(duration, path_duration):
-        raise ArmlabInputError(
-            f"delay {delay!r} s is not shorter than the run ({duration!r} s) and the path "
-            f"({path_duration!r} s): no computed torque would reach the arm while it moves")
-
-
-def metrics(run, delay: float, effort_limits=None) -> dict:
-    """Figures of merit of one run."""
-    q, qd = run.x[:, :7], run.q_des
-    err = qd - q
-    t = run.t
-    window = t >= delay + SETTLE_S - 1e-9
-    ok = run.outcome.status == "ok"
-    out = {
-        "status": run.outcome.status,
-        "diverged_at_s": None if ok else float(run.outcome.t_end),
-        "divergence_reason": run.outcome.reason,
-        "t_end_s": float(run.outcome.t_end),
-        "error_window_s": [delay + SETTLE_S, float(t[-1]) if t.size else None],
-        "max_abs_error_rad": None, "rms_error_rad": None,
-        "max_abs_error_per_joint_rad": None,
-        "max_abs_error_whole_run_rad": float(np.abs(err).max()) if err.size else None,
-        "peak_torque_Nm": (np.abs(run.applied).max(axis=0).tolist()
-                           if run.applied.size else None),
-        "peak_torque_time_s": (float(run.t_hold[np.abs(run.applied).max(axis=1).argmax()])
-                               if run.applied.size else None),
-        "first_torque_arrival_s": float(delay),
-        "wall_s": float(run.wall_s),
-    }
-    if ok and window.any():
-        e = err[window]
-        out["max_abs_error_rad"] = float(np.abs(e).max())
-        out["rms_error_rad"] = float(np.sqrt(np.mean(e ** 2)))
-        out["max_abs_error_per_joint_rad"] = np.abs(e).max(axis=0).tolist()
-    if effort_limits is not None and run.applied.size:
-        out["peak_over_effort_limit"] = bool(np.any(np.abs(run.applied).max(axis=0)
-                                                    > effort_limits))
-    if run.prediction.size and delay > 0:
-        out["max_prediction_error"] = prediction_error(run, delay)
-    return out
-
-
-def prediction_error(run, delay: float) -> dict | None:
-    """max |P(t_k) - X(t_k + D)| over the run (q in rad, qd in rad/s)."""
-    period = float(np.median(np.diff(run.t))) if run.t.size > 1 else DEFAULT_PERIOD
-    N = int(round(delay / period))
-    k = np.arange(run.prediction.shape[0])
-    k = k[k + N < run.x.shape[0]]
-    if not k.size:
-        return None
-    d = run.prediction[k] - run.x[k + N]
-    return {"q_rad": float(np.abs(d[:, :7]).max()), "v_rad_s": float(np.abs(d[:, 7:]).max())}
+from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
 
 def run_case(delay: float, predictor: str = "none", duration: float = 6.0, *,
              integrator: str = DEFAULT_INTEGRATOR, accuracy: float = DEFAULT_ACCURACY,
-             **kwargs):
-    """Build, run and score one case; returns (result dict, run, experiment)."""
-    from armlab.diagrams.pick_place_path import PickPlacePath
-
-    path = kwargs.pop("path", None) or PickPlacePath()
-    check_case(delay, duration, path.duration)
-    start = time.perf_counter()
-    exp = make_delay_diagram(delay, predictor, path=path, **kwargs)
-    run = simulate_experiment(exp, duration, integrator=integrator, accuracy=accuracy)
-    result = {"delay_s": float(delay), "predictor": predictor, "duration_s": float(duration)}
-    result.update(exp.config)
-    result.update(metrics(run, delay, effort_limits=_effort_limits(exp)))
-    result["build_and_run_wall_s"] = time.perf_counter() - start
-    result["plant_integrator"] = (integrator if exp.config["plant_time_step_s"] == 0
-                                  else "discrete")
-    result["plant_accuracy"] = accuracy
-    return result, run, exp
-
-
-def _effort_limits(exp):
-    plant = exp.plant
-    return np.array([plant.get_joint_actuator(i).effort_limit()
-                     for i in plant.GetJointActuatorIndices()])
+             path=None, **case):
+    """One case as (result dict, run, built diagram); ``case`` are DelayConfig fields."""
+    r = run_delay(DelayRunConfig(DelayConfig(delay, predictor, **case), duration, integrator,
+                                 accuracy), path)
+    return r.record, r.run, r.built
 
 
 # -- predictor accuracy ----------------------------------------------------------
 
-def prediction_error_study(run, exp, schemes, delay: float) -> list[dict]:
+def prediction_error_study(run, built, schemes, delay: float) -> list[dict]:
     """Replay predictors along a logged loop: P(t_k) vs the plant's X(t_k + D).
 
     Args:
-        run, exp: a logged run (``DelayRun``) and its experiment; the commanded torques
+        run, built: a logged run (``DelayRun``) and its diagram; the commanded torques
             of the log are the inputs, the logged states the truth (the plant is
             integrated far more accurately than any predictor step).
         schemes: iterable of (name, method, substeps) with name "rollout"/"integral".
@@ -134,10 +59,12 @@ def prediction_error_study(run, exp, schemes, delay: float) -> list[dict]:
     from armlab.controllers.predictor import make_predictor
     from armlab.models.dynamics import ArmDynamics
 
-    period = exp.config["period_s"]
+    period = built.config["period_s"]
     N = int(round(delay / period))
-    model = ArmDynamics("right", _model_options(exp))
-    u_init = np.asarray(exp.initial_input)
+    chain = built.handles["chain"]
+    model = ArmDynamics(built.handles["model"].arm, built.handles["model"].options)
+    n = chain.n
+    u_init = np.asarray(built.handles["initial_input"])
     tau = run.commanded
     K = min(tau.shape[0], run.x.shape[0] - N)
     rows = []
@@ -150,24 +77,13 @@ def prediction_error_study(run, exp, schemes, delay: float) -> list[dict]:
             u_last = u_init if k == 0 else tau[k - 1]
             p = pred.step(s, run.x[k], u_last)
             d = p - run.x[k + N]
-            err_q = max(err_q, float(np.abs(d[:7]).max()))
-            err_v = max(err_v, float(np.abs(d[7:]).max()))
+            err_q = max(err_q, float(np.abs(d[:n]).max()))
+            err_v = max(err_v, float(np.abs(d[n:]).max()))
         wall = time.perf_counter() - start
         rows.append({"predictor": name, "method": method, "substeps": substeps,
                      "max_error_q_rad": err_q, "max_error_v_rad_s": err_v,
                      "step_ms": 1e3 * wall / max(K, 1), "steps": K})
     return rows
-
-
-def _model_options(exp):
-    """The model options the experiment was built with."""
-    from armlab.models.options import ModelOptions
-    from armlab.models.spring import S1SpringParams
-
-    d = exp.config["model_options"]
-    return ModelOptions(hand=d["hand"], damping=d["damping"],
-                        spring=None if d["spring"] is None else S1SpringParams(**d["spring"]),
-                        gravity=d["gravity_m_s2"], urdf=d["urdf"])
 
 
 # -- the delayed loop with perfect prediction vs the delay-free loop ------------
@@ -182,13 +98,12 @@ def equivalence_gap(delay: float, predictor: str, method: str, substeps: int,
     """
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
-    from armlab.diagrams.delay import delay_watches
     from armlab.diagrams.simulate import run_simulation
 
-    exp = make_delay_diagram(delay, predictor, predictor_method=method,
-                             predictor_substeps=substeps)
-    run = simulate_experiment(exp, duration, integrator=integrator, accuracy=accuracy)
-    free = make_delay_diagram(0.0, "none")
+    built = make_delay_diagram(DelayConfig(delay, predictor, predictor_method=method,
+                                           predictor_substeps=substeps))
+    run = simulate_delay(built, duration, integrator=integrator, accuracy=accuracy)
+    free = make_delay_diagram(DelayConfig(0.0, "none"))
     ctx = free.initial_context()
     k0 = int(np.argmin(np.abs(run.t - delay)))
     ctx.SetTime(float(run.t[k0]))
@@ -199,11 +114,11 @@ def equivalence_gap(delay: float, predictor: str, method: str, substeps: int,
     sim.get_mutable_integrator().set_target_accuracy(accuracy)
     outcome, sim = run_simulation(free.diagram, duration - run.t[k0], delay_watches(free),
                                   simulator=sim)
-    log = free.loggers["state"].FindLog(sim.get_context())
+    log = free.log("state", sim.get_context())
     tf, xf = log.sample_times(), log.data().T
     m = min(len(tf), len(run.t) - k0)
     gap = np.abs(run.x[k0:k0 + m] - xf[:m])
-    perr = prediction_error(run, delay)
+    perr = prediction_error(run, delay, DEFAULT_PERIOD)
     return {"predictor": predictor, "method": method, "substeps": substeps,
             "delay_s": delay, "status_delayed": run.outcome.status,
             "status_free": outcome.status,
@@ -218,9 +133,9 @@ def integration_study(delay: float, predictor: str, cases, duration: float = 6.0
     ref = None
     rows = []
     for integrator, accuracy, max_step, time_step in cases:
-        exp = make_delay_diagram(delay, predictor, plant_time_step=time_step)
-        run = simulate_experiment(exp, duration, integrator=integrator or DEFAULT_INTEGRATOR,
-                                  accuracy=accuracy or DEFAULT_ACCURACY, max_step=max_step)
+        built = make_delay_diagram(DelayConfig(delay, predictor, plant_time_step=time_step))
+        run = simulate_delay(built, duration, integrator=integrator or DEFAULT_INTEGRATOR,
+                             accuracy=accuracy or DEFAULT_ACCURACY, max_step=max_step)
         if ref is None:
             ref = run
         m = min(len(run.t), len(ref.t))

@@ -1,0 +1,142 @@
+"""Running the Chapter 4 diagrams (:mod:`armlab.diagrams.balsi`) and summarizing a run:
+trigger times, switches, estimates, errors, settling (the keys of ``armlab balsi run``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from armlab.diagrams.balsi import (
+    balsi_watches,
+    check_identifier,
+    make_balsi_diagram,
+    make_simulator,
+)
+from armlab.diagrams.balsi_cases import SEED_FIRST_TRIGGER_S, BalsiCase
+from armlab.diagrams.simulate import run_simulation
+
+#: A switch of the estimate: an event that moves it by more than this (infinity norm,
+#: relative to 1 + |theta_hat|). Integration error alone moves it by ~1e-7 (tests).
+SWITCH_RTOL = 1e-4
+#: Settled: |E| (rad, rad/s) stays below this from the settle time on.
+SETTLE_TOL = 1e-2
+
+
+@dataclass
+class BalsiRun:
+    """One simulation: ``summary`` (JSON-ready) and the logged trajectories."""
+
+    summary: dict
+    t: np.ndarray
+    state: np.ndarray
+    desired: np.ndarray
+    torque: np.ndarray
+    theta_hat: np.ndarray
+    V: np.ndarray
+    events: tuple
+
+
+def run_case(case: BalsiCase, identifier: str = "balsi", duration: float | None = None) -> BalsiRun:
+    """Simulate ``case`` with ``identifier`` for ``duration`` s (default ``case.duration``)."""
+    check_identifier(identifier)
+    duration = case.duration if duration is None else duration
+    start = time.perf_counter()
+    built = make_balsi_diagram(case, identifier)
+    simulator = make_simulator(built, case)
+    build_s = time.perf_counter() - start
+    outcome, simulator = run_simulation(built.diagram, duration, balsi_watches(built),
+                                        simulator=simulator)
+    root = simulator.get_context()
+    logs = {k: built.log(k, root) for k in built.loggers}
+    t = logs["state"].sample_times()
+    state = logs["state"].data().T
+    desired = logs["desired"].data().T
+    torque = logs["torque"].data().T
+    theta_hat = logs["theta_hat"].data().T
+    E = state - desired[:, :4]
+    P_V = case.P_V
+    V = np.einsum("ti,ij,tj->t", E, P_V, E)
+    events = ()
+    ident = built.systems.get("identifier")
+    if ident is not None:
+        events = ident.events(ident.GetMyContextFromRoot(root))
+    theta_final = np.asarray(built.diagram.GetOutputPort("theta_hat").Eval(root), float)
+    summary = summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final,
+                        built.handles["theta_true"], events)
+    summary["build_s"] = build_s
+    return BalsiRun(summary, t, state, desired, torque, theta_hat, V, events)
+
+
+def count_switches(events, rtol: float = SWITCH_RTOL) -> int:
+    """Events at which the estimate moved by more than ``rtol (1 + |theta|)`` (inf-norm)."""
+    n = 0
+    for ev in events:
+        before, after = np.asarray(ev.theta_before), np.asarray(ev.theta_after)
+        if np.max(np.abs(after - before)) > rtol * (1.0 + np.max(np.abs(before))):
+            n += 1
+    return n
+
+
+def settle_time(t, err_norm, tol: float = SETTLE_TOL):
+    """First time from which ``err_norm`` stays below ``tol`` to the end, or None."""
+    above = np.flatnonzero(err_norm >= tol)
+    if above.size == 0:
+        return float(t[0])
+    if above[-1] == len(t) - 1:
+        return None
+    return float(t[above[-1] + 1])
+
+
+def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, theta_true,
+              events) -> dict:
+    err = np.linalg.norm(E, axis=1)
+    e1 = np.linalg.norm(E[:, :2], axis=1)
+    e2 = np.linalg.norm(E[:, 2:], axis=1)
+    marks = [s for s in (1.0, 2.0, 5.0, 10.0, 15.0, 20.0) if t.size and s <= t[-1] + 1e-9]
+    at = {f"{s:g}": float(np.interp(s, t, err)) for s in marks}
+    summary = {
+        "case": case.name,
+        "identifier": identifier,
+        "status": outcome.status,
+        "t_end_s": float(outcome.t_end),
+        "divergence_reason": outcome.reason,
+        "wall_s": float(outcome.wall_s),
+        "realtime_factor": float(outcome.t_end / outcome.wall_s) if outcome.wall_s > 0 else None,
+        "p": int(theta_true.size),
+        "theta_true": theta_true.tolist(),
+        "theta_hat_0": list(case.theta0),
+        "theta_hat_final": theta_final.tolist(),
+        "theta_error_final": float(np.max(np.abs(theta_final - theta_true))),
+        "trigger_times_s": [ev.time for ev in events],
+        "trigger_reasons": [ev.reason for ev in events],
+        "update_laws": [ev.law for ev in events],
+        "update_ms": [ev.update_ms for ev in events],
+        "switches": count_switches(events) if identifier == "balsi" else None,
+        "switch_rtol": SWITCH_RTOL,
+        "final_error_norm": float(err[-1]) if err.size else None,
+        "final_position_error_norm": float(e1[-1]) if e1.size else None,
+        "final_rate_error_norm": float(e2[-1]) if e2.size else None,
+        "error_norm_at_s": at,
+        "max_error_norm": float(err.max()) if err.size else None,
+        "settle_time_s": settle_time(t, err) if outcome.status == "ok" else None,
+        "settle_tol": SETTLE_TOL,
+        "torque_peak_nm": np.max(np.abs(torque), axis=0).tolist() if torque.size else None,
+        "seed_first_trigger_s": SEED_FIRST_TRIGGER_S[case.name],
+        "samples": int(t.size),
+    }
+    return summary
+
+
+if __name__ == "__main__":  # python -m armlab.diagrams.balsi_run [regulation|tracking] [ident]
+    import json
+    import sys
+
+    from armlab.diagrams.balsi_cases import make_case
+
+    args = sys.argv[1:]
+    result = run_case(make_case(args[0] if args else "regulation"),
+                      args[1] if len(args) > 1 else "balsi")
+    print(json.dumps(result.summary, indent=2, sort_keys=True))

@@ -1,0 +1,213 @@
+"""Running the delayed loop of :mod:`armlab.diagrams.delay` and scoring a run.
+
+* :func:`delay_watches`: the divergence bounds (the shared mechanism of
+  :mod:`armlab.diagrams.simulate`);
+* :func:`simulate_delay`: one run, its logs re-timed (:class:`DelayRun`);
+* :func:`metrics`: its figures of merit (the JSON keys of ``armlab delay run``).
+
+Drake publishes a periodic log at t_k before the discrete updates of t_k, so a held
+signal (a torque) logged at t_k is the value held over [t_{k-1}, t_k); :func:`collect`
+re-times those to the start of their hold interval. The prediction is computed, not
+held: its sample at t_k is P(t_k).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.simulate import Watch, run_simulation, watch_port
+
+#: Error-controlled integration of the continuous plant (see README: chosen by the
+#: accuracy/speed study in ``armlab delay study``).
+DEFAULT_INTEGRATOR = "runge_kutta5"
+DEFAULT_ACCURACY = 1e-6
+#: Drake schemes without an error estimate (fixed step = ``max_step``).
+FIXED_STEP_INTEGRATORS = ("runge_kutta2", "explicit_euler", "semi_explicit_euler")
+#: Divergence bounds (the watches of :func:`delay_watches`).
+ERROR_BOUND_RAD = 1.0
+JOINT_RANGE_MARGIN_RAD = 0.5
+VELOCITY_BOUND_RAD_S = 20.0
+#: The error window of the issue: [D + SETTLE_S, end].
+SETTLE_S = 3.0
+
+
+def _plant_checks(built: BuiltDiagram, error_bound: float):
+    """(name, f(t, x) -> array, bound) of the plant's own bounds."""
+    plant, path = built.plant, built.handles["path"]
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    n = built.handles["q0"].size
+
+    def outside(t, x):
+        q = x[:n]
+        return np.maximum(np.maximum(lower - q, q - upper), 0.0)
+
+    return [("joint excursion beyond its range (rad)", outside, JOINT_RANGE_MARGIN_RAD),
+            ("joint speed (rad/s)", lambda t, x: x[n:], VELOCITY_BOUND_RAD_S),
+            ("tracking error (rad)", lambda t, x: path.q(t) - x[:n], error_bound)]
+
+
+def delay_watches(built: BuiltDiagram, error_bound: float = ERROR_BOUND_RAD):
+    """Stop a run once divergence is certain.
+
+    * the plant state or the commanded torque is not finite;
+    * a joint is more than :data:`JOINT_RANGE_MARGIN_RAD` outside its range (the real
+      arm would be on its hard stops: the model has none);
+    * a joint speed exceeds :data:`VELOCITY_BOUND_RAD_S` (5x Baxter's fastest joint);
+    * |q_des - q| exceeds ``error_bound`` on any joint (default 1 rad: no run that
+      recovers comes near it; the largest error of a stable run in the study is the
+      one the arm builds up while it waits for the first torque, about 0.25 rad at
+      D = 1 s).
+    """
+    plant = built.plant
+    port = plant.get_state_output_port()
+    cache = {"t": None}
+
+    def state(root):
+        # the monitor asks every watch at the end of each step: read the state once
+        t = root.get_time()
+        if cache["t"] != t:
+            cache["x"] = port.Eval(plant.GetMyContextFromRoot(root))
+            cache["t"] = t
+        return cache["x"]
+
+    controller = built["controller"]
+    watches = [Watch("plant state", state),
+               watch_port("commanded torque", controller,
+                          controller.GetOutputPort("commanded_torque"))]
+    for name, f, bound in _plant_checks(built, error_bound):
+        watches.append(Watch(name, lambda root, f=f: f(root.get_time(), state(root)), bound))
+    return watches
+
+
+@dataclass
+class DelayRun:
+    """Logs of one run, re-timed; ``outcome`` from run_simulation."""
+
+    outcome: object
+    t: np.ndarray            # state sample times t_k
+    x: np.ndarray            # (K, 2n) plant state at t_k
+    q_des: np.ndarray        # (K, n) desired path at t_k
+    t_hold: np.ndarray       # start of each hold interval of the torques below
+    commanded: np.ndarray    # tau_j computed at t_hold[j]
+    applied: np.ndarray      # torque applied on [t_hold[j], t_hold[j] + Ts)
+    prediction: np.ndarray   # state the law acted on at t_hold[j] (P or X)
+    wall_s: float
+
+
+def collect(built: BuiltDiagram, simulator) -> tuple:
+    """(t, x, t_hold, commanded, applied, prediction) from the loggers (module doc)."""
+    ctx = simulator.get_context()
+    logs = {k: built.log(k, ctx) for k in built.loggers}
+    t = logs["state"].sample_times()
+    x = logs["state"].data().T
+    period = built.config["period_s"]
+    # held signals: the sample logged at t_k is the value held on [t_{k-1}, t_k)
+    tl = logs["commanded_torque"].sample_times()
+    keep = tl > 0.5 * period
+    t_hold = tl[keep] - period
+    pred = logs["prediction"].data().T[:t_hold.size]
+    return (t, x, t_hold, logs["commanded_torque"].data().T[keep],
+            logs["applied_torque"].data().T[keep], pred)
+
+
+def simulate_delay(built: BuiltDiagram, duration: float, *,
+                   integrator: str = DEFAULT_INTEGRATOR, accuracy: float = DEFAULT_ACCURACY,
+                   max_step: float | None = None, watches=None, context=None) -> DelayRun:
+    """Run ``built`` for ``duration`` s through the shared divergence mechanism.
+
+    A continuous plant is integrated by ``integrator`` (a Drake scheme name) with at
+    most ``max_step`` (default Ts) per step and, when the scheme estimates its error,
+    the target ``accuracy``; a discrete plant steps at its own time step.
+    """
+    from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+
+    context = context or built.initial_context()
+    simulator = Simulator(built.diagram, context)
+    if built.config["plant_time_step_s"] == 0.0:
+        ResetIntegratorFromFlags(simulator, integrator, max_step or built.config["period_s"])
+        if integrator not in FIXED_STEP_INTEGRATORS:
+            simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    watches = delay_watches(built) if watches is None else watches
+    outcome, simulator = run_simulation(built.diagram, duration, watches, simulator=simulator)
+    t, x, t_hold, cmd, app, pred = collect(built, simulator)
+    n = built.handles["q0"].size
+    q_des = built.handles["path"].sample_many(t)[0] if t.size else np.zeros((0, n))
+    return DelayRun(outcome, t, x, q_des, t_hold, cmd, app, pred, outcome.wall_s)
+
+
+def prediction_error(run: DelayRun, delay: float, period: float) -> dict | None:
+    """max |P(t_k) - X(t_k + D)| over the run (q in rad, qd in rad/s)."""
+    N = int(round(delay / period))
+    n = run.q_des.shape[1]
+    k = np.arange(run.prediction.shape[0])
+    k = k[k + N < run.x.shape[0]]
+    if not k.size:
+        return None
+    d = run.prediction[k] - run.x[k + N]
+    return {"q_rad": float(np.abs(d[:, :n]).max()), "v_rad_s": float(np.abs(d[:, n:]).max())}
+
+
+def plant_left_bounds_at(built: BuiltDiagram, run: DelayRun,
+                         error_bound: float = ERROR_BOUND_RAD) -> float | None:
+    """When the logged plant state first left one of its bounds (not the controller's
+    torque), or None if it never did."""
+    if not run.t.size:
+        return None
+    for k, (t, x) in enumerate(zip(run.t, run.x)):
+        if not np.all(np.isfinite(x)):
+            return float(t)
+        for _, f, bound in _plant_checks(built, error_bound):
+            if float(np.abs(f(t, x)).max()) > bound:
+                return float(t)
+    return None
+
+
+def metrics(run: DelayRun, built: BuiltDiagram) -> dict:
+    """Figures of merit of one run.
+
+    The error window is [D + :data:`SETTLE_S`, end]; a run that diverged before it
+    reports ``error_window_reached = False`` and no windowed errors.
+    """
+    delay = built.config["delay_s"]
+    n = run.q_des.shape[1]
+    q, qd = run.x[:, :n], run.q_des
+    err = qd - q
+    t = run.t
+    start = delay + SETTLE_S
+    window = t >= start - 1e-9
+    ok = run.outcome.status == "ok"
+    reached = bool(ok and window.any())
+    plant = built.plant
+    effort = np.array([plant.get_joint_actuator(i).effort_limit()
+                       for i in plant.GetJointActuatorIndices()])
+    out = {
+        "status": run.outcome.status,
+        "diverged_at_s": None if ok else float(run.outcome.t_end),
+        "divergence_reason": run.outcome.reason,
+        "plant_left_bounds_at_s": None if ok else plant_left_bounds_at(built, run),
+        "t_end_s": float(run.outcome.t_end),
+        "error_window_s": [start, float(t[-1])] if reached else None,
+        "error_window_reached": reached,
+        "max_abs_error_rad": None, "rms_error_rad": None,
+        "max_abs_error_per_joint_rad": None,
+        "max_abs_error_whole_run_rad": float(np.abs(err).max()) if err.size else None,
+        "peak_torque_Nm": (np.abs(run.applied).max(axis=0).tolist()
+                           if run.applied.size else None),
+        "peak_torque_time_s": (float(run.t_hold[np.abs(run.applied).max(axis=1).argmax()])
+                               if run.applied.size else None),
+        "first_torque_arrival_s": float(delay),
+        "wall_s": float(run.wall_s),
+    }
+    if reached:
+        e = err[window]
+        out["max_abs_error_rad"] = float(np.abs(e).max())
+        out["rms_error_rad"] = float(np.sqrt(np.mean(e ** 2)))
+        out["max_abs_error_per_joint_rad"] = np.abs(e).max(axis=0).tolist()
+    if run.applied.size:
+        out["peak_over_effort_limit"] = bool(np.any(np.abs(run.applied).max(axis=0) > effort))
+    if run.prediction.size and delay > 0:
+        out["max_prediction_error"] = prediction_error(run, delay, built.config["period_s"])
+    return out

@@ -1,0 +1,146 @@
+"""Chapter 4: BaLSI adaptive control of the two-link arm and its baselines (no
+identifier, Slotine-Li), for the seed's regulation (Sec. 4.3) and tracking (Sec. 4.4)
+cases."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from armlab.diagrams.balsi import IDENTIFIERS, check_identifier
+from armlab.diagrams.balsi_cases import BalsiCase, lumped_from_seed, make_case
+from armlab.diagrams.balsi_run import BalsiRun, run_case
+from armlab.errors import ArmlabInputError
+from armlab.io import atomic_save_npz, write_result_json
+from armlab.validation import as_vector
+
+
+@dataclass(frozen=True)
+class BalsiConfig:
+    """Attributes:
+        case: ``"regulation"`` or ``"tracking"``.
+        identifiers: which of ``"balsi"``, ``"none"``, ``"slotine-li"`` to run.
+        duration: simulated seconds (default 20).
+        period: T of (4.8), the longest time between events, s (default 5).
+        V, a: the Lyapunov function and the decay rate of (4.8)-(4.9): two weights
+            (of |e1|^2, |e2|^2) or the 16 entries of P in E^T P E.
+        theta0: initial estimate [a1, a2, a3, a4] (default: the seed's, mapped).
+        theta0_seed: initial estimate in the seed's coordinates (4.50), instead.
+        lower, upper: the box Theta.
+        law: ``"auto"`` ((4.20) when feasible, else (4.22)), ``"relaxed"`` or
+            ``"exact"``.
+        gamma: weight of (4.22).
+        alpha, beta: backstepping gains.
+    """
+
+    case: str = "regulation"
+    identifiers: tuple = ("balsi",)
+    duration: float | None = None
+    period: float | None = None
+    V: tuple | None = None
+    a: tuple | None = None
+    theta0: tuple | None = None
+    theta0_seed: tuple | None = None
+    lower: tuple | None = None
+    upper: tuple | None = None
+    law: str | None = None
+    gamma: float | None = None
+    alpha: float | None = None
+    beta: float | None = None
+
+    def __post_init__(self):
+        for ident in self.identifiers:
+            check_identifier(ident)
+        if not self.identifiers:
+            raise ArmlabInputError("no identifier selected")
+        self.balsi_case()  # every check of the case now
+
+    def balsi_case(self) -> BalsiCase:
+        theta0 = self.theta0
+        if self.theta0_seed is not None:
+            if theta0 is not None:
+                raise ArmlabInputError("give --theta0 or --theta0-seed, not both")
+            theta0 = lumped_from_seed(as_vector("--theta0-seed", self.theta0_seed, 4))
+        if theta0 is not None:
+            as_vector("theta0", theta0, 4)
+
+        def tup(v):
+            return None if v is None else tuple(float(x) for x in v)
+
+        return make_case(self.case, duration=self.duration, period=self.period, V=tup(self.V),
+                         a=tup(self.a), theta0=tup(theta0), lower=tup(self.lower),
+                         upper=tup(self.upper), law=self.law, gamma=self.gamma,
+                         alpha=self.alpha, beta=self.beta)
+
+
+def _finite(obj):
+    """NaN/inf to None so the JSON is strict."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    return obj
+
+
+@dataclass
+class BalsiResult:
+    """One run per identifier (:class:`~armlab.diagrams.balsi_run.BalsiRun`: summary,
+    trajectories, events) of one case."""
+
+    case: BalsiCase
+    runs: dict
+
+    def summary(self, identifier: str) -> dict:
+        """The JSON summary of one identifier's run (events listed)."""
+        run = self.runs[identifier]
+        s = dict(run.summary)
+        s["events"] = [ev.as_dict() for ev in run.events]
+        s["settings"] = self.case.describe()
+        return _finite(s)
+
+    def to_json(self) -> dict:
+        """One run: its summary without the event list; several: ``runs`` by name."""
+        if len(self.runs) == 1:
+            s = self.summary(next(iter(self.runs)))
+            s.pop("events")
+            return s
+        return {"case": self.case.name, "identifier": "all",
+                "runs": {k: {kk: vv for kk, vv in self.summary(k).items() if kk != "events"}
+                         for k in self.runs}}
+
+    def write(self, out: str | Path, figures: bool = True) -> list[str]:
+        """Per run ``balsi_<case>_<identifier>.json`` and ``.npz`` (and figures); with
+        several runs, the comparison figures."""
+        from armlab.diagrams.balsi_figures import comparison_figures, run_figures
+
+        out = Path(out)
+        written = []
+        for ident, run in self.runs.items():
+            stem = f"balsi_{self.case.name}_{ident}"
+            files = [p.name for p in run_figures(run, out, stem)] if figures else []
+            s = self.summary(ident)
+            s["files"] = files + [f"{stem}.npz", f"{stem}.json"]
+            run.summary["files"] = s["files"]
+            atomic_save_npz(out / f"{stem}.npz", t=run.t, state=run.state, desired=run.desired,
+                            torque=run.torque, theta_hat=run.theta_hat, V=run.V)
+            write_result_json(out / f"{stem}.json", s)
+            written += s["files"]
+        if figures:
+            label = "all" if len(self.runs) > 1 else next(iter(self.runs))
+            written += [p.name for p in comparison_figures(self.runs, out,
+                                                           f"balsi_{self.case.name}_{label}")]
+        return written
+
+
+def run_balsi(config: BalsiConfig = BalsiConfig()) -> BalsiResult:
+    """Simulate the case once per identifier."""
+    case = config.balsi_case()
+    runs: dict[str, BalsiRun] = {ident: run_case(case, ident) for ident in config.identifiers}
+    return BalsiResult(case, runs)
+
+
+__all__ = ["BalsiConfig", "BalsiResult", "IDENTIFIERS", "run_balsi"]

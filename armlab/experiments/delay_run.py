@@ -1,0 +1,126 @@
+"""One delayed closed loop of Chapter 3: build, simulate, score, and (optionally)
+write its figures and logs."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.delay import make_delay_diagram
+from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_run import (
+    DEFAULT_ACCURACY,
+    DEFAULT_INTEGRATOR,
+    DelayRun,
+    metrics,
+    simulate_delay,
+)
+from armlab.diagrams.pick_place_path import default_path
+from armlab.errors import ArmlabInputError
+from armlab.io import atomic_save_npz, write_result_json
+from armlab.models.dynamics import ArmDynamics
+from armlab.validation import positive_float
+
+
+@dataclass(frozen=True)
+class DelayRunConfig:
+    """Attributes:
+        case: the loop (:class:`~armlab.diagrams.delay_config.DelayConfig`).
+        duration: simulated seconds (default 6, the path's length).
+        integrator, accuracy: the continuous plant's Drake integrator and its target
+            accuracy.
+    """
+
+    case: DelayConfig
+    duration: float = 6.0
+    integrator: str = DEFAULT_INTEGRATOR
+    accuracy: float = DEFAULT_ACCURACY
+
+    def __post_init__(self):
+        positive_float("duration", self.duration)
+
+
+@dataclass
+class DelayResult:
+    """A run's figures of merit (``record``: status, errors, torques, ...), its logs
+    (``run``) and the diagram it ran (``built``)."""
+
+    record: dict
+    run: DelayRun
+    built: BuiltDiagram
+
+    @property
+    def status(self) -> str:
+        return self.record["status"]
+
+    @property
+    def max_abs_error_rad(self) -> float | None:
+        """max |q_des - q| over [D + 3 s, end] (None if the run diverged)."""
+        return self.record["max_abs_error_rad"]
+
+    def to_json(self) -> dict:
+        return dict(self.record)
+
+    def write(self, out: str | Path, stem: str = "run") -> list[str]:
+        """Figures (joint paths, torques, errors, prediction error), ``<stem>.npz`` and
+        ``<stem>.json`` (timings apart)."""
+        from armlab.diagrams import delay_figures as figs
+
+        out = Path(out)
+        r, run = self.record, self.run
+        label = f"D = {r['delay_s']:g} s, predictor {r['predictor']}"
+        files = [
+            figs.joint_paths([(label, run)], out / "joint_paths.png", f"Joint paths, {label}"),
+            figs.torques([(label, run)], out / "torques.png", f"Applied torques, {label}"),
+            figs.tracking_errors(run, out / "tracking_errors.png", f"Tracking errors, {label}"),
+        ]
+        if r["predictor"] != "none":
+            files.append(figs.prediction_errors([(label, run, r["delay_s"])],
+                                                out / "prediction_error.png",
+                                                f"Prediction error, {label}"))
+        atomic_save_npz(out / f"{stem}.npz", t=run.t, x=run.x, q_des=run.q_des,
+                        t_hold=run.t_hold, commanded_torque=run.commanded,
+                        applied_torque=run.applied, prediction=run.prediction)
+        names = [Path(f).name for f in files] + [f"{stem}.npz", f"{stem}.json"]
+        self.record["files"] = names
+        write_result_json(out / f"{stem}.json", self.record)
+        return names
+
+
+def check_duration(config: DelayRunConfig, path) -> None:
+    """Reject a delay that leaves nothing to track: the path is over before any torque
+    computed by the controller reaches the arm."""
+    delay = config.case.delay
+    if delay >= min(config.duration, path.duration):
+        raise ArmlabInputError(
+            f"delay {delay!r} s is not shorter than the run ({config.duration!r} s) and the "
+            f"path ({path.duration!r} s): no computed torque would reach the arm while it "
+            "moves")
+
+
+def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
+    """Build, simulate and score one case (the JSON of ``armlab delay run``).
+
+    Args:
+        config: the case and how to simulate it.
+        path: the desired path (default: the arm's, see
+            :func:`armlab.diagrams.pick_place_path.default_path`).
+    """
+    start = time.perf_counter()
+    if path is None:
+        path = default_path(ArmDynamics(config.case.arm, config.case.options))
+    check_duration(config, path)
+    built = make_delay_diagram(config.case, path)
+    run = simulate_delay(built, config.duration, integrator=config.integrator,
+                         accuracy=config.accuracy)
+    record = {"delay_s": float(config.case.delay), "predictor": config.case.predictor,
+              "duration_s": float(config.duration)}
+    record.update(built.config)
+    record.update(metrics(run, built))
+    record["build_and_run_wall_s"] = time.perf_counter() - start
+    record["plant_integrator"] = (config.integrator if built.config["plant_time_step_s"] == 0
+                                  else "discrete")
+    record["plant_accuracy"] = config.accuracy
+    return DelayResult(record, run, built)

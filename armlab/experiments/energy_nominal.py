@@ -1,0 +1,66 @@
+"""The energy (2.13)/(2.20) of one S-curve motion (2.9): per joint, peaks, limits."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from armlab.io import atomic_savefig, atomic_write_json
+from armlab.experiments.energy_setup import EnergySetup
+from armlab.optimization.energy import EnergyReport
+from armlab.optimization.trajectory import check_B
+
+#: The seed's nominal energy (Sec. 2.5), printed beside ours.
+SEED_NOMINAL_J = 45.34
+
+
+@dataclass(frozen=True)
+class NominalConfig:
+    """Attributes:
+        setup: arm, model and samples.
+        B: rates B_i (default: Table 2.6's); must lie within (2.15)-(2.16).
+    """
+
+    setup: EnergySetup = field(default_factory=EnergySetup)
+    B: tuple | None = None
+
+
+@dataclass
+class NominalResult:
+    """The motion's energy and its breakdown (the JSON record) with the sampled
+    torques (:class:`armlab.optimization.energy.EnergyReport`)."""
+
+    energy_J: float
+    report: EnergyReport
+    record: dict
+
+    def to_json(self) -> dict:
+        return dict(self.record)
+
+    def write(self, out: str | Path) -> dict:
+        """``nominal.json`` and ``torques.png``."""
+        from armlab.optimization.figures import plot_torques
+
+        out = Path(out)
+        atomic_savefig(plot_torques({"nominal": self.report}), out / "torques.png", dpi=110)
+        atomic_write_json(out / "nominal.json", self.record)
+        self.record["files"] = {"json": "nominal.json", "torques": "torques.png"}
+        return self.record["files"]
+
+
+def run_nominal(config: NominalConfig = NominalConfig()) -> NominalResult:
+    """E(B) with its per-joint split, damping energy, peaks and limit violations."""
+    B = None if config.B is None else check_B(config.B, "--B")
+    cost = config.setup.cost()
+    rep = cost.report(B)
+    o = cost.options
+    record = rep.as_dict()
+    record.update({
+        "B": (cost.trajectory.B if B is None else np.asarray(B, dtype=float)).tolist(),
+        "spring": o.spring is not None, "hand": o.hand, "damping": o.damping,
+        "gravity_mps2": o.gravity, "dt_s": cost.dt, "N": cost.N, "t_f_s": cost.N * cost.dt,
+        "arm": cost.arm, "seed_energy_J": SEED_NOMINAL_J,
+    })
+    return NominalResult(rep.energy_J, rep, record)

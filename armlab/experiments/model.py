@@ -1,0 +1,222 @@
+"""Experiments on the model itself: its description, the three-way verification
+(Sec. 2.2.1) and its terms M, C, G of (2.5) at one state.
+
+Each takes a frozen config and returns a result with ``to_json()``; nothing here
+parses arguments or prints. ``armlab model [verify|terms]`` is a thin shell over it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from armlab.io import write_result_json
+from armlab.models.dynamics import ArmDynamics
+from armlab.models.options import ModelOptions
+from armlab.models.plant import make_arm_plant
+from armlab.validation import positive_int
+
+#: The manufacturer's joint damping, N m s/rad: the time constants it would give are
+#: reported as evidence for leaving damping off by default.
+MANUFACTURER_DAMPING = 0.7
+#: Three libraries agree when their largest relative difference is below this.
+AGREEMENT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Which model: a Baxter preset (``arm``) or any serial arm (``options.urdf``).
+
+    Attributes:
+        arm: ``"right"``, ``"left"`` or ``"both"`` (Baxter; ignored for other arms).
+        options: modelling switches and the URDF/base/tip (:class:`ModelOptions`).
+    """
+
+    arm: str = "right"
+    options: ModelOptions = field(default_factory=ModelOptions)
+
+
+@dataclass
+class ModelDescription:
+    """Joints, limits, masses and switches of a model."""
+
+    record: dict
+
+    @property
+    def joints(self) -> list[dict]:
+        return self.record["joints"]
+
+    @property
+    def total_mass_kg(self) -> float:
+        return self.record["total_mass_kg"]
+
+    def to_json(self) -> dict:
+        return dict(self.record)
+
+
+def _finite_or_none(x: float):
+    return float(x) if np.isfinite(x) else None
+
+
+def describe_model(config: ModelConfig = ModelConfig()) -> ModelDescription:
+    """Joints (limits, damping), link masses, switches and damping time constants."""
+    options = config.options
+    dyn = ArmDynamics(config.arm, options)
+    plant = make_arm_plant(config.arm, options)
+    joints = [{"name": name,
+               "lower_rad": _finite_or_none(dyn.lower[k]),
+               "upper_rad": _finite_or_none(dyn.upper[k]),
+               "velocity_limit_rad_s": float(dyn.velocity_limits[k]),
+               "effort_limit_nm": float(dyn.effort_limits[k]),
+               "damping_nms_rad": float(dyn.damping[k])}
+              for k, name in enumerate(dyn.joint_names)]
+    chain = dyn.chain
+    names = []
+    if chain.is_baxter:  # per arm: its 7 links, then its hand (Tables 2.3-2.4 order)
+        for a in chain.arms:
+            names += [x for x in chain.link_names if x.startswith(f"{a}_")] + [f"{a}_hand"]
+    else:
+        names = list(chain.link_names)
+    links = [{"name": name, "mass_kg": plant.GetBodyByName(name).default_mass(),
+              "com_m": np.asarray(plant.GetBodyByName(name).default_com()).tolist()}
+             for name in names]
+    # Evidence for the damping default: time constants of M qdd = -B qd at mid-range
+    # (q = 0 for Baxter) with the manufacturer's 0.7 N m s/rad on every joint.
+    lo, hi = dyn.sampling_bounds()
+    q_mid = np.zeros(dyn.n) if chain.is_baxter else 0.5 * (lo + hi)
+    M = dyn.mass_matrix(q_mid)
+    rates = np.linalg.eigvals(np.linalg.solve(M, MANUFACTURER_DAMPING * np.eye(dyn.n))).real
+    return ModelDescription({
+        "arm": config.arm if chain.is_baxter else chain.label,
+        "chain": chain.describe(),
+        "joints": joints,
+        "links": links,
+        "num_actuators": plant.num_actuators(),
+        "total_mass_kg": dyn.total_mass(),
+        "hand": options.hand,
+        "damping": options.damping,
+        "spring": dyn.spring is not None,
+        "spring_params": None if dyn.spring is None else dyn.spring.as_dict(),
+        "gravity_m_s2": options.gravity,
+        "damping_time_constants_s": sorted((1.0 / rates).tolist()),
+    })
+
+
+@dataclass(frozen=True)
+class VerifyConfig:
+    """The three-way check (Drake, Euler-Lagrange oracle, Pinocchio) over random
+    states; for a Baxter also Table 2.1 (DH) and the seed's Tables 2.1-2.4.
+
+    Attributes:
+        arm, options: the model (:class:`ModelConfig`); one arm at a time.
+        samples: random states (q in the ranges, qd in the speed limits, tau in
+            the effort limits).
+        seed: random seed.
+    """
+
+    arm: str = "right"
+    options: ModelOptions = field(default_factory=ModelOptions)
+    samples: int = 200
+    seed: int = 0
+
+    def __post_init__(self):
+        positive_int("samples", self.samples)
+
+
+@dataclass
+class VerifyResult:
+    """Agreement figures; :attr:`passed` when the three agree to 1e-9."""
+
+    record: dict
+    wall_s: float
+
+    @property
+    def worst_disagreement(self) -> float:
+        r = self.record
+        return max(r["max_rel_err_drake_vs_lagrange"], r["max_rel_err_drake_vs_pinocchio"],
+                   r["max_rel_err_lagrange_vs_pinocchio"])
+
+    @property
+    def passed(self) -> bool:
+        return self.worst_disagreement <= AGREEMENT_TOLERANCE
+
+    def to_json(self) -> dict:
+        return {**self.record, "wall_s": self.wall_s}
+
+    def write(self, out: str | Path) -> list[str]:
+        """``verify.json`` (results only; the wall time goes to verify.timing.json)."""
+        write_result_json(Path(out) / "verify.json", self.to_json())
+        return ["verify.json"]
+
+
+def verify_model(config: VerifyConfig = VerifyConfig()) -> VerifyResult:
+    """Run the verification of ``config`` (see :class:`VerifyConfig`)."""
+    from armlab.verification.dh import dh_report
+    from armlab.verification.dynamics_check import verify_dynamics
+    from armlab.verification.seed_tables import compare_seed_tables
+
+    start = time.perf_counter()
+    result = verify_dynamics(config.arm, config.options, samples=config.samples,
+                             seed=config.seed)
+    chain = ArmDynamics(config.arm, config.options).chain
+    # Table 2.1 and the seed's tables describe the manufacturer's Baxter only
+    if chain.is_baxter and config.options.urdf is None:
+        dh = dh_report(config.arm, samples=config.samples, seed=config.seed)
+        result.update(dh)
+        result["seed_table_discrepancies"] = compare_seed_tables(config.arm, dh)
+    else:
+        result.update({"dh_joint_offsets_rad": None, "dh_max_position_err_m": None,
+                       "seed_table_discrepancies": None,
+                       "seed_checks": "skipped: Table 2.1 and Tables 2.1-2.4 describe the "
+                                      "shipped Baxter model"})
+    result["chain"] = chain.describe()
+    result["model_options"] = config.options.describe()
+    return VerifyResult(result, time.perf_counter() - start)
+
+
+@dataclass(frozen=True)
+class TermsConfig:
+    """M, C, G and the holding torque at one state.
+
+    Attributes:
+        arm, options: the model.
+        q: joint angles, rad (n values).
+        v: joint velocities, rad/s (default zeros).
+    """
+
+    q: tuple
+    v: tuple | None = None
+    arm: str = "right"
+    options: ModelOptions = field(default_factory=ModelOptions)
+
+
+@dataclass
+class TermsResult:
+    """The terms of (2.5) at one state (arrays)."""
+
+    q: np.ndarray
+    v: np.ndarray
+    mass_matrix: np.ndarray
+    coriolis_matrix: np.ndarray
+    gravity: np.ndarray
+    gravity_links: np.ndarray
+    spring_term: np.ndarray
+    holding_torque: np.ndarray
+
+    def to_json(self) -> dict:
+        return {k: getattr(self, k).tolist() for k in (
+            "q", "v", "mass_matrix", "coriolis_matrix", "gravity", "gravity_links",
+            "spring_term", "holding_torque")}
+
+
+def model_terms(config: TermsConfig) -> TermsResult:
+    """M(q) (2.2), C(q, qd) (2.7)-(2.8), G(q) (2.6) and tau for qdd = 0."""
+    dyn = ArmDynamics(config.arm, config.options)
+    q = dyn.check_q(config.q, "--q")
+    v = dyn.check_q(np.zeros(dyn.n) if config.v is None else config.v, "--v")
+    return TermsResult(q, v, dyn.mass_matrix(q), dyn.coriolis_matrix(q, v), dyn.gravity(q),
+                       dyn.gravity_links(q), dyn.spring_term(q),
+                       dyn.inverse_dynamics(q, v, np.zeros(dyn.n)))
