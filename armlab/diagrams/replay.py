@@ -1,0 +1,306 @@
+"""Self-contained HTML replay pages of logged joint motions (Drake's Meshcat recording).
+
+A run's logged joint angles q(t) (and, where there is one, the desired q_des(t) as a
+translucent "ghost") are played back on the arm's visual geometry: a kinematic
+MultibodyPlant + SceneGraph + MeshcatVisualizer, one ``ForcedPublish`` per frame
+under ``StartRecording``, then ``PublishRecording`` and ``Meshcat.StaticHtml()``.
+The page inlines meshcat.js and the animation, so it opens offline from disk with no
+server. (The only URLs in it are inside meshcat.js's WebXR code path, a controller
+profile CDN used in VR mode only, and a link on the VR button; nothing is fetched
+when the page is viewed.) Meshcat starts a local web server on localhost while
+the page is generated; it is shut down afterwards.
+
+Meshcat is imported lazily: batch runs that never ask for a page never load it.
+
+Size and frame rate: the page is ~2.2 MB of viewer code plus, per frame, one pose
+per moving body. The default 30 frames/s (the log, typically 100 Hz or faster, is
+linearly interpolated to the frame times) gives a 6 s Baxter-arm replay with its
+ghost of about 3 MB, well under the 10 MB target; see ``tests/diagrams/test_replay.py``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from armlab.errors import ArmlabInputError
+from armlab.io import atomic_write_text
+from armlab.models.baxter_urdf import ARMS, PACKAGE_XML, arm_joint_names, load_urdf_text
+from armlab.models.visual_urdf import make_visual_scene
+
+#: Frames per second of the replay (the log is interpolated to these frame times).
+DEFAULT_FPS = 30.0
+#: Frames above this count are refused: a page of more would pass ~50 MB.
+MAX_FRAMES = 20_000
+
+
+def check_html_path(path: str | Path) -> Path:
+    """``path`` as a Path if an HTML page can be written there, else ArmlabInputError.
+
+    Call it before any heavy work (simulation, optimization), so that a bad
+    ``--html`` fails in a second, not after the run. Nothing is created: the nearest
+    existing folder on the way must be writable (probed with a temporary file when
+    it is the page's own folder, since permission bits do not bind root and a
+    read-only mount shows only on writing).
+    """
+    path = Path(path)
+    if str(path) in ("", "."):
+        raise ArmlabInputError(f"--html path {str(path)!r} is not a file name")
+    if path.is_dir():
+        raise ArmlabInputError(f"--html path {str(path)!r} is a directory")
+    folder = path.parent
+    while not folder.exists():
+        if folder == folder.parent:
+            break
+        folder = folder.parent
+    if not folder.is_dir():
+        raise ArmlabInputError(f"cannot write --html {str(path)!r}: {str(folder)!r} is not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ArmlabInputError(f"cannot write --html {str(path)!r}: folder {str(folder)!r} "
+                               "is not writable")
+    if folder == path.parent:
+        try:
+            with tempfile.TemporaryFile(dir=folder, prefix=f".{path.name}.", suffix=".probe"):
+                pass
+        except OSError as exc:
+            raise ArmlabInputError(f"cannot write --html {str(path)!r}: {exc.strerror}") from None
+    return path
+
+
+@dataclass(frozen=True)
+class ReplayInfo:
+    """What was written.
+
+    Attributes:
+        path: the page (None when only the text was asked for).
+        size_bytes: size of the page.
+        frames: number of animation frames.
+        fps: frames per second.
+        duration_s: replayed time span (last minus first log time).
+        ghost: whether the desired motion is shown.
+        generation_s: wall time to build the page.
+    """
+
+    path: Path | None
+    size_bytes: int
+    frames: int
+    fps: float
+    duration_s: float
+    ghost: bool
+    generation_s: float
+
+    def as_dict(self) -> dict:
+        return {"path": None if self.path is None else str(self.path),
+                "size_bytes": self.size_bytes, "frames": self.frames, "fps": self.fps,
+                "duration_s": self.duration_s, "ghost": self.ghost,
+                "generation_s": self.generation_s}
+
+
+def _check_log(times, q, q_des):
+    times = np.asarray(times, dtype=float)
+    if times.ndim != 1 or times.size < 1:
+        raise ArmlabInputError(f"times must be a 1-D array of at least one sample, got shape "
+                               f"{times.shape}")
+    if not np.all(np.isfinite(times)):
+        raise ArmlabInputError(f"times[{int(np.flatnonzero(~np.isfinite(times))[0])}] is not finite")
+    if times.size > 1 and np.any(np.diff(times) <= 0):
+        k = int(np.flatnonzero(np.diff(times) <= 0)[0])
+        raise ArmlabInputError(f"times must increase strictly: times[{k + 1}] = "
+                               f"{times[k + 1]!r} <= times[{k}] = {times[k]!r}")
+    out = []
+    for name, x in (("q", q), ("q_des", q_des)):
+        if x is None:
+            out.append(None)
+            continue
+        x = np.asarray(x, dtype=float)
+        if x.ndim != 2 or x.shape[0] != times.size:
+            raise ArmlabInputError(f"{name} must have shape (K, n) with K = {times.size} log "
+                                   f"times, got {x.shape}")
+        bad = np.argwhere(~np.isfinite(x))
+        if bad.size:
+            raise ArmlabInputError(f"{name}[{bad[0][0]}, {bad[0][1]}] is not finite")
+        out.append(x)
+    if out[1] is not None and out[1].shape != out[0].shape:
+        raise ArmlabInputError(f"q_des has shape {out[1].shape}, q has {out[0].shape}")
+    return times, out[0], out[1]
+
+
+def _model(urdf_text, joint_names, n, base_link, package_xmls):
+    """The Baxter by default (arms chosen by the joint names), else the given URDF."""
+    if urdf_text is not None:
+        return urdf_text, joint_names, base_link, tuple(package_xmls)
+    if joint_names is None:
+        if n not in (7, 14):
+            raise ArmlabInputError(f"q has {n} columns: a Baxter log has 7 (right arm) or 14 "
+                                   "(both arms); pass joint_names for others")
+        joint_names = arm_joint_names("right") + ([] if n == 7 else arm_joint_names("left"))
+    arms = tuple(a for a in ARMS if any(j.startswith(f"{a}_") for j in joint_names)) or ("right",)
+    text = load_urdf_text(arms, hand=True)
+    return text, joint_names, base_link or "base", (PACKAGE_XML, *package_xmls)
+
+
+def _position_indices(plant, instance, joint_names):
+    if joint_names is None:
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(instance)]
+        joints = sorted((j for j in joints if j.num_positions() == 1),
+                        key=lambda j: j.position_start())
+        return [j.name() for j in joints], np.array([j.position_start() for j in joints])
+    idx = []
+    for name in joint_names:
+        if not plant.HasJointNamed(name, instance):
+            raise ArmlabInputError(f"the model has no joint {name!r}")
+        joint = plant.GetJointByName(name, instance)
+        if joint.num_positions() != 1:
+            raise ArmlabInputError(f"joint {name!r} has {joint.num_positions()} positions; "
+                                   "a replay column drives one")
+        idx.append(joint.position_start())
+    return list(joint_names), np.array(idx)
+
+
+def _frames(times, fps):
+    fps = float(fps)
+    if not math.isfinite(fps) or fps <= 0:
+        raise ArmlabInputError(f"fps must be a finite number > 0, got {fps!r}")
+    duration = float(times[-1] - times[0])
+    count = int(math.floor(duration * fps + 1e-9)) + 1
+    if count > MAX_FRAMES:
+        raise ArmlabInputError(f"{count} frames ({duration:g} s at {fps:g} fps) exceed "
+                               f"{MAX_FRAMES}: lower fps")
+    return np.arange(count) / fps, duration
+
+
+def _interp(times, x, t):
+    return np.stack([np.interp(t, times, x[:, j]) for j in range(x.shape[1])], axis=1)
+
+
+def _auto_camera(plant, context, q_frames, idx, instance):
+    """Camera from the front right, framing every body origin over the motion."""
+    bodies = [plant.get_body(b) for b in plant.GetBodyIndices(instance)]
+    points = []
+    q0 = plant.GetPositions(context)
+    for qk in q_frames[:: max(1, len(q_frames) // 20)]:
+        q = q0.copy()
+        q[idx] = qk
+        plant.SetPositions(context, q)
+        points += [b.EvalPoseInWorld(context).translation() for b in bodies]
+    plant.SetPositions(context, q0)
+    points = np.array(points)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    target = 0.5 * (lo + hi)
+    radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.3)
+    direction = np.array([1.0, -1.0, 0.6]) / np.linalg.norm([1.0, -1.0, 0.6])
+    return target + 1.4 * radius * direction, target
+
+
+def replay_html(times, q, *, q_des=None, urdf_text: str | None = None,
+                joint_names=None, base_link: str | None = None,
+                base_dir: str | Path | None = None, package_xmls=(),
+                fps: float = DEFAULT_FPS, title: str = "armlab replay",
+                camera=None) -> tuple[str, ReplayInfo]:
+    """A self-contained HTML replay page of a logged joint motion.
+
+    Args:
+        times: log times (K,), s, strictly increasing.
+        q: logged joint angles (K, n), rad (column j drives ``joint_names[j]``).
+        q_des: desired joint angles (K, n), shown as a translucent ghost; or None.
+        urdf_text: the model; default the Baxter (arms chosen by ``joint_names``,
+            or by n: 7 the right arm, 14 both), with its hand.
+        joint_names: the joint of each column; default the Baxter's S0...W2 per arm,
+            or for another URDF its single-DOF joints in the plant's order.
+        base_link: link welded to the world (default the URDF's root link).
+        base_dir: folder for relative mesh paths of ``urdf_text``.
+        package_xmls: ``package.xml`` files for its ``package://`` meshes.
+        fps: frame rate of the replay; the log is linearly interpolated to it.
+        title: the page's title.
+        camera: ``(camera_in_world, target_in_world)``; default framed automatically.
+
+    Returns:
+        (html text, ReplayInfo with ``path=None``).
+    """
+    start = time.perf_counter()
+    times, q, q_des = _check_log(times, q, q_des)
+    frame_t, duration = _frames(times, fps)
+    text, joint_names, base_link, package_xmls = _model(
+        urdf_text, joint_names, q.shape[1], base_link, package_xmls)
+
+    from pydrake.geometry import (Meshcat, MeshcatParams, MeshcatVisualizer,
+                                  MeshcatVisualizerParams, Role)
+
+    logger = logging.getLogger("drake")
+    level = logger.level
+    logger.setLevel(max(level, logging.WARNING))  # no "Meshcat listening at" chatter
+    try:
+        meshcat = Meshcat(MeshcatParams(host="localhost"))
+    finally:
+        logger.setLevel(level)
+    holder = {}
+
+    def add_visualizer(builder, plant, scene_graph):
+        params = MeshcatVisualizerParams(publish_period=1.0 / float(fps),
+                                         role=Role.kIllustration)
+        holder["vis"] = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
+
+    scene = make_visual_scene(text, copies=1 if q_des is None else 2, base_link=base_link,
+                              base_dir=base_dir, package_xmls=package_xmls,
+                              add_systems=add_visualizer)
+    plant, visualizer = scene.plant, holder["vis"]
+    names, idx = _position_indices(plant, scene.instances[0], joint_names)
+    if len(names) != q.shape[1]:
+        raise ArmlabInputError(f"q has {q.shape[1]} columns but the model drives "
+                               f"{len(names)} joints {names}")
+    ghost_idx = None
+    if q_des is not None:
+        _, ghost_idx = _position_indices(plant, scene.instances[1], names)
+
+    context = scene.diagram.CreateDefaultContext()
+    plant_ctx = plant.GetMyContextFromRoot(context)
+    vis_ctx = visualizer.GetMyContextFromRoot(context)
+    q_frames = _interp(times, q, times[0] + frame_t)
+    qd_frames = None if q_des is None else _interp(times, q_des, times[0] + frame_t)
+    if camera is None:
+        camera = _auto_camera(plant, plant_ctx, q_frames, idx, scene.instances[0])
+    meshcat.SetCameraPose(np.asarray(camera[0], float), np.asarray(camera[1], float))
+
+    animation = visualizer.StartRecording(set_transforms_while_recording=True)
+    animation.set_loop_mode(animation.LoopMode.kLoopRepeat)
+    animation.set_repetitions(1_000_000)  # "forever", as far as a viewer cares
+    q_full = plant.GetPositions(plant_ctx)
+    for k, t in enumerate(frame_t):
+        q_full[idx] = q_frames[k]
+        if ghost_idx is not None:
+            q_full[ghost_idx] = qd_frames[k]
+        context.SetTime(float(t))
+        plant.SetPositions(plant_ctx, q_full)
+        visualizer.ForcedPublish(vis_ctx)
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    html = meshcat.StaticHtml()
+    del visualizer, scene, holder, meshcat  # frees the localhost port now
+    html = html.replace("<title>Drake MeshCat</title>", f"<title>{_escape(title)}</title>", 1)
+    info = ReplayInfo(None, len(html.encode()), len(frame_t), float(fps), duration,
+                      q_des is not None, time.perf_counter() - start)
+    return html, info
+
+
+def _escape(text: str) -> str:
+    return (str(text).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;"))
+
+
+def write_replay_html(path: str | Path, times, q, **kwargs) -> ReplayInfo:
+    """Write :func:`replay_html`'s page to ``path`` atomically; returns its ReplayInfo.
+
+    ``path`` is checked (:func:`check_html_path`) before any work, and the page is
+    written to a temporary file renamed into place: complete on disk or absent.
+    """
+    path = check_html_path(path)
+    html, info = replay_html(times, q, **kwargs)
+    atomic_write_text(path, html)
+    return ReplayInfo(path, info.size_bytes, info.frames, info.fps, info.duration_s,
+                      info.ghost, info.generation_s)
