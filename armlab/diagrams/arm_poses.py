@@ -184,7 +184,8 @@ def plot_fig_2_13(B_optimal, B_nominal=None, times=FIG_2_13_TIMES, arm: str = "r
             p, c = drawer.polygons(q, rgba)
             polys += p
             colours += c
-        ax.add_collection3d(Poly3DCollection(polys, facecolors=colours, edgecolors="none"))
+        ax.add_collection3d(Poly3DCollection(polys, facecolors=colours, edgecolors="none"),
+                            autolim=False)  # limits are set below, equal for all panels
         upto = path_t <= t + 1e-12
         for key, style in (("optimal", dict(color="#7a1010", lw=1.4)),
                            ("nominal", dict(color="0.45", lw=1.2, ls="--"))):

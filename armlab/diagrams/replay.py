@@ -12,10 +12,11 @@ the page is generated; it is shut down afterwards.
 
 Meshcat is imported lazily: batch runs that never ask for a page never load it.
 
-Size and frame rate: the page is ~2.2 MB of viewer code plus, per frame, one pose
-per moving body. The default 30 frames/s (the log, typically 100 Hz or faster, is
-linearly interpolated to the frame times) gives a 6 s Baxter-arm replay with its
-ghost of about 3 MB, well under the 10 MB target; see ``tests/diagrams/test_replay.py``.
+Size and frame rate: the page is 2.2 MB of viewer code plus, per frame, one pose per
+moving body (~1.4 kB per frame for one Baxter arm, ~2.8 kB with its ghost). The
+default 30 frames/s (the log, typically 100 Hz or faster, is linearly interpolated to
+the frame times) gives a 6 s one-arm replay with its ghost of 2.7 MB (3.2 MB at 60
+frames/s), well under the 10 MB target; ``tests/diagrams/test_replay.py`` checks it.
 """
 
 from __future__ import annotations
