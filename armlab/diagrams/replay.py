@@ -197,7 +197,8 @@ def _auto_camera(plant, context, q_frames, idx, instance):
     target = 0.5 * (lo + hi)
     radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.3)
     direction = np.array([1.0, -1.0, 0.6]) / np.linalg.norm([1.0, -1.0, 0.6])
-    return target + 1.4 * radius * direction, target
+    # Body origins miss the links' own extent: a fixed margin on top of the spread.
+    return target + (1.1 * radius + 0.7) * direction, target
 
 
 def replay_html(times, q, *, q_des=None, urdf_text: str | None = None,

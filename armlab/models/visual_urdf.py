@@ -42,6 +42,24 @@ from armlab.errors import ArmlabInputError
 GHOST_RGBA = (0.35, 0.65, 1.0, 0.3)
 
 
+#: The ghost's primitives are this much thicker, so that where it coincides with the
+#: arm (good tracking) it shows as a shell around it instead of flickering through it.
+GHOST_INFLATE = 1.04
+
+
+def _inflate(visual: ET.Element, factor: float) -> None:
+    shape = visual.find("geometry/*")
+    if shape is None:
+        return
+    if shape.tag in ("cylinder", "sphere"):
+        shape.set("radius", f"{float(shape.get('radius')) * factor:.9g}")
+    elif shape.tag == "box":
+        shape.set("size", " ".join(f"{float(v) * factor:.9g}" for v in shape.get("size").split()))
+    elif shape.tag == "mesh":
+        scale = [float(v) for v in shape.get("scale", "1 1 1").split()]
+        shape.set("scale", " ".join(f"{v * factor:.9g}" for v in scale))
+
+
 class MissingMeshWarning(UserWarning):
     """A visual was skipped because its mesh file cannot be found."""
 
@@ -128,6 +146,7 @@ def display_urdf(text: str, *, base_dir: str | Path | None = None, package_xmls=
         _skeleton(root)
     if ghost_rgba is not None:
         for visual in root.iter("visual"):
+            _inflate(visual, GHOST_INFLATE)
             for material in visual.findall("material"):
                 visual.remove(material)
             material = ET.SubElement(visual, "material", {"name": "armlab_ghost"})

@@ -82,7 +82,7 @@ def test_replay_page_draws_the_arm_and_its_ghost_offline(tmp_path):
 
     shot = _counts(screenshot(page, tmp_path / "replay.png", browser))
     empty = _counts(screenshot(control, tmp_path / "empty.png", browser))
-    # 800 x 600 = 480 000 pixels; the arm covers ~3500 red and the ghost ~3100 blue ones,
+    # 800 x 600 = 480 000 pixels; the arm covers ~2100 red and the ghost ~2400 blue ones,
     # the empty scene ~90 and ~120 (the world triad's x and z axes).
     assert empty["std"] > 10, f"control did not render: {empty}"
     assert empty["red"] < 300 and empty["blue"] < 300, empty
