@@ -182,7 +182,11 @@ def _interp(times, x, t):
 
 
 def _auto_camera(plant, context, q_frames, idx, instance):
-    """Camera from the front right, framing every body origin over the motion."""
+    """Camera framing every body origin over the motion.
+
+    From the front right (x forward, z up), or square to the plane of a planar
+    motion (the Ch. 4 two-link arm), slightly from above.
+    """
     bodies = [plant.get_body(b) for b in plant.GetBodyIndices(instance)]
     points = []
     q0 = plant.GetPositions(context)
@@ -197,6 +201,11 @@ def _auto_camera(plant, context, q_frames, idx, instance):
     target = 0.5 * (lo + hi)
     radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.3)
     direction = np.array([1.0, -1.0, 0.6]) / np.linalg.norm([1.0, -1.0, 0.6])
+    _, spread, axes = np.linalg.svd(points - points.mean(axis=0), full_matrices=False)
+    if spread[0] > 0 and spread[-1] < 0.05 * spread[0]:
+        normal = axes[-1] if axes[-1] @ direction >= 0 else -axes[-1]
+        direction = normal + np.array([0.0, 0.0, 0.25])
+        direction /= np.linalg.norm(direction)
     # Body origins miss the links' own extent: a fixed margin on top of the spread.
     return target + (1.1 * radius + 0.7) * direction, target
 
