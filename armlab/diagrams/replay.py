@@ -12,6 +12,14 @@ the page is generated; it is shut down afterwards.
 
 Meshcat is imported lazily: batch runs that never ask for a page never load it.
 
+Use (a ``delay run`` of the right arm, its 100 Hz state log and desired path)::
+
+    path = check_html_path(args.html)   # before the run: a bad path fails at once
+    run = simulate_experiment(exp, duration)
+    write_replay_html(path, run.t, run.x[:, :7], q_des=run.q_des)
+
+and for the Ch. 4 two-link arm ``urdf_text=TWO_LINK_URDF.read_text()`` with q (K, 2).
+
 Size and frame rate: the page is 2.2 MB of viewer code plus, per frame, one pose per
 moving body (~1.4 kB per frame for one Baxter arm, ~2.8 kB with its ghost). The
 default 30 frames/s (the log, typically 100 Hz or faster, is linearly interpolated to

@@ -143,7 +143,7 @@ def _matrix_rpy(R: np.ndarray) -> np.ndarray:
 
 
 def _fmt(values) -> str:
-    # 10 significant digits: far below the manufacturer's own precision, and free of
+    # 10 significant digits (sub-nanometre at these sizes), and free of
     # the 1e-17 round-off a composed rotation leaves in exact zeros.
     out = []
     for v in values:
