@@ -92,6 +92,28 @@ def add_model_options(p: argparse.ArgumentParser, arms=("right", "left")) -> Non
                         "the URDF's only chain)")
 
 
+def add_html_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--html", default=None, metavar="PATH",
+                   help="also write a self-contained HTML replay of the motion (Meshcat "
+                        "recording; opens offline in a browser)")
+
+
+def check_html(args):
+    """The ``--html`` path, checked before any work (one line naming it), or None."""
+    if getattr(args, "html", None) is None:
+        return None
+    from armlab.diagrams.replay import check_html_path
+
+    return check_html_path(args.html)
+
+
+def replay_record(infos) -> list[dict]:
+    """What the JSON says about the replay pages written."""
+    infos = infos if isinstance(infos, list) else [infos]
+    return [{"path": str(i.path), "size_bytes": i.size_bytes, "frames": i.frames,
+             "fps": i.fps} for i in infos]
+
+
 def model_options_from(args):
     from armlab.models.options import DEFAULT_GRAVITY, ModelOptions
 

@@ -1,5 +1,7 @@
 """Same seed, same bytes: result files do not depend on reruns, workers or load."""
 
+import pytest
+
 from armlab.cli import main
 
 
@@ -27,9 +29,13 @@ def test_ga_same_seed_same_bytes_for_reruns_and_workers(tmp_path, capsys):
     assert _bytes(tmp_path / "d") != a
 
 
-def test_sensitivity_sampling_is_seeded(tmp_path, capsys):
-    base = ["energy", "sensitivity", "--method", "morris", "--samples", "6"]
-    for name, seed in (("a", "1"), ("b", "1"), ("c", "2")):
+@pytest.mark.parametrize("method,samples,seeds", [("morris", "6", ("1", "1", "2")),
+                                                  ("sobol", "16", ("0", "0", "1"))])
+def test_sensitivity_sampling_is_seeded(tmp_path, capsys, method, samples, seeds):
+    """Samples and confidence intervals alike (SALib's Sobol analysis left its bootstrap
+    unseeded for seed 0, so its intervals changed from run to run)."""
+    base = ["energy", "sensitivity", "--method", method, "--samples", samples]
+    for name, seed in zip("abc", seeds):
         _run(capsys, base + ["--seed", seed, "--out", str(tmp_path / name)])
     assert _bytes(tmp_path / "a") == _bytes(tmp_path / "b")
     assert _bytes(tmp_path / "a") != _bytes(tmp_path / "c")

@@ -13,13 +13,16 @@ from __future__ import annotations
 import numpy as np
 
 from armlab.cli import (
+    add_html_option,
     add_json_flag,
     add_out_option,
+    check_html,
     emit,
     float_list,
     nonnegative_int,
     positive_float,
     positive_int,
+    replay_record,
 )
 
 # Kept here (not imported) so that building the parser does not import Drake;
@@ -65,6 +68,7 @@ def register(sub) -> None:
                    help="backstepping gain beta (times I; default 1)")
     r.add_argument("--no-figures", action="store_true", help="write only the JSON and NPZ files")
     add_out_option(r)
+    add_html_option(r)
     add_json_flag(r)
     r.set_defaults(run=run_balsi)
     s = bsub.add_parser("seed-regressor", help="is the seed's (4.49) parametrization exact?")
@@ -103,9 +107,13 @@ def _text(s: dict) -> str:
 def run_balsi(args) -> int:
     from armlab.experiments.balsi import run_balsi as balsi
 
-    r = balsi(config_from_args(args))
+    config = config_from_args(args)
+    html = check_html(args)
+    r = balsi(config)
     r.write(args.out, figures=not args.no_figures)
     result = r.to_json()
+    if html is not None:
+        result["replay"] = replay_record(r.write_replay(html))
     if len(r.runs) == 1:
         text = _text(result)
     else:

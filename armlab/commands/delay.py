@@ -16,10 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from armlab.cli import (
+    add_html_option,
     add_json_flag,
     add_model_options,
     add_out_option,
+    check_html,
     emit,
+    replay_record,
     model_options_from,
     nonnegative_int,
     positive_float,
@@ -79,6 +82,7 @@ def register(sub) -> None:
                    help="input delay, s (a multiple of the 0.01 s control period)")
     _add_case_options(r)
     add_out_option(r)
+    add_html_option(r)
     add_json_flag(r)
     r.set_defaults(run=run_one)
     s = dsub.add_parser("study", help="uncompensated sweep, predictor scenarios, robustness")
@@ -106,9 +110,13 @@ def case_from_args(args):
 def run_one(args) -> int:
     from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
-    r = run_delay(DelayRunConfig(case_from_args(args), args.duration))
+    config = DelayRunConfig(case_from_args(args), args.duration)
+    html = check_html(args)
+    r = run_delay(config)
     r.write(args.out)
     result = r.to_json()
+    if html is not None:
+        result["replay"] = replay_record(r.write_replay(html))
     result["out"] = str(args.out)
     emit(args, result, _run_text(result))
     return 0

@@ -9,14 +9,17 @@ from __future__ import annotations
 import numpy as np
 
 from armlab.cli import (
+    add_html_option,
     add_json_flag,
     add_model_options,
+    check_html,
     emit,
     float_list,
     model_options_from,
     nonnegative_int,
     positive_float,
     positive_int,
+    replay_record,
 )
 
 
@@ -103,6 +106,7 @@ def register(sub) -> None:
                    help="ES iteration cap (default 8000)")
     o.add_argument("--out", default=None, metavar="DIR",
                    help="write optimize_<method>.json and the figures into DIR")
+    add_html_option(o)
     add_json_flag(o)
     o.set_defaults(run=run_optimize)
 
@@ -192,12 +196,15 @@ def run_optimize(args) -> int:
     config = OptimizeConfig(args.method, _setup(args), args.seed, args.workers,
                             args.generations, args.population, args.tol_fun, args.starts,
                             args.solver, args.limits, es)
+    html = check_html(args)
     bar, update = _progress(None, args.method)
     r = run_optimize(config, update)
     bar.close()
     if args.out is not None:
         r.write(args.out)
     result = r.to_json()
+    if html is not None:
+        result["replay"] = replay_record(r.write_replay(html))
     text = "\n".join([
         f"{args.method}: E = {result['energy_J']:.4f} J (nominal {result['nominal_energy_J']:.4f} J,"
         f" saving {result['saving_pct']:.2f} %; the seed: 45.34 -> "

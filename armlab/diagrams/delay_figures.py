@@ -22,26 +22,38 @@ def _plt():
     return plt
 
 
-def _grid(plt, title: str):
-    fig, axes = plt.subplots(4, 2, figsize=(11, 11), sharex=True)
+def joint_labels(n: int) -> tuple[str, ...]:
+    """Baxter's joint names for 7 joints, q1 ... qn otherwise."""
+    return JOINTS if n == 7 else tuple(f"q{i + 1}" for i in range(n))
+
+
+def _n(runs) -> int:
+    return max((r.q_des.shape[1] for _, r, *rest in runs), default=7)
+
+
+def _grid(plt, title: str, n: int = 7):
+    rows = (n + 2) // 2  # one panel per joint and one for the legend
+    fig, axes = plt.subplots(rows, 2, figsize=(11, 11 * rows / 4), sharex=True)
     axes = axes.ravel()
-    axes[-1].axis("off")
+    for ax in axes[n + 1:]:
+        ax.axis("off")
+    axes[n].axis("off")
     fig.suptitle(title)
     return fig, axes
 
 
-def _finish(fig, axes, path: Path, ylabel: str):
+def _finish(fig, axes, path: Path, ylabel: str, n: int = 7):
     from armlab.io import atomic_savefig
 
-    for i, ax in enumerate(axes[:7]):
-        ax.set_title(JOINTS[i], loc="left", fontsize=10)
+    for i, ax in enumerate(axes[:n]):
+        ax.set_title(joint_labels(n)[i], loc="left", fontsize=10)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-    axes[5].set_xlabel("t (s)")
-    axes[6].set_xlabel("t (s)")
+    axes[n - 2].set_xlabel("t (s)")
+    axes[n - 1].set_xlabel("t (s)")
     handles, labels = axes[0].get_legend_handles_labels()
     if handles:
-        axes[7].legend(handles, labels, loc="center", frameon=False)
+        axes[n].legend(handles, labels, loc="center", frameon=False)
     fig.tight_layout()
     atomic_savefig(fig, path, dpi=90)
     return path
@@ -50,25 +62,27 @@ def _finish(fig, axes, path: Path, ylabel: str):
 def joint_paths(runs, path: Path, title: str) -> Path:
     """q(t) of each run and q_des(t) (cf. Figs. 3.3, 3.5). ``runs``: [(label, DelayRun)]."""
     plt = _plt()
-    fig, axes = _grid(plt, title)
+    n = _n(runs)
+    fig, axes = _grid(plt, title, n)
     for label, r in runs:
-        for i in range(7):
+        for i in range(n):
             axes[i].plot(r.t, r.x[:, i], lw=1.2, label=label)
     if runs:
         r = max((r for _, r in runs), key=lambda r: r.t.size)
-        for i in range(7):
+        for i in range(n):
             axes[i].plot(r.t, r.q_des[:, i], "k--", lw=1.0, label="q_des" if i == 0 else None)
-    return _finish(fig, axes, path, "rad")
+    return _finish(fig, axes, path, "rad", n)
 
 
 def torques(runs, path: Path, title: str) -> Path:
     """Applied torque of each run (cf. Figs. 3.4, 3.6), as held (steps)."""
     plt = _plt()
-    fig, axes = _grid(plt, title)
+    n = _n(runs)
+    fig, axes = _grid(plt, title, n)
     for label, r in runs:
-        for i in range(7):
+        for i in range(n):
             axes[i].step(r.t_hold, r.applied[:, i], where="post", lw=1.0, label=label)
-    return _finish(fig, axes, path, "N m")
+    return _finish(fig, axes, path, "N m", n)
 
 
 def tracking_errors(run, path: Path, title: str) -> Path:
@@ -77,14 +91,15 @@ def tracking_errors(run, path: Path, title: str) -> Path:
 
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
-    e = run.q_des - run.x[:, :7]
-    for i in range(7):
-        a1.plot(run.t, e[:, i], lw=1.1, label=JOINTS[i])
+    n = run.q_des.shape[1]
+    e = run.q_des - run.x[:, :n]
+    for i in range(n):
+        a1.plot(run.t, e[:, i], lw=1.1, label=joint_labels(n)[i])
         a2.semilogy(run.t, np.maximum(np.abs(e[:, i]), 1e-8), lw=1.0)
     a1.set_ylabel("e1 (rad)")
     a2.set_ylabel("|e1| (rad)")
     a2.set_xlabel("t (s)")
-    a1.legend(ncol=7, fontsize=8, loc="upper right")
+    a1.legend(ncol=n, fontsize=8, loc="upper right")
     for a in (a1, a2):
         a.grid(True, alpha=0.3)
     fig.suptitle(title)
@@ -107,9 +122,10 @@ def prediction_errors(runs, path: Path, title: str) -> Path:
         if not k.size:
             continue
         d = r.prediction[k] - r.x[k + N]
-        a1.semilogy(r.t[k + N], np.maximum(np.abs(d[:, :7]).max(axis=1), 1e-12), lw=1.0,
+        n = r.q_des.shape[1]
+        a1.semilogy(r.t[k + N], np.maximum(np.abs(d[:, :n]).max(axis=1), 1e-12), lw=1.0,
                     label=label)
-        a2.semilogy(r.t[k + N], np.maximum(np.abs(d[:, 7:]).max(axis=1), 1e-12), lw=1.0)
+        a2.semilogy(r.t[k + N], np.maximum(np.abs(d[:, n:]).max(axis=1), 1e-12), lw=1.0)
     a1.set_ylabel("max |P_q - q| (rad)")
     a2.set_ylabel("max |P_v - qd| (rad/s)")
     a2.set_xlabel("t_k + D (s)")

@@ -326,3 +326,17 @@ def write_replay_html(path: str | Path, times, q, **kwargs) -> ReplayInfo:
     atomic_write_text(path, html)
     return ReplayInfo(path, info.size_bytes, info.frames, info.fps, info.duration_s,
                       info.ghost, info.generation_s)
+
+
+def arm_replay_kwargs(arm: str, options: ModelOptions | None = None) -> dict:
+    """The ``replay_html`` model arguments of an arm chosen as everywhere else (a
+    Baxter preset, or any URDF through ``options``): its text with visuals, its
+    joints, its base, the folder of its relative mesh paths."""
+    options = options or ModelOptions()
+    chain = load_arm(arm, options.with_(hand=True) if options.urdf is None else options,
+                     keep_visuals=True)
+    base_dir = None if options.urdf is None else Path(options.urdf).resolve().parent
+    return {"urdf_text": chain.text, "joint_names": list(chain.joint_names),
+            "base_link": chain.base, "base_dir": base_dir,
+            "package_xmls": (PACKAGE_XML,) if chain.is_baxter else ()}
+

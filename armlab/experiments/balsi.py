@@ -112,6 +112,26 @@ class BalsiResult:
                 "runs": {k: {kk: vv for kk, vv in self.summary(k).items() if kk != "events"}
                          for k in self.runs}}
 
+    def write_replay(self, path: str | Path) -> list:
+        """HTML replays of the two-link arm (the reference as a ghost): ``path`` for one
+        run; ``<stem>_<identifier>.html`` beside it for several."""
+        from armlab.diagrams.replay import write_replay_html
+        from armlab.models.two_link import TWO_LINK_URDF
+
+        path = Path(path)
+        out = []
+        for ident, run in self.runs.items():
+            target = path if len(self.runs) == 1 else path.with_name(
+                f"{path.stem}_{ident}{path.suffix}")
+            k = int(np.argmin(np.all(np.isfinite(run.state), axis=1))) \
+                if not np.all(np.isfinite(run.state)) else len(run.t)
+            out.append(write_replay_html(target, run.t[:k], run.state[:k, :2],
+                                         q_des=run.desired[:k, :2],
+                                         urdf_text=TWO_LINK_URDF.read_text(),
+                                         title=f"armlab balsi run: {self.case.name}, "
+                                               f"{ident}"))
+        return out
+
     def write(self, out: str | Path, figures: bool = True) -> list[str]:
         """Per run ``balsi_<case>_<identifier>.json`` and ``.npz`` (and figures); with
         several runs, the comparison figures."""

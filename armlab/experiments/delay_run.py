@@ -7,6 +7,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
@@ -62,6 +64,20 @@ class DelayResult:
 
     def to_json(self) -> dict:
         return dict(self.record)
+
+    def write_replay(self, path: str | Path):
+        """A self-contained HTML replay of the run (the desired pose as a ghost); a run
+        that diverged is replayed up to where its state was last finite."""
+        from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
+
+        run, n = self.run, self.run.q_des.shape[1]
+        ok = np.all(np.isfinite(run.x[:, :n]), axis=1)
+        k = int(np.argmin(ok)) if not ok.all() else ok.size
+        model = self.built.handles["model"]
+        label = f"D = {self.record['delay_s']:g} s, predictor {self.record['predictor']}"
+        return write_replay_html(path, run.t[:k], run.x[:k, :n], q_des=run.q_des[:k],
+                                 title=f"armlab delay run: {label}",
+                                 **arm_replay_kwargs(model.arm, model.options))
 
     def write(self, out: str | Path, stem: str = "run") -> list[str]:
         """Figures (joint paths, torques, errors, prediction error), ``<stem>.npz`` and

@@ -147,6 +147,17 @@ class OptimizeResult:
         out["torques"] = figs.plot_torques(self.reports)
         return out
 
+    def write_replay(self, path: str | Path):
+        """An HTML replay of the optimal motion, the nominal one as a ghost."""
+        from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
+
+        opt, nom = self.reports[next(k for k in self.reports if k != "nominal")], \
+            self.reports["nominal"]
+        return write_replay_html(path, opt.t, opt.q, q_des=nom.q,
+                                 title=f"armlab energy optimize --method {self.method}: "
+                                       "optimal (solid) vs nominal (ghost)",
+                                 **arm_replay_kwargs(self.record.get("arm", "right")))
+
     def write(self, out: str | Path) -> dict:
         """``optimize_<method>.json`` (timings apart) and its PNG figures."""
         out = Path(out)
@@ -246,6 +257,7 @@ def run_optimize(config: OptimizeConfig = OptimizeConfig(),
               "nlp": _optimize_nlp}[config.method]
     B, result, hist, reports = runner(config, cost, progress)
     result["model_options"] = cost.options.describe()
+    result["arm"] = cost.arm
     result["smoothness"] = {"nominal": smoothness(cost, cost.trajectory.B),
                             "optimal": smoothness(cost, np.asarray(result["B"]))}
     return OptimizeResult(np.asarray(B, dtype=float), float(result["energy_J"]), result,

@@ -61,7 +61,10 @@ def run_sensitivity(cost, method: str = "sobol", samples: int | None = None, see
         X = sobol_sample.sample(prob, n, calc_second_order=False, seed=seed)
         Y = evaluate(cost, X, progress)
         Si = sobol_analyze.analyze(prob, Y, calc_second_order=False, conf_level=0.95,
-                                   num_resamples=200, seed=seed)
+                                   num_resamples=200,
+                                   # a Generator: SALib skips seeding for the int 0
+                                   # (``if seed:``), which left the intervals random
+                                   seed=np.random.default_rng(seed))
         idx = {"S1": Si["S1"], "S1_conf": Si["S1_conf"], "ST": Si["ST"],
                "ST_conf": Si["ST_conf"]}
         key = "ST"
