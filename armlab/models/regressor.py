@@ -1,0 +1,436 @@
+"""Linear parametrizations of any serial arm's dynamics, read from its Pinocchio model.
+
+The dynamics (2.5) ``M(q) qdd + C(q, qd) qd + G(q) (+ friction) = tau`` are linear in the
+per-link inertial parameters ``pi_i = [m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz,
+I_yz, I_zz]`` (Pinocchio's dynamic-parameter order; ``I`` about the joint frame's
+origin, in its axes), optionally plus a viscous and a Coulomb coefficient per joint.
+The 10 x links (+ 2 n) parameters ``theta`` enter four regressors, each an identity:
+
+* momentum, ``p = M(q) qd = Phi(q, qd) theta``;
+* ``C(q, qd)^T qd = dT/dq = Psi(q, qd) theta``;
+* gravity, ``G(q) = Gamma(q) theta``;
+* inverse dynamics, ``tau = Y(q, qd, qdd) theta`` (Pinocchio's joint-torque regressor).
+
+``Phi`` and ``Psi`` come from the body twists: with ``V_i = J_i(q) qd`` the twist of
+body ``i`` in its own frame and ``I_i V_i = Xi(V_i) pi_i``, the kinetic energy is
+``T = sum_i V_i^T I_i V_i / 2``, so ``M qd = dT/dqd = sum_i J_i^T Xi(V_i) pi_i`` and
+``dT/dq = sum_i (dV_i/dq)^T Xi(V_i) pi_i``; ``J_i = dV_i/dqd`` and ``dV_i/dq`` are
+Pinocchio's joint-velocity derivatives, ``Xi`` its body regressor at zero velocity.
+Because ``Mdot = C + C^T``, ``p`` obeys ``pdot = tau + C^T qd - G - friction``: the
+momentum form of the BaLSI identity (armlab.controllers.balsi_chain), free of joint
+accelerations.
+
+Not every parameter is identifiable: some never act (the first link's ``m c_x`` about a
+vertical axis), others act only in fixed combinations. :func:`base_parameters` finds
+a base set by a column-pivoted QR of the stacked regressors over random states
+(seeded): ``p`` columns ``S`` of the full regressor such that every full regressor is
+``R_full = R_full[:, S] K`` for one ``p x P`` matrix ``K``; the base parameters are
+``beta = K theta`` and ``R_full theta = R_full[:, S] beta`` for every state. The S1
+spring of Baxter's model is not linear in these parameters: it is a known torque,
+kept on the torque side by the user of the regressor.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg import qr
+
+from armlab.errors import ArmlabInputError
+from armlab.validation import positive_int
+
+PARAM_LABELS = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+FRICTION_KINDS = ("viscous", "coulomb")
+#: Relative threshold on the diagonal of R in the rank decision (columns scaled to
+#: unit norm first). Dependent columns come out at ~1e-15 of the largest, the weakest
+#: independent ones of Baxter and of the test arm at ~1e-4: any value in between
+#: gives the same base set.
+DEFAULT_RANK_RTOL = 1e-9
+DEFAULT_BASE_SAMPLES = 60
+#: Random states: q uniform within the joint limits (within +-pi where unlimited),
+#: qd and qdd uniform in +-these.
+SAMPLE_SPEED = 2.0          # rad/s
+SAMPLE_ACCELERATION = 5.0   # rad/s^2
+
+
+def serial_chain_model(urdf_text: str, base: str | None = None, tip: str | None = None,
+                       gravity: float = 9.81) -> pin.Model:
+    """A Pinocchio model of the serial chain from link ``base`` to link ``tip``.
+
+    Joints off that chain (another arm, a head) are made fixed at zero in the URDF
+    text, and joints above ``base`` too, so the chain's base is fixed (the same as
+    locking them at the neutral configuration). Without ``base``/``tip`` the URDF must
+    be a serial chain already. Gravity is ``-gravity`` along the root's z.
+    """
+    try:
+        root = ET.fromstring(urdf_text)
+    except ET.ParseError as exc:
+        raise ArmlabInputError(f"the URDF does not parse: {exc}") from None
+    links = {link.get("name") for link in root.findall("link")}
+    parent_joint = {j.find("child").get("link"): j for j in root.findall("joint")
+                    if j.find("child") is not None}
+
+    def path_to(link: str, what: str) -> list:
+        if link not in links:
+            raise ArmlabInputError(f"{what} link {link!r} is not in the URDF")
+        out = []
+        while link in parent_joint:
+            joint = parent_joint[link]
+            out.append(joint)
+            link = joint.find("parent").get("link")
+        return out
+
+    if tip is not None:
+        chain = path_to(tip, "tip")
+        if base is not None:
+            above = path_to(base, "base")
+            if any(j not in chain for j in above) or (
+                    base != tip and not any(j.find("parent").get("link") == base for j in chain)):
+                raise ArmlabInputError(f"base link {base!r} is not on the chain to tip {tip!r}")
+            chain = [j for j in chain if j not in above]
+        keep = {id(j) for j in chain}
+        for joint in root.findall("joint"):
+            if id(joint) not in keep and joint.get("type") != "fixed":
+                joint.set("type", "fixed")
+        urdf_text = ET.tostring(root, encoding="unicode")
+    elif base is not None:
+        raise ArmlabInputError("a base link needs a tip link")
+    try:
+        model = pin.buildModelFromXML(urdf_text)
+    except (RuntimeError, ValueError) as exc:
+        raise ArmlabInputError(f"the URDF does not load: {str(exc).splitlines()[0]}") from None
+    for j in range(1, model.njoints):
+        if model.joints[j].nq != 1 or model.joints[j].nv != 1:
+            raise ArmlabInputError(
+                f"joint {model.names[j]!r} is not a 1-DOF joint: only serial arms of "
+                "revolute/prismatic joints are supported")
+        if sum(1 for k in range(1, model.njoints) if int(model.parents[k]) == j) > 1:
+            raise ArmlabInputError(
+                f"the URDF is a tree (joint {model.names[j]!r} has several children): "
+                "name the chain's base and tip links")
+    if model.njoints < 2:
+        raise ArmlabInputError("the chain has no moving joint")
+    if sum(1 for k in range(1, model.njoints) if int(model.parents[k]) == 0) > 1:
+        raise ArmlabInputError("the URDF is a tree (several chains start at the root): "
+                               "name the chain's base and tip links")
+    model.gravity.linear = np.array([0.0, 0.0, -float(gravity)])
+    return model
+
+
+def inertial_parameters(model: pin.Model) -> np.ndarray:
+    """The 10 x (njoints - 1) inertial parameters of a model, link by link."""
+    return np.concatenate([model.inertias[j].toDynamicParameters()
+                           for j in range(1, model.njoints)])
+
+
+class ArmRegressor:
+    """Full regressors of a serial arm (a Pinocchio model with 1-DOF joints).
+
+    Args:
+        model: the arm; its inertias are not used, only its kinematics and gravity.
+        friction: a subset of ``("viscous", "coulomb")``: per-joint parameters appended
+            after the inertial ones (viscous ``d_j`` then Coulomb ``f_j``, joint order),
+            torque ``d_j qd_j + f_j sign(qd_j)``.
+    """
+
+    def __init__(self, model: pin.Model, friction=()):
+        friction = tuple(friction)
+        for kind in friction:
+            if kind not in FRICTION_KINDS:
+                raise ArmlabInputError(f"unknown friction kind {kind!r}; choose from "
+                                       f"{', '.join(FRICTION_KINDS)}")
+        if model.nq != model.nv:
+            raise ArmlabInputError("the regressor needs nq == nv (1-DOF joints)")
+        self.model = model
+        self.data = model.createData()
+        self.n = model.nv
+        self.links = model.njoints - 1
+        self.friction = tuple(k for k in FRICTION_KINDS if k in friction)
+        self.n_inertial = 10 * self.links
+        self.n_params = self.n_inertial + self.n * len(self.friction)
+        self.joint_names = [model.names[j] for j in range(1, model.njoints)]
+        self.names = [f"{model.names[j]}.{lab}" for j in range(1, model.njoints)
+                      for lab in PARAM_LABELS]
+        for kind in self.friction:
+            self.names += [f"{name}.{kind}" for name in self.joint_names]
+        self._zero = np.zeros(self.n)
+        self._z6 = pin.Motion.Zero()
+
+    def parameters_of(self, model: pin.Model | None = None) -> np.ndarray:
+        """``theta`` of ``model`` (default the regressor's own): its inertias, and its
+        URDF ``damping``/``friction`` as the viscous/Coulomb coefficients."""
+        model = self.model if model is None else model
+        parts = [inertial_parameters(model)]
+        if "viscous" in self.friction:
+            parts.append(np.array(model.damping, float))
+        if "coulomb" in self.friction:
+            parts.append(np.array(model.friction, float))
+        return np.concatenate(parts)
+
+    def _friction_columns(self, v, sign: float) -> np.ndarray:
+        cols = []
+        if "viscous" in self.friction:
+            cols.append(np.diag(sign * np.asarray(v, float)))
+        if "coulomb" in self.friction:
+            cols.append(np.diag(sign * np.sign(v)))
+        return np.hstack(cols) if cols else np.zeros((self.n, 0))
+
+    def momentum_rows(self, q, v) -> tuple[np.ndarray, np.ndarray]:
+        """``(Phi, D)``: ``M qd = Phi theta`` and ``pdot - tau = D theta``, i.e.
+        ``D = Psi - Gamma - F`` (F the friction columns). One kinematics pass."""
+        model, data = self.model, self.data
+        q = np.asarray(q, float)
+        v = np.asarray(v, float)
+        pin.computeForwardKinematicsDerivatives(model, data, q, v, self._zero)
+        P = self.n_params
+        Phi = np.zeros((self.n, P))
+        D = np.zeros((self.n, P))
+        for j in range(1, model.njoints):
+            dv_dq, dv_dv = pin.getJointVelocityDerivatives(model, data, j, pin.LOCAL)
+            X = pin.bodyRegressor(self._z6, data.v[j])
+            cols = slice(10 * (j - 1), 10 * j)
+            Phi[:, cols] = dv_dv.T @ X
+            D[:, cols] = dv_dq.T @ X
+        D[:, :self.n_inertial] -= pin.computeJointTorqueRegressor(model, data, q, self._zero,
+                                                                  self._zero)
+        if self.friction:
+            D[:, self.n_inertial:] = self._friction_columns(v, -1.0)
+        return Phi, D
+
+    def momentum(self, q, v) -> np.ndarray:
+        """``Phi`` with ``M(q) qd = Phi theta``."""
+        return self.momentum_rows(q, v)[0]
+
+    def coriolis_transpose(self, q, v) -> np.ndarray:
+        """``Psi`` with ``C(q, qd)^T qd = Psi theta`` (zero friction columns)."""
+        Phi, D = self.momentum_rows(q, v)
+        out = D + self.gravity(q)
+        out[:, self.n_inertial:] = 0.0
+        return out
+
+    def gravity(self, q) -> np.ndarray:
+        """``Gamma`` with ``G(q) = Gamma theta``."""
+        out = np.zeros((self.n, self.n_params))
+        out[:, :self.n_inertial] = pin.computeJointTorqueRegressor(
+            self.model, self.data, np.asarray(q, float), self._zero, self._zero)
+        return out
+
+    def torque(self, q, v, a) -> np.ndarray:
+        """``Y`` with ``M a + C(q, qd) qd + G + friction = Y theta``."""
+        Y = pin.computeJointTorqueRegressor(self.model, self.data, np.asarray(q, float),
+                                            np.asarray(v, float), np.asarray(a, float))
+        if not self.friction:
+            return Y.copy()
+        return np.hstack([Y, self._friction_columns(v, 1.0)])
+
+    def slotine_li(self, q, v, w, a) -> np.ndarray:
+        """``Y`` with ``M a + C(q, qd) w + G + friction(qd) = Y theta`` (C Christoffel).
+
+        ``C(q, v) w`` is the symmetric bilinear form of the Christoffel symbols, so it
+        is recovered from the quadratic one ``c(v) = C(q, v) v`` by polarization,
+        ``C(q, v) w = (c(v + w) - c(v - w)) / 4``; ``c`` is the joint-torque regressor
+        at zero acceleration minus gravity.
+        """
+        q = np.asarray(q, float)
+        v = np.asarray(v, float)
+        w = np.asarray(w, float)
+        model, data = self.model, self.data
+        ma_g = pin.computeJointTorqueRegressor(model, data, q, self._zero, np.asarray(a, float))
+        plus = pin.computeJointTorqueRegressor(model, data, q, v + w, self._zero).copy()
+        minus = pin.computeJointTorqueRegressor(model, data, q, v - w, self._zero)
+        Y = ma_g + 0.25 * (plus - minus)   # the gravity parts of plus and minus cancel
+        if not self.friction:
+            return Y
+        return np.hstack([Y, self._friction_columns(v, 1.0)])
+
+    def random_states(self, samples: int, seed: int = 0) -> tuple[np.ndarray, ...]:
+        """``(Q, V, A)``, each ``(samples, n)``: see :data:`SAMPLE_SPEED`."""
+        rng = np.random.default_rng(seed)
+        lo = np.array(self.model.lowerPositionLimit, float)
+        hi = np.array(self.model.upperPositionLimit, float)
+        unlimited = ~np.isfinite(lo) | ~np.isfinite(hi) | (hi - lo > 2 * math.pi) | (hi <= lo)
+        lo = np.where(unlimited, -math.pi, lo)
+        hi = np.where(unlimited, math.pi, hi)
+        Q = rng.uniform(lo, hi, (samples, self.n))
+        V = rng.uniform(-SAMPLE_SPEED, SAMPLE_SPEED, (samples, self.n))
+        A = rng.uniform(-SAMPLE_ACCELERATION, SAMPLE_ACCELERATION, (samples, self.n))
+        return Q, V, A
+
+    def stacked(self, Q, V, A) -> np.ndarray:
+        """Every regressor at every state, stacked: ``(4 n samples, P)``."""
+        rows = []
+        for q, v, a in zip(Q, V, A):
+            Phi, D = self.momentum_rows(q, v)
+            rows += [Phi, D, self.gravity(q), self.torque(q, v, a)]
+        return np.vstack(rows)
+
+
+@dataclass(frozen=True)
+class BaseParameters:
+    """A base (identifiable) parameter set: ``beta = K theta``, regressor columns ``S``.
+
+    Attributes:
+        columns: indices ``S`` (ascending) of the full parameters that stand for the base ones.
+        K: ``(p, P)``; ``K[:, S] = I``.
+        names: one per base parameter, the name of its column in ``S``.
+        full_names: names of the ``P`` full parameters.
+        rank_rtol: the relative threshold of the rank decision.
+        r_diagonal: ``|R_kk| / |R_00|`` of the pivoted QR (``P`` values), for the record.
+    """
+
+    columns: np.ndarray
+    K: np.ndarray
+    names: tuple
+    full_names: tuple
+    rank_rtol: float
+    r_diagonal: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return int(self.columns.size)
+
+    def of(self, theta) -> np.ndarray:
+        """``beta = K theta``."""
+        return self.K @ np.asarray(theta, float)
+
+    def expressions(self, atol: float = 1e-12) -> list[dict]:
+        """Each base parameter as ``{full name: coefficient}`` (non-zero entries of K)."""
+        return [{self.full_names[k]: float(row[k]) for k in np.flatnonzero(np.abs(row) > atol)}
+                for row in self.K]
+
+
+def base_parameters(regressor: ArmRegressor, samples: int = DEFAULT_BASE_SAMPLES,
+                    seed: int = 0, rank_rtol: float = DEFAULT_RANK_RTOL) -> BaseParameters:
+    """A base parameter set of ``regressor`` from ``samples`` random states (seeded).
+
+    Column-pivoted QR of the stacked regressors with columns scaled to unit norm:
+    ``W E = Q R``; the first ``p`` pivots with ``|R_kk| > rank_rtol |R_00|`` are the base
+    columns and ``W_dep = W_base R11^-1 R12`` gives ``K``. Zero columns (parameters that
+    never act) are dependent with coefficient 0.
+    """
+    samples = positive_int("samples", samples)
+    W = regressor.stacked(*regressor.random_states(samples, seed))
+    norms = np.linalg.norm(W, axis=0)
+    scale = np.where(norms > 0, norms, 1.0)
+    _, R, perm = qr(W / scale, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(R))
+    rel = diag / diag[0]
+    rank = int(np.sum(rel > rank_rtol))
+    base_cols, dep_cols = perm[:rank], perm[rank:]
+    # (W/scale)[:, dep] = (W/scale)[:, base] X  =>  W[:, dep] = W[:, base] diag(1/s_b) X diag(s_d)
+    X = np.linalg.solve(R[:rank, :rank], R[:rank, rank:])
+    X = (X / scale[base_cols][:, None]) * scale[dep_cols][None, :]
+    X[np.abs(X) < 1e-12 * max(1.0, float(np.abs(X).max(initial=0.0)))] = 0.0
+    order = np.argsort(base_cols)
+    K = np.zeros((rank, regressor.n_params))
+    K[np.arange(rank), base_cols[order]] = 1.0
+    K[:, dep_cols] = X[order]
+    cols = base_cols[order]
+    return BaseParameters(columns=cols, K=K, names=tuple(regressor.names[k] for k in cols),
+                          full_names=tuple(regressor.names), rank_rtol=float(rank_rtol),
+                          r_diagonal=rel)
+
+
+def regressor_check(regressor: ArmRegressor, samples: int = 200, seed: int = 1,
+                    base: BaseParameters | None = None, theta=None) -> dict:
+    """Regressors times the model's parameters against the model's own dynamics.
+
+    Over ``samples`` random states (seeded, distinct from the base-set states):
+    ``Phi theta`` vs ``M qd`` (CRBA), ``Psi theta`` vs ``C^T qd`` (Pinocchio's Coriolis
+    matrix), ``Gamma theta`` vs ``G``, ``Y theta`` vs RNEA (+ URDF damping and Coulomb
+    friction when the regressor has them), and the same with the base columns and
+    ``beta = K theta``. Returns a JSON-ready dict (``samples``, ``parameters``,
+    ``base_parameters``, ``max_abs_residual``, ``wall_s`` and details).
+    """
+    samples = positive_int("samples", samples)
+    start = time.perf_counter()
+    model, data = regressor.model, regressor.data
+    if base is None:
+        base = base_parameters(regressor)
+    theta = regressor.parameters_of() if theta is None else np.asarray(theta, float)
+    beta = base.of(theta)
+    S = base.columns
+    worst = {"momentum": 0.0, "coriolis_transpose": 0.0, "gravity": 0.0,
+             "inverse_dynamics": 0.0, "base_momentum": 0.0, "base_momentum_rate": 0.0,
+             "base_inverse_dynamics": 0.0}
+    scale = 0.0
+    for q, v, a in zip(*regressor.random_states(samples, seed)):
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q, v)
+        g = pin.computeGeneralizedGravity(model, data, q).copy()
+        tau = pin.rnea(model, data, q, v, a).copy()
+        if "viscous" in regressor.friction:
+            tau += np.asarray(model.damping) * v
+        if "coulomb" in regressor.friction:
+            tau += np.asarray(model.friction) * np.sign(v)
+        fric = tau - pin.rnea(model, data, q, v, a)
+        Phi, D = regressor.momentum_rows(q, v)
+        Gam = regressor.gravity(q)
+        Psi = D + Gam
+        Psi[:, regressor.n_inertial:] = 0.0
+        Y = regressor.torque(q, v, a)
+        pdot_rate = C.T @ v - g - fric     # pdot - tau
+        checks = {
+            "momentum": Phi @ theta - M @ v,
+            "coriolis_transpose": Psi @ theta - C.T @ v,
+            "gravity": Gam @ theta - g,
+            "inverse_dynamics": Y @ theta - tau,
+            "base_momentum": Phi[:, S] @ beta - M @ v,
+            "base_momentum_rate": D[:, S] @ beta - pdot_rate,
+            "base_inverse_dynamics": Y[:, S] @ beta - tau,
+        }
+        for key, r in checks.items():
+            worst[key] = max(worst[key], float(np.abs(r).max()))
+        scale = max(scale, float(np.abs(tau).max()), float(np.abs(M @ v).max()))
+    return {
+        "samples": samples,
+        "parameters": regressor.n_params,
+        "base_parameters": base.size,
+        "max_abs_residual": max(worst.values()),
+        "wall_s": time.perf_counter() - start,
+        "residuals": worst,
+        "largest_term": scale,
+        "joints": regressor.joint_names,
+        "friction": list(regressor.friction),
+        "base_parameter_names": list(base.names),
+        "rank_rtol": base.rank_rtol,
+        "seed": seed,
+    }
+
+
+def baxter_regressor(arm: str = "right", options=None, friction=()) -> tuple:
+    """``(ArmRegressor, ArmDynamics)`` of one Baxter arm (the spring stays in ArmDynamics)."""
+    from armlab.models.dynamics import ArmDynamics
+
+    dyn = ArmDynamics(arm, options)
+    if not dyn._identity:
+        raise ArmlabInputError("the regressor needs a one-arm model in joint order S0...W2")
+    return ArmRegressor(dyn.model, friction), dyn
+
+
+def check_urdf(urdf_text: str, base: str | None = None, tip: str | None = None,
+               samples: int = 200, seed: int = 1, friction=(), gravity: float = 9.81) -> dict:
+    """:func:`regressor_check` of the chain ``base``-``tip`` of a URDF (the CLI's
+    ``armlab model regressor --urdf``)."""
+    start = time.perf_counter()
+    reg = ArmRegressor(serial_chain_model(urdf_text, base, tip, gravity), friction)
+    out = regressor_check(reg, samples, seed)
+    out["wall_s"] = time.perf_counter() - start
+    return out
+
+
+def check_baxter(arm: str = "right", samples: int = 200, seed: int = 1, friction=(),
+                 options=None) -> dict:
+    """:func:`regressor_check` of a Baxter arm (``armlab model regressor`` default)."""
+    start = time.perf_counter()
+    reg, _ = baxter_regressor(arm, options, friction)
+    out = regressor_check(reg, samples, seed)
+    out["wall_s"] = time.perf_counter() - start
+    out["arm"] = arm
+    return out
