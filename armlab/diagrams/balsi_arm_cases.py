@@ -1,0 +1,227 @@
+"""The 7-DOF BaLSI experiments: paths, the unknowns, the box Theta and every tuning choice.
+
+The plant is Baxter's right arm from the URDF (MultibodyPlant) with the S1 spring and
+a payload at the gripper (armlab.models.payload). The controller's and identifier's
+initial model is the URDF with every link's mass (and inertia) scaled by
+``1 + model_error`` and no payload: the unknowns are the base parameters
+(armlab.models.regressor), which absorb the link-mass errors and the payload's mass,
+centre of mass and inertia exactly. The spring is known.
+
+Choices where the seed is silent (its Ch. 4 is a two-link study), made on control
+grounds and documented here:
+
+* the paths: the pick-and-place path of Ch. 3 (6 s; armlab.diagrams.pick_place_path)
+  and the energy-optimal S-curve of Ch. 2 (8 s, (2.9) with the NLP optimum of ``B``);
+  the run starts at rest on the path and lasts the path's duration;
+* a 100 Hz zero-order-hold controller (Baxter's period) and identifier samples at the
+  same instants;
+* gains ``alpha = beta = 5`` 1/s (the Ch. 3 default): error dynamics of (4.41)
+  ``e'' + 10 e' + 26 e = 0``;
+* the trigger: ``T = 2 s``; ``V = |e1|^2 + 0.1 |e2|^2``, ``a = 0.5 V`` (rates weigh
+  less: they are ~10x the angle errors at these gains); ``a_floor`` = the V of a 2 mrad
+  error on one joint, so the first event waits for the wrong model to show
+  (armlab.controllers.balsi_chain);
+* Theta: every base parameter of any arm whose link masses are within
+  :data:`LINK_FACTOR_RANGE` of the URDF's carrying a payload of at most
+  :data:`BOX_PAYLOAD_KG` with its centre of mass within :data:`BOX_PAYLOAD_COM_M` of the
+  gripper and radius of gyration at most :data:`BOX_PAYLOAD_GYRATION_M` (interval
+  bound through ``K``, :func:`parameter_box`);
+* Slotine-Li: ``Lambda = alpha``, ``K_D = beta diag(M_hat(q0))`` (rate beta for the
+  guessed inertia), ``gamma`` of :data:`DEFAULT_SL_GAMMA`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from armlab.errors import ArmlabInputError
+from armlab.models.payload import Payload
+from armlab.validation import positive_float
+
+CASES = ("pick-place", "energy-optimal")
+LINK_FACTOR_RANGE = (0.5, 1.5)
+BOX_PAYLOAD_KG = 2.5
+BOX_PAYLOAD_COM_M = 0.15
+BOX_PAYLOAD_GYRATION_M = 0.1
+DEFAULT_PERIOD = 0.01
+DEFAULT_T = 2.0
+#: a_floor: V of a 2 mrad angle error on one joint.
+DEFAULT_A_FLOOR = 0.002 ** 2
+DEFAULT_SL_GAMMA = 1.0
+DEFAULT_ACCURACY = 1e-6
+DEFAULT_INTEGRATOR = "runge_kutta3"
+#: Held-out states for the torque prediction: this many path samples at random times.
+HELD_OUT_SAMPLES = 400
+
+
+class SCurvePath:
+    """The S-curve (2.9) as a desired path (``sample``, ``q``, ``start``, ``duration``)."""
+
+    def __init__(self, curve, duration: float):
+        from armlab.diagrams.pick_place_path import DesiredSample
+
+        self._sample_type = DesiredSample
+        self.curve = curve
+        self.duration = positive_float("duration", duration)
+        self.start = curve.initial
+        self.end = np.asarray(curve.evaluate(np.array([self.duration]))["q"])[:, 0]
+
+    def sample(self, t: float):
+        t = min(max(float(t), 0.0), self.duration)
+        s = self.curve.evaluate(np.array([t]))
+        return self._sample_type(s["q"][:, 0], s["qd"][:, 0], s["qdd"][:, 0])
+
+    def q(self, t: float) -> np.ndarray:
+        return self.sample(t).q
+
+    def sample_many(self, times):
+        s = [self.sample(float(t)) for t in np.asarray(times, float)]
+        return (np.array([x.q for x in s]), np.array([x.v for x in s]),
+                np.array([x.a for x in s]))
+
+
+_NLP_B = {}
+
+
+def energy_optimal_B(seed: int = 0, starts: int = 8) -> np.ndarray:
+    """The NLP optimum of B (``armlab energy optimize --method nlp``, key ``"B"``)."""
+    key = (seed, starts)
+    if key not in _NLP_B:
+        from armlab.optimization.energy import EnergyCost
+        from armlab.optimization.nlp import solve_nlp
+
+        _NLP_B[key] = np.asarray(solve_nlp(EnergyCost(), seed=seed, starts=starts)["B"])
+    return _NLP_B[key].copy()
+
+
+@dataclass(frozen=True)
+class ArmBalsiCase:
+    """One 7-DOF experiment (see the module docstring for the defaults)."""
+
+    name: str = "pick-place"
+    payload: Payload = field(default_factory=lambda: Payload(1.0))
+    model_error: float = 0.3
+    duration: float | None = None
+    period: float = DEFAULT_PERIOD
+    alpha: float = 5.0
+    beta: float = 5.0
+    T: float = DEFAULT_T
+    V: tuple = (1.0, 0.1)
+    a: tuple = (0.5, 0.05)
+    a_floor: float = DEFAULT_A_FLOOR
+    gamma: float = 1e6
+    law: str = "auto"
+    rank_rtol: float = 1e-7
+    sl_gamma: float = DEFAULT_SL_GAMMA
+    B: tuple | None = None
+    accuracy: float = DEFAULT_ACCURACY
+    integrator: str = DEFAULT_INTEGRATOR
+    seed: int = 0
+
+    def path(self):
+        if self.name == "pick-place":
+            from armlab.diagrams.pick_place_path import PickPlacePath
+
+            return PickPlacePath()
+        from armlab.optimization.trajectory import DEFAULT_DT, DEFAULT_N, seed_trajectory
+
+        B = energy_optimal_B() if self.B is None else np.asarray(self.B, float)
+        return SCurvePath(seed_trajectory().with_B(B), DEFAULT_N * DEFAULT_DT)
+
+    def run_duration(self, path) -> float:
+        return path.duration if self.duration is None else self.duration
+
+    def with_(self, **changes) -> "ArmBalsiCase":
+        return validate_case(replace(self, **changes))
+
+    def describe(self) -> dict:
+        d = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+        d["payload"] = self.payload.describe()
+        return d
+
+
+def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
+    """One-line errors naming the bad value; returns ``case``."""
+    if case.name not in CASES:
+        raise ArmlabInputError(f"unknown case {case.name!r}; choose from {', '.join(CASES)}")
+    if not isinstance(case.payload, Payload):
+        raise ArmlabInputError(f"payload must be a Payload, got {case.payload!r}")
+    me = case.model_error
+    if isinstance(me, bool) or not isinstance(me, (int, float)) or not math.isfinite(me) \
+            or not LINK_FACTOR_RANGE[0] <= 1 + me <= LINK_FACTOR_RANGE[1]:
+        raise ArmlabInputError(
+            f"model error must be a fraction in [{LINK_FACTOR_RANGE[0] - 1:g}, "
+            f"{LINK_FACTOR_RANGE[1] - 1:g}] (the box Theta), got {me!r}")
+    if case.payload.mass > BOX_PAYLOAD_KG or max(abs(c) for c in case.payload.com) \
+            > BOX_PAYLOAD_COM_M:
+        raise ArmlabInputError(
+            f"payload {case.payload.mass:g} kg at {list(case.payload.com)} m is outside the "
+            f"identifier's box Theta (<= {BOX_PAYLOAD_KG:g} kg within {BOX_PAYLOAD_COM_M:g} m)")
+    for name in ("period", "alpha", "beta", "T", "gamma", "rank_rtol", "sl_gamma", "accuracy"):
+        positive_float(name, getattr(case, name))
+    if case.duration is not None:
+        positive_float("duration", case.duration)
+    if case.a_floor < 0 or not math.isfinite(case.a_floor):
+        raise ArmlabInputError(f"a_floor must be a finite number >= 0, got {case.a_floor!r}")
+    if case.B is not None:
+        from armlab.optimization.trajectory import check_B
+
+        check_B(case.B)
+    return case
+
+
+def make_arm_case(name: str = "pick-place", payload_kg: float | None = None,
+                  payload_com=None, model_error: float | None = None,
+                  **overrides) -> ArmBalsiCase:
+    """A case with the defaults above and the given changes."""
+    base = ArmBalsiCase(name=name)
+    if payload_kg is not None or payload_com is not None:
+        base = replace(base, payload=Payload(
+            base.payload.mass if payload_kg is None else payload_kg,
+            base.payload.com if payload_com is None else tuple(payload_com)))
+    if model_error is not None:
+        base = replace(base, model_error=model_error)
+    return validate_case(replace(base, **{k: v for k, v in overrides.items() if v is not None}))
+
+
+def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.ndarray]:
+    """``(lower, upper)`` of Theta for a BaseRegressor ``model`` of the URDF arm.
+
+    ``beta = K (sum_i f_i theta_i + pi)``: the link factors ``f_i`` enter linearly, so
+    their extremes are exact; the payload ``pi`` (carried to the last joint's frame, a
+    linear map) is bounded entry by entry, ``|m| <= m_max``, ``|m c_k| <= m_max c_max``,
+    inertia entries about the gripper origin ``<= m_max (r^2 + 2 c_max^2)``.
+    """
+    import pinocchio as pin
+
+    pmodel = model.full.model
+    K = model.base.K
+    lo_f, hi_f = LINK_FACTOR_RANGE
+    lower = np.zeros(model.p)
+    upper = np.zeros(model.p)
+    for j in range(1, pmodel.njoints):
+        theta_j = np.zeros(model.full.n_params)
+        theta_j[10 * (j - 1):10 * j] = pmodel.inertias[j].toDynamicParameters()
+        c = K @ theta_j
+        lower += np.minimum(lo_f * c, hi_f * c)
+        upper += np.maximum(lo_f * c, hi_f * c)
+    f = pmodel.frames[pmodel.getFrameId(frame, pin.FrameType.BODY)]
+    j = int(f.parentJoint)
+    m, cm, r = BOX_PAYLOAD_KG, BOX_PAYLOAD_COM_M, BOX_PAYLOAD_GYRATION_M
+    i_diag = m * (r * r + 2 * cm * cm)
+    i_off = m * cm * cm
+    bound = np.array([m, m * cm, m * cm, m * cm, i_diag, i_off, i_diag, i_off, i_off, i_diag])
+    # the frame change is linear in the 10 parameters; differences about a unit mass at
+    # the origin avoid FromDynamicParameters' division by a zero mass
+    ref = np.eye(10)[0]
+
+    def act(pi):
+        return f.placement.act(pin.Inertia.FromDynamicParameters(pi)).toDynamicParameters()
+
+    T = np.column_stack([act(ref + e) - act(ref) for e in np.eye(10)])
+    Kj = K[:, 10 * (j - 1):10 * j] @ T
+    spread = np.abs(Kj) @ bound
+    return lower - spread, upper + spread
