@@ -119,8 +119,9 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
             model, case.period, case.alpha, case.beta, initial_torque=hold))
         if identifier == "balsi":
             ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
-                model, beta0, lower, upper, case.period, case.T, case.V, case.a,
-                case.a_floor, case.gamma, case.law, case.rank_rtol))
+                model, beta0, lower, upper, case.period, case.T, case.P_V, case.P_a,
+                case.a_floor, case.gamma, case.law, case.rank_rtol,
+                quadrature=case.quadrature))
             builder.Connect(plant.get_state_output_port(), ident.GetInputPort("state"))
             builder.Connect(controller.GetOutputPort("torque"),
                             ident.GetInputPort("applied_torque"))

@@ -17,10 +17,12 @@ grounds and documented here:
   same instants;
 * gains ``alpha = beta = 5`` 1/s (the Ch. 3 default): error dynamics of (4.41)
   ``e'' + 10 e' + 26 e = 0``;
-* the trigger: ``T = 2 s``; ``V = |e1|^2 + 0.1 |e2|^2``, ``a = 0.5 V`` (rates weigh
-  less: they are ~10x the angle errors at these gains); ``a_floor`` = the V of a 2 mrad
-  error on one joint, so the first event waits for the wrong model to show
-  (armlab.controllers.balsi_chain);
+* the trigger: ``T = 2 s``; ``V`` the design's own CLF (4.36),
+  ``|e1|^2/2 + |e2 + alpha e1|^2/2`` (Theorem 7 asks for the CLF of the nominal loop;
+  the seed's two-link weights were ad hoc), ``a = V`` (an event when V has doubled),
+  no floor (``floor_rad`` > 0 adds the V of that angle error on one joint to the
+  threshold; armlab.controllers.balsi_chain);
+* Simpson quadrature on the hold intervals and ``rank_rtol`` = :data:`DEFAULT_RANK_RTOL`;
 * Theta: every base parameter of any arm whose link masses are within
   :data:`LINK_FACTOR_RANGE` of the URDF's carrying a payload of at most
   :data:`BOX_PAYLOAD_KG` with its centre of mass within :data:`BOX_PAYLOAD_COM_M` of the
@@ -48,8 +50,14 @@ BOX_PAYLOAD_COM_M = 0.15
 BOX_PAYLOAD_GYRATION_M = 0.1
 DEFAULT_PERIOD = 0.01
 DEFAULT_T = 2.0
-#: a_floor: V of a 2 mrad angle error on one joint.
-DEFAULT_A_FLOOR = 0.002 ** 2
+#: a_floor is V of an angle error of this size on one joint (zero rate error), rad;
+#: 0 is (4.10) as printed.
+DEFAULT_FLOOR_RAD = 0.0
+#: (4.20) resolves eigen-directions of G with lambda > this x lambda_max. With Simpson
+#: quadrature at the default accuracy, Z - G beta is ~5e-9 of |Z| and the error it
+#: causes along every direction kept is <= 1e-6 of |beta_s| (tests/diagrams/
+#: test_balsi_arm.py); the trapezoid's is ~1e-3 there.
+DEFAULT_RANK_RTOL = 1e-9
 DEFAULT_SL_GAMMA = 1.0
 DEFAULT_ACCURACY = 1e-6
 DEFAULT_INTEGRATOR = "runge_kutta3"
@@ -106,15 +114,16 @@ class ArmBalsiCase:
     model_error: float = 0.3
     duration: float | None = None
     period: float = DEFAULT_PERIOD
+    quadrature: str = "simpson"
     alpha: float = 5.0
     beta: float = 5.0
     T: float = DEFAULT_T
-    V: tuple = (1.0, 0.1)
-    a: tuple = (0.5, 0.05)
-    a_floor: float = DEFAULT_A_FLOOR
+    V: tuple | str = "clf"
+    a_scale: float = 1.0
+    floor_rad: float = DEFAULT_FLOOR_RAD
     gamma: float = 1e6
     law: str = "auto"
-    rank_rtol: float = 1e-7
+    rank_rtol: float = DEFAULT_RANK_RTOL
     sl_gamma: float = DEFAULT_SL_GAMMA
     B: tuple | None = None
     accuracy: float = DEFAULT_ACCURACY
@@ -130,6 +139,26 @@ class ArmBalsiCase:
 
         B = energy_optimal_B() if self.B is None else np.asarray(self.B, float)
         return SCurvePath(seed_trajectory().with_B(B), DEFAULT_N * DEFAULT_DT)
+
+    @property
+    def P_V(self) -> np.ndarray:
+        """``V`` as a 14x14 form: the CLF (4.36) of the design, or given weights."""
+        from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
+
+        if isinstance(self.V, str):
+            return backstepping_form(self.alpha, 7)
+        return quadratic_form("V", self.V, 7)
+
+    @property
+    def P_a(self) -> np.ndarray:
+        """``a = a_scale V``."""
+        return self.a_scale * self.P_V
+
+    @property
+    def a_floor(self) -> float:
+        E = np.zeros(14)
+        E[0] = self.floor_rad
+        return float(E @ self.P_V @ E)
 
     def run_duration(self, path) -> float:
         return path.duration if self.duration is None else self.duration
@@ -162,10 +191,20 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
             f"identifier's box Theta (<= {BOX_PAYLOAD_KG:g} kg within {BOX_PAYLOAD_COM_M:g} m)")
     for name in ("period", "alpha", "beta", "T", "gamma", "rank_rtol", "sl_gamma", "accuracy"):
         positive_float(name, getattr(case, name))
+    from armlab.controllers.momentum_gram import QUADRATURES
+
+    if case.quadrature not in QUADRATURES:
+        raise ArmlabInputError(f"unknown quadrature {case.quadrature!r}; choose from "
+                               f"{', '.join(QUADRATURES)}")
     if case.duration is not None:
         positive_float("duration", case.duration)
-    if case.a_floor < 0 or not math.isfinite(case.a_floor):
-        raise ArmlabInputError(f"a_floor must be a finite number >= 0, got {case.a_floor!r}")
+    if isinstance(case.V, str) and case.V != "clf":
+        raise ArmlabInputError(f"V must be 'clf' (4.36) or weights, got {case.V!r}")
+    case.P_V
+    positive_float("a_scale", case.a_scale)
+    if isinstance(case.floor_rad, bool) or not isinstance(case.floor_rad, (int, float)) \
+            or not math.isfinite(case.floor_rad) or case.floor_rad < 0:
+        raise ArmlabInputError(f"floor_rad must be a finite angle >= 0 rad, got {case.floor_rad!r}")
     if case.B is not None:
         from armlab.optimization.trajectory import check_B
 

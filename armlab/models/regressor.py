@@ -52,6 +52,8 @@ FRICTION_KINDS = ("viscous", "coulomb")
 #: gives the same base set.
 DEFAULT_RANK_RTOL = 1e-9
 DEFAULT_BASE_SAMPLES = 60
+#: Columns with a norm below this fraction of the largest are zero (never act).
+ZERO_COLUMN_RTOL = 1e-12
 #: Random states: q uniform within the joint limits (within +-pi where unlimited),
 #: qd and qdd uniform in +-these.
 SAMPLE_SPEED = 2.0          # rad/s
@@ -311,12 +313,17 @@ def base_parameters(regressor: ArmRegressor, samples: int = DEFAULT_BASE_SAMPLES
     Column-pivoted QR of the stacked regressors with columns scaled to unit norm:
     ``W E = Q R``; the first ``p`` pivots with ``|R_kk| > rank_rtol |R_00|`` are the base
     columns and ``W_dep = W_base R11^-1 R12`` gives ``K``. Zero columns (parameters that
-    never act) are dependent with coefficient 0.
+    never act, norm below :data:`ZERO_COLUMN_RTOL` of the largest) are dependent with
+    coefficient 0.
     """
     samples = positive_int("samples", samples)
     W = regressor.stacked(*regressor.random_states(samples, seed))
     norms = np.linalg.norm(W, axis=0)
-    scale = np.where(norms > 0, norms, 1.0)
+    # a column at round-off level is a parameter that never acts (Baxter's S1 m c_z):
+    # zero it, or its unit-normalized noise would pass for an independent column
+    dead = norms <= ZERO_COLUMN_RTOL * norms.max()
+    W[:, dead] = 0.0
+    scale = np.where(dead, 1.0, norms)
     _, R, perm = qr(W / scale, mode="economic", pivoting=True)
     diag = np.abs(np.diag(R))
     rel = diag / diag[0]

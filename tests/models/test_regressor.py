@@ -112,7 +112,7 @@ def test_fixture_regressor_against_drakes_inverse_dynamics(fractions):
                                atol=TOL)
 
 
-@pytest.mark.parametrize("arm,expected", [("baxter", 44), ("six_dof", 40)])
+@pytest.mark.parametrize("arm,expected", [("baxter", 43), ("six_dof", 38)])
 def test_base_set_rank_is_clear_and_does_not_depend_on_the_samples(arm, expected):
     reg, base = _arm(arm)
     assert base.size == expected
@@ -127,6 +127,11 @@ def test_base_set_rank_is_clear_and_does_not_depend_on_the_samples(arm, expected
     W = reg.stacked(*reg.random_states(20, seed=99))[:, base.columns]
     s = np.linalg.svd(W / np.linalg.norm(W, axis=0), compute_uv=False)
     assert s[-1] / s[0] > 1e-4
+    # every base parameter acts on the joint torques (none is a round-off column)
+    Y = np.vstack([reg.torque(q, v, a)[:, base.columns]
+                   for q, v, a in zip(*reg.random_states(20, seed=98))])
+    rms = np.sqrt(np.mean(Y * Y, axis=0))
+    assert rms.min() > 1e-6 * rms.max()
     # and every full column is a combination of them: W_full = W_base K
     W_full = reg.stacked(*reg.random_states(20, seed=99))
     np.testing.assert_allclose(W @ base.K, W_full, rtol=0, atol=1e-9)
