@@ -93,7 +93,8 @@ class SlotineLiChainController(LeafSystem):
         period: Ts, s.
         theta0: initial estimate (p).
         lam: ``Lambda`` (scalar or n values), 1/s.
-        kd: ``K_D`` (scalar or n values), N m s/rad.
+        kd: ``K_D`` (scalar, n values or a symmetric positive-definite n x n matrix),
+            N m s/rad.
         gamma: adaptation gain on the scaled parameters (> 0).
     """
 
@@ -105,7 +106,16 @@ class SlotineLiChainController(LeafSystem):
         self.n = n
         self.period = positive_float("period", period)
         self.lam = diagonal_gain("Lambda", lam, n)
-        self.kd = diagonal_gain("K_D", kd, n)
+        kd_arr = np.asarray(kd, dtype=float)
+        if kd_arr.ndim == 2:
+            if kd_arr.shape != (n, n) or not np.all(np.isfinite(kd_arr)) \
+                    or not np.allclose(kd_arr, kd_arr.T, rtol=0, atol=1e-12) \
+                    or np.linalg.eigvalsh(kd_arr).min() <= 0:
+                raise ArmlabInputError(f"K_D must be a symmetric positive-definite {n}x{n} "
+                                       "matrix")
+            self.kd = kd_arr
+        else:
+            self.kd = np.diag(diagonal_gain("K_D", kd, n))
         self.gamma = positive_float("Gamma", gamma) / np.asarray(model.scale, float) ** 2
         theta0 = as_vector("theta0", theta0, p)
         tau0 = np.zeros(n) if initial_torque is None else as_vector("initial torque",
@@ -129,7 +139,7 @@ class SlotineLiChainController(LeafSystem):
         w = d[n:2 * n] - self.lam * e1
         acc = d[2 * n:] - self.lam * e2
         Y = self.model.slotine_li(q, v, w, acc)
-        tau = Y @ theta + self.model.known_torque(q, v) - self.kd * s
+        tau = Y @ theta + self.model.known_torque(q, v) - self.kd @ s
         discrete_state.get_mutable_vector(self._tau).SetFromVector(tau)
         discrete_state.get_mutable_vector(self._theta).SetFromVector(
             theta - self.period * self.gamma * (Y.T @ s))

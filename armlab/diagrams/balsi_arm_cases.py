@@ -29,7 +29,9 @@ grounds and documented here:
   gripper and radius of gyration at most :data:`BOX_PAYLOAD_GYRATION_M` (interval
   bound through ``K``, :func:`parameter_box`);
 * Slotine-Li: ``Lambda = alpha``, ``K_D = beta diag(M_hat(q0))`` (rate beta for the
-  guessed inertia), ``gamma`` of :data:`DEFAULT_SL_GAMMA`.
+  guessed inertia at the start, the two-link study's choice; the full ``beta M_hat(q0)``
+  did worse), so that its linear error dynamics are about those of (4.41);
+  ``gamma`` of :data:`DEFAULT_SL_GAMMA` (the best of 0.1, 1, 10, 100 on pick-and-place).
 """
 
 from __future__ import annotations
