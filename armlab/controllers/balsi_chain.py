@@ -24,7 +24,8 @@ and the relative rank test weigh parameters by their effect on the torque. (4.20
 solved as a least-distance program (armlab.controllers.balsi_ldp).
 
 The trigger (4.8)-(4.10), checked at the ends of hold intervals: event ``i + 1`` at
-the first with ``t >= tau_i + T`` or ``V(E) >= V(E(tau_i)) + a(E(tau_i)) + a_floor``.
+the first with ``t >= tau_i + T`` or ``V(E) > V(E(tau_i)) + a(E(tau_i)) + a_floor``
+(strictly: at ``E = 0`` with no floor, equality would hold at every sample).
 ``a_floor >= 0`` is not in the seed (0 gives (4.10) as printed): with a
 positive-definite ``a`` and a run that starts on the path (``E = 0``), (4.10) fires at
 the first sample, on almost no data; a floor waits until the error caused by the
@@ -213,7 +214,7 @@ class ChainBalsiIdentifier(LeafSystem):
         reason = None
         if t >= trig[0] + self.trigger.period - 1e-9:
             reason = "period"
-        elif self.V(E) >= trig[1]:
+        elif self.V(E) > trig[1]:
             reason = "lyapunov"
         new_trig = [trig[0], trig[1], trig[2], t]
         if reason is not None:

@@ -1,0 +1,116 @@
+"""BaLSI on the 7-DOF Baxter arm: short closed loops (default) and the targets (slow)."""
+
+import numpy as np
+import pytest
+
+from armlab.diagrams.balsi_arm import (
+    IDENTIFIERS,
+    arm_model,
+    comparison_table,
+    make_arm_balsi_diagram,
+    make_simulator,
+    run_arm_case,
+    true_and_initial,
+)
+from armlab.diagrams.balsi_arm_cases import make_arm_case, parameter_box
+from armlab.diagrams.simulate import run_simulation
+from armlab.errors import ArmlabInputError
+
+TWO_LINK_KEYS = ("case", "identifier", "status", "t_end_s", "divergence_reason", "wall_s",
+                 "realtime_factor", "p", "theta_true", "theta_hat_0", "theta_hat_final",
+                 "theta_error_final", "trigger_times_s", "trigger_reasons", "update_laws",
+                 "update_ms", "switches", "switch_rtol", "final_error_norm",
+                 "final_position_error_norm", "final_rate_error_norm", "error_norm_at_s",
+                 "max_error_norm", "settle_time_s", "settle_tol", "torque_peak_nm",
+                 "seed_first_trigger_s", "samples")
+
+
+def test_truth_and_initial_model_are_in_the_box():
+    model, _ = arm_model()
+    case = make_arm_case("pick-place")
+    beta_true, beta0 = true_and_initial(case, model)
+    lo, hi = parameter_box(model)
+    assert np.all(lo < beta_true) and np.all(beta_true < hi)
+    assert np.all(lo < beta0) and np.all(beta0 < hi)
+    assert not np.allclose(beta_true, beta0)
+
+
+def test_short_closed_loop_identifies_and_keeps_the_estimate_piecewise_constant():
+    case = make_arm_case("pick-place", duration=0.5)
+    run = run_arm_case(case, "balsi")
+    s = run.summary
+    assert set(TWO_LINK_KEYS) <= set(s)
+    assert {"base_parameters", "torque_prediction_rms_Nm", "torque_rms_Nm"} <= set(s)
+    assert s["status"] == "ok" and s["base_parameters"] == 43
+    assert len(s["trigger_times_s"]) >= 1
+    # the estimate moves only at the events (one sample of latency)
+    jumps = np.flatnonzero(np.any(np.diff(run.theta_hat, axis=0) != 0, axis=1))
+    event_samples = {int(round(t / case.period)) for t in s["trigger_times_s"]}
+    assert {int(j) for j in jumps} <= {k for e in event_samples for k in (e - 1, e, e + 1)}
+    # identification helps: the torque prediction improves tenfold in half a second
+    assert s["torque_prediction_rms_Nm"] < 0.1 * s["torque_prediction_rms_initial_Nm"]
+
+
+def test_quadrature_makes_the_identity_hold_to_the_integrators_accuracy():
+    case = make_arm_case("pick-place", duration=1.0)
+    built = make_arm_balsi_diagram(case, "balsi")
+    sim = make_simulator(built, case)
+    out, sim = run_simulation(built.diagram, 1.0, simulator=sim)
+    ident = built["identifier"]
+    G, Z, W = ident.gram(ident.GetMyContextFromRoot(sim.get_context()))
+    beta_s = ident.scale * built.handles["beta_true"]
+    r = Z - G @ beta_s
+    assert np.linalg.norm(r) <= 5e-8 * np.linalg.norm(Z)
+    lam, U = np.linalg.eigh(G)
+    kept = lam > case.rank_rtol * lam[-1]
+    # error each kept direction would carry, relative to |beta_s|
+    assert np.max(np.abs(U.T @ r)[kept] / lam[kept]) <= 1e-5 * np.linalg.norm(beta_s)
+
+
+@pytest.mark.parametrize("identifier", ["none", "exact", "slotine-li"])
+def test_other_identifiers_run(identifier):
+    s = run_arm_case(make_arm_case("pick-place", duration=0.3), identifier).summary
+    assert s["status"] == "ok" and s["trigger_times_s"] == []
+    if identifier == "exact":
+        assert s["torque_prediction_rms_Nm"] < 1e-9 * s["torque_rms_Nm"]
+    if identifier == "none":
+        assert s["torque_prediction_rms_Nm"] == s["torque_prediction_rms_initial_Nm"]
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(payload_kg=-1.0), "payload mass must be >= 0"),
+    (dict(payload_kg=4.0), "outside the identifier's box"),
+    (dict(payload_com=(0.0, 0.0, 0.6)), "outside the box"),
+    (dict(model_error=0.8), "model error"),
+    (dict(T=0.0), "T must be"),
+    (dict(quadrature="gauss"), "quadrature"),
+])
+def test_bad_case_is_one_line(kwargs, match):
+    name = kwargs.pop("name", "pick-place")
+    with pytest.raises(ArmlabInputError, match=match) as info:
+        make_arm_case(name, **kwargs)
+    assert "\n" not in str(info.value)
+
+
+def test_unknown_case():
+    with pytest.raises(ArmlabInputError, match="unknown case"):
+        make_arm_case("juggling")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["pick-place", "energy-optimal"])
+def test_targets_plus_30_percent_and_1_kg(name):
+    """Issue 12: +30 % link masses and 1 kg: status ok, tracking over the last 2 s within
+    2x the exact model's; torque prediction <= 1 % of the rms torque after the second
+    event (pick-and-place) / third event (energy-optimal: the second comes 20 ms in,
+    README)."""
+    case = make_arm_case(name)
+    res = {i: run_arm_case(case, i).summary for i in IDENTIFIERS}
+    print(comparison_table(res))
+    b, ex = res["balsi"], res["exact"]
+    assert b["status"] == "ok"
+    assert b["tracking_error_last_2s_rad"] <= 2.0 * ex["tracking_error_last_2s_rad"]
+    k = 1 if name == "pick-place" else 2
+    assert b["torque_prediction_rms_after_event_Nm"][k] <= 0.01 * b["torque_rms_Nm"]
+    assert max(b["update_ms"]) <= 20.0
+    assert b["torque_prediction_rms_Nm"] < 1e-3 * res["none"]["torque_prediction_rms_Nm"]
