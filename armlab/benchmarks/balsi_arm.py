@@ -55,7 +55,7 @@ def bench_arm(repeat: int = 3, duration: float | None = None, cases=("pick-place
     ident = built["identifier"]
     ictx = ident.GetMyContextFromRoot(simulator.get_context())
     x = ictx.get_discrete_state(ident._acc).value().copy()
-    theta = ident.scale * ident.theta_hat(ictx)
+    theta = ident.internal(ident.theta_hat(ictx))
     q = built.handles["q0"]
     rows = ident._rows(np.concatenate([q, 0.1 * np.ones(7)]))
     tau = np.zeros(7)

@@ -18,10 +18,14 @@ delay line. Z and G (4.16)-(4.17) are accumulated interval by interval
 (armlab.controllers.momentum_gram): the integrands are smooth inside a hold interval,
 where Simpson's rule is accurate to ``O(h^4)``.
 
-Scaling. The identifier works on ``beta_s = scale * beta`` (scale: N m per unit of each
-base parameter), so that the least increment ``|beta_s - beta_s,i|`` of (4.20)/(4.22)
-and the relative rank test weigh parameters by their effect on the torque. (4.20) is
-solved as a least-distance program (armlab.controllers.balsi_ldp).
+Coordinates. The identifier works on ``th = L beta`` with ``L^T L`` the torque metric
+of armlab.models.base_regressor (``metric="torque"``, default), so that the least
+increment ``|th - th_i|`` of (4.20)/(4.22) is the RMS change of the predicted joint
+torque over the operating box and the relative rank test weighs directions by their
+effect on the torque; directions the data do not resolve keep the old model's
+torques as nearly as they can. ``metric="diagonal"`` uses ``th = scale * beta`` (the
+per-parameter part only). Both laws are solved as least-distance programs with the
+box Theta on ``beta`` (armlab.controllers.balsi_ldp).
 
 The trigger (4.8)-(4.10), checked at the ends of hold intervals: event ``i + 1`` at
 the first with ``t >= tau_i + T`` or ``V(E) > V(E(tau_i)) + a(E(tau_i)) + a_floor``
@@ -123,12 +127,13 @@ class ChainBalsiIdentifier(LeafSystem):
         gamma, law, rank_rtol, excitation_floor: of
             :class:`armlab.controllers.balsi_update.LeastIncrementUpdater`.
         quadrature: ``"simpson"`` (samples at ``h/2``) or ``"trapezoid"`` (at ``h``).
+        metric: ``"torque"`` or ``"diagonal"`` (module docstring).
     """
 
     def __init__(self, model, theta0, lower, upper, hold_period: float, period: float,
                  V=(1.0, 0.1), a=(1.0, 0.1), a_floor: float = 0.0, gamma: float = 1e6,
                  law: str = "auto", rank_rtol: float = 1e-7, excitation_floor: float = 1e-9,
-                 quadrature: str = "simpson"):
+                 quadrature: str = "simpson", metric: str = "torque"):
         super().__init__()
         self.model = model
         n, p = model.n, model.p
@@ -142,9 +147,16 @@ class ChainBalsiIdentifier(LeafSystem):
                                        quadratic_form("a", a, n), float(a_floor))
         self.lower, self.upper = check_box(lower, upper, p)
         self.theta0 = check_in_box("theta0", theta0, self.lower, self.upper)
-        self.scale = np.asarray(model.scale, float)
-        self.updater = LdpUpdater(self.scale * self.lower, self.scale * self.upper,
-                                  gamma, law, rank_rtol, excitation_floor)
+        if metric == "torque":
+            self.L = np.asarray(model.L, float)
+        elif metric == "diagonal":
+            self.L = np.diag(np.asarray(model.scale, float))
+        else:
+            raise ArmlabInputError(f"unknown metric {metric!r}; choose from torque, diagonal")
+        self.metric = metric
+        self.Linv = np.linalg.inv(self.L)
+        self.updater = LdpUpdater(self.lower, self.upper, gamma, law, rank_rtol,
+                                  excitation_floor, transform=self.Linv)
         self.acc = MomentumGram(n, p, quadrature)
         self.sub = 2 if quadrature == "simpson" else 1
         self._state = self.DeclareVectorInputPort("state", 2 * n)
@@ -179,7 +191,7 @@ class ChainBalsiIdentifier(LeafSystem):
         n = self.n
         q, v = x[:n], x[n:]
         Phi, D = self.model.momentum_rows(q, v)
-        return Phi / self.scale, D / self.scale, self.model.known_torque(q, v)
+        return Phi @ self.Linv, D @ self.Linv, self.model.known_torque(q, v)
 
     def _initialize(self, context, state):
         t0 = context.get_time()
@@ -226,8 +238,8 @@ class ChainBalsiIdentifier(LeafSystem):
         start = time.perf_counter()
         G, Z, W = self.acc.gram(x)
         before = context.get_discrete_state(self._theta).value().copy()
-        result = self.updater.update(G, Z, self.scale * before, window=W)
-        after = result.theta / self.scale
+        result = self.updater.update(G, Z, self.internal(before), window=W)
+        after = self.Linv @ result.theta
         update_ms = 1e3 * (time.perf_counter() - start)
         state.get_mutable_discrete_state(self._theta).SetFromVector(after)
         record = BalsiEvent(
@@ -238,9 +250,13 @@ class ChainBalsiIdentifier(LeafSystem):
         events = context.get_abstract_state(self._events).get_value()
         state.get_mutable_abstract_state(self._events).set_value(EventLog(events + (record,)))
 
+    def internal(self, beta) -> np.ndarray:
+        """The identifier's coordinates ``th = L beta`` of base parameters ``beta``."""
+        return self.L @ np.asarray(beta, float)
+
     def gram(self, context) -> tuple[np.ndarray, np.ndarray, float]:
-        """``(G, Z, W)`` in scaled coordinates at the last interval end (this system's
-        context)."""
+        """``(G, Z, W)`` in the identifier's coordinates at the last interval end (this
+        system's context)."""
         return self.acc.gram(context.get_discrete_state(self._acc).value())
 
     def events(self, context) -> tuple:

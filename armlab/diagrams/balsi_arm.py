@@ -121,7 +121,7 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
             ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
                 model, beta0, lower, upper, case.period, case.T, case.P_V, case.P_a,
                 case.a_floor, case.gamma, case.law, case.rank_rtol,
-                quadrature=case.quadrature))
+                quadrature=case.quadrature, metric=case.metric))
             builder.Connect(plant.get_state_output_port(), ident.GetInputPort("state"))
             builder.Connect(controller.GetOutputPort("torque"),
                             ident.GetInputPort("applied_torque"))
@@ -344,7 +344,8 @@ def events_table(summary: dict) -> str:
     """A Markdown table of one BaLSI run's events: time, reason, law, rank, and the
     torque prediction on the held-out states after the update."""
     rms = summary["torque_rms_Nm"]
-    lines = ["| event | t (s) | reason | law | directions resolved | prediction rms (N m) | % of rms torque |",
+    lines = ["| event | t (s) | reason | law | directions resolved | prediction rms (N m) "
+             "| % of rms torque |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
     for k, (t, why, law, rank, pred) in enumerate(zip(
             summary["trigger_times_s"], summary["trigger_reasons"], summary["update_laws"],

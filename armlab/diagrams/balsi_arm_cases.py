@@ -117,6 +117,7 @@ class ArmBalsiCase:
     duration: float | None = None
     period: float = DEFAULT_PERIOD
     quadrature: str = "simpson"
+    metric: str = "diagonal"
     alpha: float = 5.0
     beta: float = 5.0
     T: float = DEFAULT_T

@@ -9,11 +9,13 @@ regressor does not). The dynamics are
     M qdd + C qd + G = Y_b(q, qd, qdd) beta = tau - known(q, qd),
     p = M qd = Phi_b(q, qd) beta,     pdot = tau - known + D_b(q, qd) beta.
 
-Scale. Base parameters mix kilograms, kg m and kg m^2, so their raw magnitudes say
-little about how much they matter. ``scale[j]`` is the RMS over random states
-(seeded) of column j of ``Y_b``: N m of joint torque per unit of parameter j. An
-identifier that works on ``scale * beta`` treats the parameters by their effect on
-the torque (armlab.controllers.balsi_chain).
+Torque metric. Base parameters mix kilograms, kg m and kg m^2, so their raw
+magnitudes say little about how much they matter. ``H = mean(Y_b^T Y_b) / n`` over
+random states (seeded) is the metric in which ``|d beta|_H`` is the RMS change of the
+joint torques that a change ``d beta`` causes; ``scale = sqrt(diag H)`` (N m per unit
+of each parameter) is its diagonal part and ``L`` (upper triangular, ``L^T L = H``)
+its square root. An identifier that works on ``L beta`` (or ``scale * beta``) measures
+parameter changes by their effect on the torque (armlab.controllers.balsi_chain).
 """
 
 from __future__ import annotations
@@ -49,11 +51,12 @@ class BaseRegressor:
         self.S = self.base.columns
         self.n = self.full.n
         self.p = self.base.size
+        Q, V, A = self.full.random_states(DEFAULT_SCALE_SAMPLES, seed=2)
+        Y = np.vstack([self.full.torque(q, v, a)[:, self.S] for q, v, a in zip(Q, V, A)])
+        self.torque_metric = Y.T @ Y / Y.shape[0]
+        self.L = np.linalg.cholesky(self.torque_metric).T
         if self.scale is None:
-            Q, V, A = self.full.random_states(DEFAULT_SCALE_SAMPLES, seed=2)
-            Y = np.vstack([self.full.torque(q, v, a)[:, self.S] for q, v, a in zip(Q, V, A)])
-            rms = np.sqrt(np.mean(Y * Y, axis=0))
-            self.scale = np.where(rms > 0, rms, 1.0)
+            self.scale = np.sqrt(np.diag(self.torque_metric))
         self._zero = np.zeros(self.n)
 
     @property

@@ -59,7 +59,8 @@ class Payload:
             raise ArmlabInputError(f"payload mass must be >= 0 kg, got {self.mass!r}")
         if m > MAX_MASS_KG:
             raise ArmlabInputError(
-                f"payload mass {self.mass!r} kg is beyond the physical range [0, {MAX_MASS_KG:g}] kg")
+                f"payload mass {self.mass!r} kg is beyond the physical range "
+                f"[0, {MAX_MASS_KG:g}] kg")
         c = as_vector("payload centre of mass", self.com, 3)
         out = np.flatnonzero(np.abs(c) > COM_BOX_M)
         if out.size:

@@ -53,12 +53,11 @@ def test_fixed_consistent_inputs_identify_the_excited_directions_exactly(quadrat
     np.testing.assert_allclose([e.time for e in events], [0.05, 0.10], atol=1e-12)
     th = ident.GetOutputPort("theta_hat").Eval(sim.get_context())
     # n equations at one state, one of them empty: T does not depend on S0's angle
-    assert events[-1].rank == np.linalg.matrix_rank(D / ident.scale) == 6
+    assert events[-1].rank == np.linalg.matrix_rank(D @ ident.Linv) == 6
     np.testing.assert_allclose(D @ th, D @ beta, rtol=0, atol=1e-9 * np.abs(D @ beta).max())
-    # the increment lies in the span the data resolve (scaled coordinates)
-    s = ident.scale
-    Ds = D / s
-    inc = s * (th - theta0)
+    # the increment lies in the span the data resolve (identifier's coordinates)
+    Ds = D @ ident.Linv
+    inc = ident.internal(th - theta0)
     proj = Ds.T @ np.linalg.lstsq(Ds.T, inc, rcond=None)[0]
     np.testing.assert_allclose(inc, proj, rtol=0, atol=1e-9 * np.abs(inc).max())
 

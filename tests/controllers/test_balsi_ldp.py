@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from pydrake.solvers import SolutionResult
+from pydrake.solvers import MathematicalProgram, Solve
 
-from armlab.controllers.balsi_ldp import LdpUpdater, least_distance
+from armlab.controllers.balsi_ldp import FOUND, INFEASIBLE, LdpUpdater, least_distance
 from armlab.controllers.balsi_update import LeastIncrementUpdater
 
 
@@ -56,22 +56,45 @@ def test_exact_data_give_the_exact_parameters():
 
 def test_least_distance_proves_infeasibility_and_keeps_inside_points():
     lo, hi = np.zeros(2), np.ones(2)
+    N = np.array([[0.0], [1.0]])
     # the line x0 = 2 misses the box
-    code, _ = least_distance(np.array([[0.0], [1.0]]), np.array([2.0, 0.5]), lo, hi)
-    assert code == SolutionResult.kInfeasibleConstraints
+    assert least_distance(N, np.array([2.0, 0.5]), lo, hi)[0] == INFEASIBLE
     # a point inside is its own answer
-    code, th = least_distance(np.array([[0.0], [1.0]]), np.array([0.5, 0.5]), lo, hi)
-    assert code == SolutionResult.kSolutionFound and np.allclose(th, [0.5, 0.5])
+    status, z = least_distance(N, np.array([0.5, 0.5]), lo, hi)
+    assert status == FOUND and np.all(z == 0)
     # the line x0 + x1 = 1.5 through (1.5, 0): nearest point in the box on the line
     M = np.array([[-1.0], [1.0]]) / np.sqrt(2)
-    code, th = least_distance(M, np.array([1.5, 0.0]), lo, hi)
-    assert code == SolutionResult.kSolutionFound
-    np.testing.assert_allclose(th, [1.0, 0.5], atol=1e-12)
+    status, z = least_distance(M, np.array([1.5, 0.0]), lo, hi)
+    assert status == FOUND
+    np.testing.assert_allclose(np.array([1.5, 0.0]) + M @ z, [1.0, 0.5], atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_polytope_form_matches_a_qp(seed):
+    """With a transform T the box is on T th: compare with Drake's generic QP."""
+    G, Z, th0, lo, hi = _problem(seed, p=8, spread=(-4, 2))
+    rng = np.random.default_rng(100 + seed)
+    T = np.eye(8) + 0.3 * rng.standard_normal((8, 8))
+    r = LdpUpdater(lo, hi, law="exact", rank_rtol=1e-7, transform=T).update(G, Z, th0)
+    e, U = np.linalg.eigh(G)
+    keep = e > 1e-7 * e[-1]
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(8)
+    prog.AddQuadraticErrorCost(np.eye(8), th0, x)
+    prog.AddLinearEqualityConstraint(U[:, keep].T, (U[:, keep].T @ Z) / e[keep], x)
+    prog.AddLinearConstraint(T, lo, hi, x)
+    res = Solve(prog)
+    if res.is_success():
+        assert r.law == "4.20"
+        np.testing.assert_allclose(r.theta, res.GetSolution(x), rtol=0, atol=1e-6)
+        assert np.sum((r.theta - th0) ** 2) <= np.sum((res.GetSolution(x) - th0) ** 2) + 1e-9
+    else:
+        assert r.law != "4.20"
 
 
 def test_infeasible_exact_set_falls_back_to_relaxed():
     G = np.diag([1.0, 1.0])
     Z = np.array([5.0, 0.5])            # exact solution (5, 0.5) is outside [0, 1]^2
     r = LdpUpdater(np.zeros(2), np.ones(2), gamma=1e6, law="auto").update(G, Z, np.zeros(2))
-    assert r.law == "4.22" and "Infeasible" in r.status
+    assert r.law == "4.22" and "infeasible" in r.status
     np.testing.assert_allclose(r.theta, [1.0, 0.5], atol=1e-5)

@@ -28,35 +28,35 @@ def _run(quadrature, h, steps, taus):
     return acc, x
 
 
-def _reference(h, steps, taus, fine=400):
-    """(G, Z) by brute force: A, B on a fine grid, double integral as a double sum."""
-    ts, Bs, As = [], [], []
-    J = np.zeros((N, P))
-    A = np.zeros(N)
-    sub = fine
-    for j in range(steps):
-        grid = np.linspace(j * h, (j + 1) * h, sub + 1)
-        vals = [_signals(t) for t in grid]
-        if j == 0:
-            ts.append(grid[0]); Bs.append(vals[0][0] - J); As.append(A.copy())
-        for a in range(sub):
-            dt = grid[a + 1] - grid[a]
-            # Simpson on each fine cell: exact enough (1e-13) for these smooth signals
-            m = _signals(0.5 * (grid[a] + grid[a + 1]))
-            J = J + dt / 6 * (vals[a][1] + 4 * m[1] + vals[a + 1][1])
-            A = A + dt * taus[j] - dt / 6 * (vals[a][2] + 4 * m[2] + vals[a + 1][2])
-            ts.append(grid[a + 1]); Bs.append(vals[a + 1][0] - J); As.append(A.copy())
-    ts = np.array(ts)
-    w = np.zeros(ts.size)
-    w[:-1] += 0.5 * np.diff(ts)
-    w[1:] += 0.5 * np.diff(ts)
+def _integrals(t, h, taus):
+    """Exact int_0^t D and int_0^t (tau - known) for the signals above."""
+    k = np.arange(N * P).reshape(N, P)
+    J = (np.sin(1.3 * t - 0.1 * k) - np.sin(-0.1 * k)) / 1.3 * (1 + 0.05 * k)
+    known = np.array([1.0 - np.cos(t), t ** 3 / 3.0, t + 0.25 * t * t])[:N]
+    j = min(int(np.floor(t / h + 1e-12)), len(taus) - 1)
+    torque = h * np.sum(taus[:j], axis=0) + (t - j * h) * taus[j]
+    return J, torque - known
+
+
+def _reference(h, steps, taus, fine=40):
+    """(G, Z) with exact inner integrals and composite Simpson (fine grid) outside."""
+    T = h * steps
+    ts = np.linspace(0.0, T, 2 * fine * steps + 1)
+    w = np.full(ts.size, 2.0)
+    w[1::2] = 4.0
+    w[0] = w[-1] = 1.0
+    w *= (ts[1] - ts[0]) / 3.0
+    Bs, As = [], []
+    for t in ts:
+        J, A = _integrals(t, h, taus)
+        Bs.append(_signals(t)[0] - J)
+        As.append(A)
     Bs, As = np.array(Bs), np.array(As)
-    W = ts[-1] - ts[0]
     SB = np.einsum("k,kij->ij", w, Bs)
     SA = w @ As
-    G = 2 * W * np.einsum("k,kij,kil->jl", w, Bs, Bs) - 2 * SB.T @ SB
-    Z = 2 * W * np.einsum("k,kij,ki->j", w, Bs, As) - 2 * SB.T @ SA
-    return G, Z, W
+    G = 2 * T * np.einsum("k,kij,kil->jl", w, Bs, Bs) - 2 * SB.T @ SB
+    Z = 2 * T * np.einsum("k,kij,ki->j", w, Bs, As) - 2 * SB.T @ SA
+    return G, Z, T
 
 
 @pytest.mark.parametrize("quadrature,rtol", [("simpson", 1e-7), ("trapezoid", 5e-3)])
@@ -76,8 +76,9 @@ def test_simpson_converges_at_fourth_order():
     errs = []
     G_ref, _, _ = _reference(0.025, 80, taus)
     for h, steps in ((0.1, 20), (0.05, 40)):
-        acc, x = _run("simpson", h, steps, taus[::int(round(h / 0.025))])
-        errs.append(np.abs(acc.gram(x)[0] - _reference(h, steps, taus[::int(round(h / 0.025))])[0]).max())
+        held = taus[::int(round(h / 0.025))]
+        acc, x = _run("simpson", h, steps, held)
+        errs.append(np.abs(acc.gram(x)[0] - _reference(h, steps, held)[0]).max())
     assert errs[1] < errs[0] / 8 or errs[1] < 1e-12 * np.abs(G_ref).max()
 
 

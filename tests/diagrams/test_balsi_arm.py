@@ -58,7 +58,7 @@ def test_quadrature_makes_the_identity_hold_to_the_integrators_accuracy():
     out, sim = run_simulation(built.diagram, 1.0, simulator=sim)
     ident = built["identifier"]
     G, Z, W = ident.gram(ident.GetMyContextFromRoot(sim.get_context()))
-    beta_s = ident.scale * built.handles["beta_true"]
+    beta_s = ident.internal(built.handles["beta_true"])
     r = Z - G @ beta_s
     assert np.linalg.norm(r) <= 5e-8 * np.linalg.norm(Z)
     lam, U = np.linalg.eigh(G)

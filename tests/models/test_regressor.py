@@ -17,10 +17,9 @@ from armlab.models.regressor import (
     ArmRegressor,
     base_parameters,
     baxter_regressor,
-    check_baxter,
-    check_urdf,
     serial_chain_model,
 )
+from armlab.models.regressor_check import check_baxter, check_urdf
 
 FIXTURE = Path(__file__).resolve().parents[1] / "data" / "six_dof_arm.urdf"
 TOL = 1e-9
