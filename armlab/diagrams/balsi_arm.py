@@ -319,7 +319,7 @@ def compare_arm(case: ArmBalsiCase, identifiers=IDENTIFIERS) -> dict:
     return {ident: run_arm_case(case, ident).summary for ident in identifiers}
 
 
-TABLE_KEYS = ("status", "trigger_times_s", "switches", "torque_prediction_rms_Nm",
+TABLE_KEYS = ("status", "t_end_s", "trigger_times_s", "switches", "torque_prediction_rms_Nm",
               "torque_rms_Nm", "tracking_error_last_2s_rad", "max_abs_angle_error_rad",
               "realtime_factor")
 
