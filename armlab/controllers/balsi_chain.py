@@ -18,14 +18,15 @@ delay line. Z and G (4.16)-(4.17) are accumulated interval by interval
 (armlab.controllers.momentum_gram): the integrands are smooth inside a hold interval,
 where Simpson's rule is accurate to ``O(h^4)``.
 
-Coordinates. The identifier works on ``th = L beta`` with ``L^T L`` the torque metric
-of armlab.models.base_regressor (``metric="torque"``, default), so that the least
-increment ``|th - th_i|`` of (4.20)/(4.22) is the RMS change of the predicted joint
-torque over the operating box and the relative rank test weighs directions by their
-effect on the torque; directions the data do not resolve keep the old model's
-torques as nearly as they can. ``metric="diagonal"`` uses ``th = scale * beta`` (the
-per-parameter part only). Both laws are solved as least-distance programs with the
-box Theta on ``beta`` (armlab.controllers.balsi_ldp).
+Coordinates. The identifier works on ``th = L beta``. ``metric="diagonal"`` (default):
+``L = diag(scale)``, N m of joint torque per unit of each base parameter
+(armlab.models.base_regressor), so that the least increment ``|th - th_i|`` of
+(4.20)/(4.22) and the relative rank test weigh parameters by their effect on the
+torque rather than by their units. ``metric="torque"``: ``L^T L`` the full torque
+metric, so that ``|th - th_i|`` is the RMS change of the predicted joint torques over
+the joint box (no better on the Baxter pick-and-place and S-curve runs). Both laws are
+solved as least-distance programs with the box Theta on ``beta``
+(armlab.controllers.balsi_ldp).
 
 The trigger (4.8)-(4.10), checked at the ends of hold intervals: event ``i + 1`` at
 the first with ``t >= tau_i + T`` or ``V(E) > V(E(tau_i)) + a(E(tau_i)) + a_floor``
@@ -127,13 +128,13 @@ class ChainBalsiIdentifier(LeafSystem):
         gamma, law, rank_rtol, excitation_floor: of
             :class:`armlab.controllers.balsi_update.LeastIncrementUpdater`.
         quadrature: ``"simpson"`` (samples at ``h/2``) or ``"trapezoid"`` (at ``h``).
-        metric: ``"torque"`` or ``"diagonal"`` (module docstring).
+        metric: ``"diagonal"`` or ``"torque"`` (module docstring).
     """
 
     def __init__(self, model, theta0, lower, upper, hold_period: float, period: float,
                  V=(1.0, 0.1), a=(1.0, 0.1), a_floor: float = 0.0, gamma: float = 1e6,
                  law: str = "auto", rank_rtol: float = 1e-7, excitation_floor: float = 1e-9,
-                 quadrature: str = "simpson", metric: str = "torque"):
+                 quadrature: str = "simpson", metric: str = "diagonal"):
         super().__init__()
         self.model = model
         n, p = model.n, model.p

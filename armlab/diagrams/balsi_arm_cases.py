@@ -23,6 +23,8 @@ grounds and documented here:
   no floor (``floor_rad`` > 0 adds the V of that angle error on one joint to the
   threshold; armlab.controllers.balsi_chain);
 * Simpson quadrature on the hold intervals and ``rank_rtol`` = :data:`DEFAULT_RANK_RTOL`;
+  the identifier's coordinates ``scale * beta`` (``metric="diagonal"``; the full
+  torque metric and an acceleration metric were tried and were no better);
 * Theta: every base parameter of any arm whose link masses are within
   :data:`LINK_FACTOR_RANGE` of the URDF's carrying a payload of at most
   :data:`BOX_PAYLOAD_KG` with its centre of mass within :data:`BOX_PAYLOAD_COM_M` of the

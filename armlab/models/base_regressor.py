@@ -111,10 +111,3 @@ def baxter_base_regressor(arm: str = "right", options=None, friction=(),
         return out if damp is None else out + damp * v
 
     return BaseRegressor(reg, base, known), dyn
-
-
-def scaled_link_parameters(model: pin.Model, factor: float) -> np.ndarray:
-    """The full inertial parameters of ``model`` with every link's mass (and inertia)
-    scaled by ``factor``: armlab.models.perturb.scale_link_masses in parameter form."""
-    return float(factor) * np.concatenate(
-        [model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)])
