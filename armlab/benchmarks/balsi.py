@@ -23,11 +23,19 @@ HELP = "BaLSI update time (Z, G, QP) and real-time factor of 20 s closed-loop si
 
 OPTIONS = (
     Option("--repeat", 3, "positive_int", "runs per case, best kept (default 3)"),
-    Option("--duration", 20.0, "positive_float", "simulated seconds per run (default 20)"),
+    Option("--duration", None, "positive_float",
+           "simulated seconds per run (default 20; the 7-DOF arm: its path's length)"),
+    Option("--arm", "two-link", "choice", "the seed's two-link arm or the 7-DOF Baxter "
+           "(update of Z, G and the QP; real-time factor)", choices=("two-link", "baxter")),
 )
 
 
-def run(repeat: int = 3, duration: float = 20.0) -> dict:
+def run(repeat: int = 3, duration: float | None = None, arm: str = "two-link") -> dict:
+    if arm == "baxter":
+        from armlab.benchmarks.balsi_arm import bench_arm
+
+        return bench_arm(repeat, duration)
+    duration = 20.0 if duration is None else duration
     from armlab.benchmarks import time_call
     from armlab.controllers.balsi import gram_from_accumulators
     from armlab.controllers.balsi_update import LeastIncrementUpdater

@@ -28,19 +28,30 @@ from armlab.cli import (
 # Kept here (not imported) so that building the parser does not import Drake;
 # tests/commands/test_balsi_cli.py checks them against the library's.
 CASES = ("regulation", "tracking")
+ARM_CASES = ("pick-place", "energy-optimal")
 LAWS = ("auto", "relaxed", "exact")
-IDENTIFIER_CHOICES = ("balsi", "none", "slotine-li", "all")
+IDENTIFIER_CHOICES = ("balsi", "none", "slotine-li", "exact", "all")
 
 
 def register(sub) -> None:
     p = sub.add_parser("balsi", help="BaLSI adaptive control of the two-link arm (Chapter 4)")
     bsub = p.add_subparsers(dest="balsi_command", metavar="SUBCOMMAND", parser_class=type(p))
     bsub.required = True
-    r = bsub.add_parser("run", help="simulate a case of Sec. 4.3-4.4")
-    r.add_argument("--case", required=True, choices=CASES,
-                   help="regulation (Sec. 4.3) or tracking (Sec. 4.4)")
+    r = bsub.add_parser("run", help="simulate a case of Sec. 4.3-4.4, or on the 7-DOF arm")
+    r.add_argument("--arm", default="two-link", choices=("two-link", "baxter"),
+                   help="the seed's two-link arm (default) or the 7-DOF Baxter")
+    r.add_argument("--case", required=True, choices=CASES + ARM_CASES,
+                   help="two-link: regulation (Sec. 4.3) or tracking (Sec. 4.4); baxter: "
+                        "pick-place or energy-optimal")
     r.add_argument("--identifier", default="balsi", choices=IDENTIFIER_CHOICES,
-                   help="balsi (default), none (theta_hat = theta_hat_0), slotine-li, or all three")
+                   help="balsi (default), none (theta_hat = theta_hat_0), slotine-li, exact "
+                        "(baxter: the true model), or all")
+    r.add_argument("--payload", type=float, default=None, metavar="KG",
+                   help="baxter: unknown payload at the gripper, kg (default 1)")
+    r.add_argument("--payload-com", type=float_list, default=None, metavar="X,Y,Z",
+                   help="baxter: the payload's centre of mass in the gripper frame, m")
+    r.add_argument("--model-error", type=float, default=None, metavar="F",
+                   help="baxter: relative error of the model's link masses (default 0.3)")
     r.add_argument("--duration", type=positive_float, default=None, metavar="S",
                    help="simulated seconds (default 20)")
     r.add_argument("--T", dest="period", type=float, default=None, metavar="S",
@@ -104,8 +115,48 @@ def _text(s: dict) -> str:
     return "\n".join(lines)
 
 
+def _run_baxter(args) -> int:
+    from armlab.errors import ArmlabInputError
+    from armlab.experiments.balsi_arm import BalsiArmConfig, run_balsi_arm
+
+    if args.case not in ARM_CASES:
+        raise ArmlabInputError(f"--case {args.case!r} is a two-link case; the 7-DOF arm "
+                               f"takes {' or '.join(ARM_CASES)}")
+    two_link_only = [f for f in ("duration", "period", "V", "a", "theta0", "theta0_seed",
+                                 "theta_lower", "theta_upper", "law", "gamma", "alpha",
+                                 "beta", "html") if getattr(args, f) is not None]
+    if two_link_only:
+        raise ArmlabInputError(f"--{two_link_only[0].replace('_', '-')} applies to the "
+                               "two-link arm only")
+    idents = ("balsi", "none", "slotine-li", "exact") if args.identifier == "all" \
+        else (args.identifier,)
+    r = run_balsi_arm(BalsiArmConfig(args.case, idents, args.payload,
+                                     None if args.payload_com is None
+                                     else tuple(args.payload_com), args.model_error))
+    r.write(args.out)
+    result = r.to_json()
+    runs = result["runs"].values() if "runs" in result else [result]
+    text = "\n".join(
+        f"baxter {s['case']} / {s['identifier']}: {s['status']}; events "
+        f"{[round(t, 3) for t in s['trigger_times_s']]}; torque prediction rms "
+        f"{s['torque_prediction_rms_Nm']} N m (of {s['torque_rms_Nm']:.3g} N m); "
+        f"tracking, last 2 s: {s['tracking_error_last_2s_rad']} rad" for s in runs)
+    emit(args, result, text)
+    return 0
+
+
 def run_balsi(args) -> int:
+    from armlab.errors import ArmlabInputError
     from armlab.experiments.balsi import run_balsi as balsi
+
+    if args.arm == "baxter":
+        return _run_baxter(args)
+    if args.case not in CASES or args.identifier == "exact":
+        bad = args.case if args.case not in CASES else "--identifier exact"
+        raise ArmlabInputError(f"{bad!r} applies to --arm baxter only")
+    for flag in ("payload", "payload_com", "model_error"):
+        if getattr(args, flag) is not None:
+            raise ArmlabInputError(f"--{flag.replace('_', '-')} applies to --arm baxter only")
 
     config = config_from_args(args)
     html = check_html(args)

@@ -42,6 +42,15 @@ def register(sub) -> None:
                    help="joint velocities, rad/s (default 0)")
     add_json_flag(t)
     t.set_defaults(run=run_terms)
+    g = msub.add_parser("regressor", help="the URDF's regressor and base parameters, checked")
+    add_model_options(g)
+    g.add_argument("--samples", type=positive_int, default=200,
+                   help="random states of the check (default 200)")
+    g.add_argument("--seed", type=nonnegative_int, default=1, help="random seed (default 1)")
+    g.add_argument("--friction", default="", metavar="KINDS",
+                   help="also identify friction: viscous, coulomb or viscous,coulomb")
+    add_json_flag(g)
+    g.set_defaults(run=run_regressor)
 
 
 def run_describe(args) -> int:
@@ -109,4 +118,25 @@ def run_terms(args) -> int:
     text = "\n".join(f"{k}: {np.array2string(np.asarray(x), precision=6)}"
                      for k, x in result.items())
     emit(args, result, text)
+    return 0
+
+
+def run_regressor(args) -> int:
+    from armlab.errors import ArmlabInputError
+    from armlab.experiments.model import RegressorConfig, regressor_report
+
+    friction = tuple(k.strip() for k in args.friction.split(",") if k.strip())
+    bad = [k for k in friction if k not in ("viscous", "coulomb")]
+    if bad:
+        raise ArmlabInputError(f"unknown friction kind {bad[0]!r}: viscous or coulomb")
+    r = regressor_report(RegressorConfig(args.arm, model_options_from(args), args.samples,
+                                         args.seed, friction)).to_json()
+    text = "\n".join([
+        f"regressor of {r['chain']['label']}: {r['parameters']} parameters, "
+        f"{r['base_parameters']} base (identifiable) ones",
+        f"  max |regressor x parameters - model| over {r['samples']} states: "
+        f"{r['max_abs_residual']:.2e}",
+        *(f"    {k:<22} {v:.2e}" for k, v in r["residuals"].items()),
+        f"  wall {r['wall_s']:.2f} s"])
+    emit(args, r, text)
     return 0

@@ -220,3 +220,51 @@ def model_terms(config: TermsConfig) -> TermsResult:
     return TermsResult(q, v, dyn.mass_matrix(q), dyn.coriolis_matrix(q, v), dyn.gravity(q),
                        dyn.gravity_links(q), dyn.spring_term(q),
                        dyn.inverse_dynamics(q, v, np.zeros(dyn.n)))
+
+
+@dataclass(frozen=True)
+class RegressorConfig:
+    """The URDF's regressor (momentum form of the Adaptive issue, linear in the links'
+    inertial parameters) checked against the model's own dynamics.
+
+    Attributes:
+        arm, options: the model (any serial arm the loader reads).
+        samples: random states of the check (>= 200 for the issue's figure).
+        seed: random seed of the check's states.
+        friction: also identify ``"viscous"`` and/or ``"coulomb"`` per joint.
+    """
+
+    arm: str = "right"
+    options: ModelOptions = field(default_factory=ModelOptions)
+    samples: int = 200
+    seed: int = 1
+    friction: tuple = ()
+
+    def __post_init__(self):
+        positive_int("samples", self.samples)
+
+
+@dataclass
+class RegressorReport:
+    """``samples``, ``parameters``, ``base_parameters``, ``max_abs_residual`` and the
+    residual of each form (``record``)."""
+
+    record: dict
+
+    @property
+    def max_abs_residual(self) -> float:
+        return self.record["max_abs_residual"]
+
+    def to_json(self) -> dict:
+        return dict(self.record)
+
+
+def regressor_report(config: RegressorConfig = RegressorConfig()) -> RegressorReport:
+    """Regressors x true parameters vs the model's M qd, C^T qd, G and inverse dynamics
+    over random states, and the base (identifiable) set by pivoted QR."""
+    from armlab.models.regressor_check import check_arm
+
+    record = check_arm(config.arm, config.samples, config.seed, tuple(config.friction),
+                       config.options)
+    record["chain"] = ArmDynamics(config.arm, config.options).chain.describe()
+    return RegressorReport(record)
