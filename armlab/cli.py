@@ -22,7 +22,9 @@ class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line and exit status 2."""
 
     def error(self, message):
-        raise ArmlabInputError(f"{self.prog.split()[-1]}: {message}")
+        # "armlab: error: " is printed by main(); name the subcommand, not "armlab" again
+        where = " ".join(self.prog.split()[1:])
+        raise ArmlabInputError(f"{where}: {message}" if where else message)
 
 
 def _int_at_least(minimum: int, what: str):

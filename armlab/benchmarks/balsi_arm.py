@@ -54,10 +54,10 @@ def bench_arm(repeat: int = 3, duration: float | None = None, cases=("pick-place
     run_simulation(built.diagram, case.run_duration(built.handles["path"]), simulator=simulator)
     ident = built["identifier"]
     ictx = ident.GetMyContextFromRoot(simulator.get_context())
-    x = ictx.get_discrete_state(ident._acc).value().copy()
+    x = ident.accumulator(ictx)
     theta = ident.internal(ident.theta_hat(ictx))
     q = built.handles["q0"]
-    rows = ident._rows(np.concatenate([q, 0.1 * np.ones(7)]))
+    rows = ident.rows(np.concatenate([q, 0.1 * np.ones(7)]))
     tau = np.zeros(7)
 
     def update():
@@ -66,7 +66,7 @@ def bench_arm(repeat: int = 3, duration: float | None = None, cases=("pick-place
 
     def sample():
         y = x.copy()
-        r = ident._rows(np.concatenate([q, 0.1 * np.ones(7)]))
+        r = ident.rows(np.concatenate([q, 0.1 * np.ones(7)]))
         ident.acc.step(y, ident.h, r, tau, rows)
 
     result.update({

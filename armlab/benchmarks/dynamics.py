@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from armlab.benchmarks import Option
 
 NAME = "dynamics"
 HELP = "microseconds per call of M, C, G, inverse and forward dynamics (Pinocchio, Drake)"

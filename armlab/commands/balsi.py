@@ -10,7 +10,6 @@ seed's parametrization (4.47)-(4.50) is exact.
 from __future__ import annotations
 
 
-import numpy as np
 
 from armlab.cli import (
     add_html_option,

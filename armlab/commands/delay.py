@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
-import numpy as np
 
 from armlab.cli import (
     add_html_option,

@@ -188,7 +188,9 @@ class ChainBalsiIdentifier(LeafSystem):
         return self.V(E) + self.a(E) + self.trigger.a_floor
 
     # --- events -------------------------------------------------------------------------
-    def _rows(self, x):
+    def rows(self, x):
+        """(Phi, D, known torque) of the momentum form at the state x, in the scaled
+        parameter coordinates of the accumulator."""
         n = self.n
         q, v = x[:n], x[n:]
         Phi, D = self.model.momentum_rows(q, v)
@@ -196,7 +198,7 @@ class ChainBalsiIdentifier(LeafSystem):
 
     def _initialize(self, context, state):
         t0 = context.get_time()
-        Phi, D, k = self._rows(self._state.Eval(context))
+        Phi, D, k = self.rows(self._state.Eval(context))
         state.get_mutable_discrete_state(self._acc).SetFromVector(self.acc.reset(Phi, D, k))
         state.get_mutable_discrete_state(self._trig).SetFromVector(
             [t0, self._threshold(self._error(context)), t0, t0])
@@ -209,7 +211,7 @@ class ChainBalsiIdentifier(LeafSystem):
         h = t - trig[3]
         if h <= 1e-12:
             return
-        rows = self._rows(self._state.Eval(context))
+        rows = self.rows(self._state.Eval(context))
         np_ = self.n * self.p
         if self.sub == 2 and h < 0.75 * self.h:          # the midpoint: keep it
             state.get_mutable_discrete_state(self._mid).SetFromVector(
@@ -259,6 +261,10 @@ class ChainBalsiIdentifier(LeafSystem):
         """``(G, Z, W)`` in the identifier's coordinates at the last interval end (this
         system's context)."""
         return self.acc.gram(context.get_discrete_state(self._acc).value())
+
+    def accumulator(self, context) -> np.ndarray:
+        """The accumulated integrals (the discrete state Z and G are formed from)."""
+        return context.get_discrete_state(self._acc).value().copy()
 
     def events(self, context) -> tuple:
         """The :class:`BalsiEvent` records so far (``G``, ``Z`` left empty: p^2 numbers)."""

@@ -42,12 +42,6 @@ from armlab.errors import ArmlabInputError
 from armlab.validation import positive_float
 
 
-def pd_gains(alpha, beta) -> tuple[np.ndarray, np.ndarray]:
-    """(Kp, Kd) = (alpha beta, alpha + beta) of the error dynamics of (3.72)."""
-    alpha, beta = np.asarray(alpha, float), np.asarray(beta, float)
-    return alpha * beta, alpha + beta
-
-
 def continuous_delay_margin(kp: float, kd: float, lam: float = 0.0) -> float:
     """Smallest delay D > 0 at which y'' = -lam y + (lam - kp) y(t-D) - kd y'(t-D)
     has a root on the imaginary axis (inf if none), continuous-time control.

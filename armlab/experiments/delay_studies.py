@@ -24,7 +24,6 @@ from armlab.diagrams.delay_config import DEFAULT_PERIOD, DelayConfig
 from armlab.diagrams.delay_run import (
     DEFAULT_ACCURACY,
     DEFAULT_INTEGRATOR,
-    SETTLE_S,
     delay_watches,
     prediction_error,
     simulate_delay,

@@ -103,7 +103,7 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
 
     def row(B, label):
         E, tf = te.parts(B)
-        rep = te._cost_for(tf).report(B, bounded=False)
+        rep = te.cost_for(tf).report(B, bounded=False)
         return {"label": label, "B": np.asarray(B).tolist(), "energy_J": E, "t_f_s": tf,
                 "time_energy": E + gamma * tf,
                 "limit_violations": rep.limit_violations}

@@ -34,7 +34,6 @@ from armlab.optimization.trajectory import (
     sample_times,
     seed_trajectory,
 )
-from armlab.validation import as_vector
 
 #: S1 is the second joint of each arm.
 S1 = 1
@@ -338,11 +337,6 @@ def drake_energy(B, options: ModelOptions | None = None, trajectory: SCurve | No
         tau[:, S1] += spring_gravity_term(s["q"][S1], options.spring)
     E = float(dt * np.abs(tau * s["qd"].T).sum())
     return E, tau
-
-
-def as_B(value, name: str = "B") -> np.ndarray:
-    """A user's B vector (length 7, finite), unbounded check."""
-    return as_vector(name, value, 7)
 
 
 __all__ = ["EnergyCost", "EnergyReport", "drake_energy", "spring_gravity_term_dq"]

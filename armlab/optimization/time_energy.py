@@ -19,12 +19,10 @@ seed) and by SNOPT (multi-start) as the reference
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from armlab.errors import ArmlabInputError
-from armlab.optimization.trajectory import denormalize, normalize
 
 FIT = (2.3572, -0.3043, -3.3883, 0.6957)
 GUARD = (1.0, 20000.0)  # normalized units
@@ -73,7 +71,7 @@ class TimeEnergy:
             return tf_fit(B)
         return tf_settle(self.cost.trajectory, B, self.tol_rad)
 
-    def _cost_for(self, tf):
+    def cost_for(self, tf):
         from armlab.optimization.energy import EnergyCost
 
         base = self.cost
@@ -84,7 +82,7 @@ class TimeEnergy:
 
     def parts(self, B):
         tf, _ = self.tf(B)
-        E = self._cost_for(tf).energy(B, bounded=False)
+        E = self.cost_for(tf).energy(B, bounded=False)
         return E, tf
 
     def value(self, B) -> float:
@@ -95,5 +93,5 @@ class TimeEnergy:
     def value_and_gradient(self, B):
         self.evaluations += 1
         tf, gtf = self.tf(B)
-        E, gE = self._cost_for(tf).gradient(B, bounded=False)
+        E, gE = self.cost_for(tf).gradient(B, bounded=False)
         return E + self.gamma * tf, gE + self.gamma * gtf

@@ -14,10 +14,27 @@ REQUIRED = ("case", "identifier", "status", "trigger_times_s", "switches", "thet
 def test_choices_match_the_library():
     from armlab.controllers.balsi_update import LAWS
     from armlab.diagrams.balsi import IDENTIFIERS
+    from armlab.diagrams.balsi_arm import IDENTIFIERS as ARM_IDENTIFIERS
+    from armlab.diagrams.balsi_arm_cases import CASES as ARM_CASES
     from armlab.diagrams.balsi_cases import CASES
 
-    assert cmd.CASES == CASES and cmd.LAWS == LAWS
-    assert cmd.IDENTIFIER_CHOICES == IDENTIFIERS + ("all",)
+    assert cmd.CASES == CASES and cmd.ARM_CASES == ARM_CASES and cmd.LAWS == LAWS
+    assert cmd.IDENTIFIER_CHOICES == ARM_IDENTIFIERS + ("all",)
+    assert set(IDENTIFIERS) < set(ARM_IDENTIFIERS)
+
+
+def test_cli_defaults_and_choices_equal_the_librarys():
+    """Choices kept in the command modules (so that --help needs no Drake) are the
+    library's."""
+    from armlab.commands import delay, energy, workspace
+    from armlab.diagrams.delay_config import PREDICTORS
+    from armlab.experiments.energy_optimize import ES_SCHEMES, METHODS
+    from armlab.models import workspace as ws
+
+    assert delay.PREDICTOR_CHOICES == PREDICTORS
+    assert energy.METHODS == METHODS and energy.ES_SCHEMES == ES_SCHEMES
+    assert workspace.DEFAULT_SAMPLES == ws.DEFAULT_SAMPLES
+    assert workspace.DEFAULT_RESOLUTION == ws.DEFAULT_RESOLUTION
 
 
 def test_short_run_writes_keys_and_files(tmp_path, capsys):

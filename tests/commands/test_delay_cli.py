@@ -47,7 +47,9 @@ def test_diverged_run_is_a_result(capsys, tmp_path):
 def test_run_text_output(capsys, tmp_path):
     code, out, _ = run(capsys, "delay", "run", "--delay", "0.2", "--predictor", "none",
                        "--duration", "1", "--out", str(tmp_path))
-    assert code == 0 and ("diverged" in out or "ok" in out) and "peak torque" in out
+    # stable for its first second (it diverges at 2.2 s), too short for the error window
+    assert code == 0 and out.startswith("D = 0.2 s, predictor none: ok")
+    assert "the error window [D + 3 s, end] was never reached" in out and "peak torque" in out
 
 
 def test_same_seed_same_bytes(capsys, tmp_path):

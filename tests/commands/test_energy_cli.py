@@ -81,7 +81,12 @@ def test_optimize_ga_small(capsys, method):
     r = json.loads(out)
     assert code == 0 and r["method"] == method and r["generations"] == 3
     assert r["islands"] == (4 if method == "ga-islands" else 1)
-    assert r["energy_J"] <= r["nominal_energy_J"] + 5.0
+    # elitism: the best never gets worse, and the result is the last best
+    best = r["best_history_J"]
+    assert len(best) == 3 and all(b <= a for a, b in zip(best, best[1:]))
+    assert r["energy_J"] == pytest.approx(best[-1], rel=1e-12)
+    # three small generations already beat the nominal motion (38.7 J) by > 2 J
+    assert r["energy_J"] < r["nominal_energy_J"] - 2.0
 
 
 def test_optimize_nlp_small(capsys):

@@ -4,7 +4,13 @@ The recording in ``predictor_buffers.npz`` was made with the implementation befo
 compiled kernels (commit 8ed7065, NumPy around pinocchio.aba):
 
     git show 8ed7065:armlab/controllers/predictor.py > /tmp/predictor_8ed7065.py
-    python tests/data/make_predictor_buffers.py /tmp/predictor_8ed7065.py
+    git worktree add /tmp/armlab-2e5b19a 2e5b19a
+    PYTHONPATH=/tmp/armlab-2e5b19a python tests/data/make_predictor_buffers.py \
+        /tmp/predictor_8ed7065.py
+
+It drives the diagram API of that time (the predictor inside the controller), so it
+runs against commit 2e5b19a, the last one with it; the buffers do not depend on the
+diagram's API, only on the predictor and the closed loop, which are unchanged.
 
 For each scenario it runs the delayed closed loop with that module's predictor in the
 controller and keeps every ``EVERY``-th step: the measured state x, the predictor's

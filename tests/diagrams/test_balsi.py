@@ -32,6 +32,24 @@ def test_balsi_identifies_and_converges(balsi_run):
     assert set(s["update_laws"]) == {"4.20"}
 
 
+# The headline of the README: the exact law (4.20) identifies theta at the first,
+# Lyapunov-triggered event (one switch), then the period T = 5 s triggers the rest.
+HEADLINE = {"regulation": (1.745, 7.3), "tracking": (0.470, 6.3)}
+
+
+def test_the_headline_one_switch_at_the_first_event(balsi_run):
+    case, run = balsi_run
+    s = run.summary
+    first, settle = HEADLINE[case.name]
+    assert s["switches"] == 1
+    assert s["trigger_reasons"] == ["lyapunov", "period", "period", "period"]
+    assert s["trigger_times_s"][0] == pytest.approx(first, abs=5e-4)
+    assert np.diff(s["trigger_times_s"]) == pytest.approx([case.period] * 3, abs=1e-6)
+    ev = run.events[0]
+    np.testing.assert_allclose(ev.theta_after, THETA, atol=1e-5)  # identified at once
+    assert s["settle_time_s"] == pytest.approx(settle, abs=0.05)
+
+
 def test_identity_z_equals_g_theta_to_integration_error(balsi_run):
     """p(t, s) = q(t, s) theta is exact, so Z = G theta up to the integrator's error."""
     _, run = balsi_run
@@ -98,7 +116,7 @@ def test_no_excitation_no_crash():
     """At rest on the target: G stays (nearly) zero, the period events must not crash."""
     case = make_case("regulation", q0=UPRIGHT, v0=(0.0, 0.0), duration=11.0)
     run = run_case(case, "balsi")
-    assert run.summary["status"] in ("ok", "diverged")
+    assert run.summary["status"] == "ok" and run.summary["final_error_norm"] < 1e-9
     assert len(run.events) >= 1
     first = run.events[0]
     assert first.reason == "period" and first.rank == 0      # nothing excited yet

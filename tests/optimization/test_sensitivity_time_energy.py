@@ -47,7 +47,7 @@ def test_time_energy_value_and_horizon(cost):
     slow = B * 0.1  # t_f(2.64) > 8 s: the energy is summed over t_f
     E_slow, tf_slow = te.parts(slow)
     assert tf_slow > 8.0
-    assert te._cost_for(tf_slow).N == math.ceil(tf_slow / cost.dt - 1e-9)
+    assert te.cost_for(tf_slow).N == math.ceil(tf_slow / cost.dt - 1e-9)
     v, g = te.value_and_gradient(B * 1.3)
     assert v == pytest.approx(te.value(B * 1.3), rel=1e-12)
     with pytest.raises(ArmlabInputError, match="gamma"):
@@ -78,12 +78,20 @@ def test_sensitivity_bad_inputs(cost):
 
 
 def test_seed_section_2_6_figures_are_inconsistent():
-    """The seed's nominal TE 76.8108 = 36.8108 + 5 * 8 uses E = 36.81 J, not its 45.34 J;
+    """The seed's figures as armlab records them (SEED_FIGURES, printed beside ours in
+    the report) carry the inconsistency the report states: the nominal cost (2.63) of
+    76.8108 = E + gamma t_f at t_f = 8 s needs E = 36.81 J, not the nominal 45.34 J;
     its "energy increases 11.14 %" divides by the new value; Table 2.9 puts the GA
-    energy (36.631) beside the ES saving (19.44 %)."""
-    assert 76.8108 - 5.0 * 8.0 == pytest.approx(36.8108, abs=1e-9)
-    assert 45.34 + 5.0 * 8.0 != pytest.approx(76.8108, abs=1.0)
-    assert 100 * (41.4273 - 36.8108) / 41.4273 == pytest.approx(11.14, abs=5e-3)
-    assert 100 * (41.4273 - 36.8108) / 36.8108 == pytest.approx(12.54, abs=5e-3)
-    assert 100 * (45.34 - 36.631) / 45.34 == pytest.approx(19.21, abs=5e-3)  # not 19.44
-    assert 100 * (45.34 - 41.4273) / 45.34 == pytest.approx(8.63, abs=5e-3)
+    energy beside the ES saving."""
+    from armlab.optimization.results import SEED_FIGURES
+
+    te, E0 = SEED_FIGURES["time_energy"], SEED_FIGURES["nominal_energy_J"]
+    implied_E = te["cost_nominal"] - te["gamma"] * 8.0
+    assert implied_E == pytest.approx(36.8108, abs=1e-9)
+    assert abs(implied_E - E0) > 8.0
+    rise = te["energy_J"] - implied_E
+    assert 100 * rise / te["energy_J"] == pytest.approx(11.14, abs=5e-3)  # the printed %
+    assert 100 * rise / implied_E == pytest.approx(12.54, abs=5e-3)       # the right one
+    ga, es = SEED_FIGURES["ga"], SEED_FIGURES["es"]
+    assert 100 * (E0 - ga["energy_J"]) / E0 == pytest.approx(ga["saving_pct"], abs=5e-3)
+    assert 100 * (E0 - ga["energy_J"]) / E0 != pytest.approx(es["saving_pct"], abs=0.1)
