@@ -84,8 +84,8 @@ def run(args) -> dict:
             timings[backend][label] = 1e3 * time_steps(pred, x0, u0, args.steps, args.repeat)
     # a model evaluation, for scale
     from armlab.benchmarks import time_call
-    from armlab.controllers.predictor import ArmModel
-    from armlab.controllers.predictor_kernels import KernelModel
+    from armlab.models.kernels.reference import ArmModel
+    from armlab.models.kernels.arm_model import KernelModel
 
     model, kernel = ArmModel(dyn), KernelModel(dyn)
     v0 = np.full(7, 0.1)

@@ -33,7 +33,7 @@ import pinocchio as pin
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from armlab.errors import ArmlabInputError
-from armlab.models.spring import spring_gravity_term_scalar
+from armlab.models.spring import spring_term_function
 from armlab.validation import positive_float
 
 #: Default error-dynamics rates alpha = beta (1/s): the largest integer rate whose
@@ -97,7 +97,7 @@ class KappaLaw:
         self.dyn = dyn
         self.gains = gains
         self._model, self._data = dyn.model, dyn.data
-        self._spring = dyn.spring
+        self._spring = spring_term_function(dyn.spring)
         self._s1 = dyn.spring_indices[0] if dyn.spring_indices else 0
         self._damping = dyn.damping if dyn.options.damping else None
         self._kp, self._kd = gains.kp, gains.kd
@@ -106,7 +106,7 @@ class KappaLaw:
         a_ref = a_des + self._kd * (v_des - v) + self._kp * (q_des - q)
         tau = pin.rnea(self._model, self._data, q, v, a_ref).copy()
         if self._spring is not None:
-            tau[self._s1] += spring_gravity_term_scalar(float(q[self._s1]), self._spring)
+            tau[self._s1] += self._spring(float(q[self._s1]))
         if self._damping is not None:
             tau += self._damping * v
         return tau

@@ -24,12 +24,13 @@ Both work on the controller's model (an :class:`armlab.models.dynamics.ArmDynami
 exact or perturbed), with one of two backends:
 
 * ``"compiled"`` (default): one predictor step is one Numba call
-  (:mod:`armlab.controllers.predictor_kernels`: buffer push, S1 spring, damping, the
-  compiled articulated-body algorithm :mod:`armlab.models.compiled_aba`, the
-  integration loop); about 2 us per model evaluation.
-* ``"python"``: the reference, NumPy around Pinocchio's ABA with the S1 spring added
-  as a scalar: about 5 us per model evaluation. The compiled kernels repeat its
-  operations one for one; the two agree to the ABA's round-off (tests).
+  (:mod:`armlab.controllers.predictor_kernels`: buffer push and window, around the
+  compiled f(X, U) and integrators of :mod:`armlab.models.kernels`); about 2 us per
+  model evaluation.
+* ``"python"``: the reference (:mod:`armlab.models.kernels.reference`: NumPy around
+  Pinocchio's ABA with the S1 spring added as a scalar): about 5 us per model
+  evaluation. The compiled kernels repeat its operations one for one; the two agree
+  to the ABA's round-off (tests).
 
 State lives in the Drake context (the controller's discrete state), as a flat vector
 whose layout each predictor defines; ``step(s, x, u_last)`` updates it in place and
@@ -39,158 +40,18 @@ returns P.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from armlab.errors import ArmlabInputError
+from armlab.models.kernels.reference import METHODS, ArmModel, integrate_period, rollout
 from armlab.validation import positive_float, positive_int
 
 PREDICTORS = ("none", "rollout", "integral")
-METHODS = ("euler", "symplectic_euler", "heun", "midpoint", "rk4", "heun2")
 BACKENDS = ("compiled", "python")
 DEFAULT_BACKEND = "compiled"
 #: Defaults chosen by the step-size study (README, ``armlab delay study``).
 DEFAULT_ROLLOUT_METHOD = "heun2"
 DEFAULT_ROLLOUT_SUBSTEPS = 1
 DEFAULT_INTEGRAL_METHOD = "rk4"
-
-
-def spring_term_function(params):
-    """The S1 spring's share of G_2 as a closure of one float, constants folded
-    (the formula of :func:`armlab.models.spring.spring_gravity_term_scalar`, which the
-    tests require it to equal)."""
-    import math
-
-    if params is None:
-        return None
-    c0, sign = 0.5 * math.pi, float(params.psi_sign)
-    a2b2, two_ab = params.a * params.a + params.b * params.b, 2.0 * params.a * params.b
-    k, x0 = -params.psi_sign * params.k_eq * params.a * params.b, params.x0
-    cos, sin, sqrt = math.cos, math.sin, math.sqrt
-
-    def term(q2: float) -> float:
-        th = c0 + sign * q2
-        length = sqrt(a2b2 - two_ab * cos(th))
-        return k * (x0 - length) * sin(th) / length
-
-    return term
-
-
-class ArmModel:
-    """f(X, U) of (3.1) for one arm, the fast way (Pinocchio ABA + scalar spring)."""
-
-    def __init__(self, dyn):
-        if not dyn.native_order:
-            raise ArmlabInputError("the predictor needs a one-chain model (joint order "
-                                   "identity)")
-        self.dyn = dyn
-        self.n = dyn.n
-        self._model, self._data = dyn.model, dyn.data
-        self._spring = spring_term_function(dyn.spring)
-        self._s1 = dyn.spring_indices[0] if dyn.spring_indices else 0
-        self._damping = dyn.damping if dyn.options.damping else None
-
-    def accel(self, q, v, tau) -> np.ndarray:
-        """qdd = M^-1 (tau - C qd - G) (+ damping), a fresh array."""
-        if self._spring is not None or self._damping is not None:
-            tau = tau.copy()
-            if self._spring is not None:
-                tau[self._s1] -= self._spring(float(q[self._s1]))
-            if self._damping is not None:
-                tau -= self._damping * v
-        return pin.aba(self._model, self._data, q, v, tau)
-
-    def rollout_heun2(self, q, v, seq, h: float):
-        """:func:`heun_two_periods` over pairs of ``seq`` (even length), inlined: the
-        hot loop of the default roll-out, about one model evaluation per period."""
-        if self._damping is not None:
-            for j in range(0, seq.shape[0], 2):
-                q, v = heun_two_periods(self, q, v, seq[j], seq[j + 1], h)
-            return q, v
-        aba, model, data = pin.aba, self._model, self._data
-        spring, s1 = self._spring, self._s1
-        two_h, c1, c2 = 2.0 * h, 1.5 * h * h, 0.5 * h * h
-        net = np.array(seq, dtype=float)  # torques less the spring, filled in as we go
-        rows = iter(net)
-        for ta, tb in zip(rows, rows):
-            if spring is not None:
-                ta[s1] -= spring(float(q[s1]))
-            a1 = aba(model, data, q, v, ta)
-            qe = q + two_h * v
-            if spring is not None:
-                tb[s1] -= spring(float(qe[s1]))
-            a2 = aba(model, data, qe, v + two_h * a1, tb)
-            q = qe + c1 * a1 + c2 * a2
-            v = v + h * (a1 + a2)
-        return q, v
-
-
-def integrate_period(model: ArmModel, q, v, tau, h: float, substeps: int, method: str):
-    """(q, v) after ``substeps`` steps of ``method`` of size h / substeps, tau held."""
-    dt = h / substeps
-    acc = model.accel
-    if method == "symplectic_euler":
-        for _ in range(substeps):
-            v = v + dt * acc(q, v, tau)
-            q = q + dt * v
-    elif method == "euler":
-        for _ in range(substeps):
-            a = acc(q, v, tau)
-            q = q + dt * v
-            v = v + dt * a
-    elif method == "heun":
-        half = 0.5 * dt
-        for _ in range(substeps):
-            a1 = acc(q, v, tau)
-            v1 = v + dt * a1
-            a2 = acc(q + dt * v, v1, tau)
-            q = q + half * (v + v1)
-            v = v + half * (a1 + a2)
-    elif method == "midpoint":
-        half = 0.5 * dt
-        for _ in range(substeps):
-            a1 = acc(q, v, tau)
-            vm = v + half * a1
-            a2 = acc(q + half * v, vm, tau)
-            q = q + dt * vm
-            v = v + dt * a2
-    elif method == "rk4":
-        half, sixth = 0.5 * dt, dt / 6.0
-        for _ in range(substeps):
-            k1v = acc(q, v, tau)
-            v2 = v + half * k1v
-            k2v = acc(q + half * v, v2, tau)
-            v3 = v + half * k2v
-            k3v = acc(q + half * v2, v3, tau)
-            v4 = v + dt * k3v
-            k4v = acc(q + dt * v3, v4, tau)
-            q = q + sixth * (v + 2.0 * (v2 + v3) + v4)
-            v = v + sixth * (k1v + 2.0 * (k2v + k3v) + k4v)
-    elif method == "heun2":
-        raise ArmlabInputError("heun2 spans two periods: it is a roll-out method only")
-    else:
-        raise ArmlabInputError(f"unknown integration method {method!r}; choose from {METHODS}")
-    return q, v
-
-
-def heun_two_periods(model: ArmModel, q, v, tau_a, tau_b, h: float):
-    """One two-stage step over two periods, each stage with the torque held in its
-    own period (a ZOH-aware explicit trapezoid):
-
-        a1 = a(q, v, tau_a),  a2 = a(q + 2h v, v + 2h a1, tau_b),
-        v+ = v + h (a1 + a2),  q+ = q + 2h v + h^2 (1.5 a1 + 0.5 a2).
-
-    The exact solution is v + h (A_a + A_b) + O(h^2) and
-    q + 2h v + h^2 (1.5 A_a + 0.5 A_b) + O(h^3) (tau_a acts on q for longer), with A
-    the accelerations at the start under each torque: the position update is exact to
-    third order and the velocity update to O(h^3) + O(h^2 |dv a| |A_b - A_a|), so the
-    scheme is second order and stays so when the torques jump (noise), at half the
-    model evaluations of Heun per period.
-    """
-    a1 = model.accel(q, v, tau_a)
-    two_h = 2.0 * h
-    a2 = model.accel(q + two_h * v, v + two_h * a1, tau_b)
-    hh = h * h
-    return q + two_h * v + (1.5 * hh) * a1 + (0.5 * hh) * a2, v + h * (a1 + a2)
 
 
 def _check_method(method: str) -> str:
@@ -256,7 +117,8 @@ class RolloutPredictor:
         self.n = self.model.n
         self.evaluations = 0
         if self.backend == "compiled":
-            from armlab.controllers.predictor_kernels import METHOD_CODES, KernelModel
+            from armlab.models.kernels.arm_model import KernelModel
+            from armlab.models.kernels.integrators import METHOD_CODES
 
             self._kernel = KernelModel(dyn)
             self._code = METHOD_CODES[self.method]
@@ -310,21 +172,7 @@ class RolloutPredictor:
             self.evaluations = rollout_kernel(k.chain, k.extra, self._code, _f64(x),
                                               _f64(inputs), self.period, self.substeps, out)
             return out
-        q, v = x[:n].copy(), x[n:].copy()
-        h, m, sub, meth = self.period, self.model, self.substeps, self.method
-        if meth == "heun2":
-            dt = h / sub
-            # each period split into ``sub`` sub-periods with the same torque; pairs of
-            # sub-periods make one step
-            seq = np.repeat(inputs, sub, axis=0) if sub > 1 else inputs
-            even = seq.shape[0] - seq.shape[0] % 2
-            q, v = m.rollout_heun2(q, v, seq[:even], dt)
-            if even < seq.shape[0]:
-                q, v = integrate_period(m, q, v, seq[-1], dt, 1, "heun")
-            return np.concatenate([q, v])
-        for tau in inputs:
-            q, v = integrate_period(m, q, v, tau, h, sub, meth)
-        return np.concatenate([q, v])
+        return rollout(self.model, x, inputs, self.period, self.substeps, self.method)
 
 
 class IntegralPredictor:
@@ -374,7 +222,8 @@ class IntegralPredictor:
         self.n = self.model.n
         self.evaluations = 0
         if self.backend == "compiled":
-            from armlab.controllers.predictor_kernels import METHOD_CODES, KernelModel
+            from armlab.models.kernels.arm_model import KernelModel
+            from armlab.models.kernels.integrators import METHOD_CODES
 
             self._kernel = KernelModel(dyn)
             self._code = METHOD_CODES[self.method]

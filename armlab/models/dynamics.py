@@ -24,7 +24,7 @@ import pinocchio as pin
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import ArmChain, load_arm, sampling_bounds
 from armlab.models.options import ModelOptions
-from armlab.models.spring import spring_gravity_term_scalar
+from armlab.models.spring import spring_term_function
 from armlab.validation import as_vector
 
 
@@ -84,6 +84,7 @@ class ArmDynamics:
         self.spring_indices = tuple(self.joint_names.index(j)
                                     for j in self.chain.spring_joints)
         self.spring = self.options.spring if self.spring_indices else None
+        self._spring_term = spring_term_function(self.spring)
         self._check_mass_matrix()
 
     def _check_mass_matrix(self) -> None:
@@ -163,7 +164,7 @@ class ArmDynamics:
     def _spring(self, q) -> np.ndarray:
         out = np.zeros(self.n)
         for i in self.spring_indices:
-            out[i] = spring_gravity_term_scalar(float(q[i]), self.spring)
+            out[i] = self._spring_term(float(q[i]))
         return out
 
     def spring_term(self, q) -> np.ndarray:

@@ -20,12 +20,17 @@ import numba
 from numba import njit  # noqa: F401  (re-exported: kernel modules import it from here)
 
 _PACKAGE = Path(__file__).resolve().parent.parent
-#: Every file whose functions are compiled, directly or inlined.
+#: Every file whose functions are compiled, directly or inlined (a test checks that
+#: every module importing :data:`njit` from here is listed).
 KERNEL_SOURCES = (
-    _PACKAGE / "models" / "compiled.py",
-    _PACKAGE / "models" / "compiled_aba.py",
+    _PACKAGE / "models" / "kernels" / "vec3.py",
+    _PACKAGE / "models" / "kernels" / "spring.py",
+    _PACKAGE / "models" / "kernels" / "rnea.py",
+    _PACKAGE / "models" / "kernels" / "scurve_energy.py",
+    _PACKAGE / "models" / "kernels" / "aba.py",
+    _PACKAGE / "models" / "kernels" / "arm_model.py",
+    _PACKAGE / "models" / "kernels" / "integrators.py",
     _PACKAGE / "controllers" / "predictor_kernels.py",
-    _PACKAGE / "optimization" / "batched_rnea.py",
 )
 
 

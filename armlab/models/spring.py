@@ -95,7 +95,7 @@ def spring_angle(q2, p: S1SpringParams):
 def spring_length(q2, p: S1SpringParams):
     """Distance between the spring's attachment points, sqrt(a^2+b^2-2ab cos theta)."""
     theta = spring_angle(q2, p)
-    return np.sqrt(p.a**2 + p.b**2 - 2.0 * p.a * p.b * np.cos(theta))
+    return np.sqrt(p.a * p.a + p.b * p.b - 2.0 * p.a * p.b * np.cos(theta))
 
 
 def spring_displacement(q2, p: S1SpringParams):
@@ -118,11 +118,37 @@ def spring_gravity_term(q2, p: S1SpringParams):
     return -p.psi_sign * p.k_eq * (p.x0 - length) * p.a * p.b * np.sin(theta) / length
 
 
-def spring_gravity_term_scalar(q2: float, p: S1SpringParams) -> float:
-    """:func:`spring_gravity_term` for one float, with ``math`` (5x faster)."""
-    theta = 0.5 * math.pi + p.psi_sign * q2
-    length = math.sqrt(p.a * p.a + p.b * p.b - 2.0 * p.a * p.b * math.cos(theta))
-    return -p.psi_sign * p.k_eq * (p.x0 - length) * p.a * p.b * math.sin(theta) / length
+def spring_gravity_term_dq(q2, p: S1SpringParams):
+    """d/dq2 of :func:`spring_gravity_term`, N m/rad (analytic).
+
+    G_s = -sigma k a b (x0 sin(theta)/L - sin(theta)), theta = pi/2 + sigma q2,
+    dL/dtheta = a b sin(theta)/L, so with sigma^2 = 1:
+    dG_s/dq2 = -k a b (x0 cos/L - x0 a b sin^2/L^3 - cos).
+    """
+    theta = spring_angle(q2, p)
+    L = spring_length(q2, p)
+    c, s = np.cos(theta), np.sin(theta)
+    return -p.k_eq * p.a * p.b * (p.x0 * c / L - p.x0 * p.a * p.b * s * s / (L * L * L) - c)
+
+
+def spring_term_function(p: S1SpringParams | None):
+    """:func:`spring_gravity_term` for one float, as a closure with ``math`` and the
+    constants folded (Python hot loops: the plant's spring, kappa, the reference
+    predictor; about 0.2 us a call). The same operations in the same order, so the
+    same bits. None for no spring."""
+    if p is None:
+        return None
+    c0, sign = 0.5 * math.pi, float(p.psi_sign)
+    a2b2, two_ab = p.a * p.a + p.b * p.b, 2.0 * p.a * p.b
+    k, x0, a, b = -p.psi_sign * p.k_eq, p.x0, p.a, p.b
+    cos, sin, sqrt = math.cos, math.sin, math.sqrt
+
+    def term(q2: float) -> float:
+        theta = c0 + sign * q2
+        length = sqrt(a2b2 - two_ab * cos(theta))
+        return k * (x0 - length) * a * b * sin(theta) / length
+
+    return term
 
 
 class S1Spring(LeafSystem):
@@ -140,6 +166,7 @@ class S1Spring(LeafSystem):
                  s1_position_indices, s1_velocity_indices):
         super().__init__()
         self._params = params
+        self._term = spring_term_function(params)
         self._nv = num_velocities
         self._qi = np.asarray(s1_position_indices, dtype=int)
         self._vi = np.asarray(s1_velocity_indices, dtype=int)
@@ -156,10 +183,10 @@ class S1Spring(LeafSystem):
         return self._params
 
     def _calc(self, context, output):
-        # Called at every derivative evaluation of a continuous plant: the scalar form
-        # costs a fifth of the vectorized one on one or two joints.
+        # Called at every derivative evaluation of a continuous plant: the scalar
+        # closure costs a tenth of the vectorized form on one or two joints.
         x = self._input.Eval(context)
         tau = np.zeros(self._nv)
         for qi, vi in zip(self._qi_list, self._vi_list):
-            tau[vi] = -spring_gravity_term_scalar(float(x[qi]), self._params)
+            tau[vi] = -self._term(float(x[qi]))
         output.SetFromVector(tau)

@@ -7,11 +7,13 @@ when the options have one. The seed's model has no friction: when the options en
 joint damping, its torque D qd is *not* folded into E; it is reported separately
 (``damping_energy_J`` and ``energy_with_damping_J`` of :meth:`EnergyCost.report`).
 
-Hot path: tau at all N samples comes from one compiled pass
-(:class:`armlab.optimization.batched_rnea.BatchedRNEA`), many trajectories at once
+Hot path: E comes from one compiled pass over the samples
+(:func:`armlab.models.kernels.scurve_energy.scurve_energy`), many trajectories at once
 for the batch entry point; the gradient dE/dB is exact (forward-mode tangents of
-the RNEA along dq/dB_j, dqd/dB_j, dqdd/dB_j). |x| is not differentiable at 0; the
-gradient uses sign(0) = 0 (a valid subgradient; at k = 0 qd = 0 exactly).
+the compiled RNEA, :class:`armlab.models.kernels.rnea.BatchedRNEA`, along dq/dB_j,
+dqd/dB_j, dqdd/dB_j, and of the spring, :func:`armlab.models.kernels.spring.add_spring`).
+|x| is not differentiable at 0; the gradient uses sign(0) = 0 (a valid subgradient; at
+k = 0 qd = 0 exactly).
 """
 
 from __future__ import annotations
@@ -23,8 +25,10 @@ import numpy as np
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
-from armlab.models.spring import S1SpringParams, spring_gravity_term
-from armlab.optimization.batched_rnea import BatchedRNEA
+from armlab.models.kernels.rnea import BatchedRNEA
+from armlab.models.kernels.scurve_energy import scurve_energy
+from armlab.models.kernels.spring import add_spring, spring_site
+from armlab.models.spring import spring_gravity_term
 from armlab.optimization.trajectory import (
     DEFAULT_DT,
     DEFAULT_N,
@@ -38,19 +42,6 @@ from armlab.validation import as_vector
 
 #: S1 is the second joint of each arm.
 S1 = 1
-
-
-def spring_gravity_term_dq(q2, p: S1SpringParams):
-    """d/dq2 of :func:`armlab.models.spring.spring_gravity_term` (analytic).
-
-    G_s = -sigma k a b (x0 sin(theta)/L - sin(theta)), theta = pi/2 + sigma q2,
-    dL/dtheta = a b sin(theta)/L, so with sigma^2 = 1:
-    dG_s/dq2 = -k a b (x0 cos/L - x0 a b sin^2/L^3 - cos).
-    """
-    theta = 0.5 * np.pi + p.psi_sign * np.asarray(q2, dtype=float)
-    L = np.sqrt(p.a ** 2 + p.b ** 2 - 2.0 * p.a * p.b * np.cos(theta))
-    c, s = np.cos(theta), np.sin(theta)
-    return -p.k_eq * p.a * p.b * (p.x0 * c / L - p.x0 * p.a * p.b * s * s / L ** 3 - c)
 
 
 @dataclass
@@ -108,6 +99,7 @@ class EnergyCost:
         self.N, self.dt, self.arm = int(N), float(dt), arm
         self.dynamics = ArmDynamics(arm, self.options)
         self.rnea = BatchedRNEA(self.dynamics.model)
+        self._spring, self._site = spring_site(self.dynamics)  # as the kernels take it
         self.effort_limits = self.dynamics.effort_limits
         self.velocity_limits = self.dynamics.velocity_limits
         self.lower, self.upper = self.dynamics.lower, self.dynamics.upper
@@ -146,10 +138,6 @@ class EnergyCost:
         m, n, N = x.shape
         return np.ascontiguousarray(x.transpose(0, 2, 1)).reshape(m * N, n)
 
-    def _spring(self, q2):
-        p = self.options.spring
-        return None if p is None else spring_gravity_term(q2, p)
-
     def _check_batch(self, B, bounded):
         B = np.asarray(B, dtype=float)
         if B.ndim != 2 or B.shape[1] != 7:
@@ -165,9 +153,8 @@ class EnergyCost:
         q, qd, qdd = self._samples(B, powers)
         qf, vf, af = self._flat(q), self._flat(qd), self._flat(qdd)
         tau = self.rnea(qf, vf, af)
-        sp = self._spring(qf[:, S1])
-        if sp is not None:
-            tau[:, S1] += sp
+        no_lanes = np.empty((tau.shape[0], 0, tau.shape[1]))
+        add_spring(self._spring, self._site, qf, no_lanes, tau, no_lanes)
         m = B.shape[0]
         return tau.reshape(m, self.N, 7), vf.reshape(m, self.N, 7)
 
@@ -192,14 +179,15 @@ class EnergyCost:
         """Per-joint energies (m, 7) for checked B (m, 7) by the fused compiled kernel."""
         tr = self.trajectory
         if C is None:
-            out = self.rnea.energy(tr.A, tr.D, B, self._powers, self.options.spring, S1,
-                                   self.dt)
+            out = scurve_energy(self.rnea.chain, tr.A, tr.D, B, self._powers,
+                                self.dynamics.spring, self._site, self.dt)
         else:
             # rows with their own C: one kernel call per distinct row of powers
             out = np.empty(B.shape)
             for r in range(B.shape[0]):
-                out[r] = self.rnea.energy(tr.A, tr.D, B[r:r + 1], self._time_powers(C[r]),
-                                          self.options.spring, S1, self.dt)[0]
+                out[r] = scurve_energy(self.rnea.chain, tr.A, tr.D, B[r:r + 1],
+                                       self._time_powers(C[r]), self.dynamics.spring,
+                                       self._site, self.dt)[0]
         self.evaluations += B.shape[0]
         return out
 
@@ -217,11 +205,7 @@ class EnergyCost:
         seeds = [np.ascontiguousarray(x[0].T[:, None, :] * eye[None, :, :])
                  for x in (dq, dqd, dqdd)]
         tau, dtau = self.rnea.with_tangents(qf, vf, af, *seeds)
-        sp = self._spring(qf[:, S1])
-        if sp is not None:
-            tau[:, S1] += sp
-            dtau[:, S1, S1] += (spring_gravity_term_dq(qf[:, S1], self.options.spring)
-                                * seeds[0][:, S1, S1])
+        add_spring(self._spring, self._site, qf, seeds[0], tau, dtau)
         return vf, tau, dtau, seeds[1].diagonal(axis1=1, axis2=2)
 
     def gradient(self, B, bounded: bool = True):
@@ -345,4 +329,4 @@ def as_B(value, name: str = "B") -> np.ndarray:
     return as_vector(name, value, 7)
 
 
-__all__ = ["EnergyCost", "EnergyReport", "drake_energy", "spring_gravity_term_dq"]
+__all__ = ["EnergyCost", "EnergyReport", "drake_energy"]

@@ -3,18 +3,11 @@
 import numpy as np
 import pytest
 
-from armlab.controllers.predictor import (
-    ArmModel,
-    IntegralPredictor,
-    RolloutPredictor,
-    integrate_period,
-    make_predictor,
-    spring_term_function,
-)
+from armlab.controllers.predictor import IntegralPredictor, RolloutPredictor, make_predictor
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
+from armlab.models.kernels.reference import ArmModel, integrate_period
 from armlab.models.options import ModelOptions
-from armlab.models.spring import DEFAULT_S1_SPRING, spring_gravity_term_scalar
 
 DYN = ArmDynamics("right")
 Q0 = np.array([0.35, -0.24, 0.07, 0.82, -0.08, 0.99, -0.02])
@@ -47,12 +40,6 @@ def test_model_is_the_forward_dynamics(damping):
         q, v, tau = rng.uniform(dyn.lower, dyn.upper), rng.normal(0, 1, 7), rng.normal(0, 5, 7)
         np.testing.assert_allclose(ArmModel(dyn).accel(q, v, tau),
                                    dyn.forward_dynamics(q, v, tau), rtol=1e-10, atol=1e-10)
-
-
-def test_folded_spring_formula():
-    for q2 in np.linspace(-2.1, 1.0, 50):
-        assert spring_term_function(DEFAULT_S1_SPRING)(q2) == pytest.approx(
-            spring_gravity_term_scalar(q2, DEFAULT_S1_SPRING), rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.parametrize("method,order,jumpy", [("euler", 1, False), ("heun", 2, False),
@@ -150,7 +137,7 @@ def test_rollout_uses_one_model_evaluation_per_period_with_heun2():
     p = RolloutPredictor(DYN, TS, 100, method="heun2", backend="python")
     calls = []
     real = __import__("pinocchio").aba
-    import armlab.controllers.predictor as mod
+    import armlab.models.kernels.reference as mod
 
     class Spy:
         def __getattr__(self, name):

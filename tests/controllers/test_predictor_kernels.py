@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from armlab.controllers.predictor import METHODS, IntegralPredictor, RolloutPredictor, \
     make_predictor
-from armlab.controllers.predictor_kernels import KernelModel
+from armlab.models.kernels.arm_model import KernelModel
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
@@ -94,7 +94,7 @@ def test_perturbed_model_is_read():
 @settings(max_examples=60)
 @given(f=st.lists(st.floats(0.0, 1.0), min_size=21, max_size=21), seed=st.integers(0, 2**16))
 def test_model_evaluation_equals_armmodel(f, seed):
-    from armlab.controllers.predictor import ArmModel
+    from armlab.models.kernels.reference import ArmModel
 
     f = np.asarray(f).reshape(3, 7)
     q = DYN.lower + f[0] * (DYN.upper - DYN.lower)

@@ -6,7 +6,7 @@ from armlab.models import numba_cache
 
 
 def test_cache_folder_is_keyed_by_the_kernel_sources():
-    import armlab.optimization.batched_rnea  # noqa: F401  (decorates with the cache dir)
+    import armlab.models.kernels.rnea  # noqa: F401  (decorates with the cache dir)
 
     digest = numba_cache.kernel_digest()
     assert numba.config.CACHE_DIR.endswith(f"numba-{digest}")

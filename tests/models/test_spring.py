@@ -17,8 +17,9 @@ from armlab.models.spring import (
     S1SpringParams,
     spring_displacement,
     spring_gravity_term,
-    spring_gravity_term_scalar,
+    spring_gravity_term_dq,
     spring_potential,
+    spring_term_function,
 )
 from armlab.models.spring_fit import fit_s1_spring, unconstrained_offset_spring
 
@@ -45,7 +46,22 @@ def test_gravity_term_is_the_derivative_of_the_potential(psi_sign, q2):
     h = 1e-6
     numeric = (spring_potential(q2 + h, p) - spring_potential(q2 - h, p)) / (2 * h)
     assert spring_gravity_term(q2, p) == pytest.approx(numeric, rel=1e-6, abs=1e-6)
-    assert spring_gravity_term_scalar(q2, p) == pytest.approx(spring_gravity_term(q2, p), rel=1e-14)
+    # the scalar closure repeats the formula's operations: round-off only
+    assert spring_term_function(p)(q2) == pytest.approx(spring_gravity_term(q2, p), rel=1e-15,
+                                                        abs=1e-12)
+
+
+@pytest.mark.parametrize("psi_sign", [-1, 1])
+def test_derivative_of_the_gravity_term(psi_sign):
+    p = S1SpringParams(4000.0, 0.25, 0.06, 0.13, psi_sign)
+    q = np.linspace(-2.0, 1.0, 31)
+    h = 1e-6
+    num = (spring_gravity_term(q + h, p) - spring_gravity_term(q - h, p)) / (2 * h)
+    assert np.allclose(spring_gravity_term_dq(q, p), num, rtol=1e-7, atol=1e-6)
+
+
+def test_no_spring_has_no_closure():
+    assert spring_term_function(None) is None
 
 
 def test_spring_pushes_the_arm_up_where_gravity_pulls_it_down():

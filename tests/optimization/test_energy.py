@@ -5,8 +5,7 @@ import pytest
 
 from armlab.errors import ArmlabInputError
 from armlab.models.options import ModelOptions
-from armlab.models.spring import DEFAULT_S1_SPRING, spring_gravity_term
-from armlab.optimization.energy import EnergyCost, drake_energy, spring_gravity_term_dq
+from armlab.optimization.energy import EnergyCost, drake_energy
 from armlab.optimization.trajectory import B_MAX, B_MIN, seed_trajectory
 
 OPTIONS = {
@@ -54,14 +53,6 @@ def test_gradient_is_exact(costs, case, seed):
         e[j] = h
         fd = (cost.energy(B + e) - cost.energy(B - e)) / (2 * h)
         assert g[j] == pytest.approx(fd, rel=1e-5, abs=1e-6 * np.abs(g).max())
-
-
-def test_spring_derivative():
-    q = np.linspace(-2.0, 1.0, 31)
-    h = 1e-6
-    num = (spring_gravity_term(q + h, DEFAULT_S1_SPRING)
-           - spring_gravity_term(q - h, DEFAULT_S1_SPRING)) / (2 * h)
-    assert np.allclose(spring_gravity_term_dq(q, DEFAULT_S1_SPRING), num, rtol=1e-7, atol=1e-6)
 
 
 def test_batch_entry_point_is_bitwise_the_single_evaluation(costs):

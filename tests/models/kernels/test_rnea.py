@@ -7,7 +7,7 @@ import pytest
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
-from armlab.optimization.batched_rnea import BatchedRNEA
+from armlab.models.kernels.rnea import BatchedRNEA
 
 
 @pytest.mark.parametrize("arm, hand", [("right", False), ("left", True)])

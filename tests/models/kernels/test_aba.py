@@ -9,8 +9,8 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from armlab.errors import ArmlabInputError
 from armlab.models.plant import add_arm as add_baxter
-from armlab.models.compiled import ChainConstants
-from armlab.models.compiled_aba import CompiledABA
+from armlab.models.kernels.aba import CompiledABA
+from armlab.models.kernels.chain import ChainConstants
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 from armlab.models.perturb import scale_link_masses

@@ -1,12 +1,14 @@
 """Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - G_links(q)) of (2.5), compiled.
 
 The articulated-body algorithm (Featherstone, *Rigid Body Dynamics Algorithms*, 2008,
-Table 7.1) for a serial chain of revolute-z joints, in the link frames (Pinocchio's
-``Convention.LOCAL``), as one Numba function: the same algorithm as
-``pinocchio.aba``, so the two agree to round-off (tests/models/test_compiled_aba.py:
-<= 1e-12 relative over random states), without the ~4 us of Python binding overhead
-per call that dominates a 7-DOF ``pinocchio.aba`` from Python. It exists for the
-predictor's roll-out (:mod:`armlab.controllers.predictor_kernels`), which makes ~100
+Table 7.1) for a serial chain of revolute-z joints (any revolute arm, once
+:class:`~armlab.models.kernels.chain.ChainConstants` has canonicalized it), in the
+link frames (Pinocchio's ``Convention.LOCAL``), as one Numba function: the same
+algorithm as ``pinocchio.aba`` (the reference, :func:`armlab.models.kernels.reference.aba`),
+so the two agree to round-off (tests/models/kernels/test_aba.py: <= 1e-12 relative
+over random states), without the ~4 us of Python binding overhead per call that
+dominates a 7-DOF ``pinocchio.aba`` from Python. It exists for the predictor's
+roll-out (f(X, U) of (3.1), :mod:`armlab.models.kernels.arm_model`), which makes ~100
 forward-dynamics evaluations per control step.
 
 Conventions. A spatial motion is (linear, angular) at the frame's origin; a spatial
@@ -14,8 +16,9 @@ inertia is the symmetric block matrix [[A, B], [B^T, C]] (f_lin = A v + B w,
 f_ang = B^T v + C w), for a rigid body A = m 1, B = -m [c]x, C = I_c - m [c]x [c]x.
 Joint i's frame sits at P_i in its parent's, rotated by R_i = R0_i Rz(q_i); its motion
 subspace is S = (0, 0, 0, 0, 0, 1). Gravity enters as the base's acceleration -g.
-Every constant comes from :class:`armlab.models.compiled.ChainConstants` (the
-Pinocchio model, i.e. the URDF); the S1 spring and joint damping are the caller's.
+Every constant comes from :class:`~armlab.models.kernels.chain.ChainConstants` (the
+Pinocchio model, i.e. the URDF), armature included; the S1 spring and joint damping
+are the caller's.
 """
 
 from __future__ import annotations
@@ -23,14 +26,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from armlab.models.kernels.chain import ChainConstants
+from armlab.models.kernels.vec3 import add, cross, dot, get, mat, mat_T, put
 from armlab.models.numba_cache import njit
-
-from armlab.models.compiled import ChainConstants, v_add, v_cross, v_dot, v_mat, v_mat_T
-
-
-def chain_tuple(c: ChainConstants) -> tuple:
-    """The constants as the kernels take them: (R0, P, mass, com, inertia, armature, g)."""
-    return (c.R0, c.P, c.mass, c.com, c.inertia, c.armature, c.gravity)
 
 
 @njit(cache=True)
@@ -54,22 +53,10 @@ def _sandwich(R, M, tmp, out):
             out[r, k] = R[r, 0] * tmp[0, k] + R[r, 1] * tmp[1, k] + R[r, 2] * tmp[2, k]
 
 
-@njit(cache=True, inline="always")
-def _store(X, i, x):
-    X[i, 0] = x[0]
-    X[i, 1] = x[1]
-    X[i, 2] = x[2]
-
-
-@njit(cache=True, inline="always")
-def _load(X, i):
-    return (X[i, 0], X[i, 1], X[i, 2])
-
-
 @njit(cache=True)
 def aba_into(chain, q, v, tau, qdd, ws):
     """ABA for one state: writes qdd (n,) for q, v, tau (n,) (1-D, any stride); ``ws`` from
-    :func:`aba_workspace`; ``chain`` from :func:`chain_tuple`."""
+    :func:`aba_workspace`; ``chain``: :attr:`ChainConstants.packed`."""
     R0, P, mass, com, inertia, armature, grav = chain
     Rs, mats, vecs, scal, tmp = ws
     A, B, C = mats[0], mats[1], mats[2]
@@ -87,18 +74,18 @@ def aba_into(chain, q, v, tau, qdd, ws):
             R[r, 1] = R0[i, r, 1] * c - R0[i, r, 0] * s
             R[r, 2] = R0[i, r, 2]
         p = (P[i, 0], P[i, 1], P[i, 2])
-        lv = v_mat_T(R, v_add(lv, v_cross(w, p)))
-        w = v_mat_T(R, w)
+        lv = mat_T(R, add(lv, cross(w, p)))
+        w = mat_T(R, w)
         vi = v[i]
         # c_i = v_i x S qd_i
-        _store(cl, i, (lv[1] * vi, -lv[0] * vi, 0.0))
-        _store(ca, i, (w[1] * vi, -w[0] * vi, 0.0))
+        put(cl, i, (lv[1] * vi, -lv[0] * vi, 0.0))
+        put(ca, i, (w[1] * vi, -w[0] * vi, 0.0))
         w = (w[0], w[1], w[2] + vi)
         m = mass[i]
         cm = (com[i, 0], com[i, 1], com[i, 2])
         Ic = inertia[i]
         # rigid-body inertia about the link frame's origin
-        cc = v_dot(cm, cm)
+        cc = dot(cm, cm)
         for r in range(3):
             for k in range(3):
                 A[i, r, k] = 0.0
@@ -109,11 +96,11 @@ def aba_into(chain, q, v, tau, qdd, ws):
         B[i, 1, 0], B[i, 1, 1], B[i, 1, 2] = -m * cm[2], 0.0, m * cm[0]
         B[i, 2, 0], B[i, 2, 1], B[i, 2, 2] = m * cm[1], -m * cm[0], 0.0
         # bias force v_i x* (I_i v_i)
-        hl = v_add(lv, v_cross(w, cm))
+        hl = add(lv, cross(w, cm))
         hl = (m * hl[0], m * hl[1], m * hl[2])
-        ha = v_add(v_cross(cm, hl), v_mat(Ic, w))
-        _store(pl, i, v_cross(w, hl))
-        _store(pa, i, v_add(v_cross(lv, hl), v_cross(w, ha)))
+        ha = add(cross(cm, hl), mat(Ic, w))
+        put(pl, i, cross(w, hl))
+        put(pa, i, add(cross(lv, hl), cross(w, ha)))
     # ---- pass 2 (tip to root): articulated inertias and bias forces
     Dv, uv = scal[0], scal[1]
     Aa, Ba, Ca, T, Ar, Br, Cr, AX = (tmp[0], tmp[1], tmp[2], tmp[3], tmp[4], tmp[5],
@@ -122,8 +109,8 @@ def aba_into(chain, q, v, tau, qdd, ws):
     for i in range(n - 1, -1, -1):
         ul = (B[i, 0, 2], B[i, 1, 2], B[i, 2, 2])   # U = I^A S
         ua = (C[i, 0, 2], C[i, 1, 2], C[i, 2, 2])
-        _store(Ul, i, ul)
-        _store(Ua, i, ua)
+        put(Ul, i, ul)
+        put(Ua, i, ua)
         D = C[i, 2, 2] + armature[i]
         u = tau[i] - pa[i, 2]
         Dv[i] = D
@@ -138,20 +125,20 @@ def aba_into(chain, q, v, tau, qdd, ws):
                 Ba[r, k] = B[i, r, k] - ul[r] * ua[k] * inv
                 Ca[r, k] = C[i, r, k] - ua[r] * ua[k] * inv
         # p^a = p^A + I^a c + U u / D
-        cli, cai = _load(cl, i), _load(ca, i)
+        cli, cai = get(cl, i), get(ca, i)
         uD = u * inv
-        fl = v_add(v_add(_load(pl, i), v_add(v_mat(Aa, cli), v_mat(Ba, cai))),
+        fl = add(add(get(pl, i), add(mat(Aa, cli), mat(Ba, cai))),
                    (ul[0] * uD, ul[1] * uD, ul[2] * uD))
-        fa = v_add(v_add(_load(pa, i), v_add(v_mat_T(Ba, cli), v_mat(Ca, cai))),
+        fa = add(add(get(pa, i), add(mat_T(Ba, cli), mat(Ca, cai))),
                    (ua[0] * uD, ua[1] * uD, ua[2] * uD))
         # to the parent: force at the parent's origin, inertia rotated then shifted
         R = Rs[i]
         p = (P[i, 0], P[i, 1], P[i, 2])
-        fl = v_mat(R, fl)
-        fa = v_add(v_mat(R, fa), v_cross(p, fl))
+        fl = mat(R, fl)
+        fa = add(mat(R, fa), cross(p, fl))
         j = i - 1
-        _store(pl, j, v_add(_load(pl, j), fl))
-        _store(pa, j, v_add(_load(pa, j), fa))
+        put(pl, j, add(get(pl, j), fl))
+        put(pa, j, add(get(pa, j), fa))
         _sandwich(R, Aa, T, Ar)
         _sandwich(R, Ba, T, Br)
         _sandwich(R, Ca, T, Cr)
@@ -159,11 +146,11 @@ def aba_into(chain, q, v, tau, qdd, ws):
         # A_p = A, B_p = B - A X, C_p = C + X B + (X B)^T - X A X.
         # Row r of A X is -(p x A[r])^T; column k of X Y is p x Y[:, k].
         for r in range(3):
-            ax = v_cross(p, (Ar[r, 0], Ar[r, 1], Ar[r, 2]))
+            ax = cross(p, (Ar[r, 0], Ar[r, 1], Ar[r, 2]))
             AX[r, 0], AX[r, 1], AX[r, 2] = -ax[0], -ax[1], -ax[2]
         for k in range(3):
-            xb = v_cross(p, (Br[0, k], Br[1, k], Br[2, k]))
-            xax = v_cross(p, (AX[0, k], AX[1, k], AX[2, k]))
+            xb = cross(p, (Br[0, k], Br[1, k], Br[2, k]))
+            xax = cross(p, (AX[0, k], AX[1, k], AX[2, k]))
             for r in range(3):
                 XB[r, k] = xb[r]
                 T[r, k] = xax[r]
@@ -178,9 +165,9 @@ def aba_into(chain, q, v, tau, qdd, ws):
     for i in range(n):
         R = Rs[i]
         p = (P[i, 0], P[i, 1], P[i, 2])
-        al = v_add(v_mat_T(R, v_add(al, v_cross(aw, p))), _load(cl, i))
-        aw = v_add(v_mat_T(R, aw), _load(ca, i))
-        a = (uv[i] - v_dot(_load(Ul, i), al) - v_dot(_load(Ua, i), aw)) / Dv[i]
+        al = add(mat_T(R, add(al, cross(aw, p))), get(cl, i))
+        aw = add(mat_T(R, aw), get(ca, i))
+        a = (uv[i] - dot(get(Ul, i), al) - dot(get(Ua, i), aw)) / Dv[i]
         qdd[i] = a
         aw = (aw[0], aw[1], aw[2] + a)
 
@@ -193,7 +180,7 @@ def _aba_batch(chain, q, v, tau, qdd):
 
 
 class CompiledABA:
-    """``pinocchio.aba`` for a serial revolute-z chain, compiled, batched.
+    """``pinocchio.aba`` for any serial revolute arm, compiled, batched.
 
     Args:
         model: a Pinocchio model (e.g. ``ArmDynamics(...).model``), read once: a later
@@ -203,7 +190,7 @@ class CompiledABA:
     def __init__(self, model):
         self.constants = ChainConstants.from_model(model, "the compiled ABA")
         self.n = self.constants.n
-        self.chain = chain_tuple(self.constants)
+        self.chain = self.constants.packed
 
     def __call__(self, q, v, tau) -> np.ndarray:
         """qdd for q, v, tau of shape (n,) or (M, n) (links only: no spring, no damping)."""

@@ -1,0 +1,1 @@
+"""Compiled chain dynamics (placeholder docstring)."""
