@@ -162,7 +162,7 @@ class RolloutPredictor:
         """X after the input sequence (N, n), each held for one period, from x."""
         n = self.n
         if self.backend == "compiled":
-            from armlab.controllers.predictor_kernels import rollout_kernel
+            from armlab.models.kernels.integrators import rollout_kernel
 
             k = self._kernel
             out = np.empty(2 * n)
@@ -249,7 +249,7 @@ class IntegralPredictor:
     def _increment(self, p, tau) -> np.ndarray:
         n = self.n
         if self.backend == "compiled":
-            from armlab.controllers.predictor_kernels import period_kernel
+            from armlab.models.kernels.integrators import period_kernel
 
             k = self._kernel
             q, v = np.array(p[:n], dtype=float), np.array(p[n:], dtype=float)

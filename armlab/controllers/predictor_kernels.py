@@ -20,13 +20,6 @@ from armlab.models.kernels.integrators import integrate_period_into, rollout_int
 from armlab.models.numba_cache import njit
 
 
-
-@njit(cache=True)
-def rollout_kernel(chain, extra, method, x, inputs, h, substeps, out):
-    return rollout_into(chain, extra, method, x, inputs, h, substeps, out,
-                        workspace(x.shape[0] // 2))
-
-
 @njit(cache=True)
 def rollout_step_kernel(chain, extra, method, s, x, u_last, h, substeps, out):
     """``RolloutPredictor.step``: push u_last into the buffer s (N * n, oldest first),
@@ -39,13 +32,6 @@ def rollout_step_kernel(chain, extra, method, s, x, u_last, h, substeps, out):
         s[size - n + i] = u_last[i]
     return rollout_into(chain, extra, method, x, s.reshape((size // n, n)), h, substeps, out,
                         workspace(n))
-
-
-@njit(cache=True)
-def period_kernel(chain, extra, method, q, v, tau, h, substeps):
-    """One ``integrate_period`` in place on q, v. Returns the model evaluations."""
-    return integrate_period_into(chain, extra, method, q, v, tau, h, substeps,
-                                 workspace(q.shape[0]))
 
 
 @njit(cache=True)

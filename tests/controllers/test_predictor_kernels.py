@@ -160,3 +160,25 @@ def test_bad_backend_and_state():
         p.predict(X0, np.zeros((10, 6)))
     with pytest.raises(ArmlabInputError, match="heun2"):
         IntegralPredictor(DYN, TS, 10, method="heun2")
+
+
+@pytest.mark.parametrize("urdf", ["examples/data/lab6.urdf", "tests/data/unaligned_arm.urdf"])
+@pytest.mark.parametrize("name,method", [("rollout", "heun2"), ("rollout", "rk4"),
+                                         ("integral", "rk4")])
+def test_arms_without_the_spring_equal_the_reference(urdf, name, method):
+    """Any serial revolute arm (no S1 spring, joints about other axes): both backends."""
+    dyn = ArmDynamics(options=ModelOptions(urdf=Path(__file__).parents[2] / urdf))
+    assert dyn.spring is None and dyn.spring_indices == ()
+    lo, hi = dyn.sampling_bounds()
+    q0 = 0.5 * (lo + hi) + 0.1
+    x0 = np.concatenate([q0, np.zeros(dyn.n)])
+    u0 = dyn.gravity(q0)
+    pc = make_predictor(name, dyn, TS, 15, method=method)
+    pp = make_predictor(name, dyn, TS, 15, method=method, backend="python")
+    sc, sp = pc.initial_state(x0, u0), pp.initial_state(x0, u0)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        x = x0 + np.concatenate([rng.normal(0, 0.05, dyn.n), rng.normal(0, 0.3, dyn.n)])
+        u = u0 + rng.normal(0, 0.5, dyn.n)
+        a, b = pc.step(sc, x, u), pp.step(sp, x, u)
+        assert np.all(np.isfinite(b)) and _rel(a, b) <= REL

@@ -11,7 +11,7 @@ select the scheme inside the kernels. The workspace is
 
 from __future__ import annotations
 
-from armlab.models.kernels.arm_model import accel_into
+from armlab.models.kernels.arm_model import accel_into, workspace
 from armlab.models.kernels.reference import METHODS
 from armlab.models.numba_cache import njit
 
@@ -124,3 +124,17 @@ def rollout_into(chain, extra, method, x, inputs, h, substeps, out, ws):
         evals += integrate_period_into(chain, extra, meth, q, v, inputs[k], hk, sub, ws)
     return evals
 
+
+@njit(cache=True)
+def rollout_kernel(chain, extra, method, x, inputs, h, substeps, out):
+    """:func:`rollout_into` with its own workspace (one call from Python)."""
+    return rollout_into(chain, extra, method, x, inputs, h, substeps, out,
+                        workspace(x.shape[0] // 2))
+
+
+@njit(cache=True)
+def period_kernel(chain, extra, method, q, v, tau, h, substeps):
+    """:func:`integrate_period_into` in place on q, v, with its own workspace.
+    Returns the model evaluations."""
+    return integrate_period_into(chain, extra, method, q, v, tau, h, substeps,
+                                 workspace(q.shape[0]))
