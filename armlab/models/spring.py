@@ -95,7 +95,7 @@ def spring_angle(q2, p: S1SpringParams):
 def spring_length(q2, p: S1SpringParams):
     """Distance between the spring's attachment points, sqrt(a^2+b^2-2ab cos theta)."""
     theta = spring_angle(q2, p)
-    return np.sqrt(p.a * p.a + p.b * p.b - 2.0 * p.a * p.b * np.cos(theta))
+    return np.sqrt(p.a**2 + p.b**2 - 2.0 * p.a * p.b * np.cos(theta))
 
 
 def spring_displacement(q2, p: S1SpringParams):
@@ -119,16 +119,21 @@ def spring_gravity_term(q2, p: S1SpringParams):
 
 
 def spring_gravity_term_dq(q2, p: S1SpringParams):
-    """d/dq2 of :func:`spring_gravity_term`, N m/rad (analytic).
+    """d/dq2 of :func:`spring_gravity_term`, N m/rad (analytic): the spring's share of
+    the energy gradient (:meth:`armlab.optimization.energy.EnergyCost.gradient`).
 
     G_s = -sigma k a b (x0 sin(theta)/L - sin(theta)), theta = pi/2 + sigma q2,
     dL/dtheta = a b sin(theta)/L, so with sigma^2 = 1:
     dG_s/dq2 = -k a b (x0 cos/L - x0 a b sin^2/L^3 - cos).
+
+    There is deliberately no compiled copy: NumPy's vectorized L ** 3 and any compiled
+    form differ in the last bit, and the time-energy NLP from the nominal start
+    (``armlab energy time-energy``) ends at a visibly different point for that bit.
     """
     theta = spring_angle(q2, p)
     L = spring_length(q2, p)
     c, s = np.cos(theta), np.sin(theta)
-    return -p.k_eq * p.a * p.b * (p.x0 * c / L - p.x0 * p.a * p.b * s * s / (L * L * L) - c)
+    return -p.k_eq * p.a * p.b * (p.x0 * c / L - p.x0 * p.a * p.b * s * s / L ** 3 - c)
 
 
 def spring_term_function(p: S1SpringParams | None):

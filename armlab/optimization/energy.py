@@ -11,9 +11,9 @@ Hot path: E comes from one compiled pass over the samples
 (:func:`armlab.models.kernels.scurve_energy.scurve_energy`), many trajectories at once
 for the batch entry point; the gradient dE/dB is exact (forward-mode tangents of
 the compiled RNEA, :class:`armlab.models.kernels.rnea.BatchedRNEA`, along dq/dB_j,
-dqd/dB_j, dqdd/dB_j, and of the spring, :func:`armlab.models.kernels.spring.add_spring`).
-|x| is not differentiable at 0; the gradient uses sign(0) = 0 (a valid subgradient; at
-k = 0 qd = 0 exactly).
+dqd/dB_j, dqdd/dB_j, plus the spring's analytic derivative,
+:func:`armlab.models.spring.spring_gravity_term_dq`). |x| is not differentiable at 0;
+the gradient uses sign(0) = 0 (a valid subgradient; at k = 0 qd = 0 exactly).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from armlab.models.options import ModelOptions
 from armlab.models.kernels.rnea import BatchedRNEA
 from armlab.models.kernels.scurve_energy import scurve_energy
 from armlab.models.kernels.spring import add_spring, spring_site
-from armlab.models.spring import spring_gravity_term
+from armlab.models.spring import spring_gravity_term, spring_gravity_term_dq
 from armlab.optimization.trajectory import (
     DEFAULT_DT,
     DEFAULT_N,
@@ -153,8 +153,7 @@ class EnergyCost:
         q, qd, qdd = self._samples(B, powers)
         qf, vf, af = self._flat(q), self._flat(qd), self._flat(qdd)
         tau = self.rnea(qf, vf, af)
-        no_lanes = np.empty((tau.shape[0], 0, tau.shape[1]))
-        add_spring(self._spring, self._site, qf, no_lanes, tau, no_lanes)
+        add_spring(self._spring, self._site, qf, tau)
         m = B.shape[0]
         return tau.reshape(m, self.N, 7), vf.reshape(m, self.N, 7)
 
@@ -205,7 +204,10 @@ class EnergyCost:
         seeds = [np.ascontiguousarray(x[0].T[:, None, :] * eye[None, :, :])
                  for x in (dq, dqd, dqdd)]
         tau, dtau = self.rnea.with_tangents(qf, vf, af, *seeds)
-        add_spring(self._spring, self._site, qf, seeds[0], tau, dtau)
+        add_spring(self._spring, self._site, qf, tau)
+        p, s = self.dynamics.spring, self._site
+        if p is not None:  # lane s is the only one that moves joint s
+            dtau[:, s, s] += spring_gravity_term_dq(qf[:, s], p) * seeds[0][:, s, s]
         return vf, tau, dtau, seeds[1].diagonal(axis1=1, axis2=2)
 
     def gradient(self, B, bounded: bool = True):

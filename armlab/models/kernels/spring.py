@@ -1,9 +1,11 @@
-"""The S1 spring (2.3)-(2.4) compiled: its share of G (2.6) and that share's derivative.
+"""The S1 spring (2.3)-(2.4) compiled: its share G_s of G (2.6).
 
-Reference: :func:`armlab.models.spring.spring_gravity_term` and
-:func:`armlab.models.spring.spring_gravity_term_dq` (NumPy), which these repeat
-operation for operation (tests/models/kernels/test_spring_kernels.py: equal to
-round-off; bit for bit where NumPy's and the C library's cos, sin, sqrt agree).
+Reference: :func:`armlab.models.spring.spring_gravity_term` (NumPy), which
+:func:`spring_torque` repeats operation for operation
+(tests/models/kernels/test_spring_kernels.py: equal to round-off; bit for bit where
+NumPy's and the C library's cos, sin, sqrt agree, as on the machine the README's
+figures come from). Its derivative, for the energy gradient, is the NumPy
+:func:`armlab.models.spring.spring_gravity_term_dq` only (its docstring says why).
 
 The kernels take the spring as :func:`spring_vector` makes it, with the index of the
 joint it acts on (Baxter's S1, ``ArmDynamics.spring_indices``); an arm without the
@@ -44,31 +46,11 @@ def spring_torque(spring, q):
     return -sig * k_eq * (x0 - length) * a * b * math.sin(theta) / length
 
 
-@njit(cache=True, inline="always")
-def spring_torque_dq(spring, q):
-    """dG_s/dq, N m/rad (``spring`` with on = 1)."""
-    k_eq, x0, a, b, sig = spring[0], spring[1], spring[2], spring[3], spring[4]
-    theta = 0.5 * math.pi + sig * q
-    length = math.sqrt(a * a + b * b - 2.0 * a * b * math.cos(theta))
-    c = math.cos(theta)
-    s = math.sin(theta)
-    return -k_eq * a * b * (x0 * c / length - x0 * a * b * s * s
-                            / (length * length * length) - c)
-
-
 @njit(cache=True)
-def add_spring(spring, site, q, dq, tau, dtau):
-    """tau[k, site] += G_s(q[k, site]) and, per tangent lane t,
-    dtau[k, t, site] += dG_s/dq dq[k, t, site]: the spring added to inverse dynamics
-    (links only) and to its forward-mode tangents. q, tau: (M, n); dq, dtau: (M, T, n)
-    (T = 0 for values only). Nothing is done when the spring is off."""
+def add_spring(spring, site, q, tau):
+    """tau[k, site] += G_s(q[k, site]): the spring added to the links' inverse dynamics,
+    q and tau of shape (M, n). Nothing is done when the spring is off."""
     if spring[5] <= 0.0:
         return
     for k in range(q.shape[0]):
-        x = q[k, site]
-        tau[k, site] += spring_torque(spring, x)
-        if dq.shape[1] > 0:
-            d = spring_torque_dq(spring, x)
-            for t in range(dq.shape[1]):
-                if dq[k, t, site] != 0.0:
-                    dtau[k, t, site] += d * dq[k, t, site]
+        tau[k, site] += spring_torque(spring, q[k, site])

@@ -6,21 +6,10 @@ import numpy as np
 import pytest
 from numba import njit
 
-from armlab.models.kernels.spring import (
-    add_spring,
-    spring_site,
-    spring_torque,
-    spring_torque_dq,
-    spring_vector,
-)
+from armlab.models.kernels.spring import add_spring, spring_site, spring_torque, spring_vector
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
-from armlab.models.spring import (
-    DEFAULT_S1_SPRING,
-    S1SpringParams,
-    spring_gravity_term,
-    spring_gravity_term_dq,
-)
+from armlab.models.spring import DEFAULT_S1_SPRING, S1SpringParams, spring_gravity_term
 
 LAB6 = Path(__file__).resolve().parents[3] / "examples" / "data" / "lab6.urdf"
 SPRINGS = [DEFAULT_S1_SPRING, S1SpringParams(4000.0, 0.25, 0.06, 0.13, 1),
@@ -30,40 +19,30 @@ REL = 1e-15
 
 
 @njit
-def _both(spring, q, out, dout):
+def _values(spring, q, out):
     for k in range(q.size):
         out[k] = spring_torque(spring, q[k])
-        dout[k] = spring_torque_dq(spring, q[k])
 
 
 @pytest.mark.parametrize("p", SPRINGS)
-def test_value_and_derivative_equal_the_reference(p):
+def test_value_equals_the_reference(p):
     q = np.random.default_rng(0).uniform(-3.0, 3.0, 5000)
-    out, dout = np.empty_like(q), np.empty_like(q)
-    _both(spring_vector(p), q, out, dout)
-    ref, dref = spring_gravity_term(q, p), spring_gravity_term_dq(q, p)
+    out = np.empty_like(q)
+    _values(spring_vector(p), q, out)
+    ref = spring_gravity_term(q, p)
     np.testing.assert_allclose(out, ref, rtol=REL, atol=REL * np.abs(ref).max())
-    np.testing.assert_allclose(dout, dref, rtol=REL, atol=REL * np.abs(dref).max())
 
 
-def test_add_spring_adds_value_and_lanes_at_its_joint_only():
+def test_add_spring_adds_at_its_joint_only():
     p = DEFAULT_S1_SPRING
     rng = np.random.default_rng(1)
-    M, T, n = 30, 4, 7
-    q = rng.uniform(-2, 1, (M, n))
-    dq = rng.normal(size=(M, T, n))
-    dq[:, 2, 1] = 0.0  # a lane that does not move the spring joint
-    tau, dtau = rng.normal(size=(M, n)), rng.normal(size=(M, T, n))
-    tau0, dtau0 = tau.copy(), dtau.copy()
-    add_spring(spring_vector(p), 1, q, dq, tau, dtau)
+    q = rng.uniform(-2, 1, (30, 7))
+    tau = rng.normal(size=(30, 7))
+    tau0 = tau.copy()
+    add_spring(spring_vector(p), 1, q, tau)
     np.testing.assert_allclose(tau[:, 1] - tau0[:, 1], spring_gravity_term(q[:, 1], p),
                                rtol=1e-12, atol=1e-12)
-    d = spring_gravity_term_dq(q[:, 1], p)[:, None] * dq[:, :, 1]
-    np.testing.assert_allclose(dtau[:, :, 1] - dtau0[:, :, 1], d, rtol=1e-12, atol=1e-12)
-    others = [i for i in range(n) if i != 1]
-    assert np.array_equal(tau[:, others], tau0[:, others])
-    assert np.array_equal(dtau[:, :, others], dtau0[:, :, others])
-    assert np.array_equal(dtau[:, 2], dtau0[:, 2])
+    assert np.array_equal(np.delete(tau, 1, axis=1), np.delete(tau0, 1, axis=1))
 
 
 @pytest.mark.parametrize("options", [ModelOptions(spring=None),
@@ -72,9 +51,8 @@ def test_no_spring_adds_nothing(options):
     dyn = ArmDynamics("right", options)
     vec, site = spring_site(dyn)
     assert dyn.spring is None and vec[5] == 0.0 and site == 0
-    q = np.ones((3, dyn.n))
-    tau, dtau = np.zeros((3, dyn.n)), np.zeros((3, 0, dyn.n))
-    add_spring(vec, site, q, dtau, tau, dtau)
+    tau = np.zeros((3, dyn.n))
+    add_spring(vec, site, np.ones((3, dyn.n)), tau)
     assert not tau.any()
 
 
