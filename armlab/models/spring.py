@@ -29,6 +29,11 @@ A finding, tested in ``tests/models/test_spring.py``: with psi = -q2 as printed,
 spring that would offset S1's gravity best (unconstrained least squares) has a
 *negative* stiffness; a spring of this geometry balances the arm almost exactly only
 with psi = +q2, as a zero-free-length tension spring. ``psi_sign`` lets users try that.
+
+Where the spring is computed: here, the formulas (NumPy, arrays or scalars; the
+reference) and :func:`spring_term_function`, their scalar form for Python hot loops
+(ArmDynamics, kappa, the plant's :class:`S1Spring`, the reference predictor), the same
+operations in the same order; compiled, :mod:`armlab.models.kernels.spring`.
 """
 
 from __future__ import annotations
