@@ -115,3 +115,13 @@ def test_reference_refuses_unknown_and_two_period_methods():
     for method, match in (("heun2", "roll-out method only"), ("leapfrog", "unknown")):
         with pytest.raises(ArmlabInputError, match=match):
             ref.integrate_period(model, x[:6], x[6:], inputs[0], 0.01, 1, method)
+
+
+def test_the_references_need_no_compiler():
+    """The package's __init__ imports nothing: the references load without Numba."""
+    import subprocess
+    import sys
+
+    code = ("import sys, armlab.models.kernels.reference, armlab.models.kernels.chain; "
+            "sys.exit('numba' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0
