@@ -21,27 +21,34 @@ for one period. Two schemes, chosen by name (:func:`make_predictor`):
   is numerically unstable; ``resync`` re-anchors it (see :class:`IntegralPredictor`).
 
 Both work on the controller's model (an :class:`armlab.models.dynamics.ArmDynamics`,
-exact or perturbed), with one of two backends:
+exact or perturbed), each with two backends, one class per backend behind the
+scheme's interface (``initial_state``, ``step``, ``predict``, ``describe``; the
+scheme's constructor with ``backend=`` gives the class of that backend):
 
-* ``"compiled"`` (default): one predictor step is one Numba call
+* ``"compiled"`` (default; :class:`CompiledRollout`, :class:`CompiledIntegral`): one
+  predictor step is one Numba call
   (:mod:`armlab.controllers.predictor_kernels`: buffer push and window, around the
   compiled f(X, U) and integrators of :mod:`armlab.models.kernels`); about 2 us per
   model evaluation.
-* ``"python"``: the reference (:mod:`armlab.models.kernels.reference`: NumPy around
+* ``"python"`` (:class:`ReferenceRollout`, :class:`ReferenceIntegral`): the reference
+  (:mod:`armlab.models.kernels.reference`: NumPy around
   Pinocchio's ABA with the S1 spring added as a scalar): about 5 us per model
   evaluation. The compiled kernels repeat its operations one for one; the two agree
   to the ABA's round-off (tests).
 
-State lives in the Drake context (the controller's discrete state), as a flat vector
-whose layout each predictor defines; ``step(s, x, u_last)`` updates it in place and
-returns P.
+State lives in the Drake context (the discrete state of
+:class:`armlab.controllers.predictor_system.PredictorSystem`), as a flat vector whose
+layout each scheme defines; ``step(s, x, u_last)`` updates it in place and returns P.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from armlab.controllers.predictor_kernels import integral_step_kernel, rollout_step_kernel
 from armlab.errors import ArmlabInputError
+from armlab.models.kernels.arm_model import KernelModel
+from armlab.models.kernels.integrators import METHOD_CODES, period_kernel, rollout_kernel
 from armlab.models.kernels.reference import METHODS, ArmModel, integrate_period, rollout
 from armlab.validation import positive_float, positive_int
 
@@ -87,7 +94,25 @@ def _f64(a) -> np.ndarray:
     return np.array(a, dtype=float)
 
 
-class RolloutPredictor:
+def _check_state(s, size: int) -> None:
+    if not (type(s) is np.ndarray and s.dtype == np.float64 and s.flags.c_contiguous
+            and s.flags.writeable and s.shape == (size,)):
+        raise ArmlabInputError(f"the predictor state must be a writable float64 vector of "
+                               f"{size}, got {type(s).__name__} {getattr(s, 'shape', '')}")
+
+
+class _ByBackend:
+    """``Scheme(..., backend=b)`` constructs the scheme's class for backend ``b``."""
+
+    BACKEND_CLASSES: dict = {}
+
+    def __new__(cls, *args, backend: str = DEFAULT_BACKEND, **kwargs):
+        if cls in _ByBackend.BACKEND_CLASSES:
+            cls = _ByBackend.BACKEND_CLASSES[cls][_check_backend(backend)]
+        return super().__new__(cls)
+
+
+class RolloutPredictor(_ByBackend):
     """Forward roll-out of the model from X(t_k) over the N inputs already sent.
 
     State layout: the ring of the last N sent torques, oldest first, (N * n,).
@@ -98,13 +123,14 @@ class RolloutPredictor:
         steps: N = D / Ts (the delay the predictor assumes, in periods).
         substeps: integration steps per period.
         method: one of :data:`METHODS`.
-        backend: ``"compiled"`` (one Numba call per step) or ``"python"`` (the
-            reference); module docstring.
+        backend: ``"compiled"`` (:class:`CompiledRollout`) or ``"python"``
+            (:class:`ReferenceRollout`).
 
     ``evaluations`` counts the model evaluations of the last step (compiled backend).
     """
 
     name = "rollout"
+    backend = ""
 
     def __init__(self, dyn, period: float, steps: int, substeps: int = DEFAULT_ROLLOUT_SUBSTEPS,
                  method: str = DEFAULT_ROLLOUT_METHOD, backend: str = DEFAULT_BACKEND):
@@ -113,16 +139,8 @@ class RolloutPredictor:
         self.steps = positive_int("predictor steps", steps)
         self.substeps = positive_int("substeps", substeps)
         self.method = _check_method(method)
-        self.backend = _check_backend(backend)
         self.n = self.model.n
         self.evaluations = 0
-        if self.backend == "compiled":
-            from armlab.models.kernels.arm_model import KernelModel
-            from armlab.models.kernels.integrators import METHOD_CODES
-
-            self._kernel = KernelModel(dyn)
-            self._code = METHOD_CODES[self.method]
-            _warm_up(self)
 
     def describe(self) -> dict:
         return {"predictor": self.name, "method": self.method, "substeps": self.substeps,
@@ -140,42 +158,55 @@ class RolloutPredictor:
         """Push the torque sent last period, then roll out N periods from x.
         ``s`` (a float64 vector, as :meth:`initial_state` makes it) is updated in place."""
         n = self.n
-        if self.backend == "compiled":
-            from armlab.controllers.predictor_kernels import rollout_step_kernel
-
-            if not (type(s) is np.ndarray and s.dtype == np.float64 and s.flags.c_contiguous
-                    and s.flags.writeable and s.shape == (self.steps * n,)):
-                raise ArmlabInputError(f"the predictor state must be a writable float64 "
-                                       f"vector of {self.steps * n}, got {type(s).__name__} "
-                                       f"{getattr(s, 'shape', '')}")
-            k = self._kernel
-            out = np.empty(2 * n)
-            self.evaluations = rollout_step_kernel(k.chain, k.extra, self._code, s, _f64(x),
-                                                   _f64(u_last), self.period, self.substeps,
-                                                   out)
-            return out
         s[:-n] = s[n:]
         s[-n:] = u_last
         return self.predict(x, s.reshape(self.steps, n))
 
     def predict(self, x, inputs) -> np.ndarray:
         """X after the input sequence (N, n), each held for one period, from x."""
-        n = self.n
-        if self.backend == "compiled":
-            from armlab.models.kernels.integrators import rollout_kernel
+        raise NotImplementedError
 
-            k = self._kernel
-            out = np.empty(2 * n)
-            inputs = np.ascontiguousarray(inputs, dtype=float)
-            if inputs.ndim != 2 or inputs.shape[1] != n:
-                raise ArmlabInputError(f"inputs must have shape (N, {n}), got {inputs.shape}")
-            self.evaluations = rollout_kernel(k.chain, k.extra, self._code, _f64(x),
-                                              _f64(inputs), self.period, self.substeps, out)
-            return out
+
+class ReferenceRollout(RolloutPredictor):
+    """:class:`RolloutPredictor` in NumPy around Pinocchio (the reference)."""
+
+    backend = "python"
+
+    def predict(self, x, inputs) -> np.ndarray:
         return rollout(self.model, x, inputs, self.period, self.substeps, self.method)
 
 
-class IntegralPredictor:
+class CompiledRollout(RolloutPredictor):
+    """:class:`RolloutPredictor` as one Numba call per step (the same operations)."""
+
+    backend = "compiled"
+
+    def __init__(self, dyn, *args, **kwargs):
+        super().__init__(dyn, *args, **kwargs)
+        self._kernel = KernelModel(dyn)
+        self._code = METHOD_CODES[self.method]
+        _warm_up(self)
+
+    def step(self, s, x, u_last) -> np.ndarray:
+        _check_state(s, self.steps * self.n)
+        k = self._kernel
+        out = np.empty(2 * self.n)
+        self.evaluations = rollout_step_kernel(k.chain, k.extra, self._code, s, _f64(x),
+                                               _f64(u_last), self.period, self.substeps, out)
+        return out
+
+    def predict(self, x, inputs) -> np.ndarray:
+        n, k = self.n, self._kernel
+        inputs = np.ascontiguousarray(inputs, dtype=float)
+        if inputs.ndim != 2 or inputs.shape[1] != n:
+            raise ArmlabInputError(f"inputs must have shape (N, {n}), got {inputs.shape}")
+        out = np.empty(2 * n)
+        self.evaluations = rollout_kernel(k.chain, k.extra, self._code, _f64(x), _f64(inputs),
+                                          self.period, self.substeps, out)
+        return out
+
+
+class IntegralPredictor(_ByBackend):
     """(3.8) evaluated recursively over a sliding window of N increments, O(1) a step.
 
     Feeding its own past predictions back makes the recursion numerically unstable:
@@ -187,9 +218,9 @@ class IntegralPredictor:
     accumulated error; K = N costs one roll-out per window, O(1) amortized. The
     default, 0, is (3.8) as printed.
 
-    State layout: [increments ring (N * 2n), inputs ring (N * n), running sum (2n),
-    last prediction (2n), ring head (1), steps since the last exact re-summation (1),
-    steps since the last re-anchoring (1)].
+    State layout (:attr:`layout`): [increments ring (N * 2n), inputs ring (N * n),
+    running sum (2n), last prediction (2n), ring head (1), steps since the last exact
+    re-summation (1), steps since the last re-anchoring (1)].
 
     Args:
         dyn: the predictor's model (ArmDynamics).
@@ -198,13 +229,14 @@ class IntegralPredictor:
         method: one-period quadrature of f along P(theta) (one of :data:`METHODS`).
         substeps: steps of ``method`` per period (default 1).
         resync: re-anchor every ``resync`` steps (0: never).
-        backend: ``"compiled"`` (one Numba call per step) or ``"python"`` (the
-            reference); module docstring.
+        backend: ``"compiled"`` (:class:`CompiledIntegral`) or ``"python"``
+            (:class:`ReferenceIntegral`).
 
     ``evaluations`` counts the model evaluations of the last step (compiled backend).
     """
 
     name = "integral"
+    backend = ""
 
     def __init__(self, dyn, period: float, steps: int, method: str = DEFAULT_INTEGRAL_METHOD,
                  substeps: int = 1, resync: int = 0, backend: str = DEFAULT_BACKEND):
@@ -218,47 +250,24 @@ class IntegralPredictor:
         if isinstance(resync, bool) or not isinstance(resync, (int, np.integer)) or resync < 0:
             raise ArmlabInputError(f"resync must be an integer >= 0 steps, got {resync!r}")
         self.resync = int(resync)
-        self.backend = _check_backend(backend)
         self.n = self.model.n
         self.evaluations = 0
-        if self.backend == "compiled":
-            from armlab.models.kernels.arm_model import KernelModel
-            from armlab.models.kernels.integrators import METHOD_CODES
-
-            self._kernel = KernelModel(dyn)
-            self._code = METHOD_CODES[self.method]
-        m, n = 2 * self.n, self.n
-        N = self.steps
-        self._ring = slice(0, N * m)
-        self._inputs = slice(N * m, N * (m + n))
+        m, n, N = 2 * self.n, self.n, self.steps
         base = N * (m + n)
-        self._sum = slice(base, base + m)
-        self._last = slice(base + m, base + 2 * m)
-        self._head = base + 2 * m
-        self._age = self._head + 1
-        self._since = self._head + 2
-        self.size = self._head + 3
-        if self.backend == "compiled":
-            _warm_up(self)
+        self.layout = {"ring": slice(0, N * m), "inputs": slice(N * m, base),
+                       "sum": slice(base, base + m), "last": slice(base + m, base + 2 * m),
+                       "head": base + 2 * m, "age": base + 2 * m + 1,
+                       "since": base + 2 * m + 2}
+        self.size = base + 2 * m + 3
 
     def describe(self) -> dict:
         return {"predictor": self.name, "method": self.method, "substeps": self.substeps,
                 "assumed_delay_steps": self.steps, "period_s": self.period,
                 "resync_steps": self.resync, "backend": self.backend}
 
-    def _increment(self, p, tau) -> np.ndarray:
-        n = self.n
-        if self.backend == "compiled":
-            from armlab.models.kernels.integrators import period_kernel
-
-            k = self._kernel
-            q, v = np.array(p[:n], dtype=float), np.array(p[n:], dtype=float)
-            period_kernel(k.chain, k.extra, self._code, q, v, _f64(tau), self.period,
-                          self.substeps)
-        else:
-            q, v = integrate_period(self.model, p[:n], p[n:], tau, self.period, self.substeps,
-                                    self.method)
-        return np.concatenate([q - p[:n], v - p[n:]])
+    def increment(self, p, tau) -> np.ndarray:
+        """One period of f from the state p under tau, as the change of the state."""
+        raise NotImplementedError
 
     def initial_state(self, x0, u_init) -> np.ndarray:
         """(3.9): P(theta) on [-D, 0] rolled out from P(-D) = X(0) through the initial
@@ -271,59 +280,57 @@ class IntegralPredictor:
         """
         x0 = np.asarray(x0, float)
         u_init = np.asarray(u_init, float)
-        m, N = 2 * self.n, self.steps
+        m, N, L = 2 * self.n, self.steps, self.layout
         s = np.zeros(self.size)
-        ring = s[self._ring].reshape(N, m)
-        s[self._inputs] = np.tile(u_init, N)
+        ring = s[L["ring"]].reshape(N, m)
+        s[L["inputs"]] = np.tile(u_init, N)
         p = x0.copy()
         for j in range(1, N):
-            ring[j] = self._increment(p, u_init)
+            ring[j] = self.increment(p, u_init)
             p = p + ring[j]
-        s[self._sum] = ring.sum(axis=0)
-        s[self._last] = x0 + s[self._sum]
-        s[self._head] = 0.0
-        s[self._age] = 0.0
+        s[L["sum"]] = ring.sum(axis=0)
+        s[L["last"]] = x0 + s[L["sum"]]
+        s[L["head"]] = 0.0
+        s[L["age"]] = 0.0
         return s
+
+
+class ReferenceIntegral(IntegralPredictor):
+    """:class:`IntegralPredictor` in NumPy around Pinocchio (the reference)."""
+
+    backend = "python"
+
+    def increment(self, p, tau) -> np.ndarray:
+        n = self.n
+        q, v = integrate_period(self.model, p[:n], p[n:], tau, self.period, self.substeps,
+                                self.method)
+        return np.concatenate([q - p[:n], v - p[n:]])
 
     def step(self, s, x, u_last) -> np.ndarray:
         """Add the increment from the last prediction under U_{k-1}; drop the oldest.
         ``s`` (a float64 vector, as :meth:`initial_state` makes it) is updated in place."""
-        m, N, n = 2 * self.n, self.steps, self.n
-        if self.backend == "compiled":
-            from armlab.controllers.predictor_kernels import integral_step_kernel
-
-            if not (type(s) is np.ndarray and s.dtype == np.float64 and s.flags.c_contiguous
-                    and s.flags.writeable and s.shape == (self.size,)):
-                raise ArmlabInputError(f"the predictor state must be a writable float64 "
-                                       f"vector of {self.size}, got {type(s).__name__} "
-                                       f"{getattr(s, 'shape', '')}")
-            k = self._kernel
-            out = np.empty(m)
-            self.evaluations = integral_step_kernel(k.chain, k.extra, self._code, s, _f64(x),
-                                                    _f64(u_last), self.period, self.substeps,
-                                                    N, self.resync, out)
-            return out
-        ring = s[self._ring].reshape(N, m)
-        inputs = s[self._inputs].reshape(N, n)
-        head = int(s[self._head])
-        new = self._increment(s[self._last], u_last)
-        total = s[self._sum]
+        m, N, n, L = 2 * self.n, self.steps, self.n, self.layout
+        ring = s[L["ring"]].reshape(N, m)
+        inputs = s[L["inputs"]].reshape(N, n)
+        head = int(s[L["head"]])
+        new = self.increment(s[L["last"]], u_last)
+        total = s[L["sum"]]
         total += new - ring[head]
         ring[head] = new
         inputs[head] = u_last
         head = (head + 1) % N
-        s[self._head] = head
-        s[self._age] += 1
-        s[self._since] += 1
-        if self.resync and s[self._since] >= self.resync:
+        s[L["head"]] = head
+        s[L["age"]] += 1
+        s[L["since"]] += 1
+        if self.resync and s[L["since"]] >= self.resync:
             self._reanchor(x, ring, inputs, head, total)
-            s[self._since] = 0.0
-            s[self._age] = 0.0
-        elif s[self._age] >= N:  # re-sum once a window: no round-off drift, O(1) amortized
+            s[L["since"]] = 0.0
+            s[L["age"]] = 0.0
+        elif s[L["age"]] >= N:  # re-sum once a window: no round-off drift, O(1) amortized
             total[:] = ring.sum(axis=0)
-            s[self._age] = 0.0
+            s[L["age"]] = 0.0
         p = x + total
-        s[self._last] = p
+        s[L["last"]] = p
         return p
 
     def _reanchor(self, x, ring, inputs, head, total) -> None:
@@ -338,6 +345,40 @@ class IntegralPredictor:
             ring[j, n:] = v1 - v
             q, v = q1, v1
         total[:] = ring.sum(axis=0)
+
+
+class CompiledIntegral(IntegralPredictor):
+    """:class:`IntegralPredictor` as one Numba call per step (the same operations)."""
+
+    backend = "compiled"
+
+    def __init__(self, dyn, *args, **kwargs):
+        super().__init__(dyn, *args, **kwargs)
+        self._kernel = KernelModel(dyn)
+        self._code = METHOD_CODES[self.method]
+        _warm_up(self)
+
+    def increment(self, p, tau) -> np.ndarray:
+        n, k = self.n, self._kernel
+        q, v = np.array(p[:n], dtype=float), np.array(p[n:], dtype=float)
+        period_kernel(k.chain, k.extra, self._code, q, v, _f64(tau), self.period,
+                      self.substeps)
+        return np.concatenate([q - p[:n], v - p[n:]])
+
+    def step(self, s, x, u_last) -> np.ndarray:
+        _check_state(s, self.size)
+        k = self._kernel
+        out = np.empty(2 * self.n)
+        self.evaluations = integral_step_kernel(k.chain, k.extra, self._code, s, _f64(x),
+                                                _f64(u_last), self.period, self.substeps,
+                                                self.steps, self.resync, out)
+        return out
+
+
+_ByBackend.BACKEND_CLASSES = {
+    RolloutPredictor: {"compiled": CompiledRollout, "python": ReferenceRollout},
+    IntegralPredictor: {"compiled": CompiledIntegral, "python": ReferenceIntegral},
+}
 
 
 def make_predictor(name: str, dyn, period: float, steps: int, method: str | None = None,

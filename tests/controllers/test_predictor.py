@@ -126,8 +126,8 @@ def test_integral_running_sum_has_no_drift():
     rng = np.random.default_rng(3)
     for k in range(23):
         p.step(s, x0 + rng.normal(0, 1e-3, 14), DYN.gravity(Q0) + rng.normal(0, 0.1, 7))
-    ring = s[p._ring].reshape(7, 14)
-    np.testing.assert_allclose(s[p._sum], ring.sum(axis=0), rtol=0, atol=1e-12)
+    ring = s[p.layout['ring']].reshape(7, 14)
+    np.testing.assert_allclose(s[p.layout['sum']], ring.sum(axis=0), rtol=0, atol=1e-12)
 
 
 def test_rollout_uses_one_model_evaluation_per_period_with_heun2():
@@ -181,3 +181,28 @@ def test_reanchoring_gives_the_rollout_of_the_same_quadrature():
             np.testing.assert_allclose(pi, pr, rtol=0, atol=1e-12)
     with pytest.raises(ArmlabInputError, match="resync"):
         IntegralPredictor(DYN, TS, N, resync=-1)
+
+
+@pytest.mark.parametrize("scheme,classes", [
+    ("rollout", {"compiled": "CompiledRollout", "python": "ReferenceRollout"}),
+    ("integral", {"compiled": "CompiledIntegral", "python": "ReferenceIntegral"})])
+def test_one_class_per_backend_behind_one_interface(scheme, classes):
+    """The scheme's constructor with ``backend=`` gives that backend's class; the two
+    step the same state to the same prediction (to the ABA's round-off)."""
+    import armlab.controllers.predictor as pr
+
+    base = pr.RolloutPredictor if scheme == "rollout" else pr.IntegralPredictor
+    made = {b: base(DYN, TS, 12, backend=b) for b in classes}
+    for b, name in classes.items():
+        assert type(made[b]).__name__ == name and isinstance(made[b], base)
+        assert made[b].backend == b and made[b].describe()["backend"] == b
+        assert type(make_predictor(scheme, DYN, TS, 12, backend=b)).__name__ == name
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.uniform(-0.5, 0.5, 7), rng.uniform(-0.2, 0.2, 7)])
+    u = DYN.gravity(x[:7])
+    states = {b: p.initial_state(x, u) for b, p in made.items()}
+    for _ in range(3):
+        out = {b: made[b].step(states[b], x, u) for b in made}
+        np.testing.assert_allclose(out["compiled"], out["python"], rtol=1e-12, atol=1e-12)
+    with pytest.raises(ArmlabInputError, match="'gpu'"):
+        base(DYN, TS, 12, backend="gpu")
