@@ -159,10 +159,10 @@ def _api_cases():
     from armlab.diagrams.delay import make_delay_diagram
     from armlab.diagrams.delay_config import DelayConfig
     from armlab.diagrams.simulate import run_simulation
-    from armlab.models.plant import make_arm_plant as make_baxter_plant
     from armlab.models.arm import load_arm
     from armlab.models.dynamics import ArmDynamics
     from armlab.models.options import ModelOptions
+    from armlab.models.plant import make_arm_plant as make_baxter_plant
     from armlab.models.spring import S1SpringParams
     from armlab.models.workspace import sample_workspace
     from armlab.optimization.trajectory import check_B

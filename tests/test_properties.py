@@ -16,9 +16,10 @@ from pydrake.systems.framework import DiagramBuilder
 from armlab.controllers.balsi_update import LeastIncrementUpdater
 from armlab.controllers.predictor import RolloutPredictor
 from armlab.models.arm import load_arm
-from armlab.models.plant import add_arm as add_baxter, add_s1_springs
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
+from armlab.models.plant import add_arm as add_baxter
+from armlab.models.plant import add_s1_springs
 
 LOWER = np.array([0.2, 0.03, 0.0, -9.0])
 UPPER = np.array([25.0, 3.0, 9.0, 9.0])

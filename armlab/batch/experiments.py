@@ -7,11 +7,17 @@ build their own Drake objects, so they run in any worker.
 
 from __future__ import annotations
 
+from armlab.diagrams.delay_config import DelayConfig, delay_steps
+from armlab.experiments.balsi import BalsiConfig, run_balsi
+from armlab.experiments.delay_run import DelayRunConfig, run_delay
+from armlab.experiments.energy_optimize import ESSettings, OptimizeConfig, run_optimize
+from armlab.experiments.energy_setup import EnergySetup
+from armlab.experiments.workspace import WorkspaceConfig, run_workspace
+from armlab.models.options import ModelOptions
+
 
 def delay_scenario(params: dict, seed: int) -> dict:
     """Kind ``delay``: one delayed closed loop of Chapter 3, scored as ``armlab delay run``."""
-    from armlab.diagrams.delay_config import DelayConfig, delay_steps
-    from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
     period = float(params["period"])
     delay = float(params["delay"])
@@ -35,9 +41,6 @@ def delay_scenario(params: dict, seed: int) -> dict:
 
 
 def _energy_optimize(method: str, params: dict, seed: int, **settings) -> dict:
-    from armlab.experiments.energy_optimize import OptimizeConfig, run_optimize
-    from armlab.experiments.energy_setup import EnergySetup
-    from armlab.models.options import ModelOptions
 
     options = ModelOptions() if params.get("spring", True) else ModelOptions(spring=None)
     r = run_optimize(OptimizeConfig(method, EnergySetup(options=options), seed, **settings))
@@ -57,7 +60,6 @@ def energy_ga_scenario(params: dict, seed: int) -> dict:
 
 def energy_es_scenario(params: dict, seed: int) -> dict:
     """Kind ``energy-es``: one ES run for one tuning (gain kappa, dither amplitude a)."""
-    from armlab.experiments.energy_optimize import ESSettings
 
     es = ESSettings(amplitude=None if params["amplitude"] is None else float(params["amplitude"]),
                     gain=None if params["gain"] is None else float(params["gain"]))
@@ -66,7 +68,6 @@ def energy_es_scenario(params: dict, seed: int) -> dict:
 
 def workspace_scenario(params: dict, seed: int) -> dict:
     """Kind ``workspace``: volumes for one seed and resolution."""
-    from armlab.experiments.workspace import WorkspaceConfig, run_workspace
 
     r = run_workspace(WorkspaceConfig(params["samples"], seed, params["resolution"]))
     keep = [k for k in r.record if k.startswith(("volume_", "voxels_")) and "half" not in k]
@@ -77,7 +78,6 @@ def workspace_scenario(params: dict, seed: int) -> dict:
 def balsi_scenario(params: dict, seed: int) -> dict:
     """Kind ``balsi``: one BaLSI / baseline run of the two-link arm (seed unused: the
     runs are deterministic)."""
-    from armlab.experiments.balsi import BalsiConfig, run_balsi
 
     r = run_balsi(BalsiConfig(params["case"], (params["identifier"],),
                               duration=float(params["duration"]),

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from armlab.io import atomic_savefig
+
 
 def _plt():
     import matplotlib
@@ -98,7 +100,6 @@ def ga_seed_plot(store, sweep, path):
 
 
 def _save(fig, path):
-    from armlab.io import atomic_savefig
 
     atomic_savefig(fig, path, dpi=110)
     return path

@@ -16,7 +16,6 @@ import numpy as np
 
 from armlab.benchmarks import Option
 
-
 NAME = "balsi"
 HELP = "BaLSI update time (Z, G, QP) and real-time factor of 20 s closed-loop simulations"
 
@@ -39,8 +38,8 @@ def run(repeat: int = 3, duration: float | None = None, arm: str = "two-link") -
     from armlab.benchmarks import time_call
     from armlab.controllers.balsi import gram_from_accumulators
     from armlab.controllers.balsi_update import LeastIncrementUpdater
-    from armlab.diagrams.balsi_run import run_case
     from armlab.diagrams.balsi_cases import make_case
+    from armlab.diagrams.balsi_run import run_case
 
     result = {}
     updates = []

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-
 NAME = "dynamics"
 HELP = "microseconds per call of M, C, G, inverse and forward dynamics (Pinocchio, Drake)"
 
@@ -14,8 +13,8 @@ OPTIONS = ()
 
 def run() -> dict:
     from armlab.benchmarks import time_call
-    from armlab.models.plant import make_arm_plant
     from armlab.models.dynamics import ArmDynamics
+    from armlab.models.plant import make_arm_plant
 
     dyn = ArmDynamics("right")
     rng = np.random.default_rng(0)

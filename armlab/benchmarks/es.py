@@ -132,8 +132,8 @@ def simulator_overhead_ms(iterations: int = 2000) -> float:
 def _reference(cost, m: _Map) -> dict:
     """SNOPT's optimum: multi-start (energy: 8 starts, as ``optimize --method nlp``;
     time-energy: the command's 6 starts plus one from the ES optimum, the best kept)."""
-    from armlab.optimization.nlp import solve_nlp
     from armlab.experiments.energy_time import optimize_time_energy
+    from armlab.optimization.nlp import solve_nlp
 
     if m.which == "energy":
         r = solve_nlp(cost, seed=0, starts=8)

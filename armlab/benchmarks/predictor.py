@@ -84,8 +84,8 @@ def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
             timings[backend][label] = 1e3 * time_steps(pred, x0, u0, steps, repeat)
     # a model evaluation, for scale
     from armlab.benchmarks import time_call
-    from armlab.models.kernels.reference import ArmModel
     from armlab.models.kernels.arm_model import KernelModel
+    from armlab.models.kernels.reference import ArmModel
 
     model, kernel = ArmModel(dyn), KernelModel(dyn)
     v0 = np.full(7, 0.1)

@@ -6,6 +6,7 @@ reports the speed-up. Needs two free cores to show it.
 """
 
 from __future__ import annotations
+
 from armlab.benchmarks import Option
 
 NAME = "sweep"

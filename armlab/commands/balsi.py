@@ -9,8 +9,6 @@ seed's parametrization (4.47)-(4.50) is exact.
 
 from __future__ import annotations
 
-
-
 from armlab.cli import (
     add_html_option,
     add_json_flag,

@@ -7,7 +7,13 @@ from __future__ import annotations
 
 import platform
 
-from armlab.cli import add_json_flag, emit, nonnegative_int, positive_float, positive_int
+from armlab.cli import (
+    add_json_flag,
+    emit,
+    nonnegative_int,
+    positive_float,
+    positive_int,
+)
 
 _TYPES = {"positive_int": positive_int, "nonnegative_int": nonnegative_int,
           "positive_float": positive_float, "str": str, "choice": str}

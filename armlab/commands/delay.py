@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import math
 
-
 from armlab.cli import (
     add_html_option,
     add_json_flag,
@@ -20,10 +19,10 @@ from armlab.cli import (
     add_out_option,
     check_html,
     emit,
-    replay_record,
     model_options_from,
     nonnegative_int,
     positive_float,
+    replay_record,
 )
 
 PREDICTOR_CHOICES = ("none", "rollout", "integral")  # DelayConfig's; checked by a test

@@ -22,7 +22,6 @@ from armlab.cli import (
     replay_record,
 )
 
-
 METHODS = ("es", "ga", "ga-islands", "nlp")  # the experiment layer's; checked by a test
 ES_SCHEMES = ("averaged", "plain", "newton")
 
@@ -162,7 +161,8 @@ def _progress(total, desc):
 def run_nominal(args) -> int:
     import time
 
-    from armlab.experiments.energy_nominal import NominalConfig, run_nominal as nominal
+    from armlab.experiments.energy_nominal import NominalConfig
+    from armlab.experiments.energy_nominal import run_nominal as nominal
 
     start = time.perf_counter()
     r = nominal(NominalConfig(_setup(args), None if args.B is None else tuple(args.B)))
@@ -188,7 +188,11 @@ def run_nominal(args) -> int:
 
 
 def run_optimize(args) -> int:
-    from armlab.experiments.energy_optimize import ESSettings, OptimizeConfig, run_optimize
+    from armlab.experiments.energy_optimize import (
+        ESSettings,
+        OptimizeConfig,
+        run_optimize,
+    )
 
     es = ESSettings(args.es_scheme, args.es_amplitude, args.es_gain, args.es_sigma, args.es_h,
                     None if args.es_phases is None else tuple(args.es_phases),
@@ -221,7 +225,10 @@ def run_optimize(args) -> int:
 
 
 def run_sensitivity(args) -> int:
-    from armlab.experiments.energy_sensitivity import SensitivityConfig, run_energy_sensitivity
+    from armlab.experiments.energy_sensitivity import (
+        SensitivityConfig,
+        run_energy_sensitivity,
+    )
     from armlab.optimization.sensitivity import DEFAULT_C_RANGE
 
     c_range = DEFAULT_C_RANGE if args.c_range is None else tuple(args.c_range)
@@ -246,7 +253,8 @@ def run_sensitivity(args) -> int:
 
 
 def run_time_energy(args) -> int:
-    from armlab.experiments.energy_time import TimeEnergyConfig, run_time_energy as time_energy
+    from armlab.experiments.energy_time import TimeEnergyConfig
+    from armlab.experiments.energy_time import run_time_energy as time_energy
 
     models = ("fit", "settle") if args.tf_model == "both" else (args.tf_model,)
     config = TimeEnergyConfig(args.gamma, models, args.tolerance_deg, _setup(args))

@@ -44,7 +44,11 @@ from pydrake.systems.framework import (
     WitnessFunctionDirection,
 )
 
-from armlab.controllers.balsi_update import LeastIncrementUpdater, check_box, check_in_box
+from armlab.controllers.balsi_update import (
+    LeastIncrementUpdater,
+    check_box,
+    check_in_box,
+)
 from armlab.errors import ArmlabInputError
 from armlab.models.two_link import gravity_vector
 from armlab.models.two_link_regressor import (

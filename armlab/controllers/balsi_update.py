@@ -38,7 +38,12 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.solvers import ClarabelSolver, MathematicalProgram, SolutionResult, SolverOptions
+from pydrake.solvers import (
+    ClarabelSolver,
+    MathematicalProgram,
+    SolutionResult,
+    SolverOptions,
+)
 
 from armlab.errors import ArmlabInputError
 from armlab.validation import as_vector

@@ -45,10 +45,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from armlab.controllers.predictor_kernels import integral_step_kernel, rollout_step_kernel
+from armlab.controllers.predictor_kernels import (
+    integral_step_kernel,
+    rollout_step_kernel,
+)
 from armlab.errors import ArmlabInputError
 from armlab.models.kernels.arm_model import KernelModel
-from armlab.models.kernels.integrators import METHOD_CODES, period_kernel, rollout_kernel
+from armlab.models.kernels.integrators import (
+    METHOD_CODES,
+    period_kernel,
+    rollout_kernel,
+)
 from armlab.models.kernels.reference import METHODS, ArmModel, integrate_period, rollout
 from armlab.validation import positive_float, positive_int
 

@@ -36,16 +36,20 @@ from armlab.controllers.chain_adaptive import (
     SlotineLiChainController,
 )
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
+from armlab.diagrams.balsi_arm_cases import (
+    HELD_OUT_SAMPLES,
+    ArmBalsiCase,
+    parameter_box,
+)
 from armlab.diagrams.balsi_run import count_switches, settle_time
-from armlab.diagrams.balsi_arm_cases import HELD_OUT_SAMPLES, ArmBalsiCase, parameter_box
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.simulate import Watch, run_simulation
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
-from armlab.models.plant import add_arm, add_s1_springs
 from armlab.models.base_regressor import BaseRegressor, baxter_base_regressor
 from armlab.models.options import ModelOptions
 from armlab.models.payload import add_payload_body, payload_parameters
+from armlab.models.plant import add_arm, add_s1_springs
 
 IDENTIFIERS = ("balsi", "none", "slotine-li", "exact")
 ARM = "right"

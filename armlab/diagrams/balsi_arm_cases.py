@@ -43,8 +43,19 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
+from armlab.controllers.momentum_gram import QUADRATURES
+from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath
 from armlab.errors import ArmlabInputError
 from armlab.models.payload import Payload
+from armlab.optimization.energy import EnergyCost
+from armlab.optimization.nlp import solve_nlp
+from armlab.optimization.trajectory import (
+    DEFAULT_DT,
+    DEFAULT_N,
+    check_B,
+    seed_trajectory,
+)
 from armlab.validation import positive_float
 
 CASES = ("pick-place", "energy-optimal")
@@ -73,7 +84,6 @@ class SCurvePath:
     """The S-curve (2.9) as a desired path (``sample``, ``q``, ``start``, ``duration``)."""
 
     def __init__(self, curve, duration: float):
-        from armlab.diagrams.pick_place_path import DesiredSample
 
         self._sample_type = DesiredSample
         self.curve = curve
@@ -102,8 +112,6 @@ def energy_optimal_B(seed: int = 0, starts: int = 8) -> np.ndarray:
     """The NLP optimum of B (``armlab energy optimize --method nlp``, key ``"B"``)."""
     key = (seed, starts)
     if key not in _NLP_B:
-        from armlab.optimization.energy import EnergyCost
-        from armlab.optimization.nlp import solve_nlp
 
         _NLP_B[key] = np.asarray(solve_nlp(EnergyCost(), seed=seed, starts=starts)["B"])
     return _NLP_B[key].copy()
@@ -137,10 +145,8 @@ class ArmBalsiCase:
 
     def path(self):
         if self.name == "pick-place":
-            from armlab.diagrams.pick_place_path import PickPlacePath
 
             return PickPlacePath()
-        from armlab.optimization.trajectory import DEFAULT_DT, DEFAULT_N, seed_trajectory
 
         B = energy_optimal_B() if self.B is None else np.asarray(self.B, float)
         return SCurvePath(seed_trajectory().with_B(B), DEFAULT_N * DEFAULT_DT)
@@ -148,7 +154,6 @@ class ArmBalsiCase:
     @property
     def P_V(self) -> np.ndarray:
         """``V`` as a 14x14 form: the CLF (4.36) of the design, or given weights."""
-        from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
 
         if isinstance(self.V, str):
             return backstepping_form(self.alpha, 7)
@@ -196,7 +201,6 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
             f"identifier's box Theta (<= {BOX_PAYLOAD_KG:g} kg within {BOX_PAYLOAD_COM_M:g} m)")
     for name in ("period", "alpha", "beta", "T", "gamma", "rank_rtol", "sl_gamma", "accuracy"):
         positive_float(name, getattr(case, name))
-    from armlab.controllers.momentum_gram import QUADRATURES
 
     if case.quadrature not in QUADRATURES:
         raise ArmlabInputError(f"unknown quadrature {case.quadrature!r}; choose from "
@@ -211,7 +215,6 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
             or not math.isfinite(case.floor_rad) or case.floor_rad < 0:
         raise ArmlabInputError(f"floor_rad must be a finite angle >= 0 rad, got {case.floor_rad!r}")
     if case.B is not None:
-        from armlab.optimization.trajectory import check_B
 
         check_B(case.B)
     return case

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from armlab.io import atomic_savefig
+
 JOINTS = ("S0", "S1", "E0", "E1", "W0", "W1", "W2")
 
 
@@ -43,7 +45,6 @@ def _grid(plt, title: str, n: int = 7):
 
 
 def _finish(fig, axes, path: Path, ylabel: str, n: int = 7):
-    from armlab.io import atomic_savefig
 
     for i, ax in enumerate(axes[:n]):
         ax.set_title(joint_labels(n)[i], loc="left", fontsize=10)
@@ -87,7 +88,6 @@ def torques(runs, path: Path, title: str) -> Path:
 
 def tracking_errors(run, path: Path, title: str) -> Path:
     """e1 = q_des - q of every joint in one run (cf. Figs. 3.7-3.10)."""
-    from armlab.io import atomic_savefig
 
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
@@ -111,7 +111,6 @@ def tracking_errors(run, path: Path, title: str) -> Path:
 def prediction_errors(runs, path: Path, title: str) -> Path:
     """max over joints of |P(t_k) - X(t_k + D)| against t_k + D. ``runs``:
     [(label, DelayRun, D)]."""
-    from armlab.io import atomic_savefig
 
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
@@ -147,7 +146,6 @@ def delay_margin_plot(sweep, margin: dict, radius_curve, path: Path) -> Path:
         margin: :func:`delay_margin_report` of the gains.
         radius_curve: (delays, spectral radius of the worst mode) of the sampled model.
     """
-    from armlab.io import atomic_savefig
 
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)

@@ -38,6 +38,7 @@ from pydrake.math import BsplineBasis, KnotVectorType
 from pydrake.trajectories import BsplineTrajectory
 
 from armlab.errors import ArmlabInputError
+from armlab.models.kinematics import ArmChainFK
 from armlab.validation import positive_float
 
 #: Pick and place points of the gripper endpoint, base frame, m.
@@ -93,7 +94,6 @@ def solve_waypoints(arm: str = "right") -> np.ndarray:
     """Inverse kinematics of :func:`waypoint_targets` (gripper down), as stored above."""
     from scipy.optimize import least_squares
 
-    from armlab.models.kinematics import ArmChainFK
 
     fk = ArmChainFK(arm, "gripper")
     lo, hi = fk.lower + 0.2, fk.upper - 0.2
@@ -211,7 +211,6 @@ def obstacle_clearance(Q, arm: str = "right", per_segment: int = 8) -> np.ndarra
     as a capsule of radius :data:`LINK_RADIUS`; the clearance is the smallest distance
     from ``per_segment`` points on every segment to the box, minus the radius.
     """
-    from armlab.models.kinematics import ArmChainFK
 
     Q = np.atleast_2d(np.asarray(Q, float))
     frames = [ArmChainFK(arm, f).positions(Q) for f in CHAIN_FRAMES]
@@ -224,7 +223,6 @@ def obstacle_clearance(Q, arm: str = "right", per_segment: int = 8) -> np.ndarra
 
 
 def gripper_positions(Q, arm: str = "right") -> np.ndarray:
-    from armlab.models.kinematics import ArmChainFK
 
     return ArmChainFK(arm, "gripper").positions(np.atleast_2d(Q))
 

@@ -252,8 +252,13 @@ def replay_html(times, q, *, q_des=None, urdf_text: str | None = None,
     text, joint_names, base_link, package_xmls = _model(
         urdf_text, joint_names, q.shape[1], base_link, package_xmls)
 
-    from pydrake.geometry import (Meshcat, MeshcatParams, MeshcatVisualizer,
-                                  MeshcatVisualizerParams, Role)
+    from pydrake.geometry import (
+        Meshcat,
+        MeshcatParams,
+        MeshcatVisualizer,
+        MeshcatVisualizerParams,
+        Role,
+    )
 
     logger = logging.getLogger("drake")
     level = logger.level

@@ -11,9 +11,12 @@ import numpy as np
 
 from armlab.diagrams.balsi import IDENTIFIERS, check_identifier
 from armlab.diagrams.balsi_cases import BalsiCase, lumped_from_seed, make_case
+from armlab.diagrams.balsi_figures import comparison_figures, run_figures
 from armlab.diagrams.balsi_run import BalsiRun, run_case
+from armlab.diagrams.replay import write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, write_result_json
+from armlab.models.two_link import TWO_LINK_URDF
 from armlab.validation import as_vector
 
 
@@ -115,8 +118,6 @@ class BalsiResult:
     def write_replay(self, path: str | Path) -> list:
         """HTML replays of the two-link arm (the reference as a ghost): ``path`` for one
         run; ``<stem>_<identifier>.html`` beside it for several."""
-        from armlab.diagrams.replay import write_replay_html
-        from armlab.models.two_link import TWO_LINK_URDF
 
         path = Path(path)
         out = []
@@ -135,7 +136,6 @@ class BalsiResult:
     def write(self, out: str | Path, figures: bool = True) -> list[str]:
         """Per run ``balsi_<case>_<identifier>.json`` and ``.npz`` (and figures); with
         several runs, the comparison figures."""
-        from armlab.diagrams.balsi_figures import comparison_figures, run_figures
 
         out = Path(out)
         written = []

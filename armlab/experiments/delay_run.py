@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from armlab.diagrams import delay_figures as figs
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
@@ -20,6 +21,7 @@ from armlab.diagrams.delay_run import (
     simulate_delay,
 )
 from armlab.diagrams.pick_place_path import default_path
+from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, write_result_json
 from armlab.models.dynamics import ArmDynamics
@@ -68,7 +70,6 @@ class DelayResult:
     def write_replay(self, path: str | Path):
         """A self-contained HTML replay of the run (the desired pose as a ghost); a run
         that diverged is replayed up to where its state was last finite."""
-        from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
 
         run, n = self.run, self.run.q_des.shape[1]
         ok = np.all(np.isfinite(run.x[:, :n]), axis=1)
@@ -82,7 +83,6 @@ class DelayResult:
     def write(self, out: str | Path, stem: str = "run") -> list[str]:
         """Figures (joint paths, torques, errors, prediction error), ``<stem>.npz`` and
         ``<stem>.json`` (timings apart)."""
-        from armlab.diagrams import delay_figures as figs
 
         out = Path(out)
         r, run = self.record, self.run

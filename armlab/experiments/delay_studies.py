@@ -19,6 +19,13 @@ import time
 
 import numpy as np
 
+from armlab.controllers.delay_margin import (
+    delay_margin_report,
+    gravity_stiffness_eigenvalues,
+    predictor_loop_radius,
+    sampled_spectral_radius,
+)
+from armlab.controllers.predictor import make_predictor
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DEFAULT_PERIOD, DelayConfig
 from armlab.diagrams.delay_run import (
@@ -28,7 +35,10 @@ from armlab.diagrams.delay_run import (
     prediction_error,
     simulate_delay,
 )
+from armlab.diagrams.pick_place_path import PickPlacePath
+from armlab.diagrams.simulate import run_simulation
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
+from armlab.models.dynamics import ArmDynamics
 
 
 def run_case(delay: float, predictor: str = "none", duration: float = 6.0, *,
@@ -55,8 +65,6 @@ def prediction_error_study(run, built, schemes, delay: float) -> list[dict]:
     Returns:
         One row per scheme: max |error| in q and qd, and the wall time per step.
     """
-    from armlab.controllers.predictor import make_predictor
-    from armlab.models.dynamics import ArmDynamics
 
     period = built.config["period_s"]
     N = int(round(delay / period))
@@ -97,7 +105,6 @@ def equivalence_gap(delay: float, predictor: str, method: str, substeps: int,
     """
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
-    from armlab.diagrams.simulate import run_simulation
 
     built = make_delay_diagram(DelayConfig(delay, predictor, predictor_method=method,
                                            predictor_substeps=substeps))
@@ -153,9 +160,6 @@ def integration_study(delay: float, predictor: str, cases, duration: float = 6.0
 
 def path_mode_stiffnesses(samples: int = 61) -> np.ndarray:
     """Eigenvalues of M^-1 dG/dq at configurations along the desired path."""
-    from armlab.controllers.delay_margin import gravity_stiffness_eigenvalues
-    from armlab.diagrams.pick_place_path import PickPlacePath
-    from armlab.models.dynamics import ArmDynamics
 
     dyn = ArmDynamics("right")
     path = PickPlacePath()
@@ -165,7 +169,6 @@ def path_mode_stiffnesses(samples: int = 61) -> np.ndarray:
 
 def margin_study(alpha: float, beta: float, period: float = DEFAULT_PERIOD) -> dict:
     """The linearized delay margin (continuous and sampled) over the path's modes."""
-    from armlab.controllers.delay_margin import delay_margin_report
 
     return delay_margin_report(alpha, beta, period, path_mode_stiffnesses())
 
@@ -173,7 +176,6 @@ def margin_study(alpha: float, beta: float, period: float = DEFAULT_PERIOD) -> d
 def radius_curve(alpha: float, beta: float, max_delay: float, period: float = DEFAULT_PERIOD,
                  configurations: int = 13):
     """(delays, worst spectral radius over the path's modes) of the uncompensated loop."""
-    from armlab.controllers.delay_margin import sampled_spectral_radius
 
     lams = np.unique(np.round(path_mode_stiffnesses(configurations), 6))
     steps = np.arange(0, int(round(max_delay / period)) + 1)
@@ -187,7 +189,6 @@ def mismatch_analysis(alpha: float, beta: float, delay: float,
                       period: float = DEFAULT_PERIOD) -> dict:
     """Linearized predictor loop (double-integrator mode, and the stiffest path mode)
     under the study's mismatches: the spectral radius (< 1 stable)."""
-    from armlab.controllers.delay_margin import predictor_loop_radius
 
     kp, kd = alpha * beta, alpha + beta
     N = int(round(delay / period))

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from armlab.controllers.feedback_linearization import DEFAULT_ALPHA, DEFAULT_BETA
+from armlab.diagrams import delay_figures as figs
 from armlab.diagrams.delay_run import SETTLE_S
 from armlab.errors import ArmlabInputError
 from armlab.experiments import delay_studies as st
@@ -67,7 +68,6 @@ class DelayStudyResult:
 
     def write(self, out: str | Path) -> None:
         """Every figure of the parts that ran and ``study.json`` (no wall times)."""
-        from armlab.diagrams import delay_figures as figs
 
         out, res, runs = Path(out), self.record, self.runs
         if "uncompensated" in res:

@@ -7,9 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from armlab.io import atomic_savefig, atomic_write_json
 from armlab.experiments.energy_setup import EnergySetup
+from armlab.io import atomic_savefig, atomic_write_json
 from armlab.optimization.energy import EnergyReport
+from armlab.optimization.figures import plot_torques
 from armlab.optimization.trajectory import check_B
 
 #: The seed's nominal energy (Sec. 2.5), printed beside ours.
@@ -41,7 +42,6 @@ class NominalResult:
 
     def write(self, out: str | Path) -> dict:
         """``nominal.json`` and ``torques.png``."""
-        from armlab.optimization.figures import plot_torques
 
         out = Path(out)
         atomic_savefig(plot_torques({"nominal": self.report}), out / "torques.png", dpi=110)

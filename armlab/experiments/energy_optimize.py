@@ -10,12 +10,14 @@ from typing import Callable
 
 import numpy as np
 
+from armlab.diagrams.extremum_seeking import run_es
+from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.io import atomic_savefig, write_result_json
 from armlab.optimization import figures as figs
+from armlab.optimization import ga
 from armlab.optimization.es_design import DEFAULT_AMPLITUDE, MapScales
-from armlab.diagrams.extremum_seeking import run_es
 from armlab.optimization.extremum_seeking import (
     DEFAULT_H,
     DEFAULT_MAX_ITERATIONS,
@@ -23,6 +25,7 @@ from armlab.optimization.extremum_seeking import (
     es_design_for,
     estimate_map_scales,
 )
+from armlab.optimization.nlp import effort_peaks, limit_bounds, solve_nlp
 from armlab.optimization.results import optimizer_result, smoothness
 from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize
 
@@ -149,7 +152,6 @@ class OptimizeResult:
 
     def write_replay(self, path: str | Path):
         """An HTML replay of the optimal motion, the nominal one as a ghost."""
-        from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
 
         opt, nom = self.reports[next(k for k in self.reports if k != "nominal")], \
             self.reports["nominal"]
@@ -210,7 +212,6 @@ def _optimize_es(config: OptimizeConfig, cost, progress):
 
 
 def _optimize_ga(config: OptimizeConfig, cost, progress):
-    from armlab.optimization import ga
 
     islands = ga.ISLANDS if config.method == "ga-islands" else 1
     tol_fun = ga.TOL_FUN if config.tol_fun is None else config.tol_fun
@@ -229,7 +230,6 @@ def _optimize_ga(config: OptimizeConfig, cost, progress):
 
 
 def _optimize_nlp(config: OptimizeConfig, cost, progress):
-    from armlab.optimization.nlp import effort_peaks, limit_bounds, solve_nlp
 
     r = solve_nlp(cost, seed=config.seed, starts=config.starts or 8, solver=config.solver,
                   limits=config.limits)

@@ -10,7 +10,13 @@ from typing import Callable
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.io import atomic_savefig, write_result_json
-from armlab.optimization.sensitivity import DEFAULT_C_RANGE, METHODS, problem, run_sensitivity
+from armlab.optimization.figures import plot_sensitivity
+from armlab.optimization.sensitivity import (
+    DEFAULT_C_RANGE,
+    METHODS,
+    problem,
+    run_sensitivity,
+)
 
 
 @dataclass(frozen=True)
@@ -54,7 +60,6 @@ class SensitivityResult:
 
     def write(self, out: str | Path) -> dict:
         """``sensitivity_<method>.json`` and ``sensitivity_<method>_indices.png``."""
-        from armlab.optimization.figures import plot_sensitivity
 
         r, idx = self.record, self.record["indices"]
         if r["method"] == "sobol":

@@ -17,7 +17,13 @@ from armlab.experiments.energy_setup import EnergySetup
 from armlab.io import atomic_savefig, write_result_json
 from armlab.optimization.es_design import DEFAULT_AMPLITUDE
 from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales
-from armlab.optimization.nlp import autodiff_cost, make_solver, solver_options
+from armlab.optimization.figures import plot_B_history, plot_energy_history, plot_paths
+from armlab.optimization.nlp import (
+    autodiff_cost,
+    make_solver,
+    solve_nlp,
+    solver_options,
+)
 from armlab.optimization.results import SEED_FIGURES
 from armlab.optimization.time_energy import (
     DEFAULT_TOL_DEG,
@@ -150,7 +156,6 @@ class TimeEnergyResult:
         return dict(self.record)
 
     def figures(self) -> dict:
-        from armlab.optimization.figures import plot_B_history, plot_energy_history, plot_paths
 
         out = {}
         for m, h in self.histories.items():
@@ -184,7 +189,6 @@ def run_time_energy(config: TimeEnergyConfig = TimeEnergyConfig(),
     Args:
         progress: optional ``f(model, iteration)`` during each ES run.
     """
-    from armlab.optimization.nlp import solve_nlp
 
     cost = config.setup.cost()
     for m in config.tf_models:

@@ -17,7 +17,11 @@ from armlab.io import write_result_json
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 from armlab.models.plant import make_arm_plant
+from armlab.models.regressor_check import check_arm
 from armlab.validation import positive_int
+from armlab.verification.dh import dh_report
+from armlab.verification.dynamics_check import verify_dynamics
+from armlab.verification.seed_tables import compare_seed_tables
 
 #: The manufacturer's joint damping, N m s/rad: the time constants it would give are
 #: reported as evidence for leaving damping off by default.
@@ -154,9 +158,6 @@ class VerifyResult:
 
 def verify_model(config: VerifyConfig = VerifyConfig()) -> VerifyResult:
     """Run the verification of ``config`` (see :class:`VerifyConfig`)."""
-    from armlab.verification.dh import dh_report
-    from armlab.verification.dynamics_check import verify_dynamics
-    from armlab.verification.seed_tables import compare_seed_tables
 
     start = time.perf_counter()
     result = verify_dynamics(config.arm, config.options, samples=config.samples,
@@ -262,7 +263,6 @@ class RegressorReport:
 def regressor_report(config: RegressorConfig = RegressorConfig()) -> RegressorReport:
     """Regressors x true parameters vs the model's M qd, C^T qd, G and inverse dynamics
     over random states, and the base (identifiable) set by pivoted QR."""
-    from armlab.models.regressor_check import check_arm
 
     record = check_arm(config.arm, config.samples, config.seed, tuple(config.friction),
                        config.options)

@@ -32,7 +32,12 @@ import numpy as np
 from armlab.errors import ArmlabInputError
 from armlab.models.baxter_urdf import ARMS, URDF_PATH, arm_joint_names
 from armlab.models.options import ModelOptions
-from armlab.models.urdf_chain import ChainText, extract_chains, parse_urdf_text, read_urdf
+from armlab.models.urdf_chain import (
+    ChainText,
+    extract_chains,
+    parse_urdf_text,
+    read_urdf,
+)
 
 ARM_CHOICES = ("right", "left", "both")
 

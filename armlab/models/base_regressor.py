@@ -26,7 +26,13 @@ from typing import Callable
 import numpy as np
 import pinocchio as pin
 
-from armlab.models.regressor import ArmRegressor, BaseParameters, base_parameters
+from armlab.models.regressor import (
+    DEFAULT_BASE_SAMPLES,
+    ArmRegressor,
+    BaseParameters,
+    arm_regressor,
+    base_parameters,
+)
 
 DEFAULT_SCALE_SAMPLES = 200
 
@@ -100,7 +106,6 @@ def baxter_base_regressor(arm: str = "right", options=None, friction=(),
                           samples: int | None = None) -> tuple[BaseRegressor, object]:
     """``(BaseRegressor, ArmDynamics)`` of a Baxter arm; the known torque is the S1
     spring (and the URDF damping when ``options.damping`` and no viscous parameters)."""
-    from armlab.models.regressor import DEFAULT_BASE_SAMPLES, arm_regressor
 
     reg, dyn = arm_regressor(arm, options, friction)
     base = base_parameters(reg, samples or DEFAULT_BASE_SAMPLES)

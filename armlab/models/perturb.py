@@ -8,6 +8,7 @@ import math
 import pinocchio as pin
 
 from armlab.errors import ArmlabInputError
+from armlab.models.dynamics import ArmDynamics
 
 
 def scale_link_masses(dyn, factor: float):
@@ -21,7 +22,6 @@ def scale_link_masses(dyn, factor: float):
         dyn: an :class:`armlab.models.dynamics.ArmDynamics`.
         factor: > 0, e.g. 1.1 for +10 %.
     """
-    from armlab.models.dynamics import ArmDynamics
 
     if not isinstance(factor, (int, float)) or not math.isfinite(factor) or factor <= 0:
         raise ArmlabInputError(f"link mass factor must be a finite number > 0, got {factor!r}")

@@ -40,6 +40,7 @@ import pinocchio as pin
 from scipy.linalg import qr
 
 from armlab.errors import ArmlabInputError
+from armlab.models.dynamics import ArmDynamics
 from armlab.models.urdf_chain import extract_chains, parse_urdf_text
 from armlab.validation import positive_int
 
@@ -294,7 +295,6 @@ def base_parameters(regressor: ArmRegressor, samples: int = DEFAULT_BASE_SAMPLES
 def arm_regressor(arm: str = "right", options=None, friction=()) -> tuple:
     """``(ArmRegressor, ArmDynamics)`` of an arm loaded as everywhere else (a Baxter
     preset, or any serial arm through ``options``); the S1 spring stays in ArmDynamics."""
-    from armlab.models.dynamics import ArmDynamics
 
     dyn = ArmDynamics(arm, options)
     if not dyn.native_order:

@@ -16,8 +16,8 @@ import pinocchio as pin
 from armlab.models.regressor import (
     ArmRegressor,
     BaseParameters,
-    base_parameters,
     arm_regressor,
+    base_parameters,
     serial_chain_model,
 )
 from armlab.validation import positive_int

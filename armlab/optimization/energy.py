@@ -23,11 +23,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from armlab.errors import ArmlabInputError
+from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
-from armlab.models.options import ModelOptions
 from armlab.models.kernels.rnea import BatchedRNEA
 from armlab.models.kernels.scurve_energy import scurve_energy
 from armlab.models.kernels.spring import add_spring, spring_site
+from armlab.models.options import ModelOptions
+from armlab.models.plant import arm_indices, make_arm_plant
 from armlab.models.spring import spring_gravity_term, spring_gravity_term_dq
 from armlab.optimization.trajectory import (
     DEFAULT_DT,
@@ -292,8 +294,6 @@ def drake_energy(B, options: ModelOptions | None = None, trajectory: SCurve | No
     """
     from pydrake.multibody.tree import MultibodyForces
 
-    from armlab.models.arm import load_arm
-    from armlab.models.plant import arm_indices, make_arm_plant
 
     options = options or ModelOptions()
     trajectory = trajectory or seed_trajectory()

@@ -21,7 +21,13 @@ import time
 import numpy as np
 
 from armlab.errors import ArmlabInputError
-from armlab.optimization.trajectory import B_MAX, B_MIN, JOINT_LABELS, denormalize, normalize
+from armlab.optimization.trajectory import (
+    B_MAX,
+    B_MIN,
+    JOINT_LABELS,
+    denormalize,
+    normalize,
+)
 
 SOLVERS = ("snopt", "ipopt")
 
@@ -144,7 +150,11 @@ def solve_nlp(cost, seed: int = 0, starts: int = 8, solver: str = "snopt",
         prog.AddCost(lambda v: autodiff_cost(v, energy_vg), vars=x)
         if limits:
             def effort(v):
-                from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
+                from pydrake.autodiffutils import (
+                    AutoDiffXd,
+                    ExtractGradient,
+                    ExtractValue,
+                )
 
                 if v.dtype == object:
                     xv = ExtractValue(v).reshape(-1)

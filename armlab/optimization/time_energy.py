@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from armlab.errors import ArmlabInputError
+from armlab.optimization.energy import EnergyCost
 
 FIT = (2.3572, -0.3043, -3.3883, 0.6957)
 GUARD = (1.0, 20000.0)  # normalized units
@@ -72,7 +73,6 @@ class TimeEnergy:
         return tf_settle(self.cost.trajectory, B, self.tol_rad)
 
     def cost_for(self, tf):
-        from armlab.optimization.energy import EnergyCost
 
         base = self.cost
         N = max(base.N, int(math.ceil(tf / base.dt - 1e-9)))

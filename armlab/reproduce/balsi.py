@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from armlab.diagrams.balsi_cases import SEED_THETA0, lumped_from_seed
+from armlab.diagrams.balsi_figures import comparison_figures, run_figures
+from armlab.experiments.balsi import BalsiConfig, run_balsi
+from armlab.models.two_link import lumped_parameters, make_two_link_plant
 from armlab.reproduce import Row, StepResult
+from armlab.verification.seed_regressor import residuals
 
 ORDER = 40
 TITLE = "BaLSI adaptive control, two-link arm (Chapter 4)"
@@ -40,11 +45,6 @@ def _note(case: str, ident: str, s: dict) -> str:
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    from armlab.diagrams.balsi_cases import SEED_THETA0, lumped_from_seed
-    from armlab.diagrams.balsi_figures import comparison_figures, run_figures
-    from armlab.experiments.balsi import BalsiConfig, run_balsi
-    from armlab.models.two_link import lumped_parameters, make_two_link_plant
-    from armlab.verification.seed_regressor import residuals
 
     duration = 10.0 if fast else 20.0
     rows, figures, data = [], [], {}

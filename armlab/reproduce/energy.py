@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from armlab.experiments.energy_nominal import NominalConfig, run_nominal
 from armlab.experiments.energy_optimize import OptimizeConfig, run_optimize
-from armlab.experiments.energy_sensitivity import SensitivityConfig, run_energy_sensitivity
+from armlab.experiments.energy_sensitivity import (
+    SensitivityConfig,
+    run_energy_sensitivity,
+)
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.experiments.energy_time import TimeEnergyConfig, run_time_energy
 from armlab.models.options import ModelOptions

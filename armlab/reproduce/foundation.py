@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from armlab.experiments.model import VerifyConfig, verify_model
+from armlab.experiments.workspace import WorkspaceConfig, run_workspace
+from armlab.io import atomic_savefig
+from armlab.models.workspace import plot_workspace
 from armlab.reproduce import Row, StepResult
 
 ORDER = 10
@@ -9,10 +13,6 @@ TITLE = "Baxter model and workspace (Chapter 2, Sec. 2.1-2.2)"
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    from armlab.experiments.model import VerifyConfig, verify_model
-    from armlab.experiments.workspace import WorkspaceConfig, run_workspace
-    from armlab.io import atomic_savefig
-    from armlab.models.workspace import plot_workspace
 
     samples = 50 if fast else 200
     verified = verify_model(VerifyConfig(samples=samples, seed=0))

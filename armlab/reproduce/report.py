@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import time
 
+from armlab.io import atomic_write_json, atomic_write_text
+from armlab.reproduce import step_modules
+
 
 def render(results, fast: bool, wall: dict) -> str:
     lines = ["# armlab reproduction report", "",
@@ -29,8 +32,6 @@ def render(results, fast: bool, wall: dict) -> str:
 
 
 def run_all(out_dir, fast: bool, only=None, progress=True):
-    from armlab.io import atomic_write_json, atomic_write_text
-    from armlab.reproduce import step_modules
 
     out_dir.mkdir(parents=True, exist_ok=True)
     results, wall = [], {}

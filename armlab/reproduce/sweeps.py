@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from armlab.batch.maps import accuracy_map, es_tuning_map, ga_seed_plot, stability_map
+from armlab.batch.runner import run_sweep
+from armlab.batch.spec import load_sweep
+from armlab.batch.store import ResultStore
 from armlab.reproduce import Row, StepResult
 
 ORDER = 50
@@ -9,10 +13,6 @@ TITLE = "Robustness maps and sweeps (beyond the seed)"
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    from armlab.batch.maps import accuracy_map, es_tuning_map, ga_seed_plot, stability_map
-    from armlab.batch.runner import run_sweep
-    from armlab.batch.spec import load_sweep
-    from armlab.batch.store import ResultStore
 
     suffix = "-fast" if fast else ""
     rows, figures, data = [], [], {}

@@ -20,11 +20,10 @@ from pydrake.systems.framework import DiagramBuilder
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
-from armlab.models.plant import add_arm, add_s1_springs, arm_indices
 from armlab.models.options import ModelOptions
+from armlab.models.plant import add_arm, add_s1_springs, arm_indices
 from armlab.validation import positive_int
 from armlab.verification.lagrange import LagrangeArm
-
 
 #: Caps of the random draws where the URDF gives no finite limit (rad/s, N m).
 RANDOM_SPEED_CAP = 10.0

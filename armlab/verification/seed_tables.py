@@ -22,7 +22,7 @@ from armlab.models.arm import load_arm
 from armlab.models.baxter_urdf import JOINT_SUFFIXES, check_arm
 from armlab.models.options import ModelOptions
 from armlab.models.plant import arm_indices, make_arm_plant
-from armlab.verification.dh import SEED_TABLES
+from armlab.verification.dh import SEED_TABLES, dh_report
 
 _JOINT_LABELS = [s.upper() for s in JOINT_SUFFIXES]
 
@@ -67,7 +67,6 @@ def compare_seed_tables(arm: str = "right", dh: dict | None = None) -> list[dict
 
     # Table 2.1 against the DH parameters that reproduce the plant exactly.
     if dh is None:
-        from armlab.verification.dh import dh_report
         dh = dh_report(arm, samples=60)
     for row, d_model, a_model, off in zip(tables["table_2_1_dh"]["rows"], dh["dh_model_d_m"],
                                           dh["dh_model_a_m"], dh["dh_joint_offsets_rad"]):

@@ -8,7 +8,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from armlab.controllers.backstepping import backstepping_gains, backstepping_torque, gain_matrix
+from armlab.controllers.backstepping import (
+    backstepping_gains,
+    backstepping_torque,
+    gain_matrix,
+)
 from armlab.errors import ArmlabInputError
 from armlab.models import two_link as tl
 

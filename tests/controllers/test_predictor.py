@@ -3,7 +3,11 @@
 import numpy as np
 import pytest
 
-from armlab.controllers.predictor import IntegralPredictor, RolloutPredictor, make_predictor
+from armlab.controllers.predictor import (
+    IntegralPredictor,
+    RolloutPredictor,
+    make_predictor,
+)
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.kernels.reference import ArmModel, integrate_period

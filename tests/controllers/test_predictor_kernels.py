@@ -7,11 +7,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from armlab.controllers.predictor import METHODS, IntegralPredictor, RolloutPredictor, \
-    make_predictor
-from armlab.models.kernels.arm_model import KernelModel
+from armlab.controllers.predictor import (
+    METHODS,
+    IntegralPredictor,
+    RolloutPredictor,
+    make_predictor,
+)
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
+from armlab.models.kernels.arm_model import KernelModel
 from armlab.models.options import ModelOptions
 from armlab.models.perturb import scale_link_masses
 

@@ -23,8 +23,12 @@ BUFFERS = Path(__file__).resolve().parent / "predictor_buffers.npz"
 
 def save(path):
     from armlab.controllers.feedback_linearization import KappaLaw, TrackingGains
-    from armlab.controllers.predictor import (METHODS, IntegralPredictor, RolloutPredictor,
-                                              make_predictor)
+    from armlab.controllers.predictor import (
+        METHODS,
+        IntegralPredictor,
+        RolloutPredictor,
+        make_predictor,
+    )
     from armlab.diagrams.delay import make_delay_diagram, simulate_experiment
     from armlab.models.dynamics import ArmDynamics
     from armlab.models.options import ModelOptions

@@ -6,9 +6,10 @@ from pydrake.math import RigidTransform, RollPitchYaw
 
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
-from armlab.models.plant import arm_indices, make_arm_plant as make_baxter_plant
 from armlab.models.baxter_urdf import PACKAGE_NAME
 from armlab.models.options import ModelOptions
+from armlab.models.plant import arm_indices
+from armlab.models.plant import make_arm_plant as make_baxter_plant
 
 EFFORT = [50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0]
 VELOCITY = [1.5, 1.5, 1.5, 1.5, 4.0, 4.0, 4.0]

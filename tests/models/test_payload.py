@@ -6,8 +6,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
 
 from armlab.errors import ArmlabInputError
-from armlab.models.plant import add_arm as add_baxter
 from armlab.models.payload import Payload, add_payload_body, payload_parameters
+from armlab.models.plant import add_arm as add_baxter
 from armlab.models.regressor import arm_regressor
 
 

@@ -15,8 +15,8 @@ from pydrake.multibody.tree import MultibodyForces
 from armlab.errors import ArmlabInputError
 from armlab.models.regressor import (
     ArmRegressor,
-    base_parameters,
     arm_regressor,
+    base_parameters,
     serial_chain_model,
 )
 from armlab.models.regressor_check import check_arm, check_urdf

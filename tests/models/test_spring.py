@@ -4,14 +4,15 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from pydrake.systems.framework import DiagramBuilder
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
 
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
-from armlab.models.plant import add_arm as add_baxter, add_s1_springs
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
+from armlab.models.plant import add_arm as add_baxter
+from armlab.models.plant import add_s1_springs
 from armlab.models.spring import (
     DEFAULT_S1_SPRING,
     S1SpringParams,

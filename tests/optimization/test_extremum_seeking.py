@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from armlab.diagrams.extremum_seeking import make_es_diagram, run_es
 from armlab.errors import ArmlabInputError
 from armlab.optimization.extremum_seeking import (
     DEFAULT_B_FREQ,
@@ -18,7 +19,6 @@ from armlab.optimization.extremum_seeking import (
     estimate_map_scales,
     washout_response,
 )
-from armlab.diagrams.extremum_seeking import make_es_diagram, run_es
 
 N7 = 7
 LO, HI = np.full(N7, 0.0), np.full(N7, 100.0)

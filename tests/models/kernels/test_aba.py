@@ -8,12 +8,12 @@ from hypothesis import strategies as st
 from pydrake.multibody.plant import MultibodyPlant
 
 from armlab.errors import ArmlabInputError
-from armlab.models.plant import add_arm as add_baxter
+from armlab.models.dynamics import ArmDynamics
 from armlab.models.kernels.aba import CompiledABA
 from armlab.models.kernels.chain import ChainConstants
-from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 from armlab.models.perturb import scale_link_masses
+from armlab.models.plant import add_arm as add_baxter
 
 #: relative agreement with pinocchio.aba, ||diff||_inf <= REL ||qdd||_inf (same algorithm,
 #: different order of operations; cond(M) ~ 1e4 on this arm)

@@ -6,8 +6,8 @@ import pytest
 
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
-from armlab.models.options import ModelOptions
 from armlab.models.kernels.rnea import BatchedRNEA
+from armlab.models.options import ModelOptions
 
 
 @pytest.mark.parametrize("arm, hand", [("right", False), ("left", True)])

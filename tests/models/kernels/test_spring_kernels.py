@@ -6,8 +6,13 @@ import numpy as np
 import pytest
 from numba import njit
 
-from armlab.models.kernels.spring import add_spring, spring_site, spring_torque, spring_vector
 from armlab.models.dynamics import ArmDynamics
+from armlab.models.kernels.spring import (
+    add_spring,
+    spring_site,
+    spring_torque,
+    spring_vector,
+)
 from armlab.models.options import ModelOptions
 from armlab.models.spring import DEFAULT_S1_SPRING, S1SpringParams, spring_gravity_term
 
