@@ -222,13 +222,6 @@ def obstacle_clearance(Q, arm: str = "right", per_segment: int = 8) -> np.ndarra
     return best - LINK_RADIUS
 
 
-def gripper_positions(Q, arm: str = "right") -> np.ndarray:
-
-    return ArmChainFK(arm, "gripper").positions(np.atleast_2d(Q))
-
-
-#: The generic path of another arm: from the range centre -/+ this fraction of each
-#: joint's range (at most GENERIC_MAX_TRAVEL_RAD either side), there and back.
 GENERIC_TRAVEL = 0.15
 GENERIC_MAX_TRAVEL_RAD = 0.5
 

@@ -80,12 +80,6 @@ def arm_joint_names(arm: str) -> list[str]:
     return [f"{arm}_{s}" for s in JOINT_SUFFIXES]
 
 
-def arm_link_names(arm: str) -> list[str]:
-    """Names of the 7 moving links of one arm, in the order of Tables 2.3-2.4."""
-    check_arm(arm)
-    return [f"{arm}_{s}" for s in LINK_SUFFIXES]
-
-
 def check_arm(arm: str) -> str:
     if arm not in ARMS:
         raise ArmlabInputError(f"unknown arm {arm!r}: expected one of 'right', 'left'")

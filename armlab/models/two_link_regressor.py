@@ -33,13 +33,6 @@ def momentum_regressor(q2: float, v1: float, v2: float) -> np.ndarray:
                      [0.0, v1 + v2, c2 * v1, s2 * v1]])
 
 
-def coriolis_transpose_regressor(q2: float, v1: float, v2: float) -> np.ndarray:
-    """``Psi`` with ``C(q, qd, theta)^T qd = Psi theta``; ``C^T qd = dT/dq``."""
-    k = v1 * (v1 + v2)
-    return np.array([[0.0, 0.0, 0.0, 0.0],
-                     [0.0, 0.0, -k * math.sin(q2), k * math.cos(q2)]])
-
-
 def momentum_and_coriolis_rows(q2: float, v1: float, v2: float) -> np.ndarray:
     """``Phi`` and ``Psi`` flattened row-major into one array of 16 (the identifier's
     hot loop: one allocation instead of two nested-list conversions)."""

@@ -12,7 +12,6 @@ from armlab.diagrams.pick_place_path import (
     WAYPOINT_TIMES,
     WAYPOINTS,
     PickPlacePath,
-    gripper_positions,
     obstacle_clearance,
     solve_waypoints,
     waypoint_targets,
@@ -68,7 +67,7 @@ def test_within_joint_limits():
 
 def test_clears_the_obstacle_and_passes_over_it():
     assert obstacle_clearance(Q).min() > 0.05
-    g = gripper_positions(Q)
+    g = ArmChainFK("right").positions(Q)
     over = (g[:, 1] > OBSTACLE_MIN[1]) & (g[:, 1] < OBSTACLE_MAX[1])
     assert over.any()
     assert g[over, 2].min() > OBSTACLE_MAX[2] + 0.1  # the gripper goes over, not around

@@ -33,7 +33,7 @@ def test_joints_and_inertials_are_verbatim_manufacturer_values(arm):
             if a is not None:
                 assert a.attrib == b.attrib, (name, tag)
     ol, tl = _by_name(ours, "link"), _by_name(theirs, "link")
-    for name in bu.arm_link_names(arm) + [f"{arm}_hand"]:
+    for name in [f"{arm}_{s}" for s in bu.LINK_SUFFIXES] + [f"{arm}_hand"]:
         a, b = ol[name].find("inertial"), tl[name].find("inertial")
         for tag in ("origin", "mass", "inertia"):
             assert a.find(tag).attrib == b.find(tag).attrib, (name, tag)

@@ -48,7 +48,7 @@ def test_every_arm_link_has_primitive_visuals_and_nothing_collides():
     assert not list(root.iter("collision"))
     assert not list(root.iter("mesh"))
     for arm in bu.ARMS:
-        for name in bu.arm_link_names(arm) + [f"{arm}_hand", f"{arm}_gripper_base"]:
+        for name in [f"{arm}_{s}" for s in bu.LINK_SUFFIXES] + [f"{arm}_hand", f"{arm}_gripper_base"]:
             visuals = links[name].findall("visual")
             assert visuals, name
             for v in visuals:

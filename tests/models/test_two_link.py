@@ -13,7 +13,7 @@ from pydrake.systems.primitives import Linearize
 from armlab.errors import ArmlabInputError
 from armlab.models import two_link as tl
 from armlab.models.two_link_regressor import (
-    coriolis_transpose_regressor,
+    momentum_and_coriolis_rows,
     momentum_regressor,
     slotine_li_regressor,
 )
@@ -158,7 +158,9 @@ def test_regressors_are_exact_for_any_theta(q2, v1, v2, w1, w2, c1, c2, th):
     C = tl.coriolis_matrix(q2, v1, v2, th)
     v, w, acc = np.array([v1, v2]), np.array([w1, w2]), np.array([c1, c2])
     np.testing.assert_allclose(momentum_regressor(q2, v1, v2) @ th, M @ v, atol=1e-12)
-    np.testing.assert_allclose(coriolis_transpose_regressor(q2, v1, v2) @ th, C.T @ v, atol=1e-12)
+    rows = momentum_and_coriolis_rows(q2, v1, v2)  # the identifier's fused rows
+    np.testing.assert_allclose(rows[:8].reshape(2, 4) @ th, M @ v, atol=1e-12)
+    np.testing.assert_allclose(rows[8:].reshape(2, 4) @ th, C.T @ v, atol=1e-12)
     np.testing.assert_allclose(slotine_li_regressor(q2, v1, v2, w1, w2, c1, c2) @ th,
                                M @ acc + C @ w, atol=1e-12)
 
