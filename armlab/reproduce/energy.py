@@ -11,6 +11,7 @@ from armlab.experiments.energy_sensitivity import (
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.experiments.energy_time import TimeEnergyConfig, run_time_energy
 from armlab.models.options import ModelOptions
+from armlab.diagrams.arm_poses import write_fig_2_13
 from armlab.reproduce import Row, StepResult, command_text
 
 ORDER = 20
@@ -57,6 +58,10 @@ def _opt_row(method: str, spring: bool, out_dir, fast: bool):
         argv.append("--no-spring")
     result = run_optimize(OptimizeConfig(method, _setup(spring), 0, **settings))
     result.write(folder)
+    if method == "nlp" and spring:
+        # the arm itself: Fig. 2.13 and a replay page of the optimal vs nominal motion
+        write_fig_2_13(out_dir / "energy" / "fig_2_13.png", result.B)
+        result.write_replay(out_dir / "energy" / "replay_optimal_vs_nominal.html")
     r = result.to_json()
     _walls[method, spring] = r["wall_s"]
     ours = (f"{r['energy_J']:.4f} J, {r['saving_pct']:.2f} %, {r['evaluations']} evaluations, "
@@ -120,9 +125,17 @@ def run(out_dir, fast: bool) -> StepResult:
                     "outside the seed's range its fitted t_f(min B) (2.64) rewards ever "
                     "faster motion; the seed's nominal 76.81 uses E = 36.81 J, not 45.34 J"))
     data["time_energy"] = te
+    rows.append(Row("the arm at t = 1, 3, 5, 6 s, nominal vs optimal (Fig. 2.13)",
+                    "poses drawn from the robot", "energy/fig_2_13.png (and the replay page "
+                    "energy/replay_optimal_vs_nominal.html)",
+                    "armlab energy optimize --method nlp --html "
+                    "energy/replay_optimal_vs_nominal.html",
+                    "the SNOPT optimum (spring on) drawn on the URDF's visual geometry, the "
+                    "nominal motion as a grey shadow; the replay opens offline"))
     figures = [f"energy/spring_on/optimize_{m}_{kind}.png"
                for m, kind in (("es", "B"), ("es", "energy"), ("ga", "energy"), ("nlp", "paths"),
                                ("nlp", "torques"))]
-    figures += ["energy/sensitivity_sobol_indices.png", "energy/time_energy_fit_cost.png"]
+    figures += ["energy/sensitivity_sobol_indices.png", "energy/time_energy_fit_cost.png",
+                "energy/fig_2_13.png"]
     figures = [f for f in figures if (out_dir / f).exists()]
     return StepResult(TITLE, rows, figures, data=data)
