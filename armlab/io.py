@@ -117,3 +117,19 @@ def write_result_json(path: str | Path, result: dict) -> Path:
     if timing:
         atomic_write_json(path.with_name(f"{path.stem}.timing.json"), timing)
     return atomic_write_json(path, kept)
+
+
+def finite_or_none(obj):
+    """``obj`` with every NaN or infinite float replaced by None, so that the JSON is
+    strict (nested dicts, lists and tuples; NumPy floats included)."""
+    import math
+
+    import numpy as np
+
+    if isinstance(obj, dict):
+        return {k: finite_or_none(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite_or_none(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(obj) else None
+    return obj

@@ -183,8 +183,9 @@ class ReferenceRollout(RolloutPredictor):
         return rollout(self.model, x, inputs, self.period, self.substeps, self.method)
 
 
-class CompiledRollout(RolloutPredictor):
-    """:class:`RolloutPredictor` as one Numba call per step (the same operations)."""
+class _Compiled:
+    """The compiled backend's set-up, shared by both schemes: f(X, U) read into the
+    kernels' constants, the method's code, and the kernel loaded before the first step."""
 
     backend = "compiled"
 
@@ -193,6 +194,10 @@ class CompiledRollout(RolloutPredictor):
         self._kernel = KernelModel(dyn)
         self._code = METHOD_CODES[self.method]
         _warm_up(self)
+
+
+class CompiledRollout(_Compiled, RolloutPredictor):
+    """:class:`RolloutPredictor` as one Numba call per step (the same operations)."""
 
     def step(self, s, x, u_last) -> np.ndarray:
         _check_state(s, self.steps * self.n)
@@ -354,16 +359,8 @@ class ReferenceIntegral(IntegralPredictor):
         total[:] = ring.sum(axis=0)
 
 
-class CompiledIntegral(IntegralPredictor):
+class CompiledIntegral(_Compiled, IntegralPredictor):
     """:class:`IntegralPredictor` as one Numba call per step (the same operations)."""
-
-    backend = "compiled"
-
-    def __init__(self, dyn, *args, **kwargs):
-        super().__init__(dyn, *args, **kwargs)
-        self._kernel = KernelModel(dyn)
-        self._code = METHOD_CODES[self.method]
-        _warm_up(self)
 
     def increment(self, p, tau) -> np.ndarray:
         n, k = self.n, self._kernel

@@ -41,7 +41,12 @@ from armlab.diagrams.balsi_arm_cases import (
     ArmBalsiCase,
     parameter_box,
 )
-from armlab.diagrams.balsi_run import count_switches, settle_time
+from armlab.diagrams.balsi_run import (
+    SETTLE_TOL,
+    SWITCH_RTOL,
+    count_switches,
+    settle_time,
+)
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.simulate import Watch, run_simulation
 from armlab.errors import ArmlabInputError
@@ -57,8 +62,6 @@ GRIPPER = f"{ARM}_gripper"
 RATE_BOUND = 20.0          # rad/s, as the delay experiment
 TORQUE_BOUND = 1e3         # N m, 20x Baxter's largest effort limit
 ERROR_BOUND = 1.0          # rad
-SWITCH_RTOL = 1e-4
-SETTLE_TOL = 1e-2
 LAST_WINDOW_S = 2.0
 _MODELS: dict = {}
 

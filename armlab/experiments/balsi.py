@@ -15,7 +15,7 @@ from armlab.diagrams.balsi_figures import comparison_figures, run_figures
 from armlab.diagrams.balsi_run import BalsiRun, run_case
 from armlab.diagrams.replay import write_replay_html
 from armlab.errors import ArmlabInputError
-from armlab.io import atomic_save_npz, write_result_json
+from armlab.io import atomic_save_npz, finite_or_none, write_result_json
 from armlab.models.two_link import TWO_LINK_URDF
 from armlab.validation import as_vector
 
@@ -78,17 +78,6 @@ class BalsiConfig:
                          alpha=self.alpha, beta=self.beta)
 
 
-def _finite(obj):
-    """NaN/inf to None so the JSON is strict."""
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if np.isfinite(obj) else None
-    return obj
-
-
 @dataclass
 class BalsiResult:
     """One run per identifier (:class:`~armlab.diagrams.balsi_run.BalsiRun`: summary,
@@ -103,7 +92,7 @@ class BalsiResult:
         s = dict(run.summary)
         s["events"] = [ev.as_dict() for ev in run.events]
         s["settings"] = self.case.describe()
-        return _finite(s)
+        return finite_or_none(s)
 
     def to_json(self) -> dict:
         """One run: its summary without the event list; several: ``runs`` by name."""

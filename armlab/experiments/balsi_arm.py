@@ -8,12 +8,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from armlab.diagrams.balsi_arm import IDENTIFIERS, check_identifier, run_arm_case
 from armlab.diagrams.balsi_arm_cases import CASES, make_arm_case
 from armlab.errors import ArmlabInputError
-from armlab.io import atomic_save_npz, write_result_json
+from armlab.io import atomic_save_npz, finite_or_none, write_result_json
 
 
 @dataclass(frozen=True)
@@ -51,16 +49,6 @@ class BalsiArmConfig:
                              B=None if self.B is None else tuple(self.B))
 
 
-def _finite(obj):
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if np.isfinite(obj) else None
-    return obj
-
-
 @dataclass
 class BalsiArmResult:
     """One run per identifier (summary with ``base_parameters``,
@@ -73,7 +61,7 @@ class BalsiArmResult:
         def one(run):
             s = dict(run.summary)
             s.pop("events", None)
-            return _finite(s)
+            return finite_or_none(s)
 
         if len(self.runs) == 1:
             return one(next(iter(self.runs.values())))
@@ -89,7 +77,7 @@ class BalsiArmResult:
             atomic_save_npz(out / f"{stem}.npz", t=run.t, state=run.state,
                             desired=run.desired, torque=run.torque,
                             theta_hat=run.theta_hat)
-            s = _finite(dict(run.summary))
+            s = finite_or_none(dict(run.summary))
             s["events"] = [ev.as_dict() for ev in run.events]
             write_result_json(out / f"{stem}.json", s)
             files += [f"{stem}.npz", f"{stem}.json"]

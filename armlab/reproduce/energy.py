@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from armlab.diagrams.arm_poses import write_fig_2_13
 from armlab.experiments.energy_nominal import NominalConfig, run_nominal
 from armlab.experiments.energy_optimize import OptimizeConfig, run_optimize
 from armlab.experiments.energy_sensitivity import (
@@ -11,7 +12,6 @@ from armlab.experiments.energy_sensitivity import (
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.experiments.energy_time import TimeEnergyConfig, run_time_energy
 from armlab.models.options import ModelOptions
-from armlab.diagrams.arm_poses import write_fig_2_13
 from armlab.reproduce import Row, StepResult, command_text
 
 ORDER = 20
