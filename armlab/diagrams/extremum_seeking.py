@@ -11,7 +11,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput
 
 from armlab.diagrams.built import BuiltDiagram
@@ -38,6 +38,10 @@ class ESResult:
 def make_es_diagram(design: ESDesign, fn) -> BuiltDiagram:
     """Fig. 2.7 as a Diagram: ExtremumSeeker <-> StaticMap(fn), with named loggers.
 
+    ``fn`` may also be a cost system itself (input 0: B, output 0: cost, and an
+    ``evaluations`` count), e.g. the executed-motion block
+    :class:`armlab.diagrams.executed_motion.ExecutedEnergyBlock`.
+
     Returns:
         A :class:`~armlab.diagrams.built.BuiltDiagram` with systems ``es`` and
         ``cost``, loggers ``B``, ``B_hat``, ``cost``, ``running_mean`` (one sample per
@@ -45,7 +49,8 @@ def make_es_diagram(design: ESDesign, fn) -> BuiltDiagram:
     """
     builder = DiagramBuilder()
     es = builder.AddNamedSystem("es", ExtremumSeeker(design))
-    cost = builder.AddNamedSystem("cost", StaticMap(fn, design.n))
+    cost = builder.AddNamedSystem("cost", fn if isinstance(fn, System) else
+                                  StaticMap(fn, design.n))
     builder.Connect(es.GetOutputPort("B"), cost.get_input_port(0))
     builder.Connect(cost.get_output_port(0), es.get_input_port(0))
     logs = {}

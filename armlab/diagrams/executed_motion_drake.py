@@ -1,0 +1,243 @@
+"""The executed motion on Drake's MultibodyPlant: the reference for the compiled one.
+
+    SCurveSource (2.9) --desired--> TrackingController (1 kHz, ZOH) --commanded-->
+        [TorqueSaturation] --applied--> MultibodyPlant (+ payload body)
+    plant.state -> S1Spring + JointFriction -> Adder -> applied_generalized_force
+    plant.state -> VelocityNoise --measured--> TrackingController, EnergyMeter
+
+The plant is the URDF parsed by Drake (joint damping as Drake's joint damping, the
+payload a welded rigid body), friction and saturation are
+:mod:`armlab.models.plant_effects`' LeafSystems, the S1 spring is
+:class:`armlab.models.spring.S1Spring`: nothing is shared with the compiled path
+(:class:`armlab.diagrams.executed_motion.ExecutedMotion`) but the law's model, the
+S-curve and the noise draws. Integration: Drake's error-controlled integrators
+(default ``radau3``, implicit: the friction and damping of the light wrist are stiff,
+see :mod:`armlab.models.kernels.friction_plant`), at ``accuracy``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import ResetIntegratorFromFlags
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Adder
+
+from armlab.controllers.computed_torque import TrackingController
+from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.executed_motion import ExecutedMotion, ExecutedResult
+from armlab.diagrams.simulate import run_simulation, watch_state
+from armlab.models.arm import load_arm
+from armlab.models.payload import add_payload_body
+from armlab.models.plant import add_arm, arm_indices
+from armlab.models.plant_effects import JointFriction, TorqueSaturation
+from armlab.models.spring import S1Spring
+from armlab.optimization.trajectory import check_B
+
+
+class SCurveSource(LeafSystem):
+    """[q_des; qd_des; qdd_des] of the S-curve (2.9) at t (``SCurve.evaluate``).
+
+    Ports: desired (output, 3n)."""
+
+    def __init__(self, trajectory, B):
+        super().__init__()
+        self._tr, self._B = trajectory, np.asarray(B, float)
+        n = self._B.size
+        self.DeclareVectorOutputPort("desired", BasicVector(3 * n), self._calc,
+                                     prerequisites_of_calc={self.time_ticket()})
+
+    def _calc(self, context, output):
+        s = self._tr.evaluate(np.array([context.get_time()]), self._B)
+        output.SetFromVector(np.concatenate([s["q"][:, 0], s["qd"][:, 0], s["qdd"][:, 0]]))
+
+
+class VelocityNoise(LeafSystem):
+    """Measured [q; qd + w_k]: the true angles, the velocities plus the k-th row of a
+    given noise array during [t_k, t_{k+1}) (zero rows past its end).
+
+    Ports: state (input, 2n), measured_state (output, 2n)."""
+
+    def __init__(self, n: int, period: float, noise):
+        super().__init__()
+        self._n, self._T = n, float(period)
+        self._w = np.asarray(noise, float).reshape(-1, n)
+        self.DeclareVectorInputPort("state", 2 * n)
+        self.DeclareVectorOutputPort("measured_state", BasicVector(2 * n), self._calc,
+                                     prerequisites_of_calc={self.all_input_ports_ticket(),
+                                                            self.time_ticket()})
+
+    def _calc(self, context, output):
+        x = self.get_input_port(0).Eval(context).copy()
+        k = int(math.floor(context.get_time() / self._T + 1e-9))
+        if 0 <= k < self._w.shape[0]:
+            x[self._n:] += self._w[k]
+        output.SetFromVector(x)
+
+
+class EnergyMeter(LeafSystem):
+    """sum_k |tau_k qd_meas(t_k)| T (2.13), max |q_des - q| and the saturated periods.
+
+    At each t_k the held torque on the input is still tau_{k-1} (Drake computes every
+    discrete update from the state before any), so the meter adds the period that just
+    ended, |tau_{k-1} qd_meas(t_{k-1})| T, and stores qd_meas(t_k); the ``energy``
+    output adds the period in progress, so at t_K it is the sum over k = 0 ... K-1.
+
+    Ports:
+        applied_torque, commanded_torque (inputs, n); measured_state, state (2n);
+        desired (3n). energy (output, n), max_error (n), saturated_periods (1).
+    """
+
+    def __init__(self, n: int, period: float, limits):
+        super().__init__()
+        self._n, self._T, self._lim = n, float(period), np.asarray(limits, float)
+        self._tau = self.DeclareVectorInputPort("applied_torque", n)
+        self._cmd = self.DeclareVectorInputPort("commanded_torque", n)
+        self._meas = self.DeclareVectorInputPort("measured_state", 2 * n)
+        self._true = self.DeclareVectorInputPort("state", 2 * n)
+        self._des = self.DeclareVectorInputPort("desired", 3 * n)
+        # [E (n), qd_meas(t_{k-1}) (n), max error (n), saturated periods]
+        self._x = self.DeclareDiscreteState(BasicVector(np.zeros(3 * n + 1)))
+        self.DeclarePeriodicDiscreteUpdateEvent(self._T, 0.0, self._update)
+        self.DeclareVectorOutputPort("energy", BasicVector(n), self._calc_energy,
+                                     prerequisites_of_calc={self.all_sources_ticket()})
+        self.DeclareVectorOutputPort("max_error", BasicVector(n), self._calc_err,
+                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareVectorOutputPort("saturated_periods", BasicVector(1), self._calc_sat,
+                                     prerequisites_of_calc={self.all_sources_ticket()})
+
+    def _pending(self, context, x):
+        n = self._n
+        return np.abs(self._tau.Eval(context) * x[n:2 * n]) * self._T
+
+    def _over(self, context) -> float:
+        return float(np.any(np.abs(self._cmd.Eval(context)) > self._lim))
+
+    def _update(self, context, discrete_state):
+        n = self._n
+        x = context.get_discrete_state(self._x).value().copy()
+        x[:n] += self._pending(context, x)
+        x[3 * n] += self._over(context) if context.get_time() > 0 else 0.0
+        x[n:2 * n] = self._meas.Eval(context)[n:]
+        e = np.abs(self._des.Eval(context)[:n] - self._true.Eval(context)[:n])
+        x[2 * n:3 * n] = np.maximum(x[2 * n:3 * n], e)
+        discrete_state.get_mutable_vector(self._x).SetFromVector(x)
+
+    def _calc_energy(self, context, output):
+        x = context.get_discrete_state(self._x).value()
+        output.SetFromVector(x[:self._n] + self._pending(context, x))
+
+    def _calc_err(self, context, output):
+        output.SetFromVector(context.get_discrete_state(self._x).value()[2 * self._n:3 * self._n])
+
+    def _calc_sat(self, context, output):
+        x = context.get_discrete_state(self._x).value()
+        output.SetFromVector([x[3 * self._n] + self._over(context)])
+
+
+def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
+    """The motion of B on the MultibodyPlant, with the plant, law and noise of ``motion``.
+
+    Returns:
+        A :class:`BuiltDiagram` with systems ``plant``, ``controller``, ``desired``,
+        ``sensor``, ``meter`` and as configured ``s1_spring``, ``friction``,
+        ``saturation``; ``set_initial`` puts the arm at rest at the S-curve's start.
+    """
+    B = check_B(B, bounded=False)
+    cfg, n, T = motion.plant_config, motion.n, motion.tracking.period
+    options = motion.options.with_(damping=bool(cfg.damping))
+    chain = load_arm(motion.arm, options)
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
+    instance = add_arm(plant, motion.arm, options, chain=chain)
+    add_payload_body(plant, chain.end_effectors[0], cfg.payload, instance)
+    plant.Finalize()
+    idx = arm_indices(plant, chain)
+    if not idx.native_order:
+        raise ValueError("the executed motion expects one arm in joint order")
+    systems = {"plant": plant}
+    state = plant.get_state_output_port()
+    forces = []
+    if options.spring is not None and chain.spring_joints:
+        s1 = [plant.GetJointByName(j).position_start() for j in chain.spring_joints]
+        spring = builder.AddNamedSystem("s1_spring", S1Spring(options.spring, n, n, s1, s1))
+        builder.Connect(state, spring.get_input_port())
+        forces.append(spring.get_output_port())
+        systems["s1_spring"] = spring
+    if cfg.has_friction:
+        fric = builder.AddNamedSystem("friction", JointFriction(n, cfg.viscous, cfg.coulomb,
+                                                                cfg.coulomb_velocity))
+        builder.Connect(state, fric.get_input_port())
+        forces.append(fric.get_output_port())
+        systems["friction"] = fric
+    if forces:
+        add = builder.AddNamedSystem("generalized_forces", Adder(len(forces), n))
+        for i, f in enumerate(forces):
+            builder.Connect(f, add.get_input_port(i))
+        builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
+    desired = builder.AddNamedSystem("desired", SCurveSource(motion.trajectory, B))
+    noise = motion.velocity_noise(B)
+    sensor = builder.AddNamedSystem("sensor", VelocityNoise(n, T, noise))
+    builder.Connect(state, sensor.get_input_port(0))
+    ctrl = builder.AddNamedSystem("controller", TrackingController(
+        motion.law, T, motion.z0, motion.holding_torque, motion.limits))
+    builder.Connect(sensor.get_output_port(0), ctrl.GetInputPort("state"))
+    builder.Connect(desired.get_output_port(0), ctrl.GetInputPort("desired"))
+    applied = ctrl.GetOutputPort("commanded_torque")
+    if cfg.saturate:
+        sat = builder.AddNamedSystem("saturation", TorqueSaturation(motion.limits))
+        builder.Connect(applied, sat.get_input_port())
+        applied = sat.get_output_port()
+        systems["saturation"] = sat
+    builder.Connect(applied, plant.get_actuation_input_port())
+    meter = builder.AddNamedSystem("meter", EnergyMeter(n, T, motion.limits))
+    builder.Connect(applied, meter.GetInputPort("applied_torque"))
+    builder.Connect(ctrl.GetOutputPort("commanded_torque"), meter.GetInputPort("commanded_torque"))
+    builder.Connect(sensor.get_output_port(0), meter.GetInputPort("measured_state"))
+    builder.Connect(state, meter.GetInputPort("state"))
+    builder.Connect(desired.get_output_port(0), meter.GetInputPort("desired"))
+    builder.ExportOutput(meter.GetOutputPort("energy"), "energy")
+    builder.ExportOutput(state, "state")
+    diagram = builder.Build()
+    diagram.set_name("executed_motion")
+    systems.update(controller=ctrl, desired=desired, sensor=sensor, meter=meter)
+    q0 = motion.trajectory.D.copy()
+
+    def set_initial(built, root):
+        built.plant.SetPositions(built.plant.GetMyMutableContextFromRoot(root), q0)
+
+    return BuiltDiagram(diagram, systems, {}, {"B": B, "q0": q0},
+                        {"plant": cfg.describe(), "tracking": motion.tracking.describe()},
+                        set_initial)
+
+
+def run_drake_motion(motion: ExecutedMotion, B, integrator: str = "radau3",
+                     accuracy: float = 1e-6, max_step: float | None = None) -> ExecutedResult:
+    """Simulate :func:`make_executed_motion_diagram` for the motion's duration."""
+    from pydrake.systems.analysis import Simulator
+
+    built = make_executed_motion_diagram(motion, B)
+    ctx = built.initial_context()
+    sim = Simulator(built.diagram, ctx)
+    integ = ResetIntegratorFromFlags(sim, integrator, max_step or motion.tracking.period)
+    integ.set_target_accuracy(accuracy)
+    start = time.perf_counter()
+    outcome, sim = run_simulation(built.diagram, motion.duration,
+                                  [watch_state("plant state", built.plant, 1e3)], simulator=sim)
+    wall = time.perf_counter() - start
+    root = sim.get_context()
+    meter = built["meter"]
+    mctx = meter.GetMyContextFromRoot(root)
+    energy = meter.GetOutputPort("energy").Eval(mctx)
+    err = meter.GetOutputPort("max_error").Eval(mctx)
+    sat = float(meter.GetOutputPort("saturated_periods").Eval(mctx)[0])
+    x = built.plant.GetMyContextFromRoot(root).get_continuous_state_vector().CopyToVector()
+    ok = outcome.status == "ok"
+    return ExecutedResult(float(energy.sum()) if ok else float("inf"), energy.copy(),
+                          float(err.max()), err.copy(), sat > 0, sat / motion.K,
+                          outcome.status, outcome.t_end, float(np.abs(x[motion.n:]).max()),
+                          wall, {"integrator": integrator, "accuracy": accuracy,
+                                 "steps": integ.get_num_steps_taken()})

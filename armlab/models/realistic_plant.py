@@ -1,0 +1,155 @@
+"""What the robot is, beyond the seed's model (2.5): its switches and its joint-space model.
+
+:class:`PlantConfig` holds the realistic plant's switches (issue 13, shared with the
+Robust issue's :mod:`armlab.models.plant_effects`): the URDF's joint damping, viscous
++ smooth Coulomb friction on every joint, torque saturation at the effort limits, a
+payload at the gripper, and noise on the measured joint velocities. Every controller
+and the energy model of the optimizers are ignorant of all of them.
+
+:class:`PlantModel` is that plant in joint space, read from the same URDF through
+Pinocchio (:class:`armlab.models.dynamics.ArmDynamics`), the payload's 10 inertial
+parameters added to the gripper link's (:func:`armlab.models.payload.payload_parameters`,
+exact for a rigid payload): the constants the compiled executed motion
+(:mod:`armlab.controllers.tracking_kernels`) steps and the friction-aware energy
+model (:mod:`armlab.optimization.plant_energy`, the oracle) evaluates. The Drake
+diagram of the same plant (:mod:`armlab.diagrams.executed_motion_drake`) builds it
+from the MultibodyPlant instead; the tests hold the two to each other.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from armlab.errors import ArmlabInputError
+from armlab.models.dynamics import ArmDynamics
+from armlab.models.kernels.chain import ChainConstants
+from armlab.models.kernels.friction_plant import plant_extra
+from armlab.models.kernels.spring import spring_site
+from armlab.models.options import ModelOptions
+from armlab.models.payload import Payload, payload_parameters
+from armlab.models.plant_effects import DEFAULT_COULOMB_VELOCITY
+
+
+def _finite_nonnegative(name: str, value, unit: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+            or not math.isfinite(value) or value < 0:
+        raise ArmlabInputError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """The realistic plant's switches (all off but damping and saturation by default).
+
+    Attributes:
+        viscous: b, N m s/rad, on every joint (on top of the URDF damping).
+        coulomb: c, N m, on every joint, as c tanh(qd / coulomb_velocity).
+        coulomb_velocity: v_eps of the smooth Coulomb term, rad/s (> 0).
+        damping: the URDF's joint damping (Baxter: 0.7 N m s/rad on every joint).
+        saturate: clamp the actuator torques at the URDF's effort limits.
+        payload_kg: a solid 3 cm sphere at the gripper (0: none).
+        noise: standard deviation of the measured joint velocities' noise, rad/s
+            (white, one draw per joint per servo period; the angles are read exactly:
+            encoders resolve ~1e-4 rad, the velocity estimate is the noisy signal).
+        seed: the noise's seed.
+    """
+
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    coulomb_velocity: float = DEFAULT_COULOMB_VELOCITY
+    damping: bool = True
+    saturate: bool = True
+    payload_kg: float = 0.0
+    noise: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        _finite_nonnegative("viscous friction", self.viscous, "N m s/rad")
+        _finite_nonnegative("Coulomb friction", self.coulomb, "N m")
+        if _finite_nonnegative("Coulomb velocity scale", self.coulomb_velocity, "rad/s") == 0:
+            raise ArmlabInputError("Coulomb velocity scale must be > 0 rad/s (smooth model)")
+        _finite_nonnegative("payload", self.payload_kg, "kg")
+        Payload(float(self.payload_kg))  # the physical range check
+        _finite_nonnegative("velocity noise", self.noise, "rad/s")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
+                or self.seed < 0:
+            raise ArmlabInputError(f"seed must be an integer >= 0, got {self.seed!r}")
+
+    @property
+    def payload(self) -> Payload:
+        return Payload(float(self.payload_kg))
+
+    @property
+    def has_friction(self) -> bool:
+        return self.viscous > 0 or self.coulomb > 0
+
+    def describe(self) -> dict:
+        return {"viscous_Nms_rad": float(self.viscous), "coulomb_Nm": float(self.coulomb),
+                "coulomb_velocity_rad_s": float(self.coulomb_velocity),
+                "urdf_damping": bool(self.damping), "saturate": bool(self.saturate),
+                "payload_kg": float(self.payload_kg), "velocity_noise_rad_s": float(self.noise),
+                "seed": int(self.seed)}
+
+
+class PlantModel:
+    """The plant of ``config`` in joint space (module docstring).
+
+    Args:
+        arm: ``"right"`` or ``"left"``.
+        options: the model switches of the seed's model the plant starts from (links,
+            hand, spring, gravity); its ``damping`` field is replaced by
+            ``config.damping``.
+        config: :class:`PlantConfig`.
+
+    Attributes:
+        dyn: :class:`ArmDynamics` of the plant (payload in the gripper link).
+        damping, viscous, coulomb: (n,) per joint; inv_eps = 1 / v_eps.
+        chain: packed constants for the kernels; extra: the kernels' non-link forces.
+    """
+
+    def __init__(self, arm: str = "right", options: ModelOptions | None = None,
+                 config: PlantConfig | None = None):
+        options = (options or ModelOptions()).with_(damping=bool((config or PlantConfig()).damping))
+        self.config = config = config or PlantConfig()
+        dyn = ArmDynamics(arm, options)
+        if not dyn.native_order:
+            raise ArmlabInputError("the executed motion needs a one-arm model")
+        if config.payload_kg > 0:
+            frame = dyn.chain.end_effectors[0]
+            j, pi = payload_parameters(dyn.model, frame, config.payload)
+            dyn.model.inertias[j] = dyn.model.inertias[j] + pin.Inertia.FromDynamicParameters(pi)
+            dyn.data = dyn.model.createData()
+        self.dyn = dyn
+        n = self.n = dyn.n
+        self.damping = np.asarray(dyn.damping, float) if config.damping else np.zeros(n)
+        self.viscous = np.full(n, float(config.viscous))
+        self.coulomb = np.full(n, float(config.coulomb))
+        self.inv_eps = 1.0 / float(config.coulomb_velocity)
+        self.effort_limits = np.asarray(dyn.effort_limits, float)
+        self.chain = ChainConstants.from_model(dyn.model, "the executed motion's plant").packed
+        self.spring, self.site = spring_site(dyn)
+        self.extra = plant_extra(self.spring, self.site, self.damping, self.viscous,
+                                 self.coulomb, config.coulomb_velocity)
+
+    def joint_losses(self, v) -> np.ndarray:
+        """D qd + b qd + c tanh(qd / v_eps): the torque damping and friction take (any
+        leading shape, joints last)."""
+        v = np.asarray(v, float)
+        return (self.damping + self.viscous) * v + self.coulomb * np.tanh(v * self.inv_eps)
+
+    def joint_losses_dv(self, v) -> np.ndarray:
+        """d/dqd of :meth:`joint_losses` (diagonal, same shape as v)."""
+        th = np.tanh(np.asarray(v, float) * self.inv_eps)
+        return self.damping + self.viscous + self.coulomb * (1.0 - th * th) * self.inv_eps
+
+    def holding_torque(self, q0) -> np.ndarray:
+        """G(q0) of the plant (links, payload, spring): what holds it at rest at q0."""
+        return self.dyn.gravity(q0)
+
+    def describe(self) -> dict:
+        return {**self.config.describe(), "damping_Nms_rad": self.damping.tolist(),
+                "effort_limits_Nm": self.effort_limits.tolist()}
