@@ -9,8 +9,9 @@ diagram of :mod:`armlab.diagrams.executed_motion`:
    (one RNEA, :func:`armlab.models.kernels.rnea.rnea_into`, plus the S1 spring);
 4. the actuators: clamped at the effort limits when saturation is on; the integral
    advanced on the joints within their limits;
-5. the meter: E_i += |tau_i qd_meas_i| T_c, the sum (2.13) at the servo rate; the
-   tracking error |q_des - q| at t_k, the true one;
+5. the meter: E_i += |tau_i qd_meas_i| T_c, the sum (2.13) at the servo rate (and,
+   beside it, the same sum with the true qd); the tracking error |q_des - q| at t_k,
+   the true one;
 6. the plant: ``substeps`` linearly implicit Euler steps under the held torque
    (:func:`armlab.models.kernels.friction_plant.implicit_step_into`).
 
@@ -33,7 +34,7 @@ from armlab.models.numba_cache import njit
 def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plant_extra,
                            A, B, C, D, kp, kd, ki, z0, limits, saturate, anti_windup,
                            period, substeps, K, vnoise, speed_bound, record,
-                           energy, max_err, info, log_q, log_v, log_tau):
+                           energy, energy_true, max_err, info, log_q, log_v, log_tau):
     """Run one motion (module docstring).
 
     Args:
@@ -49,7 +50,9 @@ def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plan
         vnoise: (K, n) velocity noise (rad/s) or (0, n) for none.
         speed_bound: |qd| beyond which the motion has diverged, rad/s.
         record: fill log_q, log_v (measured), log_tau (applied), each (K, n).
-        energy, max_err: (n,) outputs; info (4,): [status, periods done, periods with a
+        energy, energy_true, max_err: (n,) outputs: the measured energy, the same sum
+            with the true qd (what the actuators really delivered), the largest
+            |q_des - q|; info (4,): [status, periods done, periods with a
             saturated joint, peak |qd|].
     """
     n = A.shape[0]
@@ -69,6 +72,7 @@ def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plan
     h = period / substeps
     for i in range(n):
         energy[i] = 0.0
+        energy_true[i] = 0.0
         max_err[i] = 0.0
     sat_periods = 0
     peak = 0.0
@@ -109,6 +113,7 @@ def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plan
             if not (beyond and anti_windup):
                 z[i] += e * period
             energy[i] += abs(tau[i] * vm[i]) * period
+            energy_true[i] += abs(tau[i] * v[i]) * period
             if abs(e) > max_err[i]:
                 max_err[i] = abs(e)
             if record:

@@ -98,6 +98,7 @@ class ExecutedResult:
 
     energy_J: float
     per_joint_J: np.ndarray
+    true_energy_J: float
     tracking_max_abs_error_rad: float
     per_joint_max_error_rad: np.ndarray
     saturated: bool
@@ -110,6 +111,7 @@ class ExecutedResult:
 
     def as_dict(self) -> dict:
         return {"plant_energy_J": self.energy_J, "per_joint_J": self.per_joint_J.tolist(),
+                "plant_true_energy_J": self.true_energy_J,
                 "tracking_max_abs_error_rad": self.tracking_max_abs_error_rad,
                 "per_joint_max_error_rad": self.per_joint_max_error_rad.tolist(),
                 "saturated": self.saturated, "saturated_fraction": self.saturated_fraction,
@@ -117,9 +119,10 @@ class ExecutedResult:
                 "peak_speed_rad_s": self.peak_speed_rad_s, "wall_s": self.wall_s}
 
 
-def noise_key(B) -> int:
-    """A 63-bit key of B's bytes (the noise stream of that motion)."""
-    digest = hashlib.blake2b(np.ascontiguousarray(B, dtype=float).tobytes(), digest_size=8)
+def noise_key(B, repeat: int = 0) -> int:
+    """A 63-bit key of B's bytes and the repeat index (the noise stream of that run)."""
+    digest = hashlib.blake2b(np.ascontiguousarray(B, dtype=float).tobytes()
+                             + int(repeat).to_bytes(8, "little"), digest_size=8)
     return int.from_bytes(digest.digest(), "little") >> 1
 
 
@@ -163,20 +166,23 @@ class ExecutedMotion:
         self.limits = self.plant.effort_limits
         self.evaluations = 0
 
-    def velocity_noise(self, B) -> np.ndarray:
-        """The (K, n) velocity noise of the motion of B ((0, n) when noise is off)."""
+    def velocity_noise(self, B, repeat: int = 0) -> np.ndarray:
+        """The (K, n) velocity noise of run ``repeat`` of the motion of B ((0, n) when
+        noise is off)."""
         sigma = self.plant_config.noise
         if sigma == 0.0:
             return np.empty((0, self.n))
-        rng = np.random.default_rng([self.plant_config.seed, noise_key(B)])
+        rng = np.random.default_rng([self.plant_config.seed, noise_key(B, repeat)])
         return sigma * rng.standard_normal((self.K, self.n))
 
-    def run(self, B, record: bool = False, bounded: bool = True) -> ExecutedResult:
-        """Execute the motion of B (within (2.15)-(2.16) if ``bounded``)."""
+    def run(self, B, record: bool = False, bounded: bool = True,
+            repeat: int = 0) -> ExecutedResult:
+        """Execute the motion of B (within (2.15)-(2.16) if ``bounded``); ``repeat``
+        numbers the runs of one B (each has its own noise)."""
         B = check_B(B, bounded=bounded)
         start = time.perf_counter()
         n, K, tr = self.n, self.K, self.trajectory
-        energy, err, info = np.empty(n), np.empty(n), np.empty(4)
+        energy, true, err, info = np.empty(n), np.empty(n), np.empty(n), np.empty(4)
         shape = (K, n) if record else (0, n)
         logs = [np.zeros(shape) for _ in range(3)]
         p = self.plant
@@ -184,8 +190,8 @@ class ExecutedMotion:
             self._ctrl_chain, self._ctrl_spring, self._ctrl_site, p.chain, p.extra,
             tr.A, B, tr.C, tr.D, self.gains.kp, self.gains.kd, self.gains.ki, self.z0,
             self.limits, bool(self.plant_config.saturate), True, self.tracking.period,
-            self.tracking.substeps, K, self.velocity_noise(B), SPEED_BOUND, record,
-            energy, err, info, *logs)
+            self.tracking.substeps, K, self.velocity_noise(B, repeat), SPEED_BOUND, record,
+            energy, true, err, info, *logs)
         self.evaluations += 1
         ok = info[0] == 0
         done = int(info[1])
@@ -196,7 +202,7 @@ class ExecutedMotion:
                    "tau": logs[2][:done]}
         return ExecutedResult(
             float(energy.sum()) if ok else float("inf"), energy.copy(),
-            float(err.max()) if ok else float("inf"), err.copy(), bool(info[2] > 0),
+            float(true.sum()) if ok else float("inf"), float(err.max()) if ok else float("inf"), err.copy(), bool(info[2] > 0),
             float(info[2]) / max(done, 1), "ok" if ok else "diverged",
             done * self.tracking.period, float(info[3]), time.perf_counter() - start, out)
 

@@ -79,16 +79,17 @@ class VelocityNoise(LeafSystem):
 
 
 class EnergyMeter(LeafSystem):
-    """sum_k |tau_k qd_meas(t_k)| T (2.13), max |q_des - q| and the saturated periods.
+    """sum_k |tau_k qd_meas(t_k)| T (2.13), the same with the true qd, max |q_des - q|
+    and the periods with a command beyond the limits.
 
     At each t_k the held torque on the input is still tau_{k-1} (Drake computes every
     discrete update from the state before any), so the meter adds the period that just
-    ended, |tau_{k-1} qd_meas(t_{k-1})| T, and stores qd_meas(t_k); the ``energy``
-    output adds the period in progress, so at t_K it is the sum over k = 0 ... K-1.
+    ended, |tau_{k-1} qd(t_{k-1})| T, and stores qd(t_k); the ``energy`` outputs add
+    the period in progress, so at t_K they are the sums over k = 0 ... K-1.
 
     Ports:
         applied_torque, commanded_torque (inputs, n); measured_state, state (2n);
-        desired (3n). energy (output, n), max_error (n), saturated_periods (1).
+        desired (3n). energy, true_energy, max_error (outputs, n), saturated_periods (1).
     """
 
     def __init__(self, n: int, period: float, limits):
@@ -99,19 +100,30 @@ class EnergyMeter(LeafSystem):
         self._meas = self.DeclareVectorInputPort("measured_state", 2 * n)
         self._true = self.DeclareVectorInputPort("state", 2 * n)
         self._des = self.DeclareVectorInputPort("desired", 3 * n)
-        # [E (n), qd_meas(t_{k-1}) (n), max error (n), saturated periods]
-        self._x = self.DeclareDiscreteState(BasicVector(np.zeros(3 * n + 1)))
+        # [E, qd_meas(t_{k-1}), E_true, qd(t_{k-1}), max error (n each), saturated periods]
+        self._x = self.DeclareDiscreteState(BasicVector(np.zeros(5 * n + 1)))
         self.DeclarePeriodicDiscreteUpdateEvent(self._T, 0.0, self._update)
-        self.DeclareVectorOutputPort("energy", BasicVector(n), self._calc_energy,
-                                     prerequisites_of_calc={self.all_sources_ticket()})
+        every = {self.all_sources_ticket()}
+        self.DeclareVectorOutputPort("energy", BasicVector(n),
+                                     lambda c, o: o.SetFromVector(self._energy(c, 0)),
+                                     prerequisites_of_calc=every)
+        self.DeclareVectorOutputPort("true_energy", BasicVector(n),
+                                     lambda c, o: o.SetFromVector(self._energy(c, 2)),
+                                     prerequisites_of_calc=every)
         self.DeclareVectorOutputPort("max_error", BasicVector(n), self._calc_err,
                                      prerequisites_of_calc={self.xd_ticket()})
         self.DeclareVectorOutputPort("saturated_periods", BasicVector(1), self._calc_sat,
-                                     prerequisites_of_calc={self.all_sources_ticket()})
+                                     prerequisites_of_calc=every)
 
-    def _pending(self, context, x):
+    def _block(self, x, b):
         n = self._n
-        return np.abs(self._tau.Eval(context) * x[n:2 * n]) * self._T
+        return x[b * n:(b + 1) * n]
+
+    def _energy(self, context, b):
+        """Stored sum of block b (0: measured, 2: true) plus the period in progress."""
+        x = context.get_discrete_state(self._x).value()
+        return self._block(x, b) + np.abs(self._tau.Eval(context) * self._block(x, b + 1)) \
+            * self._T
 
     def _over(self, context) -> float:
         return float(np.any(np.abs(self._cmd.Eval(context)) > self._lim))
@@ -119,23 +131,21 @@ class EnergyMeter(LeafSystem):
     def _update(self, context, discrete_state):
         n = self._n
         x = context.get_discrete_state(self._x).value().copy()
-        x[:n] += self._pending(context, x)
-        x[3 * n] += self._over(context) if context.get_time() > 0 else 0.0
+        x[:n] = self._energy(context, 0)
+        x[2 * n:3 * n] = self._energy(context, 2)
+        x[5 * n] += self._over(context) if context.get_time() > 0 else 0.0
         x[n:2 * n] = self._meas.Eval(context)[n:]
+        x[3 * n:4 * n] = self._true.Eval(context)[n:]
         e = np.abs(self._des.Eval(context)[:n] - self._true.Eval(context)[:n])
-        x[2 * n:3 * n] = np.maximum(x[2 * n:3 * n], e)
+        x[4 * n:5 * n] = np.maximum(x[4 * n:5 * n], e)
         discrete_state.get_mutable_vector(self._x).SetFromVector(x)
 
-    def _calc_energy(self, context, output):
-        x = context.get_discrete_state(self._x).value()
-        output.SetFromVector(x[:self._n] + self._pending(context, x))
-
     def _calc_err(self, context, output):
-        output.SetFromVector(context.get_discrete_state(self._x).value()[2 * self._n:3 * self._n])
+        output.SetFromVector(self._block(context.get_discrete_state(self._x).value(), 4))
 
     def _calc_sat(self, context, output):
         x = context.get_discrete_state(self._x).value()
-        output.SetFromVector([x[3 * self._n] + self._over(context)])
+        output.SetFromVector([x[5 * self._n] + self._over(context)])
 
 
 def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
@@ -232,12 +242,13 @@ def run_drake_motion(motion: ExecutedMotion, B, integrator: str = "radau3",
     meter = built["meter"]
     mctx = meter.GetMyContextFromRoot(root)
     energy = meter.GetOutputPort("energy").Eval(mctx)
+    true = meter.GetOutputPort("true_energy").Eval(mctx)
     err = meter.GetOutputPort("max_error").Eval(mctx)
     sat = float(meter.GetOutputPort("saturated_periods").Eval(mctx)[0])
     x = built.plant.GetMyContextFromRoot(root).get_continuous_state_vector().CopyToVector()
     ok = outcome.status == "ok"
     return ExecutedResult(float(energy.sum()) if ok else float("inf"), energy.copy(),
-                          float(err.max()), err.copy(), sat > 0, sat / motion.K,
+                          float(true.sum()) if ok else float("inf"), float(err.max()), err.copy(), sat > 0, sat / motion.K,
                           outcome.status, outcome.t_end, float(np.abs(x[motion.n:]).max()),
                           wall, {"integrator": integrator, "accuracy": accuracy,
                                  "steps": integ.get_num_steps_taken()})

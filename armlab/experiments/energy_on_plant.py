@@ -1,0 +1,281 @@
+"""Energy on the robot (issue 13): optimize the energy the plant measures, not the model's.
+
+Methods on the executed motion (:class:`armlab.diagrams.executed_motion.ExecutedMotion`,
+the realistic plant of :class:`armlab.models.realistic_plant.PlantConfig`):
+
+* ``es``: extremum seeking (2.26)-(2.30) with the executed-motion block in place of
+  the StaticMap, one executed motion per iteration; the design's scales are measured
+  on the plant (2n + 1 motions at B0). With velocity noise the stopping rule's
+  tolerance is the noise's: R = :data:`NOISE_REPEATS` repeats of the nominal motion
+  measure the cost's noise sigma_E, and the window means must agree to
+  2 sigma_E sqrt(2 / P) (two standard deviations of a difference of two P-means);
+  a tighter test could only stop by chance;
+* ``ga``: the genetic algorithm of :mod:`armlab.optimization.ga` on the executed
+  energy (population and generations default smaller than the seed's: each
+  evaluation is a motion);
+* ``nlp``: the model-based way: SNOPT on the seed's model (2.24), the optimum then
+  executed on the plant (B*_model).
+
+:func:`run_compare_on_plant` is the table of part 2 and 3 (module
+:mod:`armlab.experiments.energy_on_plant_compare`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from armlab.diagrams.executed_motion import (
+    ExecutedEnergyBlock,
+    ExecutedMotion,
+    TrackingConfig,
+)
+from armlab.diagrams.extremum_seeking import run_es
+from armlab.errors import ArmlabInputError
+from armlab.experiments.energy_optimize import ESSettings
+from armlab.experiments.energy_setup import EnergySetup
+from armlab.io import atomic_savefig, write_result_json
+from armlab.models.realistic_plant import PlantConfig
+from armlab.optimization import figures as figs
+from armlab.optimization import ga
+from armlab.optimization.es_design import DEFAULT_AMPLITUDE, DEFAULT_TOL_E
+from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales
+from armlab.optimization.nlp import solve_nlp
+from armlab.optimization.results import optimizer_result
+from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize
+
+METHODS = ("es", "ga", "nlp")
+#: Repeats of the nominal motion that measure the cost's noise (noisy plants only).
+NOISE_REPEATS = 8
+#: GA defaults on the plant (each evaluation is an 8 s motion, ~30 ms).
+GA_POPULATION = 40
+GA_GENERATIONS = 50
+
+
+@dataclass(frozen=True)
+class OnPlantConfig:
+    """Attributes:
+        method: ``"es"``, ``"ga"`` or ``"nlp"`` (module docstring).
+        setup: the arm and the seed's model (the controller's and the optimizers');
+            N dt sets the motion's duration.
+        plant: the realistic plant.
+        tracking: the tracking loop.
+        seed: GA and NLP starts.
+        workers: GA processes.
+        generations, population, tol_fun: GA (defaults :data:`GA_GENERATIONS`,
+            :data:`GA_POPULATION`, the seed's TolFun).
+        starts: NLP starts (default 8).
+        es: :class:`ESSettings`.
+    """
+
+    method: str = "es"
+    setup: EnergySetup = field(default_factory=EnergySetup)
+    plant: PlantConfig = field(default_factory=PlantConfig)
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    seed: int = 0
+    workers: int = 1
+    generations: int | None = None
+    population: int | None = None
+    tol_fun: float | None = None
+    starts: int | None = None
+    es: ESSettings = field(default_factory=ESSettings)
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ArmlabInputError(f"unknown on-plant method {self.method!r}: choose one of "
+                                   f"{', '.join(METHODS)}")
+        if self.method == "es":
+            self.es.check()
+
+    def motion(self) -> ExecutedMotion:
+        s = self.setup
+        self.setup.cost()  # the arm check (the S-curve is Baxter's)
+        return ExecutedMotion(self.plant, self.tracking, s.arm, s.options,
+                              duration=s.N * s.dt)
+
+
+def finite_or_none(x):
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+def executed_record(motion: ExecutedMotion, B, model_cost, oracle=None) -> dict:
+    """Energies of the motion of B: measured on the plant, the true one, the seed's
+    model's and (with ``oracle``) the friction-aware model's; tracking and saturation."""
+    r = motion.run(B, bounded=False)
+    out = {"plant_energy_J": finite_or_none(r.energy_J),
+           "plant_true_energy_J": finite_or_none(r.true_energy_J),
+           "model_energy_J": model_cost.energy(B, bounded=False),
+           "tracking_max_abs_error_rad": finite_or_none(r.tracking_max_abs_error_rad),
+           "saturated": r.saturated, "saturated_fraction": r.saturated_fraction,
+           "status": r.status}
+    if oracle is not None:
+        out["oracle_energy_J"] = oracle.energy(B, bounded=False)
+    return out
+
+
+def noise_tolerance(motion: ExecutedMotion, B0, window: int, repeats: int = NOISE_REPEATS):
+    """(tol_E, sigma_E, E mean, motions): the stopping tolerance for a noisy plant."""
+    if motion.plant_config.noise == 0.0:
+        return DEFAULT_TOL_E, 0.0, None, 0
+    E = np.array([motion.run(B0, repeat=1 + r).energy_J for r in range(repeats)])
+    sigma = float(E.std(ddof=1))
+    return (max(DEFAULT_TOL_E, 2.0 * sigma * math.sqrt(2.0 / window) / float(E.mean())),
+            sigma, float(E.mean()), repeats)
+
+
+def es_on_plant(motion: ExecutedMotion, settings: ESSettings = ESSettings(), progress=None):
+    """ES on the executed motion from the nominal B; returns (B, record, histories)."""
+    kw = settings.design_kwargs()
+    if kw["scheme"] == "plain":
+        raise ArmlabInputError("ES on the plant uses the averaged or newton scheme (the "
+                               "plain one sets its gain from the model's gradient)")
+    B0 = normalize(motion.trajectory.B)
+    lo, hi = normalize(B_MIN), normalize(B_MAX)
+
+    def fn(Bn):
+        return motion.energy(denormalize(Bn))
+
+    start = time.perf_counter()
+    a = kw["a"] or DEFAULT_AMPLITUDE["averaged"]
+    scales = estimate_map_scales(fn, B0, lo, hi, a, "log")
+    probe = es_design_for(B0, lo, hi, scales, **kw)
+    tol_E, sigma_E, _, repeats = noise_tolerance(motion, motion.trajectory.B, probe.window)
+    design = es_design_for(B0, lo, hi, scales, tol_E=tol_E, **kw)
+    block = ExecutedEnergyBlock(motion)
+    r = run_es(design, block, progress)
+    wall = time.perf_counter() - start
+    design_evals = design.design_evaluations + repeats
+    rec = {"iterations": r.iterations, "es_evaluations": r.evaluations,
+           "design_evaluations": design_evals, "stopped_by": r.stopped,
+           "running_mean_energy_J": finite_or_none(float(r.history_mean[-1])),
+           "es_design": design.describe(), "es_scheme": kw["scheme"],
+           "kappa": float(design.averaged_gain()[0]), "gain_adaptation": r.gain_adaptation,
+           "tol_E": tol_E, "cost_noise_sigma_J": sigma_E, "simulation": r.outcome,
+           "evaluations": r.evaluations + design_evals, "wall_s": wall}
+    hist = {"E": r.history_E, "mean": r.history_mean, "B_hat": r.history_B_hat,
+            "window": design.window, "lower": lo, "upper": hi}
+    return denormalize(r.B_hat), rec, hist
+
+
+def ga_on_plant(motion: ExecutedMotion, config: OnPlantConfig, progress=None):
+    tol_fun = ga.TOL_FUN if config.tol_fun is None else config.tol_fun
+    r = ga.run_ga_core(motion, seed=config.seed, population=config.population or GA_POPULATION,
+                       generations=config.generations or GA_GENERATIONS,
+                       workers=config.workers, progress=progress, tol_fun=tol_fun)
+    rec = {"generations": r["generations"], "population": r["population"],
+           "workers": config.workers, "stopped_by": r["stopped_by"],
+           "best_history_J": r["best_history"].tolist(),
+           "settings": ga.settings(1, tol_fun), "evaluations": r["evaluations"],
+           "wall_s": r["wall_s"]}
+    hist = {"best": r["best_history"], "mean": r["mean_history"], "best_B": r["best_B_history"]}
+    return r["B"], rec, hist
+
+
+def nlp_on_model(model_cost, seed: int = 0, starts: int | None = None):
+    r = solve_nlp(model_cost, seed=seed, starts=starts or 8)
+    rec = {"solver": r["solver"], "starts": len(r["runs"]),
+           "distinct_minima_J": r["distinct_minima_J"], "evaluations": r["evaluations"],
+           "wall_s": r["wall_s"], "optimized": "the seed's model (2.24), then executed"}
+    return r["B"], rec, {}
+
+
+@dataclass
+class OnPlantResult:
+    """The optimum on the plant: ``B`` and the JSON ``record`` (``to_json``)."""
+
+    B: np.ndarray
+    record: dict
+    histories: dict
+    motion: ExecutedMotion
+
+    @property
+    def method(self) -> str:
+        return self.record["method"]
+
+    def to_json(self) -> dict:
+        return dict(self.record)
+
+    def figures(self) -> dict:
+        h, m = self.histories, self.method
+        if m == "es":
+            it = np.arange(len(h["E"]))
+            return {"B": figs.plot_B_history(it, h["B_hat"], (h["lower"], h["upper"]),
+                                             "ES on the plant: B_n estimates"),
+                    "energy": figs.plot_energy_history(
+                        it, {"E(l) (executed)": h["E"],
+                             f"running mean ({h['window']} it.)": h["mean"]},
+                        "ES on the plant: measured energy")}
+        if m == "ga":
+            g = np.arange(1, len(h["best"]) + 1)
+            return {"energy": figs.plot_energy_history(
+                g, {"best": h["best"], "population mean": h["mean"]},
+                "GA on the plant: measured energy", "generation")}
+        return {}
+
+    def write_replay(self, path):
+        """HTML replay: the executed optimal motion, the executed nominal as a ghost."""
+        from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
+
+        opt = self.motion.run(self.B, record=True, bounded=False).logs
+        nom = self.motion.run(self.motion.trajectory.B, record=True).logs
+        k = min(len(opt["t"]), len(nom["t"]))
+        step = max(1, int(round(0.01 / self.motion.tracking.period)))
+        return write_replay_html(path, opt["t"][:k:step], opt["q"][:k:step],
+                                 q_des=nom["q"][:k:step],
+                                 title=f"armlab energy optimize --on-plant --method "
+                                       f"{self.method}: optimal (solid) vs nominal (ghost)",
+                                 **arm_replay_kwargs(self.motion.arm))
+
+    def write(self, out) -> dict:
+        out = Path(out)
+        stem = f"optimize_on_plant_{self.method}"
+        files = {}
+        for name, fig in self.figures().items():
+            atomic_savefig(fig, out / f"{stem}_{name}.png", dpi=100)
+            files[name] = f"{stem}_{name}.png"
+        files["json"] = f"{stem}.json"
+        self.record["files"] = files
+        write_result_json(out / f"{stem}.json", self.record)
+        return files
+
+
+def run_optimize_on_plant(config: OnPlantConfig = OnPlantConfig(),
+                          progress: Callable[[int], None] | None = None) -> OnPlantResult:
+    """Minimize the executed energy by ``config.method`` (module docstring).
+
+    The record has the keys of ``armlab energy optimize`` (``energy_J``,
+    ``nominal_energy_J`` and ``saving_pct`` measured on the plant) plus
+    ``plant_energy_J``, ``plant_true_energy_J``, ``model_energy_J`` (the seed's model
+    at B), ``tracking_max_abs_error_rad``, ``saturated`` and the plant's description.
+    """
+    motion = config.motion()
+    model_cost = config.setup.cost()
+    motion.energy(motion.trajectory.B)  # load the compiled kernels before the clock
+    model_cost.energy(model_cost.trajectory.B)
+    runner = {"es": lambda: es_on_plant(motion, config.es, progress),
+              "ga": lambda: ga_on_plant(motion, config, progress),
+              "nlp": lambda: nlp_on_model(model_cost, config.seed, config.starts)}[config.method]
+    B, extra, hist = runner()
+    evaluations, wall = extra.pop("evaluations"), extra.pop("wall_s")
+    rec = optimizer_result(config.method, model_cost, B, evaluations, wall, config.seed, **extra)
+    here = executed_record(motion, B, model_cost)
+    nominal = executed_record(motion, motion.trajectory.B, model_cost)
+    rec.update(model_nominal_energy_J=rec["nominal_energy_J"],
+               model_saving_pct=rec["saving_pct"], **here)
+    E, E0 = here["plant_energy_J"], nominal["plant_energy_J"]
+    rec.update(energy_J=E, nominal_energy_J=E0,
+               saving_pct=None if E is None or E0 is None else 100.0 * (E0 - E) / E0,
+               nominal_tracking_max_abs_error_rad=nominal["tracking_max_abs_error_rad"],
+               on_plant=True, plant=motion.describe(), model_options=model_cost.options.describe(),
+               arm=motion.arm)
+    if config.plant.noise > 0:
+        clean = ExecutedMotion(replace(config.plant, noise=0.0),
+                               motion.tracking, motion.arm, config.setup.options,
+                               duration=motion.duration)
+        rec["plant_noise_free_energy_J"] = finite_or_none(clean.energy(B, bounded=False))
+    return OnPlantResult(np.asarray(B, float), rec, hist, motion)
