@@ -35,6 +35,12 @@ OPTIONS = (
            "the map: energy (2.24) in the box (2.15)-(2.16), or time-energy (2.63), gamma = "
            "5, t_f by (2.64) or by settling, on the guard box",
            choices=("energy", "te-fit", "te-settle")),
+    Option("--on-plant", False, "flag",
+           "ES on the executed motion (armlab.benchmarks.es_on_plant) instead of the map"),
+    Option("--friction", "0.5,0.3", "str", "with --on-plant: viscous,Coulomb friction",
+           metavar="V,C"),
+    Option("--payload", "0", "str", "with --on-plant: payload, kg", metavar="KG"),
+    Option("--noise", "0", "str", "with --on-plant: velocity noise, rad/s", metavar="SIGMA"),
 )
 
 
@@ -146,7 +152,12 @@ def _reference(cost, m: _Map) -> dict:
 
 def run(repeat: int = 3, ga: bool = False, ga_repeat: int = 1, workers: int = 2,
         ablation: bool = False, no_spring: bool = False, random_starts: int = 0,
-        map: str = "energy") -> dict:
+        map: str = "energy", on_plant: bool = False, friction: str = "0.5,0.3",
+        payload: str = "0", noise: str = "0") -> dict:
+    if on_plant:
+        from armlab.benchmarks.es_on_plant import run_on_plant
+
+        return run_on_plant(repeat, friction, payload, noise)
     from armlab.benchmarks import time_call
     from armlab.models.options import ModelOptions
     from armlab.optimization.energy import EnergyCost

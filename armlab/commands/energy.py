@@ -107,7 +107,25 @@ def register(sub) -> None:
                    help="write optimize_<method>.json and the figures into DIR")
     add_html_option(o)
     add_json_flag(o)
+    o.add_argument("--on-plant", action="store_true",
+                   help="minimize the energy measured on the realistic plant (executed "
+                        "motions; methods es | ga | nlp, nlp = SNOPT on the model, executed)")
+    _add_plant_options(o)
     o.set_defaults(run=run_optimize)
+
+    c = esub.add_parser("compare-on-plant",
+                        help="nominal, model optimum, ES on the plant, the plant's optimum "
+                             "and the fitted-friction optimum, all executed on one plant")
+    _add_common(c)
+    _add_plant_options(c)
+    c.add_argument("--seed", type=nonnegative_int, default=0,
+                   help="seed of the NLP starts, the fit's motions and the noise (default 0)")
+    c.add_argument("--starts", type=positive_int, default=8,
+                   help="NLP starts of each SNOPT solve (default 8)")
+    c.add_argument("--out", default=None, metavar="DIR",
+                   help="write compare_on_plant.json into DIR")
+    add_json_flag(c)
+    c.set_defaults(run=run_compare_on_plant)
 
     s = esub.add_parser("sensitivity", help="Sobol or Morris sensitivity of E over B_i, C_i")
     _add_common(s)
@@ -135,6 +153,40 @@ def register(sub) -> None:
                    help="write time_energy.json and figures into DIR")
     add_json_flag(t)
     t.set_defaults(run=run_time_energy)
+
+
+def _add_plant_options(p) -> None:
+    p.add_argument("--friction", type=float_list, default=None, metavar="VISCOUS,COULOMB",
+                   help="plant friction on every joint: viscous N m s/rad, Coulomb N m "
+                        "(default 0,0; with --on-plant)")
+    p.add_argument("--payload", type=float, default=0.0, metavar="KG",
+                   help="a payload at the gripper unknown to the model, kg (default 0)")
+    p.add_argument("--noise", type=float, default=0.0, metavar="SIGMA",
+                   help="noise on the measured joint velocities, rad/s (default 0)")
+    p.add_argument("--no-plant-damping", action="store_true",
+                   help="the plant without the URDF's joint damping (0.7 N m s/rad)")
+    p.add_argument("--no-saturation", action="store_true",
+                   help="the plant's actuators without effort limits")
+    p.add_argument("--tracking-rate", type=positive_float, default=None, metavar="A",
+                   help="poles of the tracking law at -A, 1/s (default 80)")
+
+
+def _plant(args):
+    """(PlantConfig, TrackingConfig) of the plant options, checked (one line if bad)."""
+    from armlab.diagrams.executed_motion import TrackingConfig
+    from armlab.errors import ArmlabInputError
+    from armlab.models.realistic_plant import PlantConfig
+
+    friction = (0.0, 0.0) if args.friction is None else tuple(args.friction)
+    if len(friction) != 2:
+        raise ArmlabInputError(f"--friction takes VISCOUS,COULOMB (2 numbers), got "
+                               f"{len(friction)}: {args.friction!r}")
+    plant = PlantConfig(viscous=friction[0], coulomb=friction[1], payload_kg=args.payload,
+                        noise=args.noise, damping=not args.no_plant_damping,
+                        saturate=not args.no_saturation, seed=getattr(args, "seed", 0))
+    tracking = TrackingConfig() if args.tracking_rate is None else \
+        TrackingConfig(rate=args.tracking_rate)
+    return plant, tracking
 
 
 def _setup(args):
@@ -188,6 +240,14 @@ def run_nominal(args) -> int:
 
 
 def run_optimize(args) -> int:
+    if args.on_plant:
+        return run_optimize_on_plant(args)
+    if (args.friction is not None or args.payload != 0.0 or args.noise != 0.0
+            or args.no_plant_damping or args.no_saturation or args.tracking_rate is not None):
+        from armlab.errors import ArmlabInputError
+
+        raise ArmlabInputError("--friction, --payload, --noise and the other plant options "
+                               "need --on-plant")
     from armlab.experiments.energy_optimize import (
         ESSettings,
         OptimizeConfig,
@@ -221,6 +281,74 @@ def run_optimize(args) -> int:
            if args.method == "es" else ""),
     ])
     emit(args, result, text)
+    return 0
+
+
+def run_optimize_on_plant(args) -> int:
+    from armlab.experiments.energy_on_plant import OnPlantConfig, run_optimize_on_plant
+    from armlab.experiments.energy_optimize import ESSettings
+
+    plant, tracking = _plant(args)
+    es = ESSettings(args.es_scheme, args.es_amplitude, args.es_gain, args.es_sigma, args.es_h,
+                    None if args.es_phases is None else tuple(args.es_phases),
+                    args.es_max_iterations)
+    config = OnPlantConfig(args.method, _setup(args), plant, tracking, args.seed, args.workers,
+                           args.generations, args.population, args.tol_fun, args.starts, es)
+    html = check_html(args)
+    bar, update = _progress(None, f"{args.method} on the plant")
+    r = run_optimize_on_plant(config, update)
+    bar.close()
+    if args.out is not None:
+        r.write(args.out)
+    result = r.to_json()
+    if html is not None:
+        result["replay"] = replay_record(r.write_replay(html))
+
+    def f(x, fmt=".4f"):
+        return "n/a" if x is None else format(x, fmt)
+
+    text = "\n".join([
+        f"{args.method} on the plant: E = {f(result['plant_energy_J'])} J measured "
+        f"(nominal {f(result['nominal_energy_J'])} J, saving {f(result['saving_pct'], '.2f')} %);"
+        f" the seed's model says {result['model_energy_J']:.4f} J",
+        f"B = {np.array2string(np.asarray(result['B']), precision=5)}",
+        f"tracking max |e| {f(result['tracking_max_abs_error_rad'], '.2e')} rad, saturated: "
+        f"{result['saturated']}; {result['evaluations']} evaluations, "
+        f"{result['wall_s']:.2f} s wall",
+    ])
+    emit(args, result, text)
+    return 0
+
+
+def run_compare_on_plant(args) -> int:
+    from armlab.experiments.energy_on_plant_compare import (
+        CompareConfig,
+        run_compare_on_plant,
+    )
+
+    plant, tracking = _plant(args)
+    config = CompareConfig(_setup(args), plant, tracking, args.seed, args.starts)
+    r = run_compare_on_plant(config)
+    if args.out is not None:
+        r.write(args.out)
+    result = r.to_json()
+
+    def f(x, fmt=".4f"):
+        return "n/a" if x is None else format(x, fmt)
+
+    lines = [f"on the plant {result['plant']['plant']}",
+             f"{'row':<22}{'plant E (J)':>12}{'model E':>10}{'oracle E':>10}{'gap %':>9}"
+             f"{'max|e| rad':>12}{'evals':>7}{'wall s':>8}"]
+    for x in result["rows"]:
+        lines.append(f"{x['name']:<22}{f(x['plant_energy_J']):>12}{x['model_energy_J']:>10.4f}"
+                     f"{x['oracle_energy_J']:>10.4f}{f(x['gap_to_plant_optimum_pct'], '.3f'):>9}"
+                     f"{f(x['tracking_max_abs_error_rad'], '.2e'):>12}{x['evaluations']:>7}"
+                     f"{x['wall_s']:>8.2f}")
+    oc = result["oracle_check"]
+    lines.append(f"oracle check: model {oc['model_energy_J']:.4f} J, executed "
+                 f"{oc['executed_energy_J']:.4f} J ({100 * oc['relative_difference']:+.3f} %); "
+                 f"ES within 1 % of the plant optimum: {result['es_within_1pct_of_plant_optimum']}")
+    emit(args, result, "\n".join(lines))
     return 0
 
 

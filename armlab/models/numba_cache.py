@@ -30,7 +30,9 @@ KERNEL_SOURCES = (
     _PACKAGE / "models" / "kernels" / "aba.py",
     _PACKAGE / "models" / "kernels" / "arm_model.py",
     _PACKAGE / "models" / "kernels" / "integrators.py",
+    _PACKAGE / "models" / "kernels" / "friction_plant.py",
     _PACKAGE / "controllers" / "predictor_kernels.py",
+    _PACKAGE / "controllers" / "tracking_kernels.py",
 )
 
 
