@@ -170,13 +170,14 @@ def _caused_by_interrupt(exc: BaseException) -> bool:
 
 
 def _join_negative_numbers(argv: list[str]) -> list[str]:
-    """``--noise -1e-3`` as ``--noise=-1e-3``: argparse takes "-1e-3" for an option
-    (its negative-number test misses exponents) and would not name the value."""
+    """``--noise -1e-3`` as ``--noise=-1e-3`` (also a list, ``--friction -0.5,0.3``):
+    argparse takes "-1e-3" for an option (its negative-number test misses exponents
+    and lists) and would not name the value."""
     out: list[str] = []
     for tok in argv:
         prev = out[-1] if out else ""
         if (tok.startswith("-") and prev.startswith("--") and "=" not in prev
-                and _is_number(tok)):
+                and all(_is_number(t) for t in tok.split(","))):
             out[-1] = f"{prev}={tok}"
         else:
             out.append(tok)

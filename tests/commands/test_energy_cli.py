@@ -163,3 +163,50 @@ def test_bench_es_keys(capsys):
     assert r["es_iterations"] < r["es_evaluations"] < 2 * r["es_iterations"]
     assert abs(r["es_gap_to_reference"]) < 5e-3
     assert 0 < r["simulator_overhead_ms_per_iteration"] < r["es_ms_per_iteration"]
+
+
+ON_PLANT_KEYS = ("B", "energy_J", "nominal_energy_J", "saving_pct", "evaluations", "wall_s",
+                 "plant_energy_J", "model_energy_J", "tracking_max_abs_error_rad", "saturated")
+
+
+def test_optimize_on_plant_nlp_keys(capsys, tmp_path):
+    """--on-plant --method nlp: SNOPT on the model, executed on the plant (B*_model)."""
+    code, out, _ = run(capsys, "energy", "optimize", "--on-plant", "--method", "nlp",
+                       "--starts", "2", "--friction", "0.5,0.3", "--json", "--out",
+                       str(tmp_path))
+    r = json.loads(out)
+    assert code == 0
+    for key in ON_PLANT_KEYS:
+        assert key in r, key
+    assert r["on_plant"] is True and r["plant"]["plant"]["coulomb_Nm"] == 0.3
+    # friction costs energy the model does not see
+    assert r["plant_energy_J"] > r["model_energy_J"] + 1.0
+    assert r["energy_J"] == r["plant_energy_J"] and r["saturated"] is False
+    assert json.loads((tmp_path / "optimize_on_plant_nlp.json").read_text())["B"] == r["B"]
+
+
+@pytest.mark.slow
+def test_optimize_on_plant_es_reaches_the_plant_optimum(capsys):
+    code, out, _ = run(capsys, "energy", "optimize", "--on-plant", "--method", "es",
+                       "--friction", "0.5,0.3", "--json")
+    r = json.loads(out)
+    assert code == 0 and r["stopped_by"] == "stopping rule"
+    # the plant's optimum (oracle, executed): 34.759 J; B*_model executed: 35.285 J
+    assert r["plant_energy_J"] < 34.759 * 1.01
+
+
+@pytest.mark.slow
+def test_compare_on_plant_rows(capsys):
+    code, out, _ = run(capsys, "energy", "compare-on-plant", "--friction", "0.5,0.3",
+                       "--starts", "4", "--json")
+    r = json.loads(out)
+    assert code == 0
+    names = [x["name"] for x in r["rows"]]
+    assert names == ["nominal", "model-optimum", "es-on-plant", "plant-optimum",
+                     "fitted-model-optimum"]
+    for x in r["rows"]:
+        for key in ("B", "plant_energy_J", "model_energy_J", "tracking_max_abs_error_rad",
+                    "evaluations", "wall_s"):
+            assert key in x
+    assert r["es_within_1pct_of_plant_optimum"] is True
+    assert abs(r["oracle_check"]["relative_difference"]) < 1e-3
