@@ -336,7 +336,12 @@ def run_compare_on_plant(args) -> int:
     def f(x, fmt=".4f"):
         return "n/a" if x is None else format(x, fmt)
 
-    lines = [f"on the plant {result['plant']['plant']}",
+    pl = result["plant"]["plant"]
+    lines = [f"on the plant: friction {pl['viscous_Nms_rad']:g} N m s/rad + {pl['coulomb_Nm']:g}"
+             f" N m, URDF damping {'on' if pl['urdf_damping'] else 'off'}, saturation "
+             f"{'on' if pl['saturate'] else 'off'}, payload {pl['payload_kg']:g} kg, velocity "
+             f"noise {pl['velocity_noise_rad_s']:g} rad/s (gap %: to the plant optimum, "
+             "executed noise-free)",
              f"{'row':<22}{'plant E (J)':>12}{'model E':>10}{'oracle E':>10}{'gap %':>9}"
              f"{'max|e| rad':>12}{'evals':>7}{'wall s':>8}"]
     for x in result["rows"]:
