@@ -12,23 +12,23 @@ its three poles at -a (:meth:`TrackingGains3.of_rate`: K_d = 3a, K_p = 3a^2, K_i
 
 Why the integral term (the seed's kappa has none): the plant has what the model has
 not, friction, damping and a payload, i.e. a torque d the law does not cancel. kappa
-leaves the error M^-1 d / (alpha beta); on the light wrist (M_W2 ~ 3e-4 kg m^2) the
-URDF damping alone (0.7 N m s/rad at 0.5 rad/s: d = 0.35 N m) makes that ~45 rad at
-alpha = beta = 5, so the "executed" motion would not be the motion B describes. The S-curve moves every
-joint one way (tanh is monotone), so Coulomb friction is nearly a constant torque
-during the motion and the viscous one a slow one: integral action removes the first
-and follows the second, the standard remedy (and what the delay experiment's kappa
-would need too on this plant).
+leaves the steady error M^-1 d / (alpha beta); on the light wrist (M_W2 ~ 3e-4 kg m^2)
+the URDF damping alone (0.7 N m s/rad at 0.5 rad/s: d = 0.35 N m) makes that ~45 rad
+at alpha = beta = 5: no tracking at all, the "executed" motion would not be the one B
+describes. The S-curve moves every joint one way (tanh is monotone), so Coulomb
+friction is nearly a constant torque during the motion and the viscous one a slow
+one: integral action removes the first and follows the second, the standard remedy.
 
 Why 1 kHz (:data:`DEFAULT_PERIOD`) and a = 80 s^-1 (:data:`DEFAULT_RATE`): with no
-network in the loop, the law runs at a joint servo rate (Baxter's joint controllers
-close their loops at 1 kHz; the 100 Hz of Chapter 3 is its ROS command rate), and a
-T_c = 0.08 keeps the sampled loop close to the continuous one. The rate is set by
-what the energy needs: with friction (0.5 N m s/rad, 0.3 N m) the executed energy of
-the nominal motion is within 1e-4 of the friction-aware model's at a = 80 (the motion
-is the one B describes; W2, friction-dominated, lags by 8 mrad), 1.2e-3 at a = 40 and
-3 % at a = 20 (``tests/diagrams/test_executed_motion.py`` checks the first). Anti-windup: a joint's integral is frozen while its command
-is beyond the actuator's limit (conditional integration).
+network in the loop the law runs at a joint servo rate (1 kHz is typical of arm joint
+controllers; the 100 Hz of Chapter 3 is Baxter's ROS command rate), and a T_c = 0.08
+keeps the sampled loop close to the continuous one. The rate is set by what the
+energy needs: with friction (0.5 N m s/rad, 0.3 N m) the executed energy of the
+nominal motion is within 1e-4 of the friction-aware model's at a = 80 (the motion is
+the one B describes; W2, friction-dominated, lags by 8 mrad), 1.2e-3 at a = 40 and
+3 % at a = 20 (``tests/diagrams/test_executed_motion.py`` checks a = 80 and a = 20).
+Anti-windup: a joint's integral is frozen while its command is beyond the actuator's
+limit (conditional integration).
 """
 
 from __future__ import annotations

@@ -202,7 +202,8 @@ class ExecutedMotion:
                    "tau": logs[2][:done]}
         return ExecutedResult(
             float(energy.sum()) if ok else float("inf"), energy.copy(),
-            float(true.sum()) if ok else float("inf"), float(err.max()) if ok else float("inf"), err.copy(), bool(info[2] > 0),
+            float(true.sum()) if ok else float("inf"),
+            float(err.max()) if ok else float("inf"), err.copy(), bool(info[2] > 0),
             float(info[2]) / max(done, 1), "ok" if ok else "diverged",
             done * self.tracking.period, float(info[3]), time.perf_counter() - start, out)
 

@@ -248,7 +248,8 @@ def run_drake_motion(motion: ExecutedMotion, B, integrator: str = "radau3",
     x = built.plant.GetMyContextFromRoot(root).get_continuous_state_vector().CopyToVector()
     ok = outcome.status == "ok"
     return ExecutedResult(float(energy.sum()) if ok else float("inf"), energy.copy(),
-                          float(true.sum()) if ok else float("inf"), float(err.max()), err.copy(), sat > 0, sat / motion.K,
+                          float(true.sum()) if ok else float("inf"), float(err.max()),
+                          err.copy(), sat > 0, sat / motion.K,
                           outcome.status, outcome.t_end, float(np.abs(x[motion.n:]).max()),
                           wall, {"integrator": integrator, "accuracy": accuracy,
                                  "steps": integ.get_num_steps_taken()})
