@@ -1,0 +1,182 @@
+"""What the robot's own firmware does next to the arm, without the network's delay.
+
+Real arms do not receive bare torques: their joint firmware adds its own gravity
+compensation (Baxter's torque mode adds it unless it is suppressed) and can add
+joint damping. Here that loop sits at the robot side of the DiscreteTimeDelay:
+
+    tau_actuator(t) = u(t - D) + G_r(q(t)) - b * qd(t)
+
+with G_r the gravity (links + S1 spring) of the *robot's* model, which may be wrong
+by its own factor (``robot_model_error``, the link masses scaled as
+:func:`armlab.models.perturb.scale_link_masses` does; independent of the remote
+model's error), and b a per-joint damping (N m s/rad). The remote controller knows
+b (a firmware setting) and sees the arm as the local loop makes it: a gravity-free,
+spring-free arm with joint damping b, which :func:`local_loop_model` builds as an
+ArmDynamics that the predictor kernels read like any other (gravity 0, no spring,
+damping on, damping vector b).
+
+Why the damping is scaled per joint (:func:`inertia_scaled_damping`). The explicit
+roll-out takes one step per two 10 ms periods; a damping B adds the rates
+eig(M^-1 B), and an explicit step is only stable (and accurate) if each rate times
+the 20 ms step is well below 2. Baxter's inertias span four decades along the path
+(S0 ~3 kg m^2 down to W2 ~3e-4 kg m^2), so a uniform 1 N m s/rad gives W2 a 0.3 ms
+time constant against a 20 ms step: the roll-out explodes on its first step. The
+scaling must use the inertia a joint *feels*, 1 / (M^-1)_ii (the others free to
+move), not M_ii: at the path's start b_i = 20 M_ii gives rates up to 157 1/s (231 at
+mid-path, through the wrist's coupling), unstable for the roll-out's step, while
+b_i = 20 / (M^-1)_ii gives 2.5 ... 44 1/s (63 at mid-path), every diagonal entry of
+M^-1 B equal to the design rate c. c is a design choice of
+:mod:`armlab.controllers.predictor_analysis`.
+
+The local loop reads the true joint state (a fast firmware loop with its own
+filtered encoders), continuously: it is evaluated at every step of the plant's
+integrator, like the S1 spring.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from armlab.errors import ArmlabInputError
+
+
+def check_model_error(name: str, value) -> float:
+    """A relative model error, a finite fraction > -1, or a one-line error."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value) or value <= -1.0:
+        raise ArmlabInputError(f"{name} must be a finite fraction > -1 (-100 %), got {value!r}")
+    return float(value)
+
+
+def robot_model(dyn, robot_model_error: float = 0.0):
+    """The robot's own model: ``dyn`` with link masses scaled by 1 + error."""
+    from armlab.models.perturb import scale_link_masses
+
+    err = check_model_error("robot model error", robot_model_error)
+    return dyn if err == 0.0 else scale_link_masses(dyn, 1.0 + err)
+
+
+def inertia_scaled_damping(dyn, q_ref, rate: float) -> np.ndarray:
+    """b_i = rate / (M^-1(q_ref))_ii, N m s/rad: each joint damped at ``rate`` (1/s) on
+    the inertia it feels when the other joints are free (module docstring)."""
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not math.isfinite(rate) \
+            or rate < 0:
+        raise ArmlabInputError(f"local damping rate must be a finite number >= 0 1/s, got "
+                               f"{rate!r}")
+    minv = np.linalg.inv(dyn.mass_matrix(np.asarray(q_ref, float)))
+    return float(rate) / np.diag(minv)
+
+
+def local_loop_model(dyn, damping, gravity_compensated: bool = True) -> object:
+    """The arm as the remote side sees it behind the local loop: a new ArmDynamics with
+    ``dyn``'s inertias (exact or perturbed), joint damping ``damping`` (n values, >= 0)
+    and, when the loop compensates gravity, gravity 0 and no S1 spring (otherwise
+    ``dyn``'s gravity and spring). KappaLaw, the predictors and their compiled kernels
+    read the damping from ``dyn.damping`` when ``dyn.options.damping`` is on."""
+    from armlab.models.dynamics import ArmDynamics
+
+    b = np.asarray(damping, dtype=float)
+    if b.shape != (dyn.n,) or not np.all(np.isfinite(b)) or np.any(b < 0):
+        raise ArmlabInputError(f"local damping must be {dyn.n} finite values >= 0, got "
+                               f"{damping!r}")
+    opts = dyn.options.with_(damping=True)
+    if gravity_compensated:
+        opts = opts.with_(gravity=0.0, spring=None)
+    out = ArmDynamics(dyn.arm, opts)
+    for i in range(1, out.model.njoints):  # copy the (possibly perturbed) inertias
+        out.model.inertias[i] = dyn.model.inertias[i].copy()
+    out.data = out.model.createData()
+    out.damping = b.copy()
+    return out
+
+
+class LocalJointLoop(LeafSystem):
+    """tau = u + G_r(q) - b qd: local gravity compensation and damping at the robot.
+
+    Ports:
+        state (input, 2n): the arm's true [q; qd].
+        torque (input, n): the remote torque as it arrives (after the delay line).
+        actuator_torque (output, n): what the joint drives are asked for.
+
+    Args:
+        dyn: the robot's own model (:func:`robot_model`), whose G (links + spring) is
+            compensated; None for no gravity compensation.
+        damping: per-joint b, N m s/rad (zeros: none).
+    """
+
+    def __init__(self, dyn, damping, n: int = 7):
+        super().__init__()
+        self._dyn = dyn
+        self._n = n if dyn is None else dyn.n
+        b = np.zeros(self._n) if damping is None else np.asarray(damping, dtype=float)
+        if b.shape != (self._n,) or not np.all(np.isfinite(b)) or np.any(b < 0):
+            raise ArmlabInputError(f"local damping must be {self._n} finite values >= 0, got "
+                                   f"{damping!r}")
+        self._b = b
+        self._state = self.DeclareVectorInputPort("state", 2 * self._n)
+        self._torque = self.DeclareVectorInputPort("torque", self._n)
+        self.DeclareVectorOutputPort("actuator_torque", BasicVector(self._n), self._calc,
+                                     prerequisites_of_calc={self.all_input_ports_ticket()})
+
+    @property
+    def damping(self) -> np.ndarray:
+        return self._b.copy()
+
+    def local_torque(self, x) -> np.ndarray:
+        """G_r(q) - b qd for the state x."""
+        n = self._n
+        out = -self._b * x[n:]
+        if self._dyn is not None:
+            out = out + self._dyn.gravity(x[:n])
+        return out
+
+    def _calc(self, context, output):
+        x = self._state.Eval(context)
+        output.SetFromVector(self._torque.Eval(context) + self.local_torque(x))
+
+
+class LocalImpedance(LeafSystem):
+    """The roboticist's baseline: a joint impedance at the robot around a reference.
+
+        tau = G_r(q) + K (q_ref - q) + B (qd_ref - qd) [+ M_r(q) qdd_ref]
+
+    The reference is the known path, sent one delay ahead over the network, so it
+    arrives when it is due; no torque crosses the delay. K = w^2 m, B = 2 zeta w m
+    with m = diag M_r(q_ref0): every joint has the same error dynamics (rate w,
+    damping ratio zeta) as far as the robot's model knows.
+
+    Ports:
+        state (input, 2n): the arm's true [q; qd].
+        reference (input, 3n): [q_ref; qd_ref; qdd_ref] as it arrives.
+        actuator_torque (output, n).
+    """
+
+    def __init__(self, dyn, stiffness, damping, feedforward: bool = True):
+        super().__init__()
+        self._dyn = dyn
+        n = dyn.n
+        self._n = n
+        self._k = np.asarray(stiffness, float)
+        self._b = np.asarray(damping, float)
+        for name, v in (("impedance stiffness", self._k), ("impedance damping", self._b)):
+            if v.shape != (n,) or not np.all(np.isfinite(v)) or np.any(v < 0):
+                raise ArmlabInputError(f"{name} must be {n} finite values >= 0, got {v!r}")
+        self._ff = bool(feedforward)
+        self._state = self.DeclareVectorInputPort("state", 2 * n)
+        self._ref = self.DeclareVectorInputPort("reference", 3 * n)
+        self.DeclareVectorOutputPort("actuator_torque", BasicVector(n), self._calc,
+                                     prerequisites_of_calc={self.all_input_ports_ticket()})
+
+    def torque(self, x, r) -> np.ndarray:
+        n = self._n
+        q, v = x[:n], x[n:]
+        tau = self._k * (r[:n] - q) + self._b * (r[n:2 * n] - v) + self._dyn.gravity(q)
+        if self._ff:
+            tau = tau + self._dyn.mass_matrix(q) @ r[2 * n:]
+        return tau
+
+    def _calc(self, context, output):
+        output.SetFromVector(self.torque(self._state.Eval(context), self._ref.Eval(context)))

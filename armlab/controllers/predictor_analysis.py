@@ -1,0 +1,325 @@
+"""The sampled predictor loop, linearized on the 7-DOF arm with mismatched models.
+
+Why the seed's predictor breaks at a 2 % mass error, and which design survives 20 %:
+freeze the arm at a configuration q* of the path (at rest, q_des = q*), linearize
+everything about it, and write one control period of the whole sampled loop as a
+linear map z_{k+1} = F z_k. The loop is stable at q* iff the spectral radius of F is
+below 1 (:func:`spectral_radius`).
+
+    plant:   M dq'' = u(t - D) - (K - K_loc) dq - (B_loc + B_f) dq'
+    model:   M_m dq'' = u - K_m dq - B_loc dq'           (what the remote side believes)
+    law:     u_k = M_m (-K_p P_q - K_d P_v) + K_m P_q + B_loc (P_v + Ts/2 a_ref) - d^_k
+
+with K = dG/dq of the true arm (links + S1 spring + payload), K_loc the robot side's
+compensated stiffness ((1 + F) K_links + K_spring with local gravity compensation,
+else 0), B_loc the local damping, B_f the plant's unknown viscous friction, M_m =
+(1 + E) M and K_m = 0 behind a gravity-compensating local loop or (1 + E) K_links +
+K_spring without one. The remote side measures q (and the differenced velocity) D_o
+late; the predictor rolls the *model* out over N_o^ + N^ periods (exactly, by the ZOH
+discretization; the nonlinear controller uses heun2) from either the measured state
+(``correction="none"``, the seed) or the observer's estimate, and adds d^ over the
+horizon (:mod:`armlab.controllers.robust_predictor`).
+
+State z_k: plant x_k (14), the output-delay line (14 N_o), the sent torques
+u_k ... u_{k-L+1} (7 L), the observer's x^ (14) and d^ (7). This is the real
+7-DOF linearization: M, K_links, K_spring from :class:`ArmDynamics` (payload from a
+Drake plant), not scalar modes, since M^-1 K and M^-1 K_m do not share eigenvectors
+once the spring, the payload or two different mass errors enter. Its limits:
+frozen time (the path's velocities, <= 0.53 rad/s, add Coriolis terms it ignores),
+small signals (it cannot see the *bias* a model error creates, nor saturation,
+Coulomb friction or quantization); the simulations (:mod:`armlab.diagrams.robust_study`)
+check it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.linalg import expm
+
+from armlab.controllers.robust_predictor import observer_gains
+from armlab.errors import ArmlabInputError
+
+
+@dataclass(frozen=True)
+class Linearization:
+    """The arm at rest at q: true M and K (payload included), and the URDF model's
+    M_nom, K_links, K_spring (what the models scale)."""
+
+    q: np.ndarray
+    M: np.ndarray
+    K: np.ndarray
+    M_nom: np.ndarray
+    K_links: np.ndarray
+    K_spring: np.ndarray
+    G: np.ndarray | None = None        # true G(q) (links + spring + payload)
+    G_links: np.ndarray | None = None  # the URDF links' share
+    G_spring: np.ndarray | None = None
+
+
+def _jacobian(f, q, h: float = 1e-6) -> np.ndarray:
+    n = q.size
+    J = np.empty((n, n))
+    for j in range(n):
+        dq = np.zeros(n)
+        dq[j] = h
+        J[:, j] = (f(q + dq) - f(q - dq)) / (2 * h)
+    return 0.5 * (J + J.T)  # a Hessian of the potential: symmetric up to round-off
+
+
+def linearize(dyn, q, payload_kg: float = 0.0, payload_plant=None) -> Linearization:
+    """:class:`Linearization` at q; with a payload, the true M and K come from a Drake
+    plant carrying it (``payload_plant``, or one built here)."""
+    q = np.asarray(q, float)
+    K_links = _jacobian(dyn.gravity_links, q)
+    K_spring = _jacobian(dyn.spring_term, q)
+    M_nom = dyn.mass_matrix(q)
+    M, K = M_nom, K_links + K_spring
+    G_links, G_spring = dyn.gravity_links(q), dyn.spring_term(q)
+    G = G_links + G_spring
+    if payload_kg > 0:
+        plant = payload_plant or payload_plant_for(dyn, payload_kg)
+        ctx = plant.CreateDefaultContext()
+
+        def g(qq):
+            plant.SetPositions(ctx, qq)
+            return -plant.CalcGravityGeneralizedForces(ctx)
+
+        plant.SetPositions(ctx, q)
+        M = plant.CalcMassMatrix(ctx)
+        K = _jacobian(g, q) + K_spring
+        G = g(q) + G_spring
+    return Linearization(q, M, K, M_nom, K_links, K_spring, G, G_links, G_spring)
+
+
+def payload_plant_for(dyn, payload_kg: float):
+    """A finalized Drake plant of the arm with the payload sphere (no spring)."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from armlab.diagrams.delay import add_payload
+    from armlab.models.baxter import add_baxter
+
+    plant = MultibodyPlant(0.0)
+    inst = add_baxter(plant, dyn.arm, dyn.options)
+    add_payload(plant, dyn.arm, float(payload_kg), inst)
+    plant.Finalize()
+    return plant
+
+
+def gravity_growth_rates(lin: Linearization) -> np.ndarray:
+    """sqrt of the positive eigenvalues of M^-1 (-dG/dq), 1/s: how fast the bare arm
+    falls away from q* (its open-loop unstable poles), largest last."""
+    L = np.linalg.cholesky(lin.M)
+    Li = np.linalg.inv(L)
+    lam = np.linalg.eigvalsh(Li @ (-lin.K) @ Li.T)
+    return np.sqrt(np.sort(lam[lam > 0]))
+
+
+@dataclass(frozen=True)
+class LoopSpec:
+    """A design and its mismatches, as the linear analysis takes them.
+
+    Attributes:
+        delay_steps, assumed_steps, output_steps: N, N^, N_o (periods).
+        model_error, robot_model_error: E, F (link-mass fractions).
+        local_gravity: local gravity compensation; local_damping: (n,) b, N m s/rad.
+        friction: (n,) or scalar unknown viscous friction of the plant, N m s/rad.
+        correction: ``"none"`` (measured state) or ``"observer"``.
+        alpha, beta, observer_rate, disturbance_rate: 1/s.
+        held_damping: the law compensates b (v + a_ref Ts / 2) (HeldKappaLaw).
+        period: Ts.
+    """
+
+    delay_steps: int = 100
+    assumed_steps: int | None = None
+    output_steps: int = 0
+    model_error: float = 0.0
+    robot_model_error: float = 0.0
+    local_gravity: bool = False
+    local_damping: np.ndarray | None = None
+    friction: float | np.ndarray = 0.0
+    correction: str = "none"
+    alpha: float = 5.0
+    beta: float = 5.0
+    observer_rate: float = 15.0
+    disturbance_rate: float | None = None
+    held_damping: bool = True
+    period: float = 0.01
+
+    def with_(self, **kw) -> "LoopSpec":
+        return replace(self, **kw)
+
+
+def _zoh(A, B, T):
+    n, m = A.shape[0], B.shape[1]
+    aug = np.zeros((n + m, n + m))
+    aug[:n, :n], aug[:n, n:] = A, B
+    E = expm(aug * T)
+    return E[:n, :n], E[:n, n:]
+
+
+def _second_order(Minv, K, B):
+    n = K.shape[0]
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ K
+    A[n:, n:] = -Minv @ B
+    Bu = np.vstack([np.zeros((n, n)), Minv])
+    return A, Bu
+
+
+def loop_matrix(lin: Linearization, spec: LoopSpec) -> np.ndarray:
+    """F of z_{k+1} = F z_k (module docstring) for one configuration and design."""
+    return loop_affine(lin, spec)[0]
+
+
+def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndarray]:
+    """(F, g) of z_{k+1} = F z_k + g: g collects the constant torques of the
+    linearization at rest at q* (what the remote law cancels, G_m(q*), against what
+    acts, G(q*) less the local compensation), i.e. the *bias* a model error, a
+    robot-side model error or a payload creates; :func:`steady_offset` solves for
+    the offset it leaves."""
+    n = lin.q.size
+    T = spec.period
+    N = int(spec.delay_steps)
+    Nh = N if spec.assumed_steps is None else int(spec.assumed_steps)
+    No = int(spec.output_steps)
+    Nt = Nh + No
+    if N < 1 or Nt < 1:
+        raise ArmlabInputError("the linear analysis needs a delay of at least one period")
+    E, F = spec.model_error, spec.robot_model_error
+    b_loc = np.zeros(n) if spec.local_damping is None else np.asarray(spec.local_damping, float)
+    B_loc = np.diag(b_loc)
+    B_f = np.diag(np.broadcast_to(np.asarray(spec.friction, float), (n,)))
+    K_loc = ((1 + F) * lin.K_links + lin.K_spring) if spec.local_gravity else np.zeros((n, n))
+    M_m = (1 + E) * lin.M_nom
+    K_m = np.zeros((n, n)) if spec.local_gravity else (1 + E) * lin.K_links + lin.K_spring
+    Phi_p, Gam_p = _zoh(*_second_order(np.linalg.inv(lin.M), lin.K - K_loc, B_loc + B_f), T)
+    Phi_m, Gam_m = _zoh(*_second_order(np.linalg.inv(M_m), K_m, B_loc), T)
+    # the prediction over Nt periods: P = Phi^Nt x^ + sum_i Phi^(i-1) Gam (u_{k-i} + d^)
+    pw = [np.eye(2 * n)]
+    for _ in range(Nt):
+        pw.append(Phi_m @ pw[-1])
+    kp, kd = spec.alpha * spec.beta, spec.alpha + spec.beta
+    Kx = np.hstack([-M_m * kp + K_m, -M_m * kd + B_loc])
+    if spec.held_damping:
+        Kx = Kx + np.hstack([B_loc @ (-kp * np.eye(n)), B_loc @ (-kd * np.eye(n))]) * (T / 2)
+    L = max(N, Nt) + 1
+    # state layout
+    ix = slice(0, 2 * n)
+    off = 2 * n
+    imeas = [slice(off + 2 * n * j, off + 2 * n * (j + 1)) for j in range(No)]  # x_{k-1-j}
+    off += 2 * n * No
+    iu = [slice(off + n * j, off + n * (j + 1)) for j in range(L)]  # u_{k-j}
+    off += n * L
+    ie, idh = slice(off, off + 2 * n), slice(off + 2 * n, off + 3 * n)
+    size = off + 3 * n
+    Z = np.eye(size, size + 1)  # the last column is the constant input "1"
+    one = np.zeros(size + 1)
+    one[-1] = 1.0
+    G_m0 = np.zeros(n) if spec.local_gravity or lin.G is None else \
+        (1 + E) * lin.G_links + lin.G_spring
+    if lin.G is None:
+        c_p = np.zeros(n)
+    else:
+        tau_loc0 = ((1 + F) * lin.G_links + lin.G_spring) if spec.local_gravity else 0.0
+        c_p = tau_loc0 - lin.G
+    out = np.zeros((size, size + 1))
+    x = Z[ix]
+    x1 = Phi_p @ x + Gam_p @ (Z[iu[N]] + np.outer(c_p, one))
+    out[ix] = x1
+    hist = [x] + [Z[s] for s in imeas]  # x_k, x_{k-1}, ...
+    for j in range(No):
+        out[imeas[j]] = hist[j]
+    y = x1 if No == 0 else hist[No - 1]  # x(t_{k+1 - No})
+    u_next = [Z[iu[j]] for j in range(L)]  # u_{k-j} becomes u_{(k+1)-(j+1)}
+    dh = Z[idh]
+    if spec.correction == "observer":
+        l1, l2, l3 = observer_gains(spec.observer_rate, T, spec.disturbance_rate)
+        # u applied over the last interval (the model's own G_m0 is part of it and of
+        # the model: they cancel, as in the nonlinear observer)
+        xb = Phi_m @ Z[ie] + Gam_m @ (u_next[Nt] - np.outer(G_m0, one) + dh)
+        nu = y[:n] - xb[:n]
+        est = xb + np.vstack([l1 * nu, l2 * nu])
+        dh = dh + M_m @ (l3 * nu)
+    elif spec.correction == "none":
+        est = y
+    else:
+        raise ArmlabInputError(f"unknown correction {spec.correction!r} for the analysis")
+    P = pw[Nt] @ est
+    for i in range(1, Nt + 1):
+        P = P + pw[i - 1] @ Gam_m @ (u_next[i - 1] - np.outer(G_m0, one) + dh)
+    u1 = Kx @ P - dh + np.outer(G_m0, one)
+    out[iu[0]] = u1
+    for j in range(1, L):
+        out[iu[j]] = u_next[j - 1]
+    out[ie] = est if spec.correction == "observer" else 0.0 * est
+    out[idh] = dh if spec.correction == "observer" else 0.0 * dh
+    return out[:, :size], out[:, size]
+
+
+def steady_offset(lin: Linearization, spec: LoopSpec) -> np.ndarray:
+    """The joint offset q - q* at the fixed point of z = F z + g (the loop's answer to
+    the bias of its model errors; meaningful when the loop is stable)."""
+    F, g = loop_affine(lin, spec)
+    z = np.linalg.solve(np.eye(F.shape[0]) - F, g)
+    return z[:lin.q.size]
+
+
+def spectral_radius(lin: Linearization, spec: LoopSpec) -> float:
+    """max |eig F|: the loop at q* is stable iff it is < 1.
+
+    F is mostly the shift of the torque buffer (~6000 of 550000 entries non-zero and
+    most eigenvalues at 0), so ARPACK finds the largest ones in ~0.05 s where a dense
+    eigensolve of the 742 x 742 matrix takes ~0.5 s; dense is the fallback."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.linalg import ArpackError, ArpackNoConvergence, eigs
+
+    F = loop_matrix(lin, spec)
+    try:
+        w = eigs(csr_matrix(F), k=3, which="LM", return_eigenvectors=False, tol=1e-10,
+                 maxiter=20000)
+        return float(np.abs(w).max())
+    except (ArpackNoConvergence, ArpackError):
+        return float(np.abs(np.linalg.eigvals(F)).max())
+
+
+def tolerated_error(lins, spec: LoopSpec, field: str, sign: float, limit: float = 0.5,
+                    tol: float = 0.0025) -> float:
+    """Largest |error| of ``field`` (``"model_error"``, ``"robot_model_error"``), in the
+    direction ``sign``, for which the loop is stable at every configuration of
+    ``lins``; bisection on [0, limit] (``limit`` itself if all of it is stable)."""
+    def stable(e):
+        s = spec.with_(**{field: sign * e})
+        return all(spectral_radius(lin, s) < 1.0 for lin in lins)
+
+    if not stable(0.0):
+        return 0.0
+    if stable(limit):
+        return limit
+    lo, hi = 0.0, limit
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+def worst_radius(lins, spec: LoopSpec) -> tuple[float, int]:
+    """(largest spectral radius over ``lins``, its index)."""
+    r = [spectral_radius(lin, spec) for lin in lins]
+    k = int(np.argmax(r))
+    return r[k], k
+
+
+def effective_damping(lin: Linearization, rate: float) -> np.ndarray:
+    """The local damping the diagrams use at this configuration (rate / (M^-1)_ii)."""
+    return float(rate) / np.diag(np.linalg.inv(lin.M_nom))
+
+
+__all__ = ["Linearization", "LoopSpec", "linearize", "loop_matrix", "loop_affine",
+           "steady_offset", "spectral_radius",
+           "tolerated_error", "gravity_growth_rates", "worst_radius", "effective_damping",
+           "payload_plant_for"]
+

@@ -1,0 +1,403 @@
+"""The delayed closed loop of Chapter 3 with each robustness ingredient a named switch.
+
+    path --(preview D^)--> desired ------------------------------+
+                                                                 v
+    plant.state -> [encoder: noise, quantization] -> [output delay D_o] -> remote controller
+                                                                 | commanded_torque (only torque
+                                                                 v  crosses the network)
+                                                      DiscreteTimeDelay (D)
+                                                                 v
+               robot side: [local gravity compensation G_r(q) + damping -b qd]
+                                                                 v
+                                       [saturation at the effort limits]
+                                                                 v
+    MultibodyPlant (+ payload) <- S1 spring + [friction b_f qd + c tanh(qd / v_eps)]
+
+Designs (:data:`DESIGNS`; every field of :class:`RobustDelayConfig` left None takes the
+design's value, so a design is a preset of switches):
+
+* ``"seed"``: the current diagram (:func:`armlab.diagrams.delay.make_delay_diagram`,
+  roll-out predictor): everything through the delay, the remote model with gravity,
+  the predictor's record of sent torques equal to the line.
+* ``"robust"``: the recommended combination (see :data:`ROBUST` and the README note of
+  issue 11): local gravity compensation from the robot's own model, inertia-scaled
+  local damping, the remote model of that local loop, an extended-state observer
+  correcting the roll-out and cancelling the estimated disturbance, gains designed by
+  :mod:`armlab.controllers.predictor_analysis`.
+* ``"impedance"``: the honest baseline, no torque across the delay: the path sent one
+  delay ahead, tracked by a local joint impedance (:class:`LocalImpedance`).
+
+Initial delay line (issue item 5). ``initial_input="hold"``: the line holds, for t < D,
+the torque that keeps the *plant* (with its payload) at rest at q0, less what the local
+loop adds: the robot was holding itself before the remote loop took over, so the first
+D seconds are not the controller's. ``initial_record`` says what the controller
+believes it sent: ``"line"`` (the seed: it knows the line, payload included, which
+its model cannot explain, so with a payload its prediction runs away before any of
+its torques arrive) or ``"model"`` (default of the new designs: the torque that holds
+its *model* at rest; an unknown payload then appears as what it is, a disturbance the
+controller meets from t = D on). Under ``"model"`` a run is judged on the controller.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Adder, DiscreteTimeDelay, LogVectorOutput
+
+from armlab.controllers.feedback_linearization import (
+    DesiredTrajectorySource,
+    FeedbackLinearizingController,
+    KappaLaw,
+    TrackingGains,
+)
+from armlab.controllers.local_loop import (
+    LocalImpedance,
+    LocalJointLoop,
+    check_model_error,
+    inertia_scaled_damping,
+    local_loop_model,
+    robot_model,
+)
+from armlab.controllers.predictor import make_predictor
+from armlab.controllers.robust_predictor import (
+    CORRECTIONS,
+    HeldKappaLaw,
+    RobustPredictorController,
+)
+from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.delay import (
+    DEFAULT_PERIOD,
+    JointMeasurementNoise,
+    add_payload,
+    delay_steps,
+    plant_holding_torque,
+)
+from armlab.errors import ArmlabInputError
+from armlab.models.baxter import add_baxter, arm_indices
+from armlab.models.dynamics import ArmDynamics
+from armlab.models.options import ModelOptions
+from armlab.models.perturb import scale_link_masses
+from armlab.models.plant_effects import EncoderSensor, JointFriction, TorqueSaturation
+from armlab.models.spring import S1Spring
+
+DESIGNS = ("seed", "robust", "impedance")
+
+#: The switches of each design (fields of RobustDelayConfig left None).
+SEED = dict(local_gravity=False, local_damping=0.0, correction="seed", alpha=5.0, beta=5.0,
+            initial_record="line")
+#: The recommended design; the numbers come from the linearized analysis and the box
+#: study (issue 11 note): local damping rate 20 1/s, observer poles 15 1/s, kappa
+#: rates 2 1/s (K_p = 4 s^-2, K_d = 4 s^-1).
+ROBUST = dict(local_gravity=True, local_damping=20.0, correction="observer", alpha=2.0,
+              beta=2.0, observer_rate=15.0, initial_record="model")
+#: Baseline joint impedance: rate w (1/s), damping ratio 1, path feed-forward.
+IMPEDANCE = dict(local_gravity=True, local_damping=0.0, correction="none",
+                 impedance_rate=20.0, initial_record="model")
+PRESETS = {"seed": SEED, "robust": ROBUST, "impedance": IMPEDANCE}
+
+
+@dataclass(frozen=True)
+class RobustDelayConfig:
+    """Everything :func:`make_robust_delay_diagram` builds from (JSON-ready).
+
+    Attributes:
+        delay: true input delay D, s (a multiple of ``period``).
+        design: one of :data:`DESIGNS`; None fields below take the design's preset.
+        model_error: remote model's link-mass error (0.1 = +10 %).
+        robot_model_error: the robot-side (local) model's link-mass error.
+        payload_kg: a sphere at the gripper, unknown to every model.
+        assumed_delay: the D^ the remote side assumes (default D).
+        noise: joint-angle noise std, rad; seed: its seed.
+        friction: (viscous N m s/rad, Coulomb N m) on every joint of the plant.
+        damping: the URDF's joint damping (0.7 N m s/rad) in the plant.
+        saturate: clamp actuator torques at the effort limits.
+        quantize: encoder resolution, rad (0: none).
+        output_delay: sensor delay D_o, s (the predictor spans D_o + D^).
+        local_gravity: robot-side gravity compensation from the robot's model.
+        local_damping: robot-side damping rate c, 1/s (b_i = c / (M^-1(q0))_ii).
+        correction: ``"seed"`` (the seed's predictor and controller) or one of
+            :data:`armlab.controllers.robust_predictor.CORRECTIONS`.
+        alpha, beta: kappa's rates (3.72), 1/s.
+        observer_rate: observer poles, 1/s; integral_gain: for ``"integral"``.
+        impedance_rate: the baseline's joint-impedance rate, 1/s.
+        initial_input: ``"hold"`` or ``"zero"``; initial_record: ``"line"``/``"model"``.
+        method, substeps: the roll-out's integration scheme.
+        period: Ts, s.
+    """
+
+    delay: float = 1.0
+    design: str = "robust"
+    model_error: float = 0.0
+    robot_model_error: float = 0.0
+    payload_kg: float = 0.0
+    assumed_delay: float | None = None
+    noise: float = 0.0
+    seed: int = 0
+    friction: tuple = (0.0, 0.0)
+    damping: bool = False
+    saturate: bool = False
+    quantize: float = 0.0
+    output_delay: float = 0.0
+    local_gravity: bool | None = None
+    local_damping: float | None = None
+    correction: str | None = None
+    alpha: float | None = None
+    beta: float | None = None
+    observer_rate: float | None = None
+    integral_gain: float | None = None
+    impedance_rate: float | None = None
+    initial_input: str = "hold"
+    initial_record: str | None = None
+    method: str = "heun2"
+    substeps: int = 1
+    period: float = DEFAULT_PERIOD
+    extra: dict = field(default_factory=dict, compare=False)
+
+    def resolved(self) -> "RobustDelayConfig":
+        """This config with every None switch filled from its design's preset."""
+        if self.design not in DESIGNS:
+            raise ArmlabInputError(f"unknown design {self.design!r}; choose from "
+                                   f"{', '.join(DESIGNS)}")
+        preset = dict(PRESETS[self.design])
+        preset.setdefault("observer_rate", 15.0)
+        preset.setdefault("integral_gain", 0.5)
+        preset.setdefault("impedance_rate", 20.0)
+        preset.setdefault("alpha", 5.0)
+        preset.setdefault("beta", 5.0)
+        changes = {k: v for k, v in preset.items() if getattr(self, k) is None}
+        return replace(self, **changes)
+
+    def describe(self) -> dict:
+        d = asdict(self)
+        d.pop("extra")
+        d["friction"] = list(self.friction)
+        return d
+
+
+def _check(cfg: RobustDelayConfig):
+    check_model_error("model error", cfg.model_error)
+    check_model_error("robot model error", cfg.robot_model_error)
+    for name, v in (("payload", cfg.payload_kg), ("noise", cfg.noise),
+                    ("encoder resolution", cfg.quantize)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+            raise ArmlabInputError(f"{name} must be a finite number >= 0, got {v!r}")
+    fr = cfg.friction
+    if not isinstance(fr, (tuple, list)) or len(fr) != 2 or any(
+            isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+            or v < 0 for v in fr):
+        raise ArmlabInputError(f"friction must be (viscous, Coulomb), two finite numbers "
+                               f">= 0, got {fr!r}")
+    if cfg.correction not in CORRECTIONS + ("seed",):
+        raise ArmlabInputError(f"unknown correction {cfg.correction!r}; choose from "
+                               f"seed, {', '.join(CORRECTIONS)}")
+    if cfg.initial_input not in ("hold", "zero"):
+        raise ArmlabInputError(f"initial input must be hold or zero, got {cfg.initial_input!r}")
+    if cfg.initial_record not in ("line", "model"):
+        raise ArmlabInputError(f"initial record must be line or model, got "
+                               f"{cfg.initial_record!r}")
+
+
+def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=None,
+                              options: ModelOptions | None = None,
+                              arm: str = "right") -> BuiltDiagram:
+    """Build the delayed loop of ``config`` (module docstring); a BuiltDiagram with
+    systems ``plant``, ``controller`` (or ``impedance``), ``delay_line``, ``local_loop``,
+    ``joint_sensor``, ``output_delay``, ``friction``, ``saturation`` (those present),
+    loggers ``state``, ``commanded_torque``, ``applied_torque``, ``prediction`` (and
+    ``disturbance_estimate``), handles ``path``, ``q0``, ``holding_torque``,
+    ``initial_input``, ``remote_model``, ``robot_model``, ``local_damping_Nms``."""
+    from armlab.diagrams.pick_place_path import PickPlacePath
+
+    cfg = (config or RobustDelayConfig()).resolved()
+    _check(cfg)
+    options = options or ModelOptions()
+    T = cfg.period
+    N = delay_steps("delay", cfg.delay, T)
+    D_hat = cfg.delay if cfg.assumed_delay is None else cfg.assumed_delay
+    N_hat = delay_steps("assumed delay", D_hat, T)
+    N_o = delay_steps("output delay", cfg.output_delay, T)
+    if N == 0 or N_hat + N_o == 0:
+        raise ArmlabInputError("the robust delay diagram needs a delay of at least one period")
+    path = path or PickPlacePath()
+    q0 = np.array(path.start, dtype=float)
+    n = q0.size
+    systems = {}
+
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
+    instance = add_baxter(plant, arm, options.with_(damping=bool(cfg.damping)))
+    if cfg.payload_kg > 0:
+        add_payload(plant, arm, float(cfg.payload_kg), instance)
+    plant.Finalize()
+    idx = arm_indices(plant, arm)
+    if not np.array_equal(idx.position_indices, np.arange(n)):
+        raise ArmlabInputError("the delay diagram expects one arm in joint order S0...W2")
+    systems["plant"] = plant
+    state = plant.get_state_output_port()
+    forces = []
+    if options.spring is not None:
+        s1 = idx.joint_names.index(f"{arm}_s1")
+        spring = builder.AddNamedSystem("s1_spring", S1Spring(options.spring, n, n, [s1], [s1]))
+        builder.Connect(state, spring.get_input_port())
+        forces.append(spring.get_output_port())
+    if cfg.friction[0] > 0 or cfg.friction[1] > 0:
+        fric = builder.AddNamedSystem("friction", JointFriction(n, *cfg.friction))
+        builder.Connect(state, fric.get_input_port())
+        forces.append(fric.get_output_port())
+        systems["friction"] = fric
+    if len(forces) == 1:
+        builder.Connect(forces[0], plant.get_applied_generalized_force_input_port())
+    elif forces:
+        add = builder.AddNamedSystem("generalized_forces", Adder(len(forces), n))
+        for i, f in enumerate(forces):
+            builder.Connect(f, add.get_input_port(i))
+        builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
+
+    nominal = ArmDynamics(arm, options)
+    rmodel = robot_model(nominal, cfg.robot_model_error)
+    b_loc = inertia_scaled_damping(rmodel, q0, cfg.local_damping)
+    hold = plant_holding_torque(plant, q0, options, arm)
+    local = rmodel.gravity(q0) if cfg.local_gravity else np.zeros(n)
+    line_init = (hold - local) if cfg.initial_input == "hold" else np.zeros(n)
+
+    # the robot side: what reaches the actuators
+    if cfg.design == "impedance":
+        w = float(cfg.impedance_rate)
+        m = np.diag(rmodel.mass_matrix(q0))
+        imp = builder.AddNamedSystem("impedance", LocalImpedance(rmodel, w * w * m, 2 * w * m))
+        src = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, D_hat))
+        line = builder.AddNamedSystem("delay_line", DiscreteTimeDelay(T, N, 3 * n))
+        builder.Connect(src.get_output_port(), line.get_input_port())
+        builder.Connect(line.get_output_port(), imp.GetInputPort("reference"))
+        builder.Connect(state, imp.GetInputPort("state"))
+        actuator = imp.GetOutputPort("actuator_torque")
+        line_init = np.concatenate([q0, np.zeros(2 * n)])
+        systems.update(impedance=imp, delay_line=line, desired=src)
+        commanded = actuator
+        controller = None
+    else:
+        line = builder.AddNamedSystem("delay_line", DiscreteTimeDelay(T, N - 1, n))
+        systems["delay_line"] = line
+        actuator = line.get_output_port()
+        if cfg.local_gravity or cfg.local_damping > 0:
+            loop = builder.AddNamedSystem("local_loop", LocalJointLoop(
+                rmodel if cfg.local_gravity else None, b_loc, n))
+            builder.Connect(line.get_output_port(), loop.GetInputPort("torque"))
+            builder.Connect(state, loop.GetInputPort("state"))
+            actuator = loop.GetOutputPort("actuator_torque")
+            systems["local_loop"] = loop
+    if cfg.saturate:
+        sat = builder.AddNamedSystem("saturation", TorqueSaturation(nominal.effort_limits))
+        builder.Connect(actuator, sat.get_input_port())
+        actuator = sat.get_output_port()
+        systems["saturation"] = sat
+    builder.Connect(actuator, plant.get_actuation_input_port())
+
+    # the measurement, as the remote side gets it
+    measured = state
+    sensor = None
+    if cfg.quantize > 0:
+        sensor = EncoderSensor(n, T, cfg.quantize, cfg.noise, cfg.seed)
+    elif cfg.noise > 0:
+        sensor = JointMeasurementNoise(n, float(cfg.noise), T, cfg.seed)
+    if sensor is not None:
+        builder.AddNamedSystem("joint_sensor", sensor)
+        builder.Connect(state, sensor.get_input_port())
+        measured = sensor.get_output_port()
+        systems["joint_sensor"] = sensor
+    x0 = np.concatenate([q0, np.zeros(n)])
+    if N_o > 0:
+        odelay = builder.AddNamedSystem("output_delay", DiscreteTimeDelay(T, N_o, 2 * n))
+        builder.Connect(measured, odelay.get_input_port())
+        measured = odelay.get_output_port()
+        systems["output_delay"] = odelay
+
+    remote = None
+    if cfg.design != "impedance":
+        remote = scale_link_masses(nominal, 1.0 + cfg.model_error) if cfg.model_error \
+            else nominal
+        if cfg.local_gravity or cfg.local_damping > 0:
+            remote = local_loop_model(remote, b_loc, bool(cfg.local_gravity))
+        gains = TrackingGains.of(cfg.alpha, cfg.beta)
+        law = KappaLaw(remote, gains)
+        record = line_init if cfg.initial_record == "line" else _model_holding(remote, q0)
+        if cfg.correction == "seed":
+            scheme = make_predictor("rollout", remote, T, N_hat + N_o, method=cfg.method,
+                                    substeps=cfg.substeps)
+            controller = FeedbackLinearizingController(law, T, initial_torque=record,
+                                                       predictor=scheme, initial_state=x0)
+        else:
+            controller = RobustPredictorController(
+                HeldKappaLaw(law, T), T, N_hat + N_o, correction=cfg.correction,
+                observer_rate=cfg.observer_rate, integral_gain=cfg.integral_gain,
+                initial_torque=record, initial_state=x0, method=cfg.method,
+                substeps=cfg.substeps)
+        builder.AddNamedSystem("controller", controller)
+        src = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, D_hat))
+        builder.Connect(src.get_output_port(), controller.GetInputPort("desired"))
+        builder.Connect(measured, controller.GetInputPort("state"))
+        builder.Connect(controller.GetOutputPort("commanded_torque"), line.get_input_port())
+        commanded = controller.GetOutputPort("commanded_torque")
+        systems.update(controller=controller, desired=src)
+
+    loggers = {}
+    ports = [("state", state), ("commanded_torque", commanded), ("applied_torque", actuator)]
+    if controller is not None:
+        ports.append(("prediction", controller.GetOutputPort("prediction")))
+        if cfg.correction not in ("seed",):
+            ports.append(("disturbance_estimate",
+                          controller.GetOutputPort("disturbance_estimate")))
+    for name, port in ports:
+        log = LogVectorOutput(port, builder, T)
+        log.set_name(f"{name}_log")
+        loggers[name] = log
+    diagram = builder.Build()
+    diagram.set_name("robust_delay_experiment")
+
+    config = cfg.describe()
+    config.update({
+        "delay_s": float(cfg.delay), "delay_steps": N, "assumed_delay_s": float(D_hat),
+        "assumed_delay_steps": N_hat, "output_delay_s": float(cfg.output_delay),
+        "output_delay_steps": N_o, "period_s": float(T),
+        "plant": {"damping": bool(cfg.damping), "friction": list(cfg.friction),
+                  "saturate": bool(cfg.saturate), "quantize_rad": float(cfg.quantize)},
+        "local_damping_Nms": b_loc.tolist(), "holding_torque_Nm": hold.tolist(),
+        "initial_input_Nm": np.asarray(line_init).tolist(),
+        "controller": (controller.describe() if hasattr(controller, "describe")
+                       else ({"correction": "seed"} if controller is not None else None)),
+        "plant_time_step_s": 0.0, "model_options": options.describe(),
+    })
+    handles = {"path": path, "q0": q0, "holding_torque": hold, "initial_input": line_init,
+               "remote_model": remote, "robot_model": rmodel, "local_damping_Nms": b_loc,
+               "measurement_initial": x0}
+    return BuiltDiagram(diagram, systems, loggers, handles, config, set_initial=_set_initial)
+
+
+def _model_holding(dyn, q0) -> np.ndarray:
+    """The torque that holds ``dyn`` at rest at q0 (zero for the local-loop model)."""
+    return dyn.gravity(q0)
+
+
+def _set_initial(built: BuiltDiagram, root) -> None:
+    """The arm at rest at q0, the delay line full of its initial input, the output
+    delay line full of the rest measurement, the encoder's last reading error at rest."""
+    plant, q0 = built.plant, built.handles["q0"]
+    pctx = plant.GetMyMutableContextFromRoot(root)
+    plant.SetPositions(pctx, q0)
+    plant.SetVelocities(pctx, np.zeros(q0.size))
+    lines = (("delay_line", built.handles["initial_input"]),
+             ("output_delay", built.handles["measurement_initial"]))
+    for name, value in lines:
+        if name in built.systems:
+            sys = built.systems[name]
+            lctx = sys.GetMyMutableContextFromRoot(root)
+            blocks = lctx.get_discrete_state_vector().size() // value.size
+            lctx.SetDiscreteState(np.tile(value, blocks))
+    sensor = built.systems.get("joint_sensor")
+    if isinstance(sensor, EncoderSensor):
+        sensor.GetMyMutableContextFromRoot(root).SetDiscreteState(
+            sensor.initial_reading_error(q0))
