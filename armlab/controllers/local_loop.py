@@ -94,7 +94,7 @@ def local_loop_model(dyn, damping, gravity_compensated: bool = True) -> object:
 
 
 class LocalJointLoop(LeafSystem):
-    """tau = u + G_r(q) - b qd: local gravity compensation and damping at the robot.
+    """tau = u + G_r(q) - b qd - c M_r(q) qd: local gravity compensation and damping.
 
     Ports:
         state (input, 2n): the arm's true [q; qd].
@@ -105,11 +105,23 @@ class LocalJointLoop(LeafSystem):
         dyn: the robot's own model (:func:`robot_model`), whose G (links + spring) is
             compensated; None for no gravity compensation.
         damping: per-joint b, N m s/rad (zeros: none).
+        n: number of joints (when ``dyn`` is None).
+        damping_rate: c, 1/s, of the inertia-shaped damping -c M_r(q) qd (0: none).
+        damping_model: the model whose M_r shapes it (default ``dyn``).
     """
 
-    def __init__(self, dyn, damping, n: int = 7):
+    def __init__(self, dyn, damping, n: int = 7, damping_rate: float = 0.0,
+                 damping_model=None):
         super().__init__()
         self._dyn = dyn
+        if isinstance(damping_rate, bool) or not isinstance(damping_rate, (int, float)) \
+                or not math.isfinite(damping_rate) or damping_rate < 0:
+            raise ArmlabInputError(f"local damping rate must be a finite number >= 0 1/s, "
+                                   f"got {damping_rate!r}")
+        self._rate = float(damping_rate)
+        self._inertia = damping_model if damping_model is not None else dyn
+        if self._rate > 0 and self._inertia is None:
+            raise ArmlabInputError("an inertia-shaped local damping needs the robot's model")
         self._n = n if dyn is None else dyn.n
         b = np.zeros(self._n) if damping is None else np.asarray(damping, dtype=float)
         if b.shape != (self._n,) or not np.all(np.isfinite(b)) or np.any(b < 0):
@@ -126,11 +138,13 @@ class LocalJointLoop(LeafSystem):
         return self._b.copy()
 
     def local_torque(self, x) -> np.ndarray:
-        """G_r(q) - b qd for the state x."""
+        """G_r(q) - b qd - c M_r(q) qd for the state x."""
         n = self._n
         out = -self._b * x[n:]
         if self._dyn is not None:
             out = out + self._dyn.gravity(x[:n])
+        if self._rate > 0:
+            out = out - self._rate * (self._inertia.mass_matrix(x[:n]) @ x[n:])
         return out
 
     def _calc(self, context, output):

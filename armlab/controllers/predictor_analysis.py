@@ -125,6 +125,8 @@ class LoopSpec:
         delay_steps, assumed_steps, output_steps: N, N^, N_o (periods).
         model_error, robot_model_error: E, F (link-mass fractions).
         local_gravity: local gravity compensation; local_damping: (n,) b, N m s/rad.
+        damping_rate: c of the inertia-shaped local damping -c M_r(q) qd, 1/s (the
+            robot's M_r = (1 + F) M; the remote model's c M_m).
         friction: (n,) or scalar unknown viscous friction of the plant, N m s/rad.
         correction: ``"none"`` (measured state) or ``"observer"``.
         alpha, beta, observer_rate, disturbance_rate: 1/s.
@@ -139,12 +141,14 @@ class LoopSpec:
     robot_model_error: float = 0.0
     local_gravity: bool = False
     local_damping: np.ndarray | None = None
+    damping_rate: float = 0.0
     friction: float | np.ndarray = 0.0
     correction: str = "none"
     alpha: float = 5.0
     beta: float = 5.0
     observer_rate: float = 15.0
     disturbance_rate: float | None = None
+    disturbance_order: int = 1
     held_damping: bool = True
     period: float = 0.01
 
@@ -192,20 +196,22 @@ def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndar
     E, F = spec.model_error, spec.robot_model_error
     b_loc = np.zeros(n) if spec.local_damping is None else np.asarray(spec.local_damping, float)
     B_loc = np.diag(b_loc)
+    B_plant = B_loc + spec.damping_rate * (1 + F) * lin.M_nom
+    B_model = B_loc + spec.damping_rate * (1 + E) * lin.M_nom
     B_f = np.diag(np.broadcast_to(np.asarray(spec.friction, float), (n,)))
     K_loc = ((1 + F) * lin.K_links + lin.K_spring) if spec.local_gravity else np.zeros((n, n))
     M_m = (1 + E) * lin.M_nom
     K_m = np.zeros((n, n)) if spec.local_gravity else (1 + E) * lin.K_links + lin.K_spring
-    Phi_p, Gam_p = _zoh(*_second_order(np.linalg.inv(lin.M), lin.K - K_loc, B_loc + B_f), T)
-    Phi_m, Gam_m = _zoh(*_second_order(np.linalg.inv(M_m), K_m, B_loc), T)
+    Phi_p, Gam_p = _zoh(*_second_order(np.linalg.inv(lin.M), lin.K - K_loc, B_plant + B_f), T)
+    Phi_m, Gam_m = _zoh(*_second_order(np.linalg.inv(M_m), K_m, B_model), T)
     # the prediction over Nt periods: P = Phi^Nt x^ + sum_i Phi^(i-1) Gam (u_{k-i} + d^)
     pw = [np.eye(2 * n)]
     for _ in range(Nt):
         pw.append(Phi_m @ pw[-1])
     kp, kd = spec.alpha * spec.beta, spec.alpha + spec.beta
-    Kx = np.hstack([-M_m * kp + K_m, -M_m * kd + B_loc])
+    Kx = np.hstack([-M_m * kp + K_m, -M_m * kd + B_model])
     if spec.held_damping:
-        Kx = Kx + np.hstack([B_loc @ (-kp * np.eye(n)), B_loc @ (-kd * np.eye(n))]) * (T / 2)
+        Kx = Kx + np.hstack([B_model * (-kp), B_model * (-kd)]) * (T / 2)
     L = max(N, Nt) + 1
     # state layout
     ix = slice(0, 2 * n)
@@ -215,7 +221,8 @@ def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndar
     iu = [slice(off + n * j, off + n * (j + 1)) for j in range(L)]  # u_{k-j}
     off += n * L
     ie, idh = slice(off, off + 2 * n), slice(off + 2 * n, off + 3 * n)
-    size = off + 3 * n
+    idd = slice(off + 3 * n, off + 4 * n)  # the disturbance's rate (order 2)
+    size = off + 4 * n
     Z = np.eye(size, size + 1)  # the last column is the constant input "1"
     one = np.zeros(size + 1)
     one[-1] = 1.0
@@ -236,27 +243,37 @@ def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndar
     y = x1 if No == 0 else hist[No - 1]  # x(t_{k+1 - No})
     u_next = [Z[iu[j]] for j in range(L)]  # u_{k-j} becomes u_{(k+1)-(j+1)}
     dh = Z[idh]
+    ramp = spec.disturbance_order == 2
+    ddt = Z[idd]
     if spec.correction == "observer":
-        l1, l2, l3 = observer_gains(spec.observer_rate, T, spec.disturbance_rate)
+        lg = observer_gains(spec.observer_rate, T, spec.disturbance_rate, spec.disturbance_order)
         # u applied over the last interval (the model's own G_m0 is part of it and of
         # the model: they cancel, as in the nonlinear observer)
-        xb = Phi_m @ Z[ie] + Gam_m @ (u_next[Nt] - np.outer(G_m0, one) + dh)
+        held = u_next[Nt] - np.outer(G_m0, one) + dh + (0.5 * T * ddt if ramp else 0.0)
+        xb = Phi_m @ Z[ie] + Gam_m @ held
+        if ramp:
+            dh = dh + T * ddt
         nu = y[:n] - xb[:n]
-        est = xb + np.vstack([l1 * nu, l2 * nu])
-        dh = dh + M_m @ (l3 * nu)
+        est = xb + np.vstack([lg[0] * nu, lg[1] * nu])
+        dh = dh + M_m @ (lg[2] * nu)
+        if ramp:
+            ddt = ddt + M_m @ (lg[3] * nu)
     elif spec.correction == "none":
         est = y
     else:
         raise ArmlabInputError(f"unknown correction {spec.correction!r} for the analysis")
     P = pw[Nt] @ est
     for i in range(1, Nt + 1):
-        P = P + pw[i - 1] @ Gam_m @ (u_next[i - 1] - np.outer(G_m0, one) + dh)
-    u1 = Kx @ P - dh + np.outer(G_m0, one)
+        d_i = dh + ((Nt - i + 0.5) * T * ddt if ramp else 0.0)
+        P = P + pw[i - 1] @ Gam_m @ (u_next[i - 1] - np.outer(G_m0, one) + d_i)
+    d_act = dh + ((Nt + 0.5) * T * ddt if ramp else 0.0)
+    u1 = Kx @ P - d_act + np.outer(G_m0, one)
     out[iu[0]] = u1
     for j in range(1, L):
         out[iu[j]] = u_next[j - 1]
     out[ie] = est if spec.correction == "observer" else 0.0 * est
     out[idh] = dh if spec.correction == "observer" else 0.0 * dh
+    out[idd] = ddt if (spec.correction == "observer" and ramp) else 0.0 * ddt
     return out[:, :size], out[:, size]
 
 

@@ -49,14 +49,16 @@ from armlab.validation import positive_float, positive_int
 CORRECTIONS = ("none", "observer", "integral")
 
 
-def observer_gains(rate: float, period: float, disturbance_rate: float | None = None
-                   ) -> np.ndarray:
-    """(l1, l2, l3) of the current-estimator triple-integrator observer.
+def observer_gains(rate: float, period: float, disturbance_rate: float | None = None,
+                   order: int = 1) -> np.ndarray:
+    """Gains of the current-estimator observer of q'' = a_d with a disturbance model
+    of ``order`` 1 (a_d constant: gains l1, l2, l3) or 2 (a_d ramps: l1 ... l4).
 
-    Error dynamics e+ = (I - L C) A e with A the exact discretization of
-    q'' = a_d, a_d' = 0 over Ts and C = [1, 0, 0]; Ackermann's formula on (A, C A)
-    places two eigenvalues at z = exp(-rate Ts) and the third at
-    exp(-disturbance_rate Ts) (default: ``rate``). l2 is in 1/s, l3 in 1/s^2.
+    The per-period map is the one the controller implements: q and v advance under the
+    disturbance held at its mid-interval value (a_d + j_d Ts / 2 for order 2), then
+    e+ = (I - L C) A e with C = [1, 0, ...]; Ackermann's formula on (A, C A) places two
+    eigenvalues at exp(-rate Ts) and the disturbance ones at exp(-disturbance_rate Ts)
+    (default ``rate``). l2 is in 1/s, l3 in 1/s^2, l4 in 1/s^3.
 
     A slower disturbance pole is what makes the observer tolerate a wrong assumed
     delay: with D^ != D it attributes u_{k-N} - u_{k-N^} ~ (D - D^) du/dt to the
@@ -66,13 +68,24 @@ def observer_gains(rate: float, period: float, disturbance_rate: float | None = 
     rate, T = positive_float("observer rate", rate), positive_float("period", period)
     rd = rate if disturbance_rate is None else positive_float("disturbance rate",
                                                                disturbance_rate)
-    A = np.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
-    C = np.array([[1.0, 0.0, 0.0]])
-    I3 = np.eye(3)
+    if order not in (1, 2):
+        raise ArmlabInputError(f"disturbance model order must be 1 or 2, got {order!r}")
+    m = 2 + order
+    A = np.eye(m)
+    A[0, 1], A[0, 2], A[1, 2] = T, 0.5 * T * T, T
+    if order == 2:
+        A[0, 3], A[1, 3], A[2, 3] = 0.25 * T ** 3, 0.5 * T * T, T
+    C = np.zeros((1, m))
+    C[0, 0] = 1.0
+    I = np.eye(m)
     p, pd = math.exp(-rate * T), math.exp(-rd * T)
-    phi = (A - p * I3) @ (A - p * I3) @ (A - pd * I3)
-    O = np.vstack([C @ A, C @ A @ A, C @ A @ A @ A])
-    return phi @ np.linalg.solve(O, np.array([0.0, 0.0, 1.0]))
+    phi = (A - p * I) @ (A - p * I)
+    for _ in range(order):
+        phi = phi @ (A - pd * I)
+    O = np.vstack([C @ np.linalg.matrix_power(A, j + 1) for j in range(m)])
+    e = np.zeros(m)
+    e[-1] = 1.0
+    return phi @ np.linalg.solve(O, e)
 
 
 class RobustPredictorController(LeafSystem):
@@ -92,27 +105,38 @@ class RobustPredictorController(LeafSystem):
         period: Ts, s.
         horizon_steps: N_o^ + N^, the periods the roll-out spans (>= 1).
         correction: one of :data:`CORRECTIONS`.
-        observer_rate: w_o, 1/s (``"observer"``); disturbance_rate: its third pole
-            (default w_o; :func:`observer_gains`).
+        observer_rate: w_o, 1/s (``"observer"``); disturbance_rate: its disturbance
+            poles (default w_o; :func:`observer_gains`); disturbance_order: 1 (constant
+            disturbance) or 2 (ramp: estimated rate, extrapolated over the horizon).
         integral_gain: k_i, 1/s^2 (d^ += k_i Ts M (y - P_q made for now); ``"integral"``).
+        initial_disturbance: d^(0), N m (default 0); the builder starts it at the part
+            of the held torque its model cannot explain (the arm at rest under it).
         initial_torque: the controller's record of what it sent before t = 0.
         initial_state: X(0) (at rest), where the observer starts.
-        method, substeps: the roll-out's scheme (:mod:`armlab.controllers.predictor`).
+        damping_rate: c of an inertia-shaped local damping -c M qd that the model
+            includes (:mod:`armlab.controllers.robust_kernels`), 1/s.
+        method, substeps: the roll-out's scheme (heun2, ``substeps`` per period).
     """
 
     def __init__(self, law, period: float, horizon_steps: int, correction: str = "observer",
                  observer_rate: float = 10.0, integral_gain: float = 0.5,
-                 disturbance_rate: float | None = None, initial_torque=None,
-                 initial_state=None, method: str = "heun2", substeps: int = 1):
+                 disturbance_rate: float | None = None, disturbance_order: int = 1,
+                 damping_rate: float = 0.0, initial_disturbance=None,
+                 initial_torque=None, initial_state=None, method: str = "heun2",
+                 substeps: int = 1):
         super().__init__()
-        from armlab.controllers.predictor_kernels import METHOD_CODES, KernelModel
+        from armlab.controllers.predictor_kernels import KernelModel
 
         if correction not in CORRECTIONS:
             raise ArmlabInputError(f"unknown correction {correction!r}; choose from "
                                    f"{', '.join(CORRECTIONS)}")
-        if method not in METHOD_CODES:
-            raise ArmlabInputError(f"unknown integration method {method!r}; choose from "
-                                   f"{', '.join(METHOD_CODES)}")
+        if method != "heun2":
+            raise ArmlabInputError(f"the robust predictor rolls out with heun2, got {method!r}")
+        if isinstance(damping_rate, bool) or not isinstance(damping_rate, (int, float)) \
+                or not math.isfinite(damping_rate) or damping_rate < 0:
+            raise ArmlabInputError(f"damping rate must be a finite number >= 0 1/s, got "
+                                   f"{damping_rate!r}")
+        self._rate = float(damping_rate)
         self._law = law
         self._dyn = law.dyn
         n = self._dyn.n
@@ -121,19 +145,20 @@ class RobustPredictorController(LeafSystem):
         self._Nt = positive_int("predictor horizon (periods)", horizon_steps)
         self._correction = correction
         self._sub = positive_int("substeps", substeps)
-        self._code = METHOD_CODES[method]
-        self._obs = METHOD_CODES["rk4"]  # one period, accurate on the damped modes
         self._kernel = KernelModel(self._dyn)
-        self._l = observer_gains(observer_rate, self._period, disturbance_rate) \
-            if correction == "observer" else np.zeros(3)
+        self._order = int(disturbance_order)
+        self._l = observer_gains(observer_rate, self._period, disturbance_rate, self._order) \
+            if correction == "observer" else np.zeros(4)
         self._ki = positive_float("integral gain", integral_gain) if correction == "integral" \
             else 0.0
         self._describe = {"correction": correction, "horizon_steps": self._Nt,
+                          "damping_rate_1_s": self._rate,
                           "method": method, "substeps": self._sub,
                           "observer_rate_1_s": float(observer_rate) if correction == "observer"
                           else None,
                           "disturbance_rate_1_s": (float(disturbance_rate or observer_rate)
                                                    if correction == "observer" else None),
+                          "disturbance_order": self._order,
                           "integral_gain": self._ki if correction == "integral" else None}
         tau0 = np.zeros(n) if initial_torque is None else np.asarray(initial_torque, float)
         x0 = np.zeros(2 * n) if initial_state is None else np.asarray(initial_state, float)
@@ -143,7 +168,13 @@ class RobustPredictorController(LeafSystem):
         self._tau = self.DeclareDiscreteState(BasicVector(tau0))
         self._pred = self.DeclareDiscreteState(BasicVector(x0))
         self._est = self.DeclareDiscreteState(BasicVector(x0))
-        self._dhat = self.DeclareDiscreteState(BasicVector(np.zeros(n)))
+        d0 = np.zeros(n) if initial_disturbance is None else \
+            np.asarray(initial_disturbance, float)
+        if d0.shape != (n,) or not np.all(np.isfinite(d0)):
+            raise ArmlabInputError(f"initial disturbance must be {n} finite torques, got "
+                                   f"{initial_disturbance!r}")
+        self._dhat = self.DeclareDiscreteState(BasicVector(d0))
+        self._ddot = self.DeclareDiscreteState(BasicVector(np.zeros(n)))  # its rate (order 2)
         self._buf = self.DeclareDiscreteState(BasicVector(np.tile(tau0, L)))
         # predicted q for the last Nt instants, oldest first (integral correction)
         self._ring = self.DeclareDiscreteState(BasicVector(np.tile(x0[:n], self._Nt)))
@@ -162,35 +193,42 @@ class RobustPredictorController(LeafSystem):
         return self._period
 
     def _warm_up(self, x0, tau0):
-        from armlab.controllers.predictor_kernels import period_kernel, rollout_kernel
+        from armlab.controllers.robust_kernels import period_rate_kernel, rollout_rate_kernel
 
-        n = self._n
+        n, k = self._n, self._kernel
         q, v = x0[:n].copy(), x0[n:].copy()
-        period_kernel(self._kernel.chain, self._kernel.extra, self._obs, q, v, tau0.copy(),
-                      self._period, 1)
+        period_rate_kernel(k.chain, k.extra, self._rate, q, v, tau0.copy(), self._period)
         out = np.empty(2 * n)
-        rollout_kernel(self._kernel.chain, self._kernel.extra, self._code, x0.copy(),
-                       np.tile(tau0, (self._Nt, 1)), self._period, self._sub, out)
+        rollout_rate_kernel(k.chain, k.extra, self._rate, x0.copy(),
+                            np.tile(tau0, (self._Nt, 1)), self._period, self._sub, out)
 
-    def step(self, x_meas, desired, tau_hist, est, dhat, ring):
+    def step(self, x_meas, desired, tau_hist, est, dhat, ring, ddot=None):
         """One control step on plain arrays (the LeafSystem's update, testable alone).
 
-        ``tau_hist`` (L n, oldest first), ``est`` (2n), ``dhat`` (n), ``ring`` (Nt n)
-        are updated in place; returns (u_k, P_k).
+        ``tau_hist`` (L n, oldest first), ``est`` (2n), ``dhat`` (n), ``ring`` (Nt n),
+        ``ddot`` (n, the disturbance's rate, order 2) are updated in place; returns
+        (u_k, P_k).
         """
-        from armlab.controllers.predictor_kernels import period_kernel, rollout_kernel
+        from armlab.controllers.robust_kernels import period_rate_kernel, rollout_rate_kernel
 
         n, T, k = self._n, self._period, self._kernel
         hist = tau_hist.reshape(-1, n)
         y = np.asarray(x_meas, float)
+        ramp = self._order == 2 and ddot is not None
         if self._correction == "observer":
             q, v = est[:n].copy(), est[n:].copy()
-            period_kernel(k.chain, k.extra, self._obs, q, v, hist[0] + dhat, T, 1)
+            held = hist[0] + dhat + (0.5 * T) * ddot if ramp else hist[0] + dhat
+            period_rate_kernel(k.chain, k.extra, self._rate, q, v, held, T)
+            if ramp:
+                dhat += T * ddot
             nu = y[:n] - q
-            l1, l2, l3 = self._l
-            q += l1 * nu
-            v += l2 * nu
-            dhat += self._dyn.mass_matrix(q) @ (l3 * nu)
+            l = self._l
+            q += l[0] * nu
+            v += l[1] * nu
+            Mq = self._dyn.mass_matrix(q)
+            dhat += Mq @ (l[2] * nu)
+            if ramp:
+                ddot += Mq @ (l[3] * nu)
             est[:n], est[n:] = q, v
         else:
             est[:] = y
@@ -199,10 +237,17 @@ class RobustPredictorController(LeafSystem):
                 err = y[:n] - rq[0]  # the prediction made one horizon ago for this instant
                 dhat += (self._ki * T) * (self._dyn.mass_matrix(y[:n]) @ err)
         inputs = hist[1:] + dhat
+        d_act = dhat
+        if ramp:  # the disturbance extrapolated over the horizon, mid-period values
+            inputs = inputs + np.outer((np.arange(self._Nt) + 0.5) * T, ddot)
+            d_act = dhat + (self._Nt + 0.5) * T * ddot
         p = np.empty(2 * n)
-        rollout_kernel(k.chain, k.extra, self._code, est.copy(), inputs, T, self._sub, p)
+        rollout_rate_kernel(k.chain, k.extra, self._rate, est.copy(), inputs, T, self._sub, p)
         d = desired
-        u = self._law(p[:n], p[n:], d[:n], d[n:2 * n], d[2 * n:]) - dhat
+        if np.isfinite(p).all() and np.isfinite(d_act).all():
+            u = self._law(p[:n], p[n:], d[:n], d[n:2 * n], d[2 * n:]) - d_act
+        else:  # a run that blew up: hand the watches a non-finite torque, not a crash
+            u = np.full(n, np.nan)
         hist[:-1] = hist[1:]
         hist[-1] = u
         if self._correction == "integral":
@@ -219,7 +264,8 @@ class RobustPredictorController(LeafSystem):
         est = get(self._est).get_value().copy()
         dhat = get(self._dhat).get_value().copy()
         ring = get(self._ring).get_value().copy()
-        u, p = self.step(x, d, hist, est, dhat, ring)
+        ddot = get(self._ddot).get_value().copy()
+        u, p = self.step(x, d, hist, est, dhat, ring, ddot)
         out = discrete_state.get_mutable_vector
         out(self._tau).SetFromVector(u)
         out(self._pred).SetFromVector(p)
@@ -227,32 +273,45 @@ class RobustPredictorController(LeafSystem):
         out(self._dhat).SetFromVector(dhat)
         out(self._buf).SetFromVector(hist)
         out(self._ring).SetFromVector(ring)
+        out(self._ddot).SetFromVector(ddot)
 
 
 class HeldKappaLaw:
     """kappa (3.72) for a torque held over one period against a continuous damping.
 
-    The local loop damps with b qd(t) continuously while the remote torque is held on
-    [t_k + D, t_k + D + Ts). Compensating b P_v, the velocity at the start of the hold,
-    leaves b (qd_mean - P_v) ~ b a_ref Ts / 2 uncancelled every period: with b = c M
-    that is c Ts / 2 = 10 % of the inertial torque at c = 20 1/s, a disturbance the
-    low gains that the delay allows cannot reject. This law compensates the mean
-    velocity of the hold interval when the arm accelerates at a_ref:
+    The local loop damps continuously (b qd(t), or c M(q) qd(t) when inertia-shaped)
+    while the remote torque is held on [t_k + D, t_k + D + Ts). Compensating the
+    damping at P_v, the velocity at the start of the hold, leaves b (qd_mean - P_v) ~
+    b a_ref Ts / 2 uncancelled every period: c Ts / 2 = 10 % of the inertial torque at
+    c = 20 1/s, a disturbance the low gains that the delay allows cannot reject. This
+    law compensates the mean velocity of the hold interval when the arm accelerates
+    at a_ref:
 
-        tau = M a_ref + C v + b (v + a_ref Ts / 2)  (+ G, as the model has it).
+        tau = M a_ref + C v + (b + c M) (v + a_ref Ts / 2)  (+ G, as the model has it).
+
+    Args:
+        law: the KappaLaw on the model (its dyn's diagonal damping b, if any, is in it).
+        period: Ts.
+        damping_rate: c of the inertia-shaped damping the model also has.
     """
 
-    def __init__(self, law, period: float):
+    def __init__(self, law, period: float, damping_rate: float = 0.0):
         self._law = law
         self.dyn = law.dyn
         self.gains = law.gains
         self._half = 0.5 * positive_float("period", period)
         self._b = law.dyn.damping if law.dyn.options.damping else None
+        self._rate = float(damping_rate)
 
     def __call__(self, q, v, q_des, v_des, a_des) -> np.ndarray:
         tau = self._law(q, v, q_des, v_des, a_des)
+        g = self.gains
+        a_ref = a_des + g.kd * (v_des - v) + g.kp * (q_des - q)
         if self._b is not None:
-            g = self.gains
-            a_ref = a_des + g.kd * (v_des - v) + g.kp * (q_des - q)
             tau = tau + self._half * self._b * a_ref
+        if self._rate > 0.0:
+            # c M(q) qd averaged over the hold: M at the mid-interval configuration (the
+            # M-dot qd share of d(M qd)/dt is as large as M a_ref along the path)
+            tau = tau + self.dyn.mass_matrix(q + self._half * v) @ (
+                self._rate * (v + self._half * a_ref))
         return tau

@@ -31,11 +31,16 @@ Initial delay line (issue item 5). ``initial_input="hold"``: the line holds, for
 the torque that keeps the *plant* (with its payload) at rest at q0, less what the local
 loop adds: the robot was holding itself before the remote loop took over, so the first
 D seconds are not the controller's. ``initial_record`` says what the controller
-believes it sent: ``"line"`` (the seed: it knows the line, payload included, which
-its model cannot explain, so with a payload its prediction runs away before any of
-its torques arrive) or ``"model"`` (default of the new designs: the torque that holds
-its *model* at rest; an unknown payload then appears as what it is, a disturbance the
-controller meets from t = D on). Under ``"model"`` a run is judged on the controller.
+believes was sent: ``"line"`` (the default: it knows the holding torque, e.g. as the
+robot reports it) or ``"model"`` (the torque that holds its *model* at rest). With
+``"line"`` and an unknown payload, the seed's predictor cannot explain that torque
+and its prediction runs away before any of its torques arrive (the 0.96 s
+divergence of the issue); the observer designs start their disturbance estimate at
+exactly the unexplained part, d^(0) = the model's holding torque - the held one, so
+the model explains the rest state and a run is judged on the controller from t = 0.
+``"model"`` instead hides the payload until t = D, when the held torque is replaced
+by computed ones: the arm then falls under the unknown torque for a whole delay
+before any correction can arrive (about 1 rad at 1 kg), whatever the controller.
 """
 
 from __future__ import annotations
@@ -89,14 +94,17 @@ DESIGNS = ("seed", "robust", "impedance")
 #: The switches of each design (fields of RobustDelayConfig left None).
 SEED = dict(local_gravity=False, local_damping=0.0, correction="seed", alpha=5.0, beta=5.0,
             initial_record="line")
-#: The recommended design; the numbers come from the linearized analysis and the box
-#: study (issue 11 note): local damping rate 20 1/s, observer poles 15 1/s, kappa
-#: rates 2 1/s (K_p = 4 s^-2, K_d = 4 s^-1).
-ROBUST = dict(local_gravity=True, local_damping=20.0, correction="observer", alpha=2.0,
-              beta=2.0, observer_rate=15.0, initial_record="model")
+#: The recommended design; the numbers come from the box study (issue 11 note):
+#: diagonal local damping at 20 1/s on the inertia each joint feels, observer state
+#: poles 15 1/s and disturbance pole 1 1/s, kappa rates 3 1/s (K_p = 9 s^-2,
+#: K_d = 6 s^-1), the roll-out at 4 heun2 sub-steps a period (the damped wrist modes,
+#: up to 63 1/s, need them for the exact-model error to stay at the delay-free one).
+ROBUST = dict(local_gravity=True, local_damping=20.0, local_damping_shape="diagonal",
+              correction="observer", alpha=3.0, beta=3.0, observer_rate=15.0,
+              disturbance_rate=1.0, disturbance_order=1, substeps=4, initial_record="line")
 #: Baseline joint impedance: rate w (1/s), damping ratio 1, path feed-forward.
 IMPEDANCE = dict(local_gravity=True, local_damping=0.0, correction="none",
-                 impedance_rate=20.0, initial_record="model")
+                 impedance_rate=20.0, initial_record="line")
 PRESETS = {"seed": SEED, "robust": ROBUST, "impedance": IMPEDANCE}
 
 
@@ -118,11 +126,15 @@ class RobustDelayConfig:
         quantize: encoder resolution, rad (0: none).
         output_delay: sensor delay D_o, s (the predictor spans D_o + D^).
         local_gravity: robot-side gravity compensation from the robot's model.
-        local_damping: robot-side damping rate c, 1/s (b_i = c / (M^-1(q0))_ii).
+        local_damping: robot-side damping rate c, 1/s.
+        local_damping_shape: ``"inertia"`` (-c M_r(q) qd, every direction at rate c)
+            or ``"diagonal"`` (b_i = c / (M_r^-1(q0))_ii per joint).
         correction: ``"seed"`` (the seed's predictor and controller) or one of
             :data:`armlab.controllers.robust_predictor.CORRECTIONS`.
         alpha, beta: kappa's rates (3.72), 1/s.
-        observer_rate: observer poles, 1/s; integral_gain: for ``"integral"``.
+        observer_rate: observer poles, 1/s; disturbance_rate: its disturbance pole
+            (default observer_rate); disturbance_order: 1 (constant) or 2 (ramp);
+            integral_gain: for ``"integral"``.
         impedance_rate: the baseline's joint-impedance rate, 1/s.
         initial_input: ``"hold"`` or ``"zero"``; initial_record: ``"line"``/``"model"``.
         method, substeps: the roll-out's integration scheme.
@@ -144,16 +156,19 @@ class RobustDelayConfig:
     output_delay: float = 0.0
     local_gravity: bool | None = None
     local_damping: float | None = None
+    local_damping_shape: str | None = None
     correction: str | None = None
     alpha: float | None = None
     beta: float | None = None
     observer_rate: float | None = None
+    disturbance_rate: float | None = None
+    disturbance_order: int | None = None
     integral_gain: float | None = None
     impedance_rate: float | None = None
     initial_input: str = "hold"
     initial_record: str | None = None
     method: str = "heun2"
-    substeps: int = 1
+    substeps: int | None = None
     period: float = DEFAULT_PERIOD
     extra: dict = field(default_factory=dict, compare=False)
 
@@ -164,6 +179,10 @@ class RobustDelayConfig:
                                    f"{', '.join(DESIGNS)}")
         preset = dict(PRESETS[self.design])
         preset.setdefault("observer_rate", 15.0)
+        preset.setdefault("disturbance_rate", 2.0)
+        preset.setdefault("disturbance_order", 1)
+        preset.setdefault("substeps", 1)
+        preset.setdefault("local_damping_shape", "diagonal")
         preset.setdefault("integral_gain", 0.5)
         preset.setdefault("impedance_rate", 20.0)
         preset.setdefault("alpha", 5.0)
@@ -196,6 +215,13 @@ def _check(cfg: RobustDelayConfig):
                                f"seed, {', '.join(CORRECTIONS)}")
     if cfg.initial_input not in ("hold", "zero"):
         raise ArmlabInputError(f"initial input must be hold or zero, got {cfg.initial_input!r}")
+    if cfg.local_damping_shape not in ("inertia", "diagonal"):
+        raise ArmlabInputError(f"local damping shape must be inertia or diagonal, got "
+                               f"{cfg.local_damping_shape!r}")
+    if isinstance(cfg.local_damping, bool) or not isinstance(cfg.local_damping, (int, float)) \
+            or not math.isfinite(cfg.local_damping) or cfg.local_damping < 0:
+        raise ArmlabInputError(f"local damping must be a finite rate >= 0 1/s, got "
+                               f"{cfg.local_damping!r}")
     if cfg.initial_record not in ("line", "model"):
         raise ArmlabInputError(f"initial record must be line or model, got "
                                f"{cfg.initial_record!r}")
@@ -259,7 +285,9 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
 
     nominal = ArmDynamics(arm, options)
     rmodel = robot_model(nominal, cfg.robot_model_error)
-    b_loc = inertia_scaled_damping(rmodel, q0, cfg.local_damping)
+    shaped = cfg.local_damping_shape == "inertia"
+    rate = float(cfg.local_damping) if shaped else 0.0
+    b_loc = np.zeros(n) if shaped else inertia_scaled_damping(rmodel, q0, cfg.local_damping)
     hold = plant_holding_torque(plant, q0, options, arm)
     local = rmodel.gravity(q0) if cfg.local_gravity else np.zeros(n)
     line_init = (hold - local) if cfg.initial_input == "hold" else np.zeros(n)
@@ -285,7 +313,8 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
         actuator = line.get_output_port()
         if cfg.local_gravity or cfg.local_damping > 0:
             loop = builder.AddNamedSystem("local_loop", LocalJointLoop(
-                rmodel if cfg.local_gravity else None, b_loc, n))
+                rmodel if cfg.local_gravity else None, b_loc, n, damping_rate=rate,
+                damping_model=rmodel))
             builder.Connect(line.get_output_port(), loop.GetInputPort("torque"))
             builder.Connect(state, loop.GetInputPort("state"))
             actuator = loop.GetOutputPort("actuator_torque")
@@ -311,7 +340,10 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
         systems["joint_sensor"] = sensor
     x0 = np.concatenate([q0, np.zeros(n)])
     if N_o > 0:
-        odelay = builder.AddNamedSystem("output_delay", DiscreteTimeDelay(T, N_o, 2 * n))
+        # the controller reads the line's output before the line's own update at t_k,
+        # i.e. the sample of t_{k-1} delayed by the line's steps: N_o - 1 steps give
+        # x(t_k - D_o) at t_k (a test checks it)
+        odelay = builder.AddNamedSystem("output_delay", DiscreteTimeDelay(T, N_o - 1, 2 * n))
         builder.Connect(measured, odelay.get_input_port())
         measured = odelay.get_output_port()
         systems["output_delay"] = odelay
@@ -320,11 +352,14 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
     if cfg.design != "impedance":
         remote = scale_link_masses(nominal, 1.0 + cfg.model_error) if cfg.model_error \
             else nominal
-        if cfg.local_gravity or cfg.local_damping > 0:
+        if cfg.local_gravity or not shaped:
             remote = local_loop_model(remote, b_loc, bool(cfg.local_gravity))
         gains = TrackingGains.of(cfg.alpha, cfg.beta)
         law = KappaLaw(remote, gains)
         record = line_init if cfg.initial_record == "line" else _model_holding(remote, q0)
+        if cfg.correction == "seed" and rate > 0:
+            raise ArmlabInputError("the seed's predictor cannot model an inertia-shaped "
+                                   "local damping; use local_damping_shape='diagonal'")
         if cfg.correction == "seed":
             scheme = make_predictor("rollout", remote, T, N_hat + N_o, method=cfg.method,
                                     substeps=cfg.substeps)
@@ -332,8 +367,11 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
                                                        predictor=scheme, initial_state=x0)
         else:
             controller = RobustPredictorController(
-                HeldKappaLaw(law, T), T, N_hat + N_o, correction=cfg.correction,
+                HeldKappaLaw(law, T, rate), T, N_hat + N_o, correction=cfg.correction,
                 observer_rate=cfg.observer_rate, integral_gain=cfg.integral_gain,
+                disturbance_rate=cfg.disturbance_rate,
+                disturbance_order=cfg.disturbance_order, damping_rate=rate,
+                initial_disturbance=_model_holding(remote, q0) - record,
                 initial_torque=record, initial_state=x0, method=cfg.method,
                 substeps=cfg.substeps)
         builder.AddNamedSystem("controller", controller)

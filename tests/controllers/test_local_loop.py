@@ -1,0 +1,88 @@
+"""Robot-side firmware systems alone: local gravity compensation and damping, the
+local-loop model the remote side uses, the impedance baseline."""
+
+import numpy as np
+import pytest
+
+from armlab.controllers.local_loop import (
+    LocalImpedance,
+    LocalJointLoop,
+    inertia_scaled_damping,
+    local_loop_model,
+    robot_model,
+)
+from armlab.diagrams.pick_place_path import PickPlacePath
+from armlab.errors import ArmlabInputError
+from armlab.models.dynamics import ArmDynamics
+from armlab.models.perturb import scale_link_masses
+
+
+@pytest.fixture(scope="module")
+def dyn():
+    return ArmDynamics("right")
+
+
+def _eval(system, state, second):
+    ctx = system.CreateDefaultContext()
+    system.get_input_port(0).FixValue(ctx, state)
+    system.get_input_port(1).FixValue(ctx, second)
+    return system.get_output_port(0).Eval(ctx)
+
+
+@pytest.mark.parametrize("F, rate", [(0.0, 0.0), (0.1, 0.0), (-0.1, 20.0), (0.0, 30.0)])
+def test_local_loop_adds_the_robot_models_gravity_and_damping(dyn, F, rate):
+    rm = robot_model(dyn, F)
+    b = np.linspace(0.0, 0.6, 7)
+    loop = LocalJointLoop(rm, b, damping_rate=rate)
+    q = PickPlacePath().q(2.0)
+    v = np.linspace(-0.4, 0.4, 7)
+    u = np.linspace(1.0, -1.0, 7)
+    out = _eval(loop, np.concatenate([q, v]), u)
+    expect = u + rm.gravity(q) - b * v - rate * rm.mass_matrix(q) @ v
+    np.testing.assert_allclose(out, expect, rtol=0, atol=1e-12)
+    if F:
+        # the robot's own error scales the links' gravity only (the spring is exact)
+        np.testing.assert_allclose(rm.gravity(q) - dyn.gravity(q), F * dyn.gravity_links(q),
+                                   rtol=1e-10, atol=1e-10)
+
+
+def test_local_loop_model_is_the_arm_without_gravity_with_the_local_damping(dyn):
+    perturbed = scale_link_masses(dyn, 1.2)
+    b = np.linspace(0.1, 0.7, 7)
+    m = local_loop_model(perturbed, b)
+    q = PickPlacePath().q(3.0)
+    np.testing.assert_allclose(m.gravity(q), 0.0, atol=1e-12)
+    np.testing.assert_allclose(m.mass_matrix(q), perturbed.mass_matrix(q), rtol=1e-12)
+    np.testing.assert_array_equal(m.damping, b)
+    assert m.options.damping and m.options.spring is None
+    kept = local_loop_model(dyn, b, gravity_compensated=False)
+    np.testing.assert_allclose(kept.gravity(q), dyn.gravity(q), rtol=1e-12)
+    with pytest.raises(ArmlabInputError):
+        local_loop_model(dyn, -b)
+
+
+@pytest.mark.parametrize("rate", [5.0, 30.0])
+def test_inertia_scaled_damping_gives_every_joint_the_same_rate_on_the_inertia_it_feels(
+        dyn, rate):
+    q = PickPlacePath().start
+    b = inertia_scaled_damping(dyn, q, rate)
+    np.testing.assert_allclose(np.diag(np.linalg.inv(dyn.mass_matrix(q)) @ np.diag(b)), rate,
+                               rtol=1e-12)
+    with pytest.raises(ArmlabInputError):
+        inertia_scaled_damping(dyn, q, -1.0)
+
+
+def test_impedance_is_pd_plus_gravity_plus_feedforward(dyn):
+    k, b = np.full(7, 4.0), np.full(7, 0.5)
+    imp = LocalImpedance(dyn, k, b)
+    q, v = PickPlacePath().q(1.0), np.full(7, 0.1)
+    r = np.concatenate([q + 0.01, v + 0.02, np.full(7, 0.3)])
+    out = _eval(imp, np.concatenate([q, v]), r)
+    expect = dyn.gravity(q) + k * 0.01 + b * 0.02 + dyn.mass_matrix(q) @ np.full(7, 0.3)
+    np.testing.assert_allclose(out, expect, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("bad", [-0.5, float("inf")])
+def test_robot_model_error_must_be_above_minus_one_and_finite(dyn, bad):
+    with pytest.raises(ArmlabInputError):
+        robot_model(dyn, bad - 1.0 if bad < 0 else bad)

@@ -1,0 +1,86 @@
+"""The switchable delay diagram: the seed design reproduces the seed diagram, timing of
+the output delay, initial-line convention, bad input, and the key claims."""
+
+import numpy as np
+import pytest
+
+from armlab.diagrams.delay import make_delay_diagram, simulate_experiment
+from armlab.diagrams.robust_delay import RobustDelayConfig, make_robust_delay_diagram
+from armlab.diagrams.robust_run import run_robust_case, simulate_built
+from armlab.errors import ArmlabInputError
+
+
+def test_seed_design_reproduces_the_seed_diagram():
+    built = make_robust_delay_diagram(RobustDelayConfig(delay=0.5, design="seed",
+                                                        model_error=0.05, noise=1e-4))
+    run = simulate_built(built, 1.5)
+    ref = simulate_experiment(make_delay_diagram(0.5, "rollout", model_error=0.05,
+                                                 noise=1e-4), 1.5)
+    np.testing.assert_allclose(run.x, ref.x, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(run.applied, ref.applied)
+
+
+@pytest.mark.parametrize("steps", [1, 10])
+def test_output_delay_feeds_the_controller_the_state_of_d_o_earlier(steps):
+    from pydrake.systems.analysis import Simulator
+
+    built = make_robust_delay_diagram(RobustDelayConfig(delay=0.2, output_delay=0.01 * steps,
+                                                        correction="none"))
+    sim = Simulator(built.diagram, built.initial_context())
+    ctrl = built["controller"]
+    used = []
+    for k in range(40):  # mid-period: the update of t_k is done; "estimate" is what it read
+        sim.AdvanceTo(0.01 * k + 0.005)
+        used.append(ctrl.GetOutputPort("estimate").Eval(
+            ctrl.GetMyContextFromRoot(sim.get_context())).copy())
+    x = built.log("state", sim.get_context()).data().T
+    assert np.abs(x[25, 7:]).max() > 1e-3  # the arm moves once the first torques arrive
+    for k in range(steps, 40):
+        np.testing.assert_allclose(used[k], x[k - steps], rtol=0, atol=1e-15)
+
+
+def test_the_initial_disturbance_explains_the_held_payload():
+    built = make_robust_delay_diagram(RobustDelayConfig(payload_kg=1.0))
+    ctrl = built["controller"]
+    ctx = ctrl.GetMyContextFromRoot(built.initial_context())
+    dhat = ctrl.GetOutputPort("disturbance_estimate").Eval(ctx)
+    # the line holds the payload's holding torque; d^ is minus it (gravity pulls)
+    np.testing.assert_allclose(dhat, -built.handles["initial_input"], rtol=0, atol=1e-12)
+    assert abs(dhat[1]) > 6.0  # 6.6 N m at S1 for 1 kg at the start pose
+
+
+@pytest.mark.parametrize("bad", [dict(design="best"), dict(robot_model_error=-1.0),
+                                 dict(friction=(-0.1, 0.3)), dict(friction=(0.5,)),
+                                 dict(output_delay=0.015), dict(quantize=-1e-3),
+                                 dict(local_damping=-1.0), dict(correction="smith"),
+                                 dict(initial_record="guess")])
+def test_bad_configuration_is_one_clear_error(bad):
+    with pytest.raises(ArmlabInputError):
+        make_robust_delay_diagram(RobustDelayConfig(**bad))
+
+
+def test_robust_design_with_exact_models_matches_the_delay_free_loop():
+    """Target (c): exact models, D = 1 s, <= 2x the delay-free error (2.0e-3 rad)."""
+    res, _, _ = run_robust_case(RobustDelayConfig())
+    free = simulate_experiment(make_delay_diagram(0.0, "none"), 6.0)
+    m = free.t >= 3.0 - 1e-9
+    free_err = np.abs(free.q_des[m] - free.x[m, :7]).max()
+    assert res["status"] == "ok"
+    assert res["max_abs_error_rad"] <= 2.0 * free_err
+
+
+def test_seed_design_breaks_at_two_percent_the_robust_design_does_not():
+    seed, _, _ = run_robust_case(RobustDelayConfig(design="seed", model_error=0.02))
+    robust, _, _ = run_robust_case(RobustDelayConfig(model_error=0.02))
+    assert seed["status"] == "diverged" and seed["diverged_at_s"] < 2.5
+    assert robust["status"] == "ok" and robust["max_abs_error_rad"] < 0.05
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("E, F, dh", [(0.2, 0.0, 1.0), (-0.2, 0.0, 1.0), (0.0, 0.0, 0.9),
+                                      (0.0, 0.0, 1.1)])
+def test_robust_design_holds_single_mismatches_with_noise(E, F, dh):
+    res, _, _ = run_robust_case(RobustDelayConfig(model_error=E, robot_model_error=F,
+                                                  assumed_delay=dh, noise=1e-3))
+    assert res["status"] == "ok"
+    assert res["max_abs_error_rad"] < 0.1
