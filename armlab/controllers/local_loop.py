@@ -108,10 +108,12 @@ class LocalJointLoop(LeafSystem):
         n: number of joints (when ``dyn`` is None).
         damping_rate: c, 1/s, of the inertia-shaped damping -c M_r(q) qd (0: none).
         damping_model: the model whose M_r shapes it (default ``dyn``).
+        compensated: add an input ``compensation`` (n) subtracted from the torque: the
+            residual of :class:`armlab.controllers.local_observer.LocalMomentumObserver`.
     """
 
     def __init__(self, dyn, damping, n: int = 7, damping_rate: float = 0.0,
-                 damping_model=None):
+                 damping_model=None, compensated: bool = False):
         super().__init__()
         self._dyn = dyn
         if isinstance(damping_rate, bool) or not isinstance(damping_rate, (int, float)) \
@@ -130,6 +132,8 @@ class LocalJointLoop(LeafSystem):
         self._b = b
         self._state = self.DeclareVectorInputPort("state", 2 * self._n)
         self._torque = self.DeclareVectorInputPort("torque", self._n)
+        self._comp = (self.DeclareVectorInputPort("compensation", self._n) if compensated
+                      else None)
         self.DeclareVectorOutputPort("actuator_torque", BasicVector(self._n), self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket()})
 
@@ -149,7 +153,10 @@ class LocalJointLoop(LeafSystem):
 
     def _calc(self, context, output):
         x = self._state.Eval(context)
-        output.SetFromVector(self._torque.Eval(context) + self.local_torque(x))
+        tau = self._torque.Eval(context) + self.local_torque(x)
+        if self._comp is not None:
+            tau = tau - self._comp.Eval(context)
+        output.SetFromVector(tau)
 
 
 class LocalImpedance(LeafSystem):

@@ -116,6 +116,9 @@ class RobustPredictorController(LeafSystem):
         damping_rate: c of an inertia-shaped local damping -c M qd that the model
             includes (:mod:`armlab.controllers.robust_kernels`), 1/s.
         method, substeps: the roll-out's scheme (heun2, ``substeps`` per period).
+        regressor: a :class:`armlab.controllers.gravity_regressor.PathGravityEstimator`
+            (the disturbance's configuration dependence), or None.
+        output_steps: N_o^ (when the regressor needs the measured instant).
     """
 
     def __init__(self, law, period: float, horizon_steps: int, correction: str = "observer",
@@ -123,7 +126,7 @@ class RobustPredictorController(LeafSystem):
                  disturbance_rate: float | None = None, disturbance_order: int = 1,
                  damping_rate: float = 0.0, initial_disturbance=None,
                  initial_torque=None, initial_state=None, method: str = "heun2",
-                 substeps: int = 1):
+                 substeps: int = 1, regressor=None, output_steps: int = 0):
         super().__init__()
         from armlab.controllers.predictor_kernels import KernelModel
 
@@ -159,6 +162,7 @@ class RobustPredictorController(LeafSystem):
                           "disturbance_rate_1_s": (float(disturbance_rate or observer_rate)
                                                    if correction == "observer" else None),
                           "disturbance_order": self._order,
+                          "gravity_regressor": regressor is not None,
                           "integral_gain": self._ki if correction == "integral" else None}
         tau0 = np.zeros(n) if initial_torque is None else np.asarray(initial_torque, float)
         x0 = np.zeros(2 * n) if initial_state is None else np.asarray(initial_state, float)
@@ -178,6 +182,12 @@ class RobustPredictorController(LeafSystem):
         self._buf = self.DeclareDiscreteState(BasicVector(np.tile(tau0, L)))
         # predicted q for the last Nt instants, oldest first (integral correction)
         self._ring = self.DeclareDiscreteState(BasicVector(np.tile(x0[:n], self._Nt)))
+        self._reg = regressor
+        self._No = int(output_steps)
+        if regressor is not None:
+            if correction != "observer":
+                raise ArmlabInputError("the gravity regressor works on the observer's d^")
+            self._regs = self.DeclareDiscreteState(BasicVector(regressor.initial_state(x0[:n])))
         self.DeclareStateOutputPort("commanded_torque", self._tau)
         self.DeclareStateOutputPort("prediction", self._pred)
         self.DeclareStateOutputPort("estimate", self._est)
@@ -202,12 +212,13 @@ class RobustPredictorController(LeafSystem):
         rollout_rate_kernel(k.chain, k.extra, self._rate, x0.copy(),
                             np.tile(tau0, (self._Nt, 1)), self._period, self._sub, out)
 
-    def step(self, x_meas, desired, tau_hist, est, dhat, ring, ddot=None):
+    def step(self, x_meas, desired, tau_hist, est, dhat, ring, ddot=None, t=None,
+             reg_state=None):
         """One control step on plain arrays (the LeafSystem's update, testable alone).
 
         ``tau_hist`` (L n, oldest first), ``est`` (2n), ``dhat`` (n), ``ring`` (Nt n),
-        ``ddot`` (n, the disturbance's rate, order 2) are updated in place; returns
-        (u_k, P_k).
+        ``ddot`` (n, the disturbance's rate, order 2) and ``reg_state`` (the gravity
+        regressor's, at time ``t``) are updated in place; returns (u_k, P_k).
         """
         from armlab.controllers.robust_kernels import period_rate_kernel, rollout_rate_kernel
 
@@ -238,7 +249,12 @@ class RobustPredictorController(LeafSystem):
                 dhat += (self._ki * T) * (self._dyn.mass_matrix(y[:n]) @ err)
         inputs = hist[1:] + dhat
         d_act = dhat
-        if ramp:  # the disturbance extrapolated over the horizon, mid-period values
+        if self._reg is not None and reg_state is not None:
+            self._reg.update(reg_state, dhat, est[:n])
+            slots, d_act = self._reg.offsets(reg_state, dhat, t - self._No * T,
+                                             t + (self._Nt - self._No) * T)
+            inputs = hist[1:] + slots
+        elif ramp:  # the disturbance extrapolated over the horizon, mid-period values
             inputs = inputs + np.outer((np.arange(self._Nt) + 0.5) * T, ddot)
             d_act = dhat + (self._Nt + 0.5) * T * ddot
         p = np.empty(2 * n)
@@ -265,7 +281,8 @@ class RobustPredictorController(LeafSystem):
         dhat = get(self._dhat).get_value().copy()
         ring = get(self._ring).get_value().copy()
         ddot = get(self._ddot).get_value().copy()
-        u, p = self.step(x, d, hist, est, dhat, ring, ddot)
+        regs = get(self._regs).get_value().copy() if self._reg is not None else None
+        u, p = self.step(x, d, hist, est, dhat, ring, ddot, context.get_time(), regs)
         out = discrete_state.get_mutable_vector
         out(self._tau).SetFromVector(u)
         out(self._pred).SetFromVector(p)
@@ -274,6 +291,8 @@ class RobustPredictorController(LeafSystem):
         out(self._buf).SetFromVector(hist)
         out(self._ring).SetFromVector(ring)
         out(self._ddot).SetFromVector(ddot)
+        if regs is not None:
+            out(self._regs).SetFromVector(regs)
 
 
 class HeldKappaLaw:

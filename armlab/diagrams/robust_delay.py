@@ -59,6 +59,8 @@ from armlab.controllers.feedback_linearization import (
     KappaLaw,
     TrackingGains,
 )
+from armlab.controllers.gravity_regressor import PathGravityEstimator
+from armlab.controllers.local_observer import LocalMomentumObserver
 from armlab.controllers.local_loop import (
     LocalImpedance,
     LocalJointLoop,
@@ -129,11 +131,15 @@ class RobustDelayConfig:
         local_damping: robot-side damping rate c, 1/s.
         local_damping_shape: ``"inertia"`` (-c M_r(q) qd, every direction at rate c)
             or ``"diagonal"`` (b_i = c / (M_r^-1(q0))_ii per joint).
+        local_observer: K_I (1/s) of the robot's momentum observer whose residual the
+            local loop subtracts (0: none; :mod:`armlab.controllers.local_observer`).
         correction: ``"seed"`` (the seed's predictor and controller) or one of
             :data:`armlab.controllers.robust_predictor.CORRECTIONS`.
         alpha, beta: kappa's rates (3.72), 1/s.
         observer_rate: observer poles, 1/s; disturbance_rate: its disturbance pole
             (default observer_rate); disturbance_order: 1 (constant) or 2 (ramp);
+        gravity_regressor: the observer's d^ fitted by a gravity regressor and
+            evaluated along the path (:mod:`armlab.controllers.gravity_regressor`);
             integral_gain: for ``"integral"``.
         impedance_rate: the baseline's joint-impedance rate, 1/s.
         initial_input: ``"hold"`` or ``"zero"``; initial_record: ``"line"``/``"model"``.
@@ -157,12 +163,14 @@ class RobustDelayConfig:
     local_gravity: bool | None = None
     local_damping: float | None = None
     local_damping_shape: str | None = None
+    local_observer: float | None = None
     correction: str | None = None
     alpha: float | None = None
     beta: float | None = None
     observer_rate: float | None = None
     disturbance_rate: float | None = None
     disturbance_order: int | None = None
+    gravity_regressor: bool | None = None
     integral_gain: float | None = None
     impedance_rate: float | None = None
     initial_input: str = "hold"
@@ -181,6 +189,8 @@ class RobustDelayConfig:
         preset.setdefault("observer_rate", 15.0)
         preset.setdefault("disturbance_rate", 2.0)
         preset.setdefault("disturbance_order", 1)
+        preset.setdefault("gravity_regressor", False)
+        preset.setdefault("local_observer", 0.0)
         preset.setdefault("substeps", 1)
         preset.setdefault("local_damping_shape", "diagonal")
         preset.setdefault("integral_gain", 0.5)
@@ -290,6 +300,13 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
     b_loc = np.zeros(n) if shaped else inertia_scaled_damping(rmodel, q0, cfg.local_damping)
     hold = plant_holding_torque(plant, q0, options, arm)
     local = rmodel.gravity(q0) if cfg.local_gravity else np.zeros(n)
+    use_obs = bool(cfg.local_observer) and cfg.design != "impedance"
+    if use_obs:
+        if not cfg.local_gravity:
+            raise ArmlabInputError("the local observer works with local gravity compensation")
+        # converged on the arm at rest before t = 0: it explains the held torque
+        r0 = local - hold
+        local = local - r0
     line_init = (hold - local) if cfg.initial_input == "hold" else np.zeros(n)
 
     # the robot side: what reaches the actuators
@@ -314,7 +331,7 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
         if cfg.local_gravity or cfg.local_damping > 0:
             loop = builder.AddNamedSystem("local_loop", LocalJointLoop(
                 rmodel if cfg.local_gravity else None, b_loc, n, damping_rate=rate,
-                damping_model=rmodel))
+                damping_model=rmodel, compensated=use_obs))
             builder.Connect(line.get_output_port(), loop.GetInputPort("torque"))
             builder.Connect(state, loop.GetInputPort("state"))
             actuator = loop.GetOutputPort("actuator_torque")
@@ -325,6 +342,14 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
         actuator = sat.get_output_port()
         systems["saturation"] = sat
     builder.Connect(actuator, plant.get_actuation_input_port())
+    if use_obs:
+        obs = builder.AddNamedSystem("local_observer", LocalMomentumObserver(
+            rmodel, float(cfg.local_observer), r0, q0))
+        builder.Connect(state, obs.GetInputPort("state"))
+        builder.Connect(actuator, obs.GetInputPort("actuator_torque"))
+        builder.Connect(obs.GetOutputPort("residual"),
+                        systems["local_loop"].GetInputPort("compensation"))
+        systems["local_observer"] = obs
 
     # the measurement, as the remote side gets it
     measured = state
@@ -372,6 +397,10 @@ def make_robust_delay_diagram(config: RobustDelayConfig | None = None, *, path=N
                 disturbance_rate=cfg.disturbance_rate,
                 disturbance_order=cfg.disturbance_order, damping_rate=rate,
                 initial_disturbance=_model_holding(remote, q0) - record,
+                regressor=(PathGravityEstimator(nominal, path, T, N_hat + N_o,
+                                                cfg.disturbance_rate)
+                           if cfg.gravity_regressor else None),
+                output_steps=N_o,
                 initial_torque=record, initial_state=x0, method=cfg.method,
                 substeps=cfg.substeps)
         builder.AddNamedSystem("controller", controller)
@@ -435,6 +464,9 @@ def _set_initial(built: BuiltDiagram, root) -> None:
             lctx = sys.GetMyMutableContextFromRoot(root)
             blocks = lctx.get_discrete_state_vector().size() // value.size
             lctx.SetDiscreteState(np.tile(value, blocks))
+    obs = built.systems.get("local_observer")
+    if obs is not None:
+        obs.GetMyMutableContextFromRoot(root).SetContinuousState(obs.initial_xi)
     sensor = built.systems.get("joint_sensor")
     if isinstance(sensor, EncoderSensor):
         sensor.GetMyMutableContextFromRoot(root).SetDiscreteState(
