@@ -127,6 +127,9 @@ class LoopSpec:
         local_gravity: local gravity compensation; local_damping: (n,) b, N m s/rad.
         damping_rate: c of the inertia-shaped local damping -c M_r(q) qd, 1/s (the
             robot's M_r = (1 + F) M; the remote model's c M_m).
+        local_observer: K_I of the robot's momentum observer, 1/s (0: none); its
+            residual r = K_I (M_r v - xi), xi' = u - B_loc v at rest, is subtracted
+            locally (:mod:`armlab.controllers.local_observer`).
         friction: (n,) or scalar unknown viscous friction of the plant, N m s/rad.
         correction: ``"none"`` (measured state) or ``"observer"``.
         alpha, beta, observer_rate, disturbance_rate: 1/s.
@@ -142,6 +145,7 @@ class LoopSpec:
     local_gravity: bool = False
     local_damping: np.ndarray | None = None
     damping_rate: float = 0.0
+    local_observer: float = 0.0
     friction: float | np.ndarray = 0.0
     correction: str = "none"
     alpha: float = 5.0
@@ -202,7 +206,20 @@ def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndar
     K_loc = ((1 + F) * lin.K_links + lin.K_spring) if spec.local_gravity else np.zeros((n, n))
     M_m = (1 + E) * lin.M_nom
     K_m = np.zeros((n, n)) if spec.local_gravity else (1 + E) * lin.K_links + lin.K_spring
-    Phi_p, Gam_p = _zoh(*_second_order(np.linalg.inv(lin.M), lin.K - K_loc, B_plant + B_f), T)
+    Ap, Bp = _second_order(np.linalg.inv(lin.M), lin.K - K_loc, B_plant + B_f)
+    Ki = float(spec.local_observer)
+    npl = 2 * n  # the plant's linear state: (dq, dv), plus xi with a local observer
+    if Ki > 0:
+        Minv, M_r = np.linalg.inv(lin.M), (1 + F) * lin.M_nom
+        A3 = np.zeros((3 * n, 3 * n))
+        A3[:2 * n, :2 * n] = Ap
+        A3[n:2 * n, n:2 * n] -= Minv @ (Ki * M_r)   # - r = -K_I (M_r v - xi)
+        A3[n:2 * n, 2 * n:] = Ki * Minv
+        A3[2 * n:, n:2 * n] = -B_plant               # xi' = u - B_loc v
+        Ap = A3
+        Bp = np.vstack([Bp, np.eye(n)])
+        npl = 3 * n
+    Phi_p, Gam_p = _zoh(Ap, Bp, T)
     Phi_m, Gam_m = _zoh(*_second_order(np.linalg.inv(M_m), K_m, B_model), T)
     # the prediction over Nt periods: P = Phi^Nt x^ + sum_i Phi^(i-1) Gam (u_{k-i} + d^)
     pw = [np.eye(2 * n)]
@@ -214,8 +231,8 @@ def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndar
         Kx = Kx + np.hstack([B_model * (-kp), B_model * (-kd)]) * (T / 2)
     L = max(N, Nt) + 1
     # state layout
-    ix = slice(0, 2 * n)
-    off = 2 * n
+    ix = slice(0, npl)
+    off = npl
     imeas = [slice(off + 2 * n * j, off + 2 * n * (j + 1)) for j in range(No)]  # x_{k-1-j}
     off += 2 * n * No
     iu = [slice(off + n * j, off + n * (j + 1)) for j in range(L)]  # u_{k-j}
@@ -235,12 +252,16 @@ def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndar
         c_p = tau_loc0 - lin.G
     out = np.zeros((size, size + 1))
     x = Z[ix]
-    x1 = Phi_p @ x + Gam_p @ (Z[iu[N]] + np.outer(c_p, one))
+    if Ki > 0:  # the constant torque acts on v only, not on the observer's xi
+        Bc = np.vstack([np.zeros((n, n)), np.linalg.inv(lin.M), np.zeros((n, n))])
+        x1 = Phi_p @ x + Gam_p @ Z[iu[N]] + _zoh(Ap, Bc, T)[1] @ np.outer(c_p, one)
+    else:
+        x1 = Phi_p @ x + Gam_p @ (Z[iu[N]] + np.outer(c_p, one))
     out[ix] = x1
-    hist = [x] + [Z[s] for s in imeas]  # x_k, x_{k-1}, ...
+    hist = [x[:2 * n]] + [Z[s] for s in imeas]  # x_k, x_{k-1}, ... (q, v)
     for j in range(No):
         out[imeas[j]] = hist[j]
-    y = x1 if No == 0 else hist[No - 1]  # x(t_{k+1 - No})
+    y = x1[:2 * n] if No == 0 else hist[No - 1]  # x(t_{k+1 - No})
     u_next = [Z[iu[j]] for j in range(L)]  # u_{k-j} becomes u_{(k+1)-(j+1)}
     dh = Z[idh]
     ramp = spec.disturbance_order == 2

@@ -96,14 +96,18 @@ DESIGNS = ("seed", "robust", "impedance")
 #: The switches of each design (fields of RobustDelayConfig left None).
 SEED = dict(local_gravity=False, local_damping=0.0, correction="seed", alpha=5.0, beta=5.0,
             initial_record="line")
-#: The recommended design; the numbers come from the box study (issue 11 note):
-#: diagonal local damping at 20 1/s on the inertia each joint feels, observer state
-#: poles 15 1/s and disturbance pole 1 1/s, kappa rates 3 1/s (K_p = 9 s^-2,
-#: K_d = 6 s^-1), the roll-out at 4 heun2 sub-steps a period (the damped wrist modes,
-#: up to 63 1/s, need them for the exact-model error to stay at the delay-free one).
+#: The recommended design (issue 11 note; the box study): local gravity compensation
+#: from the robot's model; the robot's momentum observer at K_I = 200 1/s subtracting
+#: what that model does not explain (payload, its own gravity error, friction); diagonal
+#: local damping at 20 1/s on the inertia each joint feels; remotely, the roll-out of
+#: that local loop corrected by the extended-state observer (state poles 15 1/s,
+#: disturbance pole 1 1/s), kappa rates 3 1/s (K_p = 9 s^-2, K_d = 6 s^-1), 4 heun2
+#: sub-steps a period (the damped wrist modes, up to 63 1/s, need them for the
+#: exact-model error to stay at the delay-free one).
 ROBUST = dict(local_gravity=True, local_damping=20.0, local_damping_shape="diagonal",
-              correction="observer", alpha=3.0, beta=3.0, observer_rate=15.0,
-              disturbance_rate=1.0, disturbance_order=1, substeps=4, initial_record="line")
+              local_observer=200.0, correction="observer", alpha=3.0, beta=3.0,
+              observer_rate=15.0, disturbance_rate=1.0, disturbance_order=1, substeps=4,
+              initial_record="line")
 #: Baseline joint impedance: rate w (1/s), damping ratio 1, path feed-forward.
 IMPEDANCE = dict(local_gravity=True, local_damping=0.0, correction="none",
                  impedance_rate=20.0, initial_record="line")

@@ -140,3 +140,18 @@ def run_robust_case(config, duration: float = 6.0, **kwargs):
     result["plant_integrator"] = run.integrator
     result["plant_steps"] = int(run.steps)
     return result, run, built
+
+
+def realtime_factor(config, repeat: int = 3, duration: float = 6.0) -> dict:
+    """Simulated over wall seconds of the 6 s closed loop (best of ``repeat``), as
+    ``armlab bench predictor`` measures the seed's: build once per repeat, time the run
+    (plant, local loop, observers, controller, loggers, watches)."""
+    from armlab.diagrams.robust_delay import make_robust_delay_diagram
+
+    best, steps = float("inf"), None
+    for _ in range(repeat):
+        built = make_robust_delay_diagram(config)
+        run = simulate_built(built, duration)
+        if run.outcome.status == "ok" and run.wall_s < best:
+            best, steps = run.wall_s, run.steps
+    return {"wall_s": best, "realtime_factor": duration / best, "plant_steps": steps}

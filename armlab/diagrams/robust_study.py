@@ -12,7 +12,9 @@ per part (JSON lines) and writes its figure:
   configuration, the error envelope per second in both, for several designs and
   mismatches (:func:`static_check`).
 * ``box``: the issue's box (remote mass error x robot-side error x D^ x payload, with
-  noise, friction and saturation switchable) for a design; ``box_<design>.png``.
+  noise, friction and saturation switchable) for a design; ``box_<design>.png``
+  (:mod:`armlab.diagrams.robust_box` runs the full grid with interior points).
+* ``claims``: the issue's prototype claims, each re-run here (:func:`claims_table`).
 """
 
 from __future__ import annotations
@@ -106,6 +108,7 @@ def spec_of(cfg: RobustDelayConfig, built) -> LoopSpec:
         robot_model_error=cfg.robot_model_error, local_gravity=bool(cfg.local_gravity),
         damping_rate=float(cfg.local_damping) if shaped else 0.0,
         local_damping=None if shaped else built.handles["local_damping_Nms"],
+        local_observer=float(cfg.local_observer or 0.0),
         correction="observer" if cfg.correction == "observer" else "none",
         alpha=cfg.alpha, beta=cfg.beta, observer_rate=cfg.observer_rate,
         disturbance_rate=cfg.disturbance_rate, disturbance_order=cfg.disturbance_order,
@@ -167,6 +170,54 @@ def box_table(design: str = "robust", E=BOX_E, F=BOX_F, assumed=(0.9, 1.0, 1.1),
     return rows
 
 
+#: The issue's prototype designs, as switches of RobustDelayConfig (no observers).
+LOCAL_ONLY = dict(design="robust", local_damping=0.0, local_observer=0.0, correction="none",
+                  substeps=1)
+LOCAL_DAMPED = dict(LOCAL_ONLY, local_damping=10.0)
+
+
+def uniform_damping_rollout(b: float = 1.0, delay: float = 1.0, period: float = 0.01) -> float:
+    """max |P| of the seed's roll-out (heun2, one step per two periods) of the gravity-
+    compensated arm with a uniform joint damping b, from rest under zero torque plus a
+    small kick: the explicit scheme meets W2's b / I (~3e3 1/s) with a 20 ms step."""
+    from armlab.controllers.local_loop import local_loop_model
+    from armlab.controllers.predictor import make_predictor
+
+    dyn = local_loop_model(ArmDynamics("right"), np.full(7, float(b)))
+    pred = make_predictor("rollout", dyn, period, int(round(delay / period)))
+    x0 = np.concatenate([PickPlacePath().start, np.full(7, 0.01)])
+    return float(np.abs(pred.predict(x0, np.zeros((pred.steps, 7)))).max())
+
+
+def claims_table() -> list[dict]:
+    """Each claim of the issue's prototype, re-run (max |e| over [D + 3 s, end] or the
+    divergence time), D = 1 s, no friction, no noise."""
+    cases = [
+        ("seed, E = +2 %", dict(design="seed", model_error=0.02)),
+        ("seed, 1 kg payload", dict(design="seed", payload_kg=1.0)),
+        ("local gravity comp (exact robot model), E = +20 %", dict(LOCAL_ONLY, model_error=0.2)),
+        ("local gravity comp (exact robot model), E = -20 %",
+         dict(LOCAL_ONLY, model_error=-0.2)),
+        ("+ local damping 10 1/s, E = +20 %", dict(LOCAL_DAMPED, model_error=0.2)),
+        ("+ local damping 10 1/s, E = -20 %", dict(LOCAL_DAMPED, model_error=-0.2)),
+        ("local gravity comp, robot model as wrong as remote, E = F = +10 %",
+         dict(LOCAL_ONLY, model_error=0.1, robot_model_error=0.1)),
+        ("local gravity comp, robot model as wrong as remote, E = F = -10 %",
+         dict(LOCAL_ONLY, model_error=-0.1, robot_model_error=-0.1)),
+        ("local gravity comp + damping, 1 kg payload unknown to both",
+         dict(LOCAL_DAMPED, payload_kg=1.0)),
+        ("robust, 1 kg payload", dict(payload_kg=1.0)),
+    ]
+    rows = []
+    for name, kw in cases:
+        r, _, _ = run_robust_case(RobustDelayConfig(**kw))
+        rows.append({"case": name, "status": r["status"], "diverged_at_s": r["diverged_at_s"],
+                     "max_abs_error_rad": r["max_abs_error_rad"]})
+    rows.append({"case": "roll-out with uniform damping 1 N m s/rad: max |P| after 1 s",
+                 "value": uniform_damping_rollout(1.0)})
+    return rows
+
+
 def _figure_growth(rows, out):
     import matplotlib
 
@@ -198,6 +249,10 @@ def _figure_seed(rows, out):
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.5))
     for E in sorted({r["model_error"] for r in rows}):
         rr = [r for r in rows if r["model_error"] == E]
+        if E == 0.0:  # no bias, no offset: only its radius is shown
+            a1.plot([r["t_s"] for r in rr], [r["radius"] for r in rr], marker=".",
+                    label="E = 0")
+            continue
         a1.plot([r["t_s"] for r in rr], [r["radius"] for r in rr], marker=".",
                 label=f"E = {E:+.0%}")
         a2.plot([r["t_s"] for r in rr], [np.nan if r["offset_rad"] is None else r["offset_rad"]
@@ -215,7 +270,7 @@ def _figure_seed(rows, out):
     atomic_savefig(fig, f"{out}/seed_fragility.png", dpi=120, bbox_inches="tight")
 
 
-def _figure_box(rows, out, design):
+def _figure_box(rows, out, design, name=None, title=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -235,19 +290,20 @@ def _figure_box(rows, out, design):
     im = ax.imshow(np.log10(shown), origin="lower", cmap="viridis", aspect="auto")
     for i, j in itertools.product(range(len(F)), range(len(E))):
         txt = "div." if not np.isfinite(worst[i, j]) else f"{worst[i, j]:.3f}"
-        ax.text(j, i, txt, ha="center", va="center", color="w", fontsize=7)
+        ax.text(j, i, txt, ha="center", va="center", color="k", fontsize=7,
+                bbox={"facecolor": "w", "alpha": 0.6, "lw": 0, "pad": 1})
     ax.set_xticks(range(len(E)), [f"{e:+.0%}" for e in E])
     ax.set_yticks(range(len(F)), [f"{f:+.0%}" for f in F])
     ax.set_xlabel("remote link-mass error")
     ax.set_ylabel("robot-side model error")
-    ax.set_title(f"{design}: worst max|e| over D^ and payload (rad)", fontsize=9)
+    ax.set_title(title or f"{design}: worst max|e| over D^ and payload (rad)", fontsize=9)
     fig.colorbar(im, ax=ax, label="log10 rad")
-    atomic_savefig(fig, f"{out}/box_{design}.png", dpi=120, bbox_inches="tight")
+    atomic_savefig(fig, f"{out}/{name or 'box_' + design}.png", dpi=120, bbox_inches="tight")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("part", choices=("growth", "seed", "check", "box"))
+    ap.add_argument("part", choices=("growth", "seed", "check", "box", "claims"))
     ap.add_argument("--out", default=".")
     ap.add_argument("--design", default="robust")
     ap.add_argument("--payloads", default="0")
@@ -264,6 +320,9 @@ def main(argv=None):
         for r in rows:
             print(json.dumps(r))
         _figure_seed(rows, args.out)
+    elif args.part == "claims":
+        for r in claims_table():
+            print(json.dumps(r))
     elif args.part == "check":
         cases = [("seed", {}), ("seed", {"model_error": 0.01}),
                  ("robust", {}), ("robust", {"model_error": 0.2}),

@@ -39,14 +39,32 @@ def test_output_delay_feeds_the_controller_the_state_of_d_o_earlier(steps):
         np.testing.assert_allclose(used[k], x[k - steps], rtol=0, atol=1e-15)
 
 
-def test_the_initial_disturbance_explains_the_held_payload():
-    built = make_robust_delay_diagram(RobustDelayConfig(payload_kg=1.0))
+@pytest.mark.parametrize("local_observer", [0.0, 200.0])
+def test_the_initial_state_explains_the_held_payload(local_observer):
+    """Item 5: the arm is held until t = D, and the controller (or the robot's observer)
+    starts with the unexplained torque already attributed to the disturbance."""
+    built = make_robust_delay_diagram(RobustDelayConfig(payload_kg=1.0,
+                                                        local_observer=local_observer))
+    root = built.initial_context()
     ctrl = built["controller"]
-    ctx = ctrl.GetMyContextFromRoot(built.initial_context())
-    dhat = ctrl.GetOutputPort("disturbance_estimate").Eval(ctx)
-    # the line holds the payload's holding torque; d^ is minus it (gravity pulls)
-    np.testing.assert_allclose(dhat, -built.handles["initial_input"], rtol=0, atol=1e-12)
-    assert abs(dhat[1]) > 6.0  # 6.6 N m at S1 for 1 kg at the start pose
+    dhat = ctrl.GetOutputPort("disturbance_estimate").Eval(ctrl.GetMyContextFromRoot(root))
+    line = built.handles["initial_input"]
+    if local_observer:
+        obs = built["local_observer"]
+        r = obs.GetOutputPort("residual").Eval(obs.GetMyContextFromRoot(root))
+        q0 = built.handles["q0"]
+        # the robot's observer explains the payload; the line and d^ hold nothing
+        np.testing.assert_allclose(r, built.handles["robot_model"].gravity(q0)
+                                   - built.handles["holding_torque"], atol=1e-12)
+        np.testing.assert_allclose(line, 0.0, atol=1e-12)
+        np.testing.assert_allclose(dhat, 0.0, atol=1e-12)
+        assert abs(r[1]) > 6.0
+    else:
+        # the line holds the payload's holding torque; d^ is minus it (gravity pulls)
+        np.testing.assert_allclose(dhat, -line, rtol=0, atol=1e-12)
+        assert abs(dhat[1]) > 6.0  # 6.6 N m at S1 for 1 kg at the start pose
+    run = simulate_built(built, 0.9)
+    assert np.abs(run.x[:, :7] - built.handles["q0"]).max() < 1e-6  # held until t = D
 
 
 @pytest.mark.parametrize("bad", [dict(design="best"), dict(robot_model_error=-1.0),
