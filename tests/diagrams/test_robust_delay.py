@@ -102,3 +102,25 @@ def test_robust_design_holds_single_mismatches_with_noise(E, F, dh):
                                                   assumed_delay=dh, noise=1e-3))
     assert res["status"] == "ok"
     assert res["max_abs_error_rad"] < 0.1
+
+
+@pytest.mark.slow
+def test_output_delay_exact_model_matches_the_delay_free_loop():
+    """Target (d): D = D_o = 0.5 s, exact model, <= 2x the delay-free error."""
+    res, _, _ = run_robust_case(RobustDelayConfig(delay=0.5, output_delay=0.5))
+    free = simulate_experiment(make_delay_diagram(0.0, "none"), 6.0)
+    m = free.t >= 3.0 - 1e-9
+    assert res["status"] == "ok"
+    assert res["max_abs_error_rad"] <= 2.0 * np.abs(free.q_des[m] - free.x[m, :7]).max()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("E, F, m", [(0.2, -0.1, 1.0), (-0.2, 0.1, 0.0), (0.1, 0.1, 0.5)])
+def test_robust_design_at_box_points_with_the_true_delay(E, F, m):
+    """Box points at D^ = D, noise 1e-3, no friction: the robot's observer takes the
+    payload and its own gravity error, the remote observer the rest (box study: 0.050,
+    0.067, 0.003 rad; the bound here is the issue's 0.1 rad)."""
+    res, _, _ = run_robust_case(RobustDelayConfig(model_error=E, robot_model_error=F,
+                                                  payload_kg=m, noise=1e-3))
+    assert res["status"] == "ok"
+    assert res["max_abs_error_rad"] < 0.1
