@@ -100,13 +100,15 @@ SEED = dict(local_gravity=False, local_damping=0.0, correction="seed", alpha=5.0
 #: from the robot's model; the robot's momentum observer at K_I = 200 1/s subtracting
 #: what that model does not explain (payload, its own gravity error, friction); diagonal
 #: local damping at 20 1/s on the inertia each joint feels; remotely, the roll-out of
-#: that local loop corrected by the extended-state observer (state poles 15 1/s,
-#: disturbance pole 1 1/s), kappa rates 3 1/s (K_p = 9 s^-2, K_d = 6 s^-1), 4 heun2
+#: that local loop corrected by the extended-state observer (state poles 15 1/s, a
+#: slow disturbance pole 0.3 1/s: with the robot's observer in place the remote one
+#: mostly filters the noise, and a fast disturbance channel costs D^-robustness),
+#: kappa rates 3 1/s (K_p = 9 s^-2, K_d = 6 s^-1), 4 heun2
 #: sub-steps a period (the damped wrist modes, up to 63 1/s, need them for the
 #: exact-model error to stay at the delay-free one).
 ROBUST = dict(local_gravity=True, local_damping=20.0, local_damping_shape="diagonal",
               local_observer=200.0, correction="observer", alpha=3.0, beta=3.0,
-              observer_rate=15.0, disturbance_rate=1.0, disturbance_order=1, substeps=4,
+              observer_rate=15.0, disturbance_rate=0.3, disturbance_order=1, substeps=4,
               initial_record="line")
 #: Baseline joint impedance: rate w (1/s), damping ratio 1, path feed-forward.
 IMPEDANCE = dict(local_gravity=True, local_damping=0.0, correction="none",
