@@ -129,11 +129,23 @@ def static_check(t_path: float, cfg: RobustDelayConfig, step: float = 0.02,
     lin = linearize(ArmDynamics("right"), q, cfg.payload_kg)
     spec = spec_of(cfg, built)
     F, g = loop_affine(lin, spec)
-    z = np.zeros(F.shape[0])
+    # start at the loop's fixed point (torques in flight = the holding ones), then the
+    # step, as the simulation starts at rest with the line full of the holding torque
+    z = np.linalg.solve(np.eye(F.shape[0]) - F, g)
     n = q.size
-    z[:n] = step
+    z[:n] += step
+    # ... the line full of the holding torque *at the offset* (what the plant needs there
+    # beyond the local loop's compensation)
+    K_loc = ((1 + spec.robot_model_error) * lin.K_links + lin.K_spring) \
+        if spec.local_gravity else 0.0
+    du = (lin.K - K_loc) @ np.full(n, step)
+    npl = 3 * n if spec.local_observer > 0 else 2 * n
+    off = npl + 2 * n * spec.output_steps
+    Nh = spec.delay_steps if spec.assumed_steps is None else spec.assumed_steps
+    for j in range(max(spec.delay_steps, Nh + spec.output_steps) + 1):
+        z[off + n * j:off + n * (j + 1)] += du
     if spec.correction == "observer":  # the observer starts at the measured rest state
-        z[F.shape[0] - 4 * n:F.shape[0] - 3 * n] = step
+        z[F.shape[0] - 4 * n:F.shape[0] - 3 * n] += step
     el = []
     for _ in range(int(round(duration / cfg.period))):
         z = F @ z + g
