@@ -15,6 +15,8 @@ per part (JSON lines) and writes its figure:
   noise, friction and saturation switchable) for a design; ``box_<design>.png``
   (:mod:`armlab.diagrams.robust_box` runs the full grid with interior points).
 * ``claims``: the issue's prototype claims, each re-run here (:func:`claims_table`).
+* ``tolerance``: the largest E, F, |D^ - D| each design's linear loop tolerates at five
+  path points (:func:`tolerance_table`; ~30 min on the shared machine).
 """
 
 from __future__ import annotations
@@ -230,6 +232,36 @@ def claims_table() -> list[dict]:
     return rows
 
 
+def tolerance_table(times=(0.0, 1.5, 3.0, 4.5, 6.0)) -> list[dict]:
+    """Per design: the largest remote (E) and robot-side (F) mass errors, each sign,
+    and the largest delay mismatch (periods, to 0.3 s) with a stable linear loop at
+    every configuration q_des(t)."""
+    from armlab.controllers.predictor_analysis import tolerated_error
+    from armlab.diagrams.robust_delay import make_robust_delay_diagram
+
+    dyn, path = ArmDynamics("right"), PickPlacePath()
+    lins = [linearize(dyn, path.q(t)) for t in times]
+    rows = []
+    for name, kw in (("seed", dict(design="seed")), ("local gravity only", LOCAL_ONLY),
+                     ("local gravity + damping 10", LOCAL_DAMPED), ("robust", {})):
+        cfg = RobustDelayConfig(**kw).resolved()
+        spec = spec_of(cfg, make_robust_delay_diagram(cfg))
+        row = {"design": name}
+        for fld in ("model_error", "robot_model_error"):
+            for sg, tag in ((1, "+"), (-1, "-")):
+                row[fld + tag] = tolerated_error(lins, spec, fld, sg, limit=0.5, tol=0.005)
+        for sg, tag in ((1, "+"), (-1, "-")):
+            ok = 0
+            for dn in range(1, 31):
+                s = spec.with_(assumed_steps=spec.delay_steps + sg * dn)
+                if not all(spectral_radius(lin, s) < 1 for lin in lins):
+                    break
+                ok = dn
+            row["assumed_delay" + tag + "_s"] = ok * cfg.period
+        rows.append(row)
+    return rows
+
+
 def _figure_growth(rows, out):
     import matplotlib
 
@@ -315,7 +347,7 @@ def _figure_box(rows, out, design, name=None, title=None):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("part", choices=("growth", "seed", "check", "box", "claims"))
+    ap.add_argument("part", choices=("growth", "seed", "check", "box", "claims", "tolerance"))
     ap.add_argument("--out", default=".")
     ap.add_argument("--design", default="robust")
     ap.add_argument("--payloads", default="0")
@@ -332,6 +364,9 @@ def main(argv=None):
         for r in rows:
             print(json.dumps(r))
         _figure_seed(rows, args.out)
+    elif args.part == "tolerance":
+        for r in tolerance_table():
+            print(json.dumps(r))
     elif args.part == "claims":
         for r in claims_table():
             print(json.dumps(r))
