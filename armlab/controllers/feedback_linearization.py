@@ -112,6 +112,39 @@ class KappaLaw:
         return tau
 
 
+class HeldKappaLaw:
+    """kappa (3.72) for a torque held over one period against a continuous damping.
+
+    A local loop at the robot damps continuously (b qd(t)) while the remote torque is
+    held on [t_k + D, t_k + D + Ts). Compensating the damping at the velocity at the
+    start of the hold leaves b (qd_mean - qd) ~ b a_ref Ts / 2 uncancelled every
+    period: c Ts / 2 = 10 % of the inertial torque at a damping rate c = 20 1/s, a
+    disturbance the low gains the delay allows cannot reject. This law compensates the
+    mean velocity of the hold interval when the arm accelerates at a_ref:
+
+        tau = kappa(q, qd, ...) + b a_ref Ts / 2.
+
+    Args:
+        law: the :class:`KappaLaw` on the model (its diagonal damping b is in it).
+        period: Ts, s.
+    """
+
+    def __init__(self, law: KappaLaw, period: float):
+        self._law = law
+        self.dyn = law.dyn
+        self.gains = law.gains
+        self._half = 0.5 * positive_float("period", period)
+        self._b = law.dyn.damping if law.dyn.options.damping else None
+
+    def __call__(self, q, v, q_des, v_des, a_des) -> np.ndarray:
+        tau = self._law(q, v, q_des, v_des, a_des)
+        if self._b is not None:
+            g = self.gains
+            a_ref = a_des + g.kd * (v_des - v) + g.kp * (q_des - q)
+            tau = tau + self._half * self._b * a_ref
+        return tau
+
+
 def kappa_literal(dyn, gains: TrackingGains, q, v, q_des, v_des, a_des) -> np.ndarray:
     """(3.72) as printed: M (h + (beta + alpha) e2) with h of (3.60), matrices formed."""
     alpha, beta = np.diag(gains.alpha), np.diag(gains.beta)
@@ -141,16 +174,20 @@ class FeedbackLinearizingController(LeafSystem):
     Ports:
         state (input, 2n): the [q; qd] the law acts on.
         desired (input, 3n): [q_des; qd_des; qdd_des] at the time the torque will act.
+        disturbance (input, n; with ``disturbance=True``): an estimated torque the arm
+            feels besides the model's, subtracted from kappa (a disturbance observer).
         commanded_torque (output, n): tau_k, held.
 
     Args:
-        law: :class:`KappaLaw` (the controller's model and gains).
+        law: :class:`KappaLaw` (the controller's model and gains), or
+            :class:`HeldKappaLaw`.
         period: Ts, s.
         initial_torque: what the controller is taken to have sent before t = 0 (the
             contents of the delay line; default zeros).
+        disturbance: declare the ``disturbance`` input.
     """
 
-    def __init__(self, law: KappaLaw, period: float, initial_torque=None):
+    def __init__(self, law, period: float, initial_torque=None, disturbance: bool = False):
         super().__init__()
         self._law = law
         self._period = positive_float("period", period)
@@ -158,6 +195,7 @@ class FeedbackLinearizingController(LeafSystem):
         tau0 = np.zeros(n) if initial_torque is None else np.asarray(initial_torque, float)
         self._state_in = self.DeclareVectorInputPort("state", 2 * n)
         self._desired_in = self.DeclareVectorInputPort("desired", 3 * n)
+        self._dist_in = self.DeclareVectorInputPort("disturbance", n) if disturbance else None
         self._tau = self.DeclareDiscreteState(BasicVector(tau0))
         self.DeclareStateOutputPort("commanded_torque", self._tau)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
@@ -168,7 +206,7 @@ class FeedbackLinearizingController(LeafSystem):
         return self._period
 
     @property
-    def law(self) -> KappaLaw:
+    def law(self):
         return self._law
 
     def _update(self, context, discrete_state):
@@ -176,6 +214,8 @@ class FeedbackLinearizingController(LeafSystem):
         d = self._desired_in.Eval(context)
         n = self._n
         tau = self._law(x[:n], x[n:], d[:n], d[n:2 * n], d[2 * n:])
+        if self._dist_in is not None:
+            tau = tau - self._dist_in.Eval(context)
         discrete_state.get_mutable_vector(self._tau).SetFromVector(tau)
 
 

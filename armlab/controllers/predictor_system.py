@@ -39,6 +39,9 @@ class PredictorSystem(LeafSystem):
         measured_state (input, 2n): X(t_k) = [q; qd] as measured.
         sent_torque (input, n): the torque the controller holds at t_k (U_{k-1}).
         predicted_state (output, 2n): P(t_k), a prediction of X(t_k + D^).
+        and one output per entry of the scheme's ``extra_outputs`` (e.g.
+        ``disturbance_estimate``, ``estimate`` of
+        :class:`armlab.controllers.observer_predictor.ObserverPredictor`).
 
     Args:
         scheme: a predictor of :mod:`armlab.controllers.predictor` (``step``,
@@ -69,6 +72,15 @@ class PredictorSystem(LeafSystem):
             {self.xd_ticket(), self.all_input_ports_ticket()})
         self.DeclareVectorOutputPort("predicted_state", BasicVector(2 * n), self._calc_output,
                                      prerequisites_of_calc={self._step.ticket()})
+        # a scheme may offer more of its stepped state (the observer's disturbance
+        # estimate, its corrected state): one port each, from the same step
+        for name, size in getattr(scheme, "extra_outputs", ()):
+            width = {"n": n, "2n": 2 * n}[size]
+            self.DeclareVectorOutputPort(
+                name, BasicVector(width),
+                lambda context, output, name=name: output.SetFromVector(
+                    getattr(self._scheme, name)(self._step.Eval(context)[0])),
+                prerequisites_of_calc={self._step.ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         self._n = n
 

@@ -47,29 +47,43 @@ import math
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput
+from pydrake.systems.primitives import Adder, DiscreteTimeDelay, LogVectorOutput
 
 from armlab.controllers.feedback_linearization import (
-    DEFAULT_ALPHA,
-    DEFAULT_BETA,
     DesiredTrajectorySource,
     FeedbackLinearizingController,
+    HeldKappaLaw,
     KappaLaw,
     TrackingGains,
 )
+from armlab.controllers.local_loop import (
+    LocalImpedance,
+    LocalJointLoop,
+    inertia_scaled_damping,
+    local_loop_model,
+    robot_model,
+)
+from armlab.controllers.local_observer import LocalMomentumObserver
+from armlab.controllers.observer_predictor import ObserverPredictor
 from armlab.controllers.predictor import make_predictor
 from armlab.controllers.predictor_system import PredictorSystem
 from armlab.diagrams.built import BuiltDiagram
-from armlab.diagrams.delay_config import DEFAULT_PERIOD, DelayConfig, delay_steps
+from armlab.diagrams.delay_config import (
+    DEFAULT_PERIOD,
+    SWITCHES,
+    DelayConfig,
+    delay_steps,
+)
 from armlab.diagrams.pick_place_path import default_path
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import ArmChain, load_arm
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
+from armlab.models.payload import DEFAULT_RADIUS_M, Payload, add_payload_body
 from armlab.models.perturb import scale_link_masses
 from armlab.models.plant import add_arm, add_s1_springs, arm_indices
+from armlab.models.plant_effects import EncoderSensor, JointFriction, TorqueSaturation
 from armlab.models.spring import spring_gravity_term
 
 __all__ = ["DEFAULT_PERIOD", "DelayConfig", "JointMeasurementNoise", "PAYLOAD_RADIUS",
@@ -112,16 +126,13 @@ class JointMeasurementNoise(LeafSystem):
 
 
 #: Radius of the payload sphere, m (a small object held at the end effector).
-PAYLOAD_RADIUS = 0.03
+PAYLOAD_RADIUS = DEFAULT_RADIUS_M
 
 
 def add_payload(plant: MultibodyPlant, chain: ArmChain, mass: float, instance) -> None:
-    """A solid sphere centred on the chain's end effector (Baxter: the gripper
-    endpoint), unknown to every model."""
-    body = plant.AddRigidBody("payload", instance,
-                              SpatialInertia.SolidSphereWithMass(mass, PAYLOAD_RADIUS))
-    plant.WeldFrames(plant.GetFrameByName(chain.end_effectors[0], instance),
-                     body.body_frame())
+    """A solid sphere of :data:`PAYLOAD_RADIUS` centred on the chain's end effector
+    (Baxter: the gripper endpoint), unknown to every model."""
+    add_payload_body(plant, chain.end_effectors[0], Payload(float(mass)), instance)
 
 
 def plant_holding_torque(plant, q0, chain: ArmChain, options: ModelOptions) -> np.ndarray:
@@ -137,15 +148,48 @@ def plant_holding_torque(plant, q0, chain: ArmChain, options: ModelOptions) -> n
     return g
 
 
-def _controller_model(config: DelayConfig) -> ArmDynamics:
-    model = ArmDynamics(config.arm, config.options)
-    if config.model_error != 0.0:
-        model = scale_link_masses(model, 1.0 + float(config.model_error))
+def _remote_model(cfg: DelayConfig, nominal: ArmDynamics) -> ArmDynamics:
+    model = nominal
+    if cfg.model_error != 0.0:
+        model = scale_link_masses(model, 1.0 + float(cfg.model_error))
     return model
 
 
+def _add_plant(builder, cfg: DelayConfig, chain: ArmChain, systems: dict):
+    """The plant and everything the world adds to it: payload, S1 spring, friction."""
+    options = cfg.options.with_(damping=bool(cfg.options.damping or cfg.plant_damping))
+    plant = builder.AddNamedSystem("plant", MultibodyPlant(cfg.plant_time_step))
+    instance = add_arm(plant, cfg.arm, options, chain=chain)
+    if cfg.payload_kg > 0:
+        add_payload(plant, chain, float(cfg.payload_kg), instance)
+    plant.Finalize()
+    if not arm_indices(plant, chain).native_order:
+        raise ArmlabInputError("the delay diagram takes one serial chain (not 'both')")
+    systems["plant"] = plant
+    state = plant.get_state_output_port()
+    forces = []
+    spring = add_s1_springs(builder, plant, chain, cfg.options, connect=False)
+    if spring is not None:
+        systems["s1_spring"] = spring
+        forces.append(spring.get_output_port())
+    if cfg.friction[0] > 0 or cfg.friction[1] > 0:
+        fric = builder.AddNamedSystem("friction", JointFriction(chain.n, *cfg.friction))
+        builder.Connect(state, fric.get_input_port())
+        forces.append(fric.get_output_port())
+        systems["friction"] = fric
+    if len(forces) == 1:
+        builder.Connect(forces[0], plant.get_applied_generalized_force_input_port())
+    elif forces:
+        add = builder.AddNamedSystem("generalized_forces", Adder(len(forces), chain.n))
+        for i, f in enumerate(forces):
+            builder.Connect(f, add.get_input_port(i))
+        builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
+    return plant
+
+
 def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
-    """Build the delayed closed loop of Chapter 3 (module docstring).
+    """Build the delayed closed loop of Chapter 3 (module docstring) with the switches
+    of the config's design.
 
     Args:
         config: the loop's parts and parameters (:class:`DelayConfig`).
@@ -154,129 +198,222 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
 
     Returns:
         A :class:`~armlab.diagrams.built.BuiltDiagram` with systems ``plant``,
-        ``controller``, ``desired``, and as configured ``predictor``, ``delay``,
-        ``sensor``, ``s1_spring``; loggers ``state``, ``commanded_torque``,
-        ``applied_torque``, ``prediction``; exported outputs ``state``,
-        ``commanded_torque``, ``applied_torque`` (and ``predicted_state``); handles
-        ``path``, ``q0``, ``holding_torque``, ``initial_input``, ``model``, ``chain``.
+        ``controller`` (or ``impedance``), ``desired``, and as configured
+        ``predictor``, ``delay``, ``local_loop``, ``local_observer``, ``saturation``,
+        ``friction``, ``sensor``, ``output_delay``, ``s1_spring``; loggers ``state``,
+        ``commanded_torque``, ``applied_torque``, ``prediction`` (and
+        ``disturbance_estimate``); exported outputs ``state``, ``commanded_torque``,
+        ``applied_torque`` (and ``predicted_state``); handles ``path``, ``q0``,
+        ``holding_torque``, ``initial_input``, ``model`` (the remote model),
+        ``robot_model``, ``chain``, ``gains``, ``local_damping_Nms``.
     """
     if not isinstance(config, DelayConfig):
         raise ArmlabInputError(f"make_delay_diagram takes a DelayConfig, got "
                                f"{type(config).__name__}")
-    options, period = config.options, config.period
-    chain = load_arm(config.arm, options)
-    model = _controller_model(config)
-    path = path or default_path(model)
-    builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", MultibodyPlant(config.plant_time_step))
-    instance = add_arm(plant, config.arm, options, chain=chain)
-    if config.payload_kg > 0:
-        add_payload(plant, chain, float(config.payload_kg), instance)
-    plant.Finalize()
-    if not arm_indices(plant, chain).native_order:
-        raise ArmlabInputError("the delay diagram takes one serial chain (not 'both')")
+    cfg = config.resolved()
+    T = cfg.period
+    chain = load_arm(cfg.arm, cfg.options)
+    # the remote never models the plant's own damping: the controller's model is the
+    # options' arm without it (the realism switches are unknown to the remote side)
+    nominal = ArmDynamics(cfg.arm, cfg.options)
+    path = path or default_path(nominal)
     n = chain.n
-    spring = add_s1_springs(builder, plant, chain, options)
-
-    q0 = np.array(path.start if config.q0 is None else config.q0, dtype=float)
+    q0 = np.array(path.start if cfg.q0 is None else cfg.q0, dtype=float)
     if q0.shape != (n,):
         raise ArmlabInputError(f"q0 must have {n} entries, got {q0.size}")
-    hold = plant_holding_torque(plant, q0, chain, options)
-    u_init = hold if config.initial_input == "hold" else np.zeros(n)
+    N, N_hat, N_o = cfg.steps, cfg.assumed_steps, cfg.output_steps
+    systems: dict = {}
+    builder = DiagramBuilder()
+    plant = _add_plant(builder, cfg, chain, systems)
+    state = plant.get_state_output_port()
+    hold = plant_holding_torque(plant, q0, chain, cfg.options)
 
-    gains = TrackingGains.of(DEFAULT_ALPHA if config.alpha is None else config.alpha,
-                             DEFAULT_BETA if config.beta is None else config.beta, n=n)
-    controller = builder.AddNamedSystem("controller", FeedbackLinearizingController(
-        KappaLaw(model, gains), period, initial_torque=u_init))
-    preview = config.preview
-    if preview is None:
-        preview = config.assumed if config.predictor != "none" else 0.0
-    desired = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, preview))
-    builder.Connect(desired.get_output_port(), controller.GetInputPort("desired"))
+    rmodel = robot_model(nominal, cfg.robot_model_error)
+    b_loc = inertia_scaled_damping(rmodel, q0, cfg.local_damping)
+    local = rmodel.gravity(q0) if cfg.local_gravity else np.zeros(n)
+    use_obs = bool(cfg.local_observer) and cfg.design != "impedance"
+    r0 = local - hold if use_obs else np.zeros(n)  # the observer converged at rest
+    local = local - r0
+    u_init = (hold - local) if cfg.initial_input == "hold" else np.zeros(n)
 
-    measured = plant.get_state_output_port()
+    controller = predictor = line = None
+    if cfg.design == "impedance":
+        w = float(cfg.impedance_rate)
+        m = np.diag(rmodel.mass_matrix(q0))
+        imp = builder.AddNamedSystem("impedance", LocalImpedance(rmodel, w * w * m, 2 * w * m))
+        desired = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, cfg.assumed))
+        line = builder.AddNamedSystem("delay", DiscreteTimeDelay(T, N, 3 * n))
+        builder.Connect(desired.get_output_port(), line.get_input_port())
+        builder.Connect(line.get_output_port(), imp.GetInputPort("reference"))
+        builder.Connect(state, imp.GetInputPort("state"))
+        actuator = commanded = imp.GetOutputPort("actuator_torque")
+        u_init = np.concatenate([q0, np.zeros(2 * n)])
+        systems.update(impedance=imp, delay=line, desired=desired)
+    else:
+        remote = _remote_model(cfg, nominal)
+        if cfg.local_gravity or cfg.local_damping > 0:
+            remote = local_loop_model(remote, b_loc, bool(cfg.local_gravity))
+        gains = TrackingGains.of(cfg.alpha, cfg.beta, n=n)
+        law = KappaLaw(remote, gains)
+        if cfg.correction != "seed":
+            law = HeldKappaLaw(law, T)
+        record = u_init if cfg.initial_record == "line" else remote.gravity(q0)
+        controller = builder.AddNamedSystem("controller", FeedbackLinearizingController(
+            law, T, initial_torque=record, disturbance=cfg.correction not in ("seed",)))
+        commanded = controller.GetOutputPort("commanded_torque")
+        if N > 0:
+            line = builder.AddNamedSystem("delay", DiscreteTimeDelay(T, N - 1, n))
+            builder.Connect(commanded, line.get_input_port())
+            systems["delay"] = line
+            actuator = line.get_output_port()
+        else:
+            actuator = commanded
+        if cfg.local_gravity or cfg.local_damping > 0:
+            loop = builder.AddNamedSystem("local_loop", LocalJointLoop(
+                rmodel if cfg.local_gravity else None, b_loc, n, compensated=use_obs))
+            builder.Connect(actuator, loop.GetInputPort("torque"))
+            builder.Connect(state, loop.GetInputPort("state"))
+            actuator = loop.GetOutputPort("actuator_torque")
+            systems["local_loop"] = loop
+    if cfg.saturate:
+        sat = builder.AddNamedSystem("saturation", TorqueSaturation(nominal.effort_limits))
+        builder.Connect(actuator, sat.get_input_port())
+        actuator = sat.get_output_port()
+        systems["saturation"] = sat
+    builder.Connect(actuator, plant.get_actuation_input_port())
+    if use_obs:
+        obs = builder.AddNamedSystem("local_observer", LocalMomentumObserver(
+            rmodel, float(cfg.local_observer), r0, q0))
+        builder.Connect(state, obs.GetInputPort("state"))
+        builder.Connect(actuator, obs.GetInputPort("actuator_torque"))
+        builder.Connect(obs.GetOutputPort("residual"),
+                        systems["local_loop"].GetInputPort("compensation"))
+        systems["local_observer"] = obs
+
+    # the measurement, as the remote side gets it
+    measured = state
     sensor = None
-    if config.noise > 0:
-        sensor = builder.AddNamedSystem("sensor", JointMeasurementNoise(
-            n, float(config.noise), period, config.seed))
-        builder.Connect(measured, sensor.get_input_port())
+    if cfg.quantize > 0:
+        sensor = EncoderSensor(n, T, cfg.quantize, cfg.noise, cfg.seed)
+    elif cfg.noise > 0:
+        sensor = JointMeasurementNoise(n, float(cfg.noise), T, cfg.seed)
+    if sensor is not None:
+        builder.AddNamedSystem("sensor", sensor)
+        builder.Connect(state, sensor.get_input_port())
         measured = sensor.get_output_port()
+        systems["sensor"] = sensor
+    x0 = np.concatenate([q0, np.zeros(n)])
+    if N_o > 0:
+        # the controller reads the line's output before the line's own update at t_k,
+        # i.e. the sample of t_{k-1} delayed by the line's steps: N_o - 1 steps give
+        # x(t_k - D_o) at t_k (a test checks it)
+        odelay = builder.AddNamedSystem("output_delay", DiscreteTimeDelay(T, N_o - 1, 2 * n))
+        builder.Connect(measured, odelay.get_input_port())
+        measured = odelay.get_output_port()
+        systems["output_delay"] = odelay
 
-    predictor = None
     acted_on = measured
-    if config.predictor != "none":
-        scheme = make_predictor(config.predictor, model, period, config.assumed_steps,
-                                method=config.predictor_method,
-                                substeps=config.predictor_substeps,
-                                resync=config.predictor_resync,
-                                backend=config.predictor_backend)
-        x0 = np.concatenate([q0, np.zeros(n)])
-        predictor = builder.AddNamedSystem("predictor", PredictorSystem(
-            scheme, period, x0, u_init))
-        builder.Connect(measured, predictor.GetInputPort("measured_state"))
-        builder.Connect(controller.GetOutputPort("commanded_torque"),
-                        predictor.GetInputPort("sent_torque"))
-        acted_on = predictor.GetOutputPort("predicted_state")
-    builder.Connect(acted_on, controller.GetInputPort("state"))
-
-    N = config.steps
-    line = None
-    applied = controller.GetOutputPort("commanded_torque")
-    if N > 0:
-        line = builder.AddNamedSystem("delay", DiscreteTimeDelay(period, N - 1, n))
-        builder.Connect(controller.GetOutputPort("commanded_torque"), line.get_input_port())
-        applied = line.get_output_port()
-    builder.Connect(applied, plant.get_actuation_input_port())
+    preview = 0.0
+    if controller is not None:
+        horizon = N_hat + N_o
+        if cfg.correction == "seed" and cfg.predictor != "none":
+            scheme = make_predictor(cfg.predictor, remote, T, horizon,
+                                    method=cfg.predictor_method,
+                                    substeps=cfg.predictor_substeps,
+                                    resync=cfg.predictor_resync,
+                                    backend=cfg.predictor_backend)
+        elif cfg.correction != "seed":
+            scheme = ObserverPredictor(
+                remote, T, horizon, correction=cfg.correction,
+                observer_rate=cfg.observer_rate, disturbance_rate=cfg.disturbance_rate,
+                disturbance_order=cfg.disturbance_order, integral_gain=cfg.integral_gain,
+                initial_disturbance=remote.gravity(q0) - record,
+                substeps=cfg.predictor_substeps or 1)
+        else:
+            scheme = None
+        if scheme is not None:
+            predictor = builder.AddNamedSystem("predictor", PredictorSystem(
+                scheme, T, x0, record))
+            builder.Connect(measured, predictor.GetInputPort("measured_state"))
+            builder.Connect(commanded, predictor.GetInputPort("sent_torque"))
+            acted_on = predictor.GetOutputPort("predicted_state")
+            if cfg.correction != "seed":
+                builder.Connect(predictor.GetOutputPort("disturbance_estimate"),
+                                controller.GetInputPort("disturbance"))
+            systems["predictor"] = predictor
+        builder.Connect(acted_on, controller.GetInputPort("state"))
+        # the horizon runs from the measured instant t_k - D_o to the torque's arrival
+        # t_k + D^: kappa aims at the path D^ (not D_o + D^) ahead
+        preview = cfg.preview if cfg.preview is not None else (
+            cfg.assumed if scheme is not None else 0.0)
+        desired = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, preview))
+        builder.Connect(desired.get_output_port(), controller.GetInputPort("desired"))
+        systems.update(controller=controller, desired=desired)
 
     loggers = {}
-    for name, port in (("state", plant.get_state_output_port()),
-                       ("commanded_torque", controller.GetOutputPort("commanded_torque")),
-                       ("applied_torque", applied), ("prediction", acted_on)):
-        log = LogVectorOutput(port, builder, period)
+    ports = [("state", state), ("commanded_torque", commanded), ("applied_torque", actuator)]
+    if controller is not None:
+        ports.append(("prediction", acted_on))
+    if predictor is not None and cfg.correction != "seed":
+        ports.append(("disturbance_estimate",
+                      predictor.GetOutputPort("disturbance_estimate")))
+    for name, port in ports:
+        log = LogVectorOutput(port, builder, T)
         log.set_name(f"{name}_log")
         loggers[name] = log
-    builder.ExportOutput(plant.get_state_output_port(), "state")
-    builder.ExportOutput(controller.GetOutputPort("commanded_torque"), "commanded_torque")
-    builder.ExportOutput(applied, "applied_torque")
+    builder.ExportOutput(state, "state")
+    builder.ExportOutput(commanded, "commanded_torque")
+    builder.ExportOutput(actuator, "applied_torque")
     if predictor is not None:
         builder.ExportOutput(predictor.GetOutputPort("predicted_state"), "predicted_state")
     diagram = builder.Build()
     diagram.set_name("delay_experiment")
-    systems = {"plant": plant, "controller": controller, "desired": desired}
-    for name, system in (("predictor", predictor), ("delay", line), ("sensor", sensor),
-                         ("s1_spring", spring)):
-        if system is not None:
-            systems[name] = system
-    built = BuiltDiagram(diagram, systems, loggers,
-                         {"path": path, "q0": q0, "holding_torque": hold,
-                          "initial_input": u_init, "model": model, "chain": chain,
-                          "gains": gains},
-                         set_initial=_set_initial)
+    handles = {"path": path, "q0": q0, "holding_torque": hold, "initial_input": u_init,
+               "model": remote if controller is not None else rmodel, "robot_model": rmodel,
+               "chain": chain, "gains": None if controller is None else gains,
+               "local_damping_Nms": b_loc, "measurement_initial": x0}
+    built = BuiltDiagram(diagram, systems, loggers, handles, set_initial=_set_initial)
     built.config = {
-        "delay_s": float(config.delay), "delay_steps": N, "period_s": float(period),
-        "assumed_delay_s": float(config.assumed), "assumed_delay_steps": config.assumed_steps,
-        "predictor": config.predictor,
+        "delay_s": float(cfg.delay), "delay_steps": N, "period_s": float(T),
+        "assumed_delay_s": float(cfg.assumed), "assumed_delay_steps": N_hat,
+        "output_delay_s": float(cfg.output_delay), "output_delay_steps": N_o,
+        "predictor": ("none" if controller is None
+                      else cfg.predictor if cfg.correction == "seed" else "rollout"),
         "predictor_scheme": None if predictor is None else predictor.describe(),
-        "preview_s": float(preview), "gains": gains.describe(),
-        "model_error": float(config.model_error), "payload_kg": float(config.payload_kg),
-        "noise_rad": float(config.noise), "seed": int(config.seed),
-        "initial_input": config.initial_input, "plant_time_step_s": float(config.plant_time_step),
-        "model_options": options.describe(), "arm": chain.describe(),
-        "holding_torque_Nm": hold.tolist(), "initial_input_Nm": u_init.tolist(),
+        "preview_s": float(preview), "gains": None if controller is None else gains.describe(),
+        "model_error": float(cfg.model_error), "payload_kg": float(cfg.payload_kg),
+        "noise_rad": float(cfg.noise), "seed": int(cfg.seed),
+        "initial_input": cfg.initial_input, "plant_time_step_s": float(cfg.plant_time_step),
+        "model_options": cfg.options.describe(), "arm": chain.describe(),
+        "holding_torque_Nm": hold.tolist(), "initial_input_Nm": np.asarray(u_init).tolist(),
+        "design": cfg.design, "robot_model_error": float(cfg.robot_model_error),
+        "plant": cfg.plant_switches(),
+        "switches": {k: getattr(cfg, k) for k in SWITCHES},
+        "local_damping_Nms": b_loc.tolist(),
     }
     return built
 
 
 def _set_initial(built: BuiltDiagram, ctx) -> None:
-    """The arm at rest at q0, and the delay line full of the initial input (what was
-    sent before t = 0)."""
+    """The arm at rest at q0, the delay line full of its initial input (what was sent
+    before t = 0), the output delay line full of the rest measurement, the robot's
+    observer converged at rest, the encoder's last reading error at rest."""
     q0 = built.handles["q0"]
     plant = built.plant
     pctx = plant.GetMyMutableContextFromRoot(ctx)
     plant.SetPositions(pctx, q0)
     plant.SetVelocities(pctx, np.zeros(q0.size))
-    line = built.systems.get("delay")
-    if line is not None:
-        lctx = line.GetMyMutableContextFromRoot(ctx)
-        blocks = lctx.get_discrete_state_vector().size() // q0.size
-        lctx.SetDiscreteState(np.tile(built.handles["initial_input"], blocks))
+    for name, value in (("delay", built.handles["initial_input"]),
+                        ("output_delay", built.handles["measurement_initial"])):
+        line = built.systems.get(name)
+        if line is not None:
+            lctx = line.GetMyMutableContextFromRoot(ctx)
+            blocks = lctx.get_discrete_state_vector().size() // value.size
+            lctx.SetDiscreteState(np.tile(value, blocks))
+    obs = built.systems.get("local_observer")
+    if obs is not None:
+        obs.GetMyMutableContextFromRoot(ctx).SetContinuousState(obs.initial_xi)
+    sensor = built.systems.get("sensor")
+    if isinstance(sensor, EncoderSensor):
+        sensor.GetMyMutableContextFromRoot(ctx).SetDiscreteState(
+            sensor.initial_reading_error(q0))

@@ -24,6 +24,12 @@ from armlab.diagrams.simulate import Watch, run_simulation, watch_port
 #: accuracy/speed study in ``armlab delay study``).
 DEFAULT_INTEGRATOR = "runge_kutta5"
 DEFAULT_ACCURACY = 1e-6
+#: With friction (or the plant's own joint damping unknown to the remote side) the
+#: wrist's I / b (0.6 ms at 0.5 N m s/rad) and the smoothed Coulomb slope make the plant
+#: stiff: an explicit scheme needs ~1e5 steps for 6 s, Drake's velocity-implicit Euler
+#: (error-controlled, step doubling) steps through it.
+STIFF_INTEGRATOR = "velocity_implicit_euler"
+STIFF_ACCURACY = 1e-4
 #: Drake schemes without an error estimate (fixed step = ``max_step``).
 FIXED_STEP_INTEGRATORS = ("runge_kutta2", "explicit_euler", "semi_explicit_euler")
 #: Divergence bounds (the watches of :func:`delay_watches`).
@@ -73,10 +79,11 @@ def delay_watches(built: BuiltDiagram, error_bound: float = ERROR_BOUND_RAD):
             cache["t"] = t
         return cache["x"]
 
-    controller = built["controller"]
-    watches = [Watch("plant state", state),
-               watch_port("commanded torque", controller,
-                          controller.GetOutputPort("commanded_torque"))]
+    watches = [Watch("plant state", state)]
+    controller = built.systems.get("controller")
+    if controller is not None:  # the impedance baseline sends no torque
+        watches.append(watch_port("commanded torque", controller,
+                                  controller.GetOutputPort("commanded_torque")))
     for name, f, bound in _plant_checks(built, error_bound):
         watches.append(Watch(name, lambda root, f=f: f(root.get_time(), state(root)), bound))
     return watches
@@ -93,8 +100,12 @@ class DelayRun:
     t_hold: np.ndarray       # start of each hold interval of the torques below
     commanded: np.ndarray    # tau_j computed at t_hold[j]
     applied: np.ndarray      # torque applied on [t_hold[j], t_hold[j] + Ts)
-    prediction: np.ndarray   # state the law acted on at t_hold[j] (P or X)
+    prediction: np.ndarray   # state the law acted on at t_hold[j] (P or X; (K, 0)
+    #                          without a torque controller)
     wall_s: float
+    integrator: str = ""
+    steps: int = 0
+    disturbance: np.ndarray | None = None  # remote disturbance estimate at t_hold[j]
 
 
 def collect(built: BuiltDiagram, simulator) -> tuple:
@@ -108,22 +119,38 @@ def collect(built: BuiltDiagram, simulator) -> tuple:
     tl = logs["commanded_torque"].sample_times()
     keep = tl > 0.5 * period
     t_hold = tl[keep] - period
-    pred = logs["prediction"].data().T[:t_hold.size]
+    if "prediction" in logs:
+        pred = logs["prediction"].data().T[:t_hold.size]
+    else:
+        pred = np.zeros((t_hold.size, 0))
     return (t, x, t_hold, logs["commanded_torque"].data().T[keep],
             logs["applied_torque"].data().T[keep], pred)
 
 
+def default_integrator(built: BuiltDiagram) -> tuple[str, float]:
+    """(integrator, accuracy) for this diagram's continuous plant: RK5 at 1e-6, or
+    :data:`STIFF_INTEGRATOR` when friction or unmodelled joint damping make it stiff."""
+    plant = built.config.get("plant", {})
+    fr = plant.get("friction", (0.0, 0.0))
+    if fr[0] > 0 or fr[1] > 0 or plant.get("damping"):
+        return STIFF_INTEGRATOR, STIFF_ACCURACY
+    return DEFAULT_INTEGRATOR, DEFAULT_ACCURACY
+
+
 def simulate_delay(built: BuiltDiagram, duration: float, *,
-                   integrator: str = DEFAULT_INTEGRATOR, accuracy: float = DEFAULT_ACCURACY,
+                   integrator: str | None = None, accuracy: float | None = None,
                    max_step: float | None = None, watches=None, context=None) -> DelayRun:
     """Run ``built`` for ``duration`` s through the shared divergence mechanism.
 
-    A continuous plant is integrated by ``integrator`` (a Drake scheme name) with at
-    most ``max_step`` (default Ts) per step and, when the scheme estimates its error,
-    the target ``accuracy``; a discrete plant steps at its own time step.
+    A continuous plant is integrated by ``integrator`` (a Drake scheme name; default
+    :func:`default_integrator`) with at most ``max_step`` (default Ts) per step and,
+    when the scheme estimates its error, the target ``accuracy``; a discrete plant
+    steps at its own time step.
     """
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
+    integ, acc = default_integrator(built)
+    integrator, accuracy = integrator or integ, accuracy or acc
     context = context or built.initial_context()
     simulator = Simulator(built.diagram, context)
     if built.config["plant_time_step_s"] == 0.0:
@@ -135,7 +162,14 @@ def simulate_delay(built: BuiltDiagram, duration: float, *,
     t, x, t_hold, cmd, app, pred = collect(built, simulator)
     n = built.handles["q0"].size
     q_des = built.handles["path"].sample_many(t)[0] if t.size else np.zeros((0, n))
-    return DelayRun(outcome, t, x, q_des, t_hold, cmd, app, pred, outcome.wall_s)
+    run = DelayRun(outcome, t, x, q_des, t_hold, cmd, app, pred, outcome.wall_s,
+                   integrator=integrator if built.config["plant_time_step_s"] == 0.0
+                   else "discrete plant",
+                   steps=int(simulator.get_integrator().get_num_steps_taken()))
+    if "disturbance_estimate" in built.loggers:
+        run.disturbance = built.log("disturbance_estimate",
+                                    simulator.get_context()).data().T[:t_hold.size]
+    return run
 
 
 def prediction_error(run: DelayRun, delay: float, period: float) -> dict | None:

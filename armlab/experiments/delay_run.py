@@ -14,9 +14,8 @@ from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_run import (
-    DEFAULT_ACCURACY,
-    DEFAULT_INTEGRATOR,
     DelayRun,
+    default_integrator,
     metrics,
     simulate_delay,
 )
@@ -34,13 +33,14 @@ class DelayRunConfig:
         case: the loop (:class:`~armlab.diagrams.delay_config.DelayConfig`).
         duration: simulated seconds (default 6, the path's length).
         integrator, accuracy: the continuous plant's Drake integrator and its target
-            accuracy.
+            accuracy (default: :func:`~armlab.diagrams.delay_run.default_integrator`,
+            RK5 at 1e-6, velocity-implicit Euler at 1e-4 for a stiff friction plant).
     """
 
     case: DelayConfig
     duration: float = 6.0
-    integrator: str = DEFAULT_INTEGRATOR
-    accuracy: float = DEFAULT_ACCURACY
+    integrator: str | None = None
+    accuracy: float | None = None
 
     def __post_init__(self):
         positive_float("duration", self.duration)
@@ -92,13 +92,15 @@ class DelayResult:
             figs.torques([(label, run)], out / "torques.png", f"Applied torques, {label}"),
             figs.tracking_errors(run, out / "tracking_errors.png", f"Tracking errors, {label}"),
         ]
-        if r["predictor"] != "none":
+        if run.prediction.size and r["predictor"] != "none":
             files.append(figs.prediction_errors([(label, run, r["delay_s"])],
                                                 out / "prediction_error.png",
                                                 f"Prediction error, {label}"))
         atomic_save_npz(out / f"{stem}.npz", t=run.t, x=run.x, q_des=run.q_des,
                         t_hold=run.t_hold, commanded_torque=run.commanded,
-                        applied_torque=run.applied, prediction=run.prediction)
+                        applied_torque=run.applied, prediction=run.prediction,
+                        **({} if run.disturbance is None
+                           else {"disturbance_estimate": run.disturbance}))
         names = [Path(f).name for f in files] + [f"{stem}.npz", f"{stem}.json"]
         self.record["files"] = names
         write_result_json(out / f"{stem}.json", self.record)
@@ -136,7 +138,8 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
     record.update(built.config)
     record.update(metrics(run, built))
     record["build_and_run_wall_s"] = time.perf_counter() - start
-    record["plant_integrator"] = (config.integrator if built.config["plant_time_step_s"] == 0
-                                  else "discrete")
-    record["plant_accuracy"] = config.accuracy
+    discrete = built.config["plant_time_step_s"] != 0
+    record["plant_integrator"] = "discrete" if discrete else run.integrator
+    record["plant_accuracy"] = config.accuracy or default_integrator(built)[1]
+    record["plant_steps"] = run.steps
     return DelayResult(record, run, built)

@@ -102,12 +102,13 @@ def arm_indices(plant: MultibodyPlant, chain: ArmChain) -> ArmIndices:
 
 
 def add_s1_springs(builder: DiagramBuilder, plant: MultibodyPlant, chain: ArmChain,
-                   options: ModelOptions, name: str = "s1_spring"):
+                   options: ModelOptions, name: str = "s1_spring", connect: bool = True):
     """Add the S1 spring(s) (2.3)-(2.4) and connect them to the plant.
 
-    Wires ``plant.state -> spring -> plant.applied_generalized_force``. Returns the
-    spring system, or None when the chain has no spring (not a Baxter, or
-    ``options.spring`` is None).
+    Wires ``plant.state -> spring`` and, with ``connect``, ``spring ->
+    plant.applied_generalized_force`` (without it the caller sums the spring with
+    other generalized forces). Returns the spring system, or None when the chain has
+    no spring (not a Baxter, or ``options.spring`` is None).
     """
     if options.spring is None or not chain.spring_joints:
         return None
@@ -116,5 +117,7 @@ def add_s1_springs(builder: DiagramBuilder, plant: MultibodyPlant, chain: ArmCha
         options.spring, plant.num_positions(), plant.num_velocities(),
         [j.position_start() for j in joints], [j.velocity_start() for j in joints]))
     builder.Connect(plant.get_state_output_port(), spring.get_input_port())
-    builder.Connect(spring.get_output_port(), plant.get_applied_generalized_force_input_port())
+    if connect:
+        builder.Connect(spring.get_output_port(),
+                        plant.get_applied_generalized_force_input_port())
     return spring

@@ -4,7 +4,10 @@ plant with friction, damping and saturation."""
 
 from __future__ import annotations
 
-from armlab.experiments.energy_on_plant_compare import CompareConfig, run_compare_on_plant
+from armlab.experiments.energy_on_plant_compare import (
+    CompareConfig,
+    run_compare_on_plant,
+)
 from armlab.io import write_result_json
 from armlab.models.realistic_plant import PlantConfig
 from armlab.reproduce import Row, StepResult
