@@ -1,7 +1,12 @@
-"""BaLSI adaptive control of the seed's two-link arm (Chapter 4, Sec. 4.3).
+"""BaLSI adaptive control of the seed's two-link arm (Chapter 4, Sec. 4.3)
+========================================================================
 
 Builds the closed loop plant -> backstepping controller <- BaLSI identifier, simulates
-it, and plots the parameter estimates (with the event times) and the error norm.
+it, and plots the parameter estimates (with the event times, dotted) and the error
+norm. The estimates jump to the true parameters at the first event, after which the
+error converges.
+
+Run it as a script (``--case tracking`` for the tracking case)::
 
     python examples/balsi_two_link.py --duration 10
 """
@@ -20,7 +25,7 @@ from armlab.diagrams.balsi_cases import make_case  # noqa: E402
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(description=__doc__.partition("\n")[0])
     p.add_argument("--case", default="regulation", choices=("regulation", "tracking"))
     p.add_argument("--duration", type=float, default=10.0, help="simulated seconds")
     p.add_argument("--out", default="results/examples", help="folder for the figure")

@@ -1,8 +1,13 @@
-"""The delayed 7-DOF arm of Chapter 3, with and without the predictor (3.7).
+"""The delayed 7-DOF arm of Chapter 3, with and without the predictor (3.7)
+===========================================================================
 
 Builds the diagram X -> predictor -> kappa -> DiscreteTimeDelay -> plant twice (once
 without the predictor), simulates each with Drake's Simulator, and plots the tracking
-error of every joint.
+error of every joint: with the roll-out predictor the arm tracks the pick-and-place
+path through a 0.5 s input delay; without it the loop diverges (the uncompensated
+loop's delay margin is 0.13 s with these gains).
+
+Run it as a script (the gallery runs it with the flags below)::
 
     python examples/delayed_arm.py --delay 0.5 --duration 6 --out results/examples
 """
@@ -41,7 +46,7 @@ def run(predictor: str, delay: float, duration: float):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(description=__doc__.partition("\n")[0])
     p.add_argument("--delay", type=float, default=0.5, help="input delay D, s")
     p.add_argument("--duration", type=float, default=6.0, help="simulated seconds")
     p.add_argument("--out", default="results/examples", help="folder for the figure")

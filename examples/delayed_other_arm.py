@@ -1,8 +1,13 @@
-"""The same delayed loop on an arm of your own: any serial arm given by its URDF.
+"""The same delayed loop on an arm of your own: any serial arm given by its URDF
+===============================================================================
 
 The plant, the controller's model and the predictor are all read from the URDF
-(the chain from --base to --tip); the desired path is a joint-space quintic inside
-the joint limits (armlab.diagrams.pick_place_path.joint_space_path).
+(the chain from ``--base`` to ``--tip``); the desired path is a joint-space quintic
+inside the joint limits (:func:`armlab.diagrams.pick_place_path.joint_space_path`).
+Here the arm is the UR5-like 6-DOF ``examples/data/lab6.urdf``: the delay-free loop
+above, the loop with a 0.3 s input delay and the roll-out predictor below.
+
+Run it as a script (``--html PATH`` also writes a replay page of the delayed run)::
 
     python examples/delayed_other_arm.py --urdf examples/data/lab6.urdf --delay 0.3
 """
@@ -20,11 +25,15 @@ from armlab.diagrams.delay_config import DelayConfig  # noqa: E402
 from armlab.experiments.delay_run import DelayRunConfig, run_delay  # noqa: E402
 from armlab.models.options import ModelOptions  # noqa: E402
 
-LAB6 = Path(__file__).resolve().parent / "data" / "lab6.urdf"
+try:
+    HERE = Path(__file__).resolve().parent
+except NameError:  # sphinx-gallery runs the script without __file__, in its folder
+    HERE = Path.cwd()
+LAB6 = HERE / "data" / "lab6.urdf"
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(description=__doc__.partition("\n")[0])
     p.add_argument("--urdf", default=str(LAB6), help="the arm's URDF")
     p.add_argument("--base", default=None, help="base link (default: the URDF's root)")
     p.add_argument("--tip", default=None, help="tip link (default: the end of its chain)")

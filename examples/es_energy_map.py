@@ -1,7 +1,10 @@
-"""Extremum seeking (Fig. 2.7) on the energy map B -> E(B) of (2.24).
+"""Extremum seeking (Fig. 2.7) on the energy map B -> E(B) of (2.24)
+==================================================================
 
 Builds the ES diagram (the ExtremumSeeker LeafSystem in a loop with a StaticMap of the
 compiled energy cost), runs it to its stopping rule and plots E and the estimates.
+
+Run it as a script::
 
     python examples/es_energy_map.py --max-iterations 2000
 """
@@ -22,7 +25,7 @@ from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize 
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(description=__doc__.partition("\n")[0])
     p.add_argument("--max-iterations", type=int, default=2000)
     p.add_argument("--out", default="results/examples", help="folder for the figure")
     args = p.parse_args(argv)

@@ -1,6 +1,6 @@
 """The predictor of (3.7) as its own Drake block: measured X(t) -> P(t) = X(t + D).
 
-In the loop of Chapter 3 it stands between the measurement and the control law:
+In the loop of Chapter 3 it stands between the measurement and the control law::
 
     X --> [PredictorSystem] --P--> [kappa] --U--> [DiscreteTimeDelay] --> plant
                ^                            |

@@ -1,6 +1,6 @@
 """BaLSI on the 7-DOF Baxter arm: the closed loop, one runner, and the comparison.
 
-``make_arm_balsi_diagram(case, identifier)`` wires
+``make_arm_balsi_diagram(case, identifier)`` wires::
 
     desired path --> controller (100 Hz, ZOH) --torque--> MultibodyPlant (+ payload) <- S1 spring
                         ^ theta_hat                         | state

@@ -1,5 +1,7 @@
 """The input-delay experiment of Chapter 3 as one Drake diagram.
 
+::
+
     desired (preview D^) ----------------------------------+
                                                            v
     plant.state -> [noise] -> [predictor] --P(t)--> controller kappa, every Ts, ZOH

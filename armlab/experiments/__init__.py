@@ -13,6 +13,7 @@ module                    call                                config -> result
 ``model``                 ``describe_model``                  ModelConfig -> ModelDescription
 ``model``                 ``verify_model``                    VerifyConfig -> VerifyResult
 ``model``                 ``model_terms``                     TermsConfig -> TermsResult
+``model``                 ``regressor_report``                RegressorConfig -> RegressorReport
 ``workspace``             ``run_workspace``                   WorkspaceConfig -> WorkspaceResult
 ``energy_nominal``        ``run_nominal``                     NominalConfig -> NominalResult
 ``energy_optimize``       ``run_optimize``                    OptimizeConfig -> OptimizeResult
@@ -21,6 +22,7 @@ module                    call                                config -> result
 ``delay_run``             ``run_delay``                       DelayRunConfig -> DelayResult
 ``delay_study``           ``run_delay_study``                 DelayStudyConfig -> DelayStudyResult
 ``balsi``                 ``run_balsi``                       BalsiConfig -> BalsiResult
+``balsi_arm``             ``run_balsi_arm``                   BalsiArmConfig -> BalsiArmResult
 ========================  ==================================  =========================
 
 Example::

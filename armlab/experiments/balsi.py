@@ -22,20 +22,32 @@ from armlab.validation import as_vector
 
 @dataclass(frozen=True)
 class BalsiConfig:
-    """Attributes:
-        case: ``"regulation"`` or ``"tracking"``.
+    """One BaLSI experiment on the two-link arm (4.42)-(4.46); ``None`` keeps the
+    case's default (:func:`armlab.diagrams.balsi_cases.make_case`).
+
+    Attributes:
+        case: ``"regulation"`` (to the upright q = (-pi/2, 0) rad) or ``"tracking"``.
         identifiers: which of ``"balsi"``, ``"none"``, ``"slotine-li"`` to run.
-        duration: simulated seconds (default 20).
+        duration: simulated time, s (default 20).
         period: T of (4.8), the longest time between events, s (default 5).
-        V, a: the Lyapunov function and the decay rate of (4.8)-(4.9): two weights
-            (of |e1|^2, |e2|^2) or the 16 entries of P in E^T P E.
-        theta0: initial estimate [a1, a2, a3, a4] (default: the seed's, mapped).
-        theta0_seed: initial estimate in the seed's coordinates (4.50), instead.
-        lower, upper: the box Theta.
-        law: ``"auto"`` ((4.20) when feasible, else (4.22)), ``"relaxed"`` or
-            ``"exact"``.
-        gamma: weight of (4.22).
-        alpha, beta: backstepping gains.
+        V: the Lyapunov function of the trigger (4.10): two weights (of |e1|^2 in
+            rad^2, |e2|^2 in (rad/s)^2) or the 16 entries of P in E^T P E.
+        a: the decay allowance a(x) of (4.10), in the same two forms.
+        theta0: initial estimate [a1, a2, a3, a4], kg m^2 (default: the seed's, mapped
+            from (4.50)).
+        theta0_seed: initial estimate in the seed's coordinates (4.47)-(4.50),
+            instead.
+        lower: lower corner of the box Theta, kg m^2.
+        upper: upper corner of the box Theta, kg m^2.
+        law: ``"auto"`` ((4.20) when feasible, else (4.22)), ``"relaxed"`` ((4.22))
+            or ``"exact"`` ((4.20)).
+        gamma: weight of the residual in (4.22) (default 1e6).
+        alpha: backstepping gain of (4.26)-(4.41), 1/s (default 1).
+        beta: backstepping gain of (4.26)-(4.41), 1/s (default 1).
+
+    Raises:
+        ArmlabInputError: an unknown case, identifier or law, T <= 0, a V or a that is
+            not positive definite, theta0 outside Theta, wrong lengths.
     """
 
     case: str = "regulation"
@@ -61,6 +73,7 @@ class BalsiConfig:
         self.balsi_case()  # every check of the case now
 
     def balsi_case(self) -> BalsiCase:
+        """The validated :class:`~armlab.diagrams.balsi_cases.BalsiCase` of this config."""
         theta0 = self.theta0
         if self.theta0_seed is not None:
             if theta0 is not None:
@@ -91,8 +104,14 @@ def _finite(obj):
 
 @dataclass
 class BalsiResult:
-    """One run per identifier (:class:`~armlab.diagrams.balsi_run.BalsiRun`: summary,
-    trajectories, events) of one case."""
+    """One run per identifier of one case.
+
+    Attributes:
+        case: the case that ran (:class:`~armlab.diagrams.balsi_cases.BalsiCase`).
+        runs: :class:`~armlab.diagrams.balsi_run.BalsiRun` by identifier (summary,
+            trajectories with t in s, q in rad, torques in N m, estimates in kg m^2,
+            the events).
+    """
 
     case: BalsiCase
     runs: dict
@@ -157,7 +176,9 @@ class BalsiResult:
 
 
 def run_balsi(config: BalsiConfig = BalsiConfig()) -> BalsiResult:
-    """Simulate the case once per identifier."""
+    """Simulate the case once per identifier: the backstepping controller (4.41) with
+    BaLSI's event-triggered estimate ((4.8)-(4.10), (4.20)/(4.22)), with none, or with
+    the Slotine-Li adaptive law."""
     case = config.balsi_case()
     runs: dict[str, BalsiRun] = {ident: run_case(case, ident) for ident in config.identifiers}
     return BalsiResult(case, runs)

@@ -18,14 +18,21 @@ from armlab.io import atomic_save_npz, write_result_json
 
 @dataclass(frozen=True)
 class BalsiArmConfig:
-    """Attributes:
+    """BaLSI on the 7-DOF Baxter arm: the case and the unknowns; ``None`` keeps the
+    case's default (:func:`armlab.diagrams.balsi_arm_cases.make_arm_case`).
+
+    Attributes:
         case: ``"pick-place"`` or ``"energy-optimal"``.
         identifiers: a subset of ``"balsi"``, ``"none"``, ``"slotine-li"``,
             ``"exact"``.
-        payload_kg: the unknown payload's mass (default the case's, 1 kg).
+        payload_kg: the unknown payload's mass, kg (default the case's, 1 kg).
         payload_com: its centre of mass in the gripper frame, m (3 values).
-        model_error: relative error of the model's link masses (default +30 %).
-        B: the energy-optimal rates (default: SNOPT on the model, in-process).
+        model_error: relative error of the model's link masses (default +0.3, +30 %).
+        B: the energy-optimal rates of (2.9), 1/s^C_i (default: SNOPT on the model,
+            in-process).
+
+    Raises:
+        ArmlabInputError: an unknown case or identifier, or no identifier.
     """
 
     case: str = "pick-place"
@@ -46,6 +53,7 @@ class BalsiArmConfig:
         self.arm_case()
 
     def arm_case(self):
+        """The validated case (:func:`armlab.diagrams.balsi_arm_cases.make_arm_case`)."""
         return make_arm_case(self.case, payload_kg=self.payload_kg,
                              payload_com=self.payload_com, model_error=self.model_error,
                              B=None if self.B is None else tuple(self.B))
@@ -63,13 +71,22 @@ def _finite(obj):
 
 @dataclass
 class BalsiArmResult:
-    """One run per identifier (summary with ``base_parameters``,
-    ``torque_prediction_rms_Nm``, ``torque_rms_Nm``, trigger times, tracking)."""
+    """One run per identifier.
+
+    Attributes:
+        case: the case that ran.
+        runs: the runs by identifier; each summary has ``base_parameters`` (the
+            URDF's base parameters: combinations of link masses in kg, first moments
+            in kg m and inertias in kg m^2),
+            ``torque_prediction_rms_Nm`` and ``torque_rms_Nm`` (N m), the trigger
+            times (s) and the tracking errors (rad).
+    """
 
     case: object
     runs: dict
 
     def to_json(self) -> dict:
+        """One run: its summary without the events; several: ``runs`` by name."""
         def one(run):
             s = dict(run.summary)
             s.pop("events", None)
@@ -81,7 +98,8 @@ class BalsiArmResult:
                 "runs": {k: one(r) for k, r in self.runs.items()}}
 
     def write(self, out: str | Path) -> list[str]:
-        """``balsi_baxter_<case>_<identifier>.json`` and ``.npz`` per run."""
+        """``balsi_baxter_<case>_<identifier>.json`` and ``.npz`` per run into folder
+        ``out``; returns the names."""
         out = Path(out)
         files = []
         for ident, run in self.runs.items():
@@ -97,7 +115,9 @@ class BalsiArmResult:
 
 
 def run_balsi_arm(config: BalsiArmConfig = BalsiArmConfig()) -> BalsiArmResult:
-    """Simulate the case once per identifier."""
+    """Simulate the case once per identifier: the certainty-equivalence controller
+    (4.41) on the base-parameter model, its estimate from BaLSI ((4.8)-(4.10),
+    (4.20)/(4.22) on the chain's momentum regressor), none, Slotine-Li, or exact."""
     case = config.arm_case()
     return BalsiArmResult(case, {ident: run_arm_case(case, ident)
                                  for ident in config.identifiers})

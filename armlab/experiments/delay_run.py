@@ -30,11 +30,15 @@ from armlab.validation import positive_float
 
 @dataclass(frozen=True)
 class DelayRunConfig:
-    """Attributes:
-        case: the loop (:class:`~armlab.diagrams.delay_config.DelayConfig`).
-        duration: simulated seconds (default 6, the path's length).
-        integrator, accuracy: the continuous plant's Drake integrator and its target
-            accuracy.
+    """One run of the delayed loop (3.7): which loop, for how long, how integrated.
+
+    Attributes:
+        case: the loop (:class:`~armlab.diagrams.delay_config.DelayConfig`: the input
+            delay D in s, the predictor, the gains, model errors, noise).
+        duration: simulated time, s (default 6, the path's length).
+        integrator: the continuous plant's Drake integrator (default
+            ``"runge_kutta5"``, error-controlled, steps capped at Ts).
+        accuracy: its target accuracy, relative (default 1e-6).
     """
 
     case: DelayConfig
@@ -48,8 +52,16 @@ class DelayRunConfig:
 
 @dataclass
 class DelayResult:
-    """A run's figures of merit (``record``: status, errors, torques, ...), its logs
-    (``run``) and the diagram it ran (``built``)."""
+    """A run's figures of merit, its logs and the diagram it ran.
+
+    Attributes:
+        record: the JSON record of ``armlab delay run`` (``status``, ``diverged_at_s``,
+            ``max_abs_error_rad`` and ``rms_error_rad`` over [D + 3 s, end] in rad,
+            ``peak_torque_Nm`` per joint in N m, wall times in s, ...).
+        run: the logs (:class:`~armlab.diagrams.delay_run.DelayRun`: t in s, states in
+            rad and rad/s, torques in N m).
+        built: the diagram (:class:`~armlab.diagrams.built.BuiltDiagram`).
+    """
 
     record: dict
     run: DelayRun
@@ -57,19 +69,25 @@ class DelayResult:
 
     @property
     def status(self) -> str:
+        """``"ok"``, or ``"diverged"`` when a watch stopped the run."""
         return self.record["status"]
 
     @property
     def max_abs_error_rad(self) -> float | None:
-        """max |q_des - q| over [D + 3 s, end] (None if the run diverged)."""
+        """max |q_des - q| over [D + 3 s, end], rad (None if the run diverged)."""
         return self.record["max_abs_error_rad"]
 
     def to_json(self) -> dict:
+        """The record (what ``armlab delay run --json`` prints)."""
         return dict(self.record)
 
     def write_replay(self, path: str | Path):
         """A self-contained HTML replay of the run (the desired pose as a ghost); a run
-        that diverged is replayed up to where its state was last finite."""
+        that diverged is replayed up to where its state was last finite.
+
+        Returns:
+            The page's :class:`~armlab.diagrams.replay.ReplayInfo` (path, size, frames).
+        """
 
         run, n = self.run, self.run.q_des.shape[1]
         ok = np.all(np.isfinite(run.x[:, :n]), axis=1)
@@ -82,7 +100,11 @@ class DelayResult:
 
     def write(self, out: str | Path, stem: str = "run") -> list[str]:
         """Figures (joint paths, torques, errors, prediction error), ``<stem>.npz`` and
-        ``<stem>.json`` (timings apart)."""
+        ``<stem>.json`` (timings apart) into folder ``out``.
+
+        Returns:
+            The names of the files written.
+        """
 
         out = Path(out)
         r, run = self.record, self.run
@@ -107,7 +129,11 @@ class DelayResult:
 
 def check_duration(config: DelayRunConfig, path) -> None:
     """Reject a delay that leaves nothing to track: the path is over before any torque
-    computed by the controller reaches the arm."""
+    computed by the controller reaches the arm.
+
+    Raises:
+        ArmlabInputError: D (s) is not shorter than the run and the path (s).
+    """
     delay = config.case.delay
     if delay >= min(config.duration, path.duration):
         raise ArmlabInputError(
@@ -117,12 +143,18 @@ def check_duration(config: DelayRunConfig, path) -> None:
 
 
 def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
-    """Build, simulate and score one case (the JSON of ``armlab delay run``).
+    """Build, simulate and score one case of (3.7) (the JSON of ``armlab delay run``).
+
+    The controller is kappa (3.72) acting on the prediction P(t) = X(t + D) of the
+    chosen scheme (roll-out, or the integral (3.8)-(3.9)), or on X(t) without one.
 
     Args:
         config: the case and how to simulate it.
         path: the desired path (default: the arm's, see
             :func:`armlab.diagrams.pick_place_path.default_path`).
+
+    Returns:
+        The scored run; a run that diverged is a result too (``status "diverged"``).
     """
     start = time.perf_counter()
     if path is None:

@@ -8,8 +8,8 @@
   the delay-free loop started from the same state at t = D.
 * :func:`integration_study`: the plant's integration (continuous, error-controlled,
   or a discrete MultibodyPlant) against a tight reference.
-* :func:`margin_study`: the linearized delay margin (:mod:`delay_margin`) over the
-  path's configurations.
+* :func:`margin_study`: the linearized delay margin
+  (:mod:`armlab.controllers.delay_margin`) over the path's configurations.
 """
 
 from __future__ import annotations
@@ -44,7 +44,17 @@ from armlab.models.dynamics import ArmDynamics
 def run_case(delay: float, predictor: str = "none", duration: float = 6.0, *,
              integrator: str = DEFAULT_INTEGRATOR, accuracy: float = DEFAULT_ACCURACY,
              path=None, **case):
-    """One case as (result dict, run, built diagram); ``case`` are DelayConfig fields."""
+    """One case of (3.7) as (result dict, run, built diagram).
+
+    Args:
+        delay: the input delay D, s (a whole number of periods Ts = 0.01 s).
+        predictor: ``"none"``, ``"rollout"`` or ``"integral"``.
+        duration: simulated time, s.
+        integrator: the plant's Drake integrator.
+        accuracy: its target accuracy, relative.
+        path: the desired path (default: the arm's pick-and-place path).
+        **case: further :class:`~armlab.diagrams.delay_config.DelayConfig` fields.
+    """
     r = run_delay(DelayRunConfig(DelayConfig(delay, predictor, **case), duration, integrator,
                                  accuracy), path)
     return r.record, r.run, r.built
@@ -63,7 +73,8 @@ def prediction_error_study(run, built, schemes, delay: float) -> list[dict]:
         delay: D, s.
 
     Returns:
-        One row per scheme: max |error| in q and qd, and the wall time per step.
+        One row per scheme: max |error| in q (rad) and qd (rad/s), and the wall time
+        per step (ms).
     """
 
     period = built.config["period_s"]
@@ -98,7 +109,8 @@ def prediction_error_study(run, built, schemes, delay: float) -> list[dict]:
 def equivalence_gap(delay: float, predictor: str, method: str, substeps: int,
                     duration: float = 6.0, accuracy: float = DEFAULT_ACCURACY,
                     integrator: str = "runge_kutta5") -> dict:
-    """max |X_delayed(t) - X_free(t)| over [D, end] with a perfect model.
+    """max |X_delayed(t) - X_free(t)| over [D, end] with a perfect model (q in rad, qd
+    in rad/s): with exact prediction, (3.7) is the delay-free loop shifted by D.
 
     The delay-free loop starts at t = D from the delayed loop's state X(D) (at rest
     at q0, held by the holding torque), on the same path and sample grid.
@@ -135,7 +147,8 @@ def equivalence_gap(delay: float, predictor: str, method: str, substeps: int,
 # -- plant integration ------------------------------------------------------------
 
 def integration_study(delay: float, predictor: str, cases, duration: float = 6.0) -> list[dict]:
-    """Each (integrator, accuracy, max_step, plant_time_step) against the first case."""
+    """Each (integrator, accuracy, max_step in s, plant_time_step in s; 0 = continuous)
+    against the first case: the largest deviation of q (rad) and the real-time factor."""
     ref = None
     rows = []
     for integrator, accuracy, max_step, time_step in cases:
@@ -159,7 +172,8 @@ def integration_study(delay: float, predictor: str, cases, duration: float = 6.0
 # -- delay margin along the path ----------------------------------------------------
 
 def path_mode_stiffnesses(samples: int = 61) -> np.ndarray:
-    """Eigenvalues of M^-1 dG/dq at configurations along the desired path."""
+    """Eigenvalues of M^-1 dG/dq (1/s^2) at ``samples`` configurations along the
+    desired path (with M of (2.2) and G of (2.6))."""
 
     dyn = ArmDynamics("right")
     path = PickPlacePath()
@@ -168,14 +182,16 @@ def path_mode_stiffnesses(samples: int = 61) -> np.ndarray:
 
 
 def margin_study(alpha: float, beta: float, period: float = DEFAULT_PERIOD) -> dict:
-    """The linearized delay margin (continuous and sampled) over the path's modes."""
+    """The linearized delay margin, s (continuous and sampled), of kappa (3.72) with
+    gains ``alpha``, ``beta`` (1/s) and period ``period`` (s), over the path's modes."""
 
     return delay_margin_report(alpha, beta, period, path_mode_stiffnesses())
 
 
 def radius_curve(alpha: float, beta: float, max_delay: float, period: float = DEFAULT_PERIOD,
                  configurations: int = 13):
-    """(delays, worst spectral radius over the path's modes) of the uncompensated loop."""
+    """(delays in s, worst spectral radius over the path's modes) of the uncompensated
+    loop; a radius >= 1 is unstable."""
 
     lams = np.unique(np.round(path_mode_stiffnesses(configurations), 6))
     steps = np.arange(0, int(round(max_delay / period)) + 1)
@@ -188,7 +204,18 @@ def radius_curve(alpha: float, beta: float, max_delay: float, period: float = DE
 def mismatch_analysis(alpha: float, beta: float, delay: float,
                       period: float = DEFAULT_PERIOD) -> dict:
     """Linearized predictor loop (double-integrator mode, and the stiffest path mode)
-    under the study's mismatches: the spectral radius (< 1 stable)."""
+    under the study's mismatches: the spectral radius (< 1 stable).
+
+    Args:
+        alpha: gain of kappa (3.72), 1/s.
+        beta: gain of kappa (3.72), 1/s.
+        delay: D, s.
+        period: Ts, s.
+
+    Returns:
+        The radius per case, and ``tolerated_delay_mismatch_s``, the largest delay
+        mismatch (s) the double-integrator mode tolerates.
+    """
 
     kp, kd = alpha * beta, alpha + beta
     N = int(round(delay / period))

@@ -43,8 +43,16 @@ PARTS = ("margin", "sweep", "scenarios", "robustness", "prediction", "equivalenc
 
 @dataclass(frozen=True)
 class DelayStudyConfig:
-    """Attributes:
-        parts: which parts to run, a subset of :data:`PARTS` (default all).
+    """Which parts of the Chapter 3 study to run (the linearized delay margin always).
+
+    Attributes:
+        parts: a subset of :data:`PARTS` (default all): ``margin``, ``sweep``
+            (uncompensated, D = 0 ... 0.2 s), ``scenarios`` (D = 0.8, 0.9, 1 s, Figs.
+            3.5-3.10), ``robustness``, ``prediction``, ``equivalence``,
+            ``integration``.
+
+    Raises:
+        ArmlabInputError: an unknown part.
     """
 
     parts: tuple = PARTS
@@ -58,16 +66,24 @@ class DelayStudyConfig:
 
 @dataclass
 class DelayStudyResult:
-    """The study's tables (``record``) and the runs behind its figures."""
+    """The study's tables and the runs behind its figures.
+
+    Attributes:
+        record: the JSON tables (delays in s, errors in rad, torques in N m, spectral
+            radii, wall times in s).
+        runs: the closed-loop runs behind the figures, by case.
+    """
 
     record: dict
     runs: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
+        """The record (what ``armlab delay study --json`` prints)."""
         return dict(self.record)
 
     def write(self, out: str | Path) -> None:
-        """Every figure of the parts that ran and ``study.json`` (no wall times)."""
+        """Every figure of the parts that ran and ``study.json`` (no wall times) into
+        folder ``out``."""
 
         out, res, runs = Path(out), self.record, self.runs
         if "uncompensated" in res:
@@ -217,7 +233,9 @@ def _robustness(res, runs):
 
 
 def run_delay_study(config: DelayStudyConfig = DelayStudyConfig()) -> DelayStudyResult:
-    """Run the parts of ``config`` (the linearized delay margin always)."""
+    """Run the parts of ``config`` (the linearized delay margin always): the loop
+    (3.7) with kappa (3.72), uncompensated or with the roll-out or the integral
+    predictor (3.8)-(3.9)."""
     parts = config.parts
     res: dict = {"seed_findings": SEED_FINDINGS,
                  "delay_margin": st.margin_study(DEFAULT_ALPHA, DEFAULT_BETA)}

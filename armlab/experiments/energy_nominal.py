@@ -19,9 +19,12 @@ SEED_NOMINAL_J = 45.34
 
 @dataclass(frozen=True)
 class NominalConfig:
-    """Attributes:
+    """The nominal S-curve motion (2.9) whose energy (2.13) is evaluated.
+
+    Attributes:
         setup: arm, model and samples.
-        B: rates B_i (default: Table 2.6's); must lie within (2.15)-(2.16).
+        B: rates B_i of (2.9), in 1/s^C_i (default: Table 2.6's); must lie within the
+            bounds (2.15)-(2.16).
     """
 
     setup: EnergySetup = field(default_factory=EnergySetup)
@@ -30,18 +33,26 @@ class NominalConfig:
 
 @dataclass
 class NominalResult:
-    """The motion's energy and its breakdown (the JSON record) with the sampled
-    torques (:class:`armlab.optimization.energy.EnergyReport`)."""
+    """The motion's energy and its breakdown, with the sampled torques.
+
+    Attributes:
+        energy_J: E of (2.13), J.
+        report: the sampled torques (N m) and velocities
+            (:class:`armlab.optimization.energy.EnergyReport`).
+        record: the JSON record (per-joint energy in J, peaks, limit violations, B,
+            switches, the seed's 45.34 J).
+    """
 
     energy_J: float
     report: EnergyReport
     record: dict
 
     def to_json(self) -> dict:
+        """The record (what ``armlab energy nominal --json`` prints)."""
         return dict(self.record)
 
     def write(self, out: str | Path) -> dict:
-        """``nominal.json`` and ``torques.png``."""
+        """``nominal.json`` and ``torques.png`` into folder ``out``; returns the names."""
 
         out = Path(out)
         atomic_savefig(plot_torques({"nominal": self.report}), out / "torques.png", dpi=110)
@@ -51,7 +62,12 @@ class NominalResult:
 
 
 def run_nominal(config: NominalConfig = NominalConfig()) -> NominalResult:
-    """E(B) with its per-joint split, damping energy, peaks and limit violations."""
+    """E(B) of (2.13) (J) with its per-joint split, damping energy, peaks and limit
+    violations.
+
+    Raises:
+        ArmlabInputError: B outside (2.15)-(2.16), or an arm that is not a Baxter.
+    """
     B = None if config.B is None else check_B(config.B, "--B")
     cost = config.setup.cost()
     rep = cost.report(B)

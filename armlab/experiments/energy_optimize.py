@@ -35,16 +35,21 @@ ES_SCHEMES = ("averaged", "plain", "newton")
 
 @dataclass(frozen=True)
 class ESSettings:
-    """Extremum-seeking design choices (defaults: the documented averaged design).
+    """Extremum-seeking design choices of the loop (2.26)-(2.30) (defaults: the
+    documented averaged design).
 
     Attributes:
         scheme: ``"averaged"``, ``"plain"`` (Fig. 2.7 as printed) or ``"newton"``.
-        amplitude: dither amplitude a in the scheme's coordinates.
-        gain: averaged gain kappa (eps K = kappa / |W|); default from the design rule.
-        sigma: time-scale separation (dither amplitudes of motion per iteration).
-        h: washout pole, 0 < h < 1.
+        amplitude: dither amplitude a in the scheme's coordinates (``averaged``: u =
+            ln B, dimensionless, default 0.05; ``plain``: normalized B_n = 1e4 B of
+            (2.25), default 10).
+        gain: averaged gain kappa (eps K = kappa / |W|), dimensionless; default from
+            the design rule.
+        sigma: time-scale separation, dither amplitudes of motion per iteration
+            (default 0.35).
+        h: pole of the washout W(z) = (z - 1)/(z + h), 0 < h < 1.
         phases: demodulation phases, rad (default -arg W(e^{j omega})).
-        max_iterations: iteration cap.
+        max_iterations: iteration cap (default 8000).
     """
 
     scheme: str = "averaged"
@@ -56,6 +61,11 @@ class ESSettings:
     max_iterations: int | None = None
 
     def design_kwargs(self) -> dict:
+        """Keyword arguments of :func:`armlab.optimization.es_design.es_design_for`.
+
+        Raises:
+            ArmlabInputError: an unknown scheme.
+        """
         if self.scheme not in ES_SCHEMES:
             raise ArmlabInputError(f"unknown ES scheme {self.scheme!r}; choose from "
                                    f"{', '.join(ES_SCHEMES)}")
@@ -76,15 +86,22 @@ class ESSettings:
 
 @dataclass(frozen=True)
 class OptimizeConfig:
-    """Attributes:
-        method: ``"es"``, ``"ga"``, ``"ga-islands"`` or ``"nlp"``.
+    """Minimize the energy (2.24): min E(B) over the box (2.15)-(2.16).
+
+    Attributes:
+        method: ``"es"`` (extremum seeking, (2.26)-(2.30)), ``"ga"``, ``"ga-islands"``
+            or ``"nlp"`` (SNOPT/IPOPT multi-start).
         setup: arm, model and samples.
         seed: random seed (GA, NLP starts).
         workers: processes evaluating the GA population.
-        generations, population, tol_fun: GA settings (defaults: the seed's 400, 200,
+        generations: GA generations (default: the seed's 400).
+        population: GA population (default: the seed's 200).
+        tol_fun: GA stall tolerance on the best energy, relative (default: the seed's
             1e-6).
-        starts, solver, limits: NLP multi-start count (default 8), ``"snopt"`` or
-            ``"ipopt"``, URDF effort/velocity limits as constraints.
+        starts: NLP multi-start count (default 8).
+        solver: ``"snopt"`` or ``"ipopt"``.
+        limits: add the URDF effort (N m) and velocity (rad/s) limits as NLP
+            constraints.
         es: :class:`ESSettings`.
     """
 
@@ -110,9 +127,17 @@ class OptimizeConfig:
 
 @dataclass
 class OptimizeResult:
-    """The optimum and how it was found: ``B``, ``energy_J``, ``saving_pct``,
-    ``evaluations`` and the rest of the JSON record; ``histories`` and ``reports``
-    feed the figures."""
+    """The optimum and how it was found.
+
+    Attributes:
+        B: the optimal rates of (2.9), 1/s^C_i.
+        energy_J: E(B) of (2.13), J.
+        record: the JSON record (``saving_pct`` against the nominal motion,
+            ``evaluations``, wall time in s, the method's settings, smoothness).
+        histories: the convergence histories behind the figures.
+        reports: sampled torques of the nominal and the optimal motion
+            (:class:`armlab.optimization.energy.EnergyReport`).
+    """
 
     B: np.ndarray
     energy_J: float
@@ -122,9 +147,11 @@ class OptimizeResult:
 
     @property
     def method(self) -> str:
+        """``"es"``, ``"ga"``, ``"ga-islands"`` or ``"nlp"``."""
         return self.record["method"]
 
     def to_json(self) -> dict:
+        """The record (what ``armlab energy optimize --json`` prints)."""
         return dict(self.record)
 
     def figures(self) -> dict:
@@ -151,7 +178,11 @@ class OptimizeResult:
         return out
 
     def write_replay(self, path: str | Path):
-        """An HTML replay of the optimal motion, the nominal one as a ghost."""
+        """An HTML replay of the optimal motion, the nominal one as a ghost.
+
+        Returns:
+            The page's :class:`~armlab.diagrams.replay.ReplayInfo`.
+        """
 
         opt, nom = self.reports[next(k for k in self.reports if k != "nominal")], \
             self.reports["nominal"]
@@ -161,7 +192,8 @@ class OptimizeResult:
                                  **arm_replay_kwargs(self.record.get("arm", "right")))
 
     def write(self, out: str | Path) -> dict:
-        """``optimize_<method>.json`` (timings apart) and its PNG figures."""
+        """``optimize_<method>.json`` (timings apart) and its PNG figures into folder
+        ``out``; returns the file names by role."""
         out = Path(out)
         stem = f"optimize_{self.method}"
         files = {}
@@ -246,11 +278,14 @@ def _optimize_nlp(config: OptimizeConfig, cost, progress):
 
 def run_optimize(config: OptimizeConfig = OptimizeConfig(),
                  progress: Callable[[int], None] | None = None) -> OptimizeResult:
-    """Minimize E(B) by ``config.method``.
+    """Minimize E(B) of (2.13) over (2.15)-(2.16) by ``config.method`` (2.24).
 
     Args:
         config: the method and its settings.
         progress: optional callback with the iterations (ES) or generations (GA) done.
+
+    Returns:
+        The optimum, its energy in J and the convergence record.
     """
     cost = config.setup.cost()
     runner = {"es": _optimize_es, "ga": _optimize_ga, "ga-islands": _optimize_ga,

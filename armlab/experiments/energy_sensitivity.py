@@ -21,13 +21,15 @@ from armlab.optimization.sensitivity import (
 
 @dataclass(frozen=True)
 class SensitivityConfig:
-    """Attributes:
+    """Global sensitivity of E (2.13) to the S-curve parameters B_i and C_i of (2.9).
+
+    Attributes:
         method: ``"sobol"`` or ``"morris"``.
         samples: base samples (Sobol, a power of 2; default 256) or trajectories
             (Morris, default 64).
         seed: random seed.
-        c_range: (lo, hi) bounds of every C_i (default 2.5, 3.5: ours, the seed
-            gives none).
+        c_range: (lo, hi) bounds of every exponent C_i, dimensionless (default 2.5,
+            3.5: ours, the seed gives none); B_i ranges over (2.15)-(2.16).
         setup: arm, model and samples of (2.13).
     """
 
@@ -47,19 +49,29 @@ class SensitivityConfig:
 
 @dataclass
 class SensitivityResult:
-    """Indices with confidence intervals (``record["indices"]``) and the verdict."""
+    """Indices with confidence intervals and the verdict.
+
+    Attributes:
+        record: the JSON record: ``indices`` (Sobol S1/ST, dimensionless, or Morris
+            mu*, J, each with its 95 % confidence interval), ``names``,
+            ``B_dominates_C``.
+    """
 
     record: dict
 
     @property
     def B_dominates_C(self) -> bool:
+        """Whether the B_i indices sum to more than the C_i indices (Sec. 2.4.3's
+        claim; ``record["B_dominates_C_every_joint"]`` asks it joint by joint)."""
         return self.record["B_dominates_C"]
 
     def to_json(self) -> dict:
+        """The record (what ``armlab energy sensitivity --json`` prints)."""
         return dict(self.record)
 
     def write(self, out: str | Path) -> dict:
-        """``sensitivity_<method>.json`` and ``sensitivity_<method>_indices.png``."""
+        """``sensitivity_<method>.json`` and ``sensitivity_<method>_indices.png`` into
+        folder ``out``; returns the file names by role."""
 
         r, idx = self.record, self.record["indices"]
         if r["method"] == "sobol":
@@ -79,7 +91,12 @@ class SensitivityResult:
 
 def run_energy_sensitivity(config: SensitivityConfig = SensitivityConfig(),
                            progress: Callable[[int], None] | None = None) -> SensitivityResult:
-    """Sample (B, C), evaluate E in compiled batches, analyse with SALib."""
+    """Sample (B, C), evaluate E of (2.13) (J) in compiled batches, analyse with SALib.
+
+    Args:
+        config: the method, samples and ranges.
+        progress: optional callback with the evaluations done.
+    """
     cost = config.setup.cost()
     r = run_sensitivity(cost, config.method, config.samples, config.seed,
                         tuple(config.c_range), progress)

@@ -21,6 +21,9 @@ class EnergySetup:
         options: model switches (default: the seed's 7 links, S1 spring on).
         N: samples k = 0 ... N-1 (default 800).
         dt: sample time, s (default 0.01; t_f = N dt = 8 s).
+
+    Raises:
+        ArmlabInputError: N or dt is not positive.
     """
 
     arm: str = "right"
@@ -33,7 +36,12 @@ class EnergySetup:
         positive_float("dt", self.dt)
 
     def cost(self) -> EnergyCost:
-        """The compiled energy cost of this setup."""
+        """The compiled energy cost (2.13)/(2.20) of this setup, in J.
+
+        Raises:
+            ArmlabInputError: the arm is not a Baxter (the S-curve of Tables 2.5-2.6 is
+                defined for its 7 joints).
+        """
         chain = load_arm(self.arm, self.options)
         if not chain.is_baxter:
             raise ArmlabInputError(

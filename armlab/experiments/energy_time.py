@@ -36,10 +36,14 @@ from armlab.optimization.trajectory import denormalize, normalize
 
 @dataclass(frozen=True)
 class TimeEnergyConfig:
-    """Attributes:
-        gamma: weight of t_f in (2.63), J/s.
-        tf_models: which t_f models, a subset of ("fit", "settle").
-        tolerance_deg: settling tolerance of every joint (the "settle" model), deg.
+    """Time-energy optimization (2.63): min TE(B) = E(B) + gamma t_f(B).
+
+    Attributes:
+        gamma: weight of t_f in (2.63), J/s (default 5).
+        tf_models: which t_f models, a subset of ("fit", "settle"): the seed's fit
+            (2.64), or the time the slowest joint settles within ``tolerance_deg``.
+        tolerance_deg: settling tolerance of every joint (the "settle" model), deg
+            (default 0.5).
         setup: arm, model and samples.
     """
 
@@ -57,7 +61,23 @@ class TimeEnergyConfig:
 
 def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DEG,
                          seed=0, starts=6, progress=None, max_iterations=8000) -> dict:
-    """ES (2.26)-(2.30) and SNOPT on (2.63); nominal and both optima with E and t_f."""
+    """ES (2.26)-(2.30) and SNOPT on (2.63); nominal and both optima with E and t_f.
+
+    Args:
+        cost: the energy cost (2.13) (:class:`armlab.optimization.energy.EnergyCost`).
+        gamma: weight of t_f, J/s.
+        tf_model: ``"fit"`` ((2.64)) or ``"settle"``.
+        tol_deg: settling tolerance of the ``"settle"`` model, deg.
+        seed: random seed of SNOPT's extra starts.
+        starts: SNOPT starts (the nominal B and ``starts - 1`` random ones).
+        progress: optional callback with the ES iterations done.
+        max_iterations: ES iteration cap.
+
+    Returns:
+        The JSON rows (B in 1/s^C_i, E in J, t_f in s, TE in J) of the nominal motion,
+        the ES optimum, SNOPT's and SNOPT started at the ES point, with the ES
+        histories under ``es_history_*``.
+    """
     te = TimeEnergy(cost, gamma, tf_model, tol_deg)
     B0 = cost.trajectory.B
     lo, hi = np.full(7, GUARD[0]), np.full(7, GUARD[1])
@@ -145,17 +165,28 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
 
 @dataclass
 class TimeEnergyResult:
-    """Per t_f model: nominal, ES and SNOPT optima (``record["models"]``), with the ES
-    histories for the figures."""
+    """Per t_f model: nominal, ES and SNOPT optima, with the ES histories.
+
+    Attributes:
+        record: the JSON record: ``models`` (per t_f model, the rows of
+            :func:`optimize_time_energy`), ``energy_optimum`` (t_f = 8 s), ``gamma``
+            in J/s, the seed's figures, the wall time in s.
+        histories: the ES histories behind the figures (Figs. 2.14, 2.16).
+        reports: sampled torques of the nominal, energy-optimal and time-energy
+            motions per model (Fig. 2.15).
+    """
 
     record: dict
     histories: dict
     reports: dict
 
     def to_json(self) -> dict:
+        """The record (what ``armlab energy time-energy --json`` prints)."""
         return dict(self.record)
 
     def figures(self) -> dict:
+        """Per t_f model: B_n and cost of the ES run, and the paths (Figs. 2.14-2.16),
+        as matplotlib figures by name."""
 
         out = {}
         for m, h in self.histories.items():
@@ -170,7 +201,8 @@ class TimeEnergyResult:
         return out
 
     def write(self, out: str | Path) -> dict:
-        """``time_energy.json`` and its figures."""
+        """``time_energy.json`` and its figures into folder ``out``; returns the file
+        names by role."""
         out = Path(out)
         files = {}
         for name, fig in self.figures().items():
@@ -187,7 +219,11 @@ def run_time_energy(config: TimeEnergyConfig = TimeEnergyConfig(),
     """The energy optimum at t_f = 8 s (SNOPT), then (2.63) per t_f model.
 
     Args:
+        config: gamma, the t_f models, the settling tolerance and the setup.
         progress: optional ``f(model, iteration)`` during each ES run.
+
+    Raises:
+        ArmlabInputError: gamma is negative or not finite, or the arm is not a Baxter.
     """
 
     cost = config.setup.cost()

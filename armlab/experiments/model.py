@@ -45,19 +45,31 @@ class ModelConfig:
 
 @dataclass
 class ModelDescription:
-    """Joints, limits, masses and switches of a model."""
+    """Joints, limits, masses and switches of a model.
+
+    Attributes:
+        record: the JSON record of ``armlab model --json``: joints (limits in rad,
+            velocity limits in rad/s, effort limits in N m, damping in N m s/rad),
+            links (mass in kg, centre of mass in m), the switches, the S1 spring's
+            constants (2.3)-(2.4), gravity in m/s^2 and the damping time constants in
+            s.
+    """
 
     record: dict
 
     @property
     def joints(self) -> list[dict]:
+        """One dict per joint: name, limits (rad), velocity (rad/s) and effort (N m)
+        limits, damping (N m s/rad)."""
         return self.record["joints"]
 
     @property
     def total_mass_kg(self) -> float:
+        """The moving links' total mass, kg."""
         return self.record["total_mass_kg"]
 
     def to_json(self) -> dict:
+        """The record (what ``armlab model --json`` prints)."""
         return dict(self.record)
 
 
@@ -66,7 +78,12 @@ def _finite_or_none(x: float):
 
 
 def describe_model(config: ModelConfig = ModelConfig()) -> ModelDescription:
-    """Joints (limits, damping), link masses, switches and damping time constants."""
+    """Joints (limits, damping), link masses, switches and damping time constants.
+
+    The time constants (s) are those of M(q) qdd = -B qd at mid-range (q = 0 for
+    Baxter) with the manufacturer's 0.7 N m s/rad on every joint, M of (2.2): the
+    evidence for leaving damping off by default.
+    """
     options = config.options
     dyn = ArmDynamics(config.arm, options)
     plant = make_arm_plant(config.arm, options)
@@ -132,22 +149,34 @@ class VerifyConfig:
 
 @dataclass
 class VerifyResult:
-    """Agreement figures; :attr:`passed` when the three agree to 1e-9."""
+    """Agreement figures; :attr:`passed` when the three agree to 1e-9.
+
+    Attributes:
+        record: the JSON record: largest relative errors between Drake, the
+            Euler-Lagrange oracle and Pinocchio over M (2.2), C qd and C (2.7)-(2.8),
+            G (2.6); skew-symmetry of Mdot - 2C; min eigenvalue of M (kg m^2); the DH
+            check of Table 2.1 (hand position error, m) and the seed-table
+            discrepancies.
+        wall_s: wall time of the check, s.
+    """
 
     record: dict
     wall_s: float
 
     @property
     def worst_disagreement(self) -> float:
+        """The largest relative error between any two of the three (dimensionless)."""
         r = self.record
         return max(r["max_rel_err_drake_vs_lagrange"], r["max_rel_err_drake_vs_pinocchio"],
                    r["max_rel_err_lagrange_vs_pinocchio"])
 
     @property
     def passed(self) -> bool:
+        """Whether :attr:`worst_disagreement` is at most 1e-9."""
         return self.worst_disagreement <= AGREEMENT_TOLERANCE
 
     def to_json(self) -> dict:
+        """The record with the wall time (what ``armlab model verify --json`` prints)."""
         return {**self.record, "wall_s": self.wall_s}
 
     def write(self, out: str | Path) -> list[str]:
@@ -157,7 +186,9 @@ class VerifyResult:
 
 
 def verify_model(config: VerifyConfig = VerifyConfig()) -> VerifyResult:
-    """Run the verification of ``config`` (see :class:`VerifyConfig`)."""
+    """Run the verification of ``config`` (see :class:`VerifyConfig`): M (2.2),
+    C (2.7)-(2.8) and G (2.6) from three independent sources; for the shipped Baxter
+    also the DH parameters of Table 2.1 and Tables 2.1-2.4."""
 
     start = time.perf_counter()
     result = verify_dynamics(config.arm, config.options, samples=config.samples,
@@ -196,7 +227,18 @@ class TermsConfig:
 
 @dataclass
 class TermsResult:
-    """The terms of (2.5) at one state (arrays)."""
+    """The terms of (2.5) at one state (arrays).
+
+    Attributes:
+        q: joint angles, rad.
+        v: joint velocities, rad/s.
+        mass_matrix: M(q) of (2.2), kg m^2.
+        coriolis_matrix: C(q, qd) of (2.7)-(2.8), Christoffel form, kg m^2/s.
+        gravity: G(q) of (2.6) with the S1 spring term, N m.
+        gravity_links: the links' share of G, N m.
+        spring_term: the S1 spring's share (2.3)-(2.4), N m.
+        holding_torque: tau of (2.5) for qdd = 0, N m.
+    """
 
     q: np.ndarray
     v: np.ndarray
@@ -208,13 +250,18 @@ class TermsResult:
     holding_torque: np.ndarray
 
     def to_json(self) -> dict:
+        """The arrays as lists (what ``armlab model terms --json`` prints)."""
         return {k: getattr(self, k).tolist() for k in (
             "q", "v", "mass_matrix", "coriolis_matrix", "gravity", "gravity_links",
             "spring_term", "holding_torque")}
 
 
 def model_terms(config: TermsConfig) -> TermsResult:
-    """M(q) (2.2), C(q, qd) (2.7)-(2.8), G(q) (2.6) and tau for qdd = 0."""
+    """M(q) (2.2), C(q, qd) (2.7)-(2.8), G(q) (2.6) and tau of (2.5) for qdd = 0.
+
+    Raises:
+        ArmlabInputError: q or v of the wrong length or not finite.
+    """
     dyn = ArmDynamics(config.arm, config.options)
     q = dyn.check_q(config.q, "--q")
     v = dyn.check_q(np.zeros(dyn.n) if config.v is None else config.v, "--v")
@@ -247,16 +294,26 @@ class RegressorConfig:
 
 @dataclass
 class RegressorReport:
-    """``samples``, ``parameters``, ``base_parameters``, ``max_abs_residual`` and the
-    residual of each form (``record``)."""
+    """The regressor check's record.
+
+    Attributes:
+        record: ``samples``; ``parameters``, how many (10 per link: mass in kg, first
+            moment in kg m, inertia in kg m^2; plus friction); ``base_parameters``,
+            how many identifiable combinations (pivoted QR) and their names;
+            ``max_abs_residual`` and the residual of each form (``residuals``);
+            ``wall_s``.
+    """
 
     record: dict
 
     @property
     def max_abs_residual(self) -> float:
+        """The largest |regressor x parameters - model| over the states and forms, in
+        the form's units (N m for torques, kg m^2/s for momenta)."""
         return self.record["max_abs_residual"]
 
     def to_json(self) -> dict:
+        """The record (what ``armlab model regressor --json`` prints)."""
         return dict(self.record)
 
 

@@ -22,11 +22,17 @@ from armlab.validation import positive_float, positive_int
 
 @dataclass(frozen=True)
 class WorkspaceConfig:
-    """Attributes:
-        samples: random configurations per arm (uniform in the joint ranges).
+    """The reachable workspace of Sec. 2.2 (Fig. 2.3) by sampling and voxel counting.
+
+    Attributes:
+        samples: random configurations per arm, uniform in the joint ranges of Table
+            2.2 (default 1 000 000).
         seed: random seed.
-        resolution: voxel side, m.
+        resolution: voxel side, m (default 0.05).
         options: the model (default Baxter; any serial arm by ``options.urdf``).
+
+    Raises:
+        ArmlabInputError: samples or resolution not positive.
     """
 
     samples: int = DEFAULT_SAMPLES
@@ -41,7 +47,14 @@ class WorkspaceConfig:
 
 @dataclass
 class WorkspaceResult:
-    """Point clouds (per arm, (samples, 3), m), volumes and the JSON record."""
+    """Point clouds, volumes and the JSON record.
+
+    Attributes:
+        clouds: end-effector positions per arm, (samples, 3), m, in the world frame.
+        common_voxel_centres: centres of the voxels both arms reach, (k, 3), m.
+        record: volumes in m^3 (each arm, the common part, and with half the
+            samples), samples, seed.
+    """
 
     clouds: dict
     common_voxel_centres: np.ndarray
@@ -49,14 +62,17 @@ class WorkspaceResult:
 
     @property
     def volumes_m3(self) -> dict:
+        """The volumes by name (``right``, ``left``, ``common``, ...), m^3."""
         return {k[len("volume_"):-len("_m3")]: v for k, v in self.record.items()
                 if k.startswith("volume_") and k.endswith("_m3") and "half" not in k}
 
     def to_json(self) -> dict:
+        """The record (what ``armlab workspace --json`` prints)."""
         return dict(self.record)
 
     def write(self, out: str | Path) -> dict:
-        """``workspace.png``, ``workspace_points.npz`` and ``workspace.json``."""
+        """``workspace.png``, ``workspace_points.npz`` and ``workspace.json`` into
+        folder ``out``; returns the file names by role."""
         out = Path(out)
         atomic_savefig(plot_workspace(self.clouds, self.common_voxel_centres),
                        out / "workspace.png", dpi=120)

@@ -1,18 +1,18 @@
 """The Python references of the compiled kernels: NumPy around Pinocchio, one per kernel.
 
-=====================================  ===============================================
+=======================================  ===============================================
 compiled (:mod:`armlab.models.kernels`)  reference
-=====================================  ===============================================
-``rnea.BatchedRNEA`` (values)          :func:`rnea` (``pinocchio.rnea``)
-``rnea.BatchedRNEA.with_tangents``     :func:`rnea_tangents` (``computeRNEADerivatives``)
-``aba.CompiledABA``                    :func:`aba` (``pinocchio.aba``)
-``spring.spring_torque`` / ``_dq``     ``armlab.models.spring.spring_gravity_term`` /
-                                       ``spring_gravity_term_dq`` (NumPy)
-``arm_model.KernelModel``              :class:`ArmModel` (f(X, U) of (3.1))
-``integrators.integrate_period_into``  :func:`integrate_period`
-``integrators.heun_two_periods_into``  :func:`heun_two_periods`
-``integrators.rollout_into``           :func:`rollout`
-=====================================  ===============================================
+=======================================  ===============================================
+``rnea.BatchedRNEA`` (values)            :func:`rnea` (``pinocchio.rnea``)
+``rnea.BatchedRNEA.with_tangents``       :func:`rnea_tangents` (``computeRNEADerivatives``)
+``aba.CompiledABA``                      :func:`aba` (``pinocchio.aba``)
+``spring.spring_torque`` / ``_dq``       ``armlab.models.spring.spring_gravity_term`` /
+                                         ``spring_gravity_term_dq`` (NumPy)
+``arm_model.KernelModel``                :class:`ArmModel` (f(X, U) of (3.1))
+``integrators.integrate_period_into``    :func:`integrate_period`
+``integrators.heun_two_periods_into``    :func:`heun_two_periods`
+``integrators.rollout_into``             :func:`rollout`
+=======================================  ===============================================
 
 The references are what the tests hold the kernels to (round-off), and the
 predictor's ``backend="python"``. They take any serial arm Pinocchio reads, prismatic
