@@ -54,5 +54,9 @@ def main(argv=None):
     print(out, "events at", [round(ev.time, 3) for ev in events])
 
 
+# %%
+# Regulation to the upright equilibrium: the estimates (top) and the error norm
+# (bottom, log scale).
+
 if __name__ == "__main__":
     main()

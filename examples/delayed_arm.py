@@ -66,5 +66,9 @@ def main(argv=None):
     print(out)
 
 
+# %%
+# Both loops, D = 0.5 s in the gallery: the predictor's error peaks near t = D, when
+# the first computed torque arrives, and converges; without it the loop diverges.
+
 if __name__ == "__main__":
     main()

@@ -63,5 +63,9 @@ def main(argv=None):
     print(out)
 
 
+# %%
+# The delay-free loop and the delayed loop with the roll-out predictor, on the
+# 6-DOF arm of ``examples/data/lab6.urdf``.
+
 if __name__ == "__main__":
     main()

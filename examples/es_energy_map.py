@@ -55,5 +55,8 @@ def main(argv=None):
     print(out, f"E = {energy(r.B_hat):.4f} J")
 
 
+# %%
+# The energy of each probe and its running mean (top), the normalized rates (bottom).
+
 if __name__ == "__main__":
     main()

@@ -38,8 +38,29 @@ def _arguments(parser: argparse.ArgumentParser):
         yield action
 
 
+def _inline(s: str) -> list[nodes.Node]:
+    """Plain text, except that ````x```` (as the docstrings write code) is literal."""
+    out = []
+    for i, part in enumerate(s.split("``")):
+        if part:
+            out.append(nodes.literal(part, part) if i % 2 else nodes.Text(part))
+    return out
+
+
 def _text(s: str) -> nodes.Node:
-    return nodes.paragraph("", "", nodes.Text(s))
+    return nodes.paragraph("", "", *_inline(s))
+
+
+def _sentence(*parts: str) -> str:
+    """Join help fragments into sentences: "a" + "Required." -> "a. Required."."""
+    out = ""
+    for p in parts:
+        if not p:
+            continue
+        if out and not out.rstrip().endswith((".", ")", ":", "!", "?")):
+            out = out.rstrip() + "."
+        out = f"{out} {p}" if out else p
+    return out
 
 
 def _literal(s: str) -> nodes.Node:
@@ -71,11 +92,13 @@ def _argument_table(parser: argparse.ArgumentParser) -> nodes.Node | None:
             flags = formatter._format_args(
                 action, formatter._get_default_metavar_for_positional(action))
         meaning = formatter._expand_help(action) if action.help else ""
-        if action.choices is not None and not isinstance(action.choices, dict):
-            meaning += (" " if meaning else "") + "Choices: " + ", ".join(
-                str(c) for c in action.choices) + "."
+        # argparse shows the choices as {a,b} unless a metavar hides them
+        if (action.choices is not None and action.metavar is not None
+                and not isinstance(action.choices, dict)):
+            meaning = _sentence(meaning, "One of: " + ", ".join(str(c) for c in action.choices)
+                                + ".")
         if action.required and action.option_strings:
-            meaning += (" " if meaning else "") + "Required."
+            meaning = _sentence(meaning, "Required.")
         default = action.default
         if action.nargs == 0 or default in (None, argparse.SUPPRESS) or not action.option_strings:
             default_cell = ""
@@ -108,7 +131,9 @@ def _section(prog: str, help_: str | None, parser: argparse.ArgumentParser,
     if parser.description and help_ and parser.description != help_:
         section += _text(parser.description)
     usage = parser.format_usage().strip()
-    section += nodes.literal_block(usage, usage)
+    block = nodes.literal_block(usage, usage)
+    block["language"] = "text"
+    section += block
     table = _argument_table(parser)
     if table is not None:
         section += table
