@@ -43,9 +43,7 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "auto_examples/*.ipynb",
-                    "auto_examples/*.py", "auto_examples/*.zip", "auto_examples/*.json",
-                    "auto_examples/*.md5", "auto_examples/*.pickle"]
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store"]
 templates_path = ["_templates"]
 
 # -- MyST (the narrative pages are Markdown, moved from the README) ---------------
@@ -88,6 +86,17 @@ sphinx_gallery_conf = {
     "plot_gallery": "True",
     "min_reported_time": 0,
 }
+
+
+def _drop_object_base(app, name, obj, options, bases):
+    """``Bases: object`` says nothing; keep the line for real base classes."""
+    if bases == [object]:
+        bases.clear()
+
+
+def setup(app):
+    app.connect("autodoc-process-bases", _drop_object_base)
+
 
 # -- HTML -------------------------------------------------------------------------
 html_theme = "furo"

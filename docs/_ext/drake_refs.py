@@ -13,12 +13,15 @@ build), as is any unresolved reference to an ``armlab.`` object.
 
 A short name in a type hint (``MultibodyPlant`` in a module that did
 ``from pydrake.multibody.plant import MultibodyPlant``) is looked up in the module
-being documented.
+being documented. So is a short name of an armlab object that the module imports
+from another armlab module (``:class:`ArmRegressor``` in a module that imported it):
+the reference goes to where the object is documented.
 """
 
 from __future__ import annotations
 
 import importlib
+import inspect
 import re
 
 from docutils import nodes
@@ -88,10 +91,40 @@ def drake_url(name: str) -> str | None:
     return f"{DRAKE_URL}{module}.html#{name}"
 
 
+def _imported_armlab_target(target: str, module: str | None) -> str | None:
+    """The documented name of an armlab object that ``module`` imported as ``target``."""
+    if not module:
+        return None
+    head, _, rest = target.lstrip("~.").partition(".")
+    mod = _resolve(module)
+    obj = getattr(mod, head, None) if mod is not None else None
+    if obj is None:
+        return None
+    if inspect.ismodule(obj):
+        name = obj.__name__
+    else:
+        owner = getattr(obj, "__module__", None) or ""
+        if not owner.startswith("armlab") or owner == module:
+            return None
+        name = f"{owner}.{getattr(obj, '__qualname__', head)}"
+    if not name.startswith("armlab"):
+        return None
+    return name + (f".{rest}" if rest else "")
+
+
 def _missing_reference(app, env, node, contnode):
     if node.get("refdomain") != "py":
         return None
     target = node.get("reftarget", "")
+    imported = _imported_armlab_target(target, node.get("py:module"))
+    if imported is not None and imported != target:
+        retry = node.deepcopy()
+        retry["reftarget"] = imported
+        found = env.get_domain("py").resolve_xref(env, node["refdoc"], app.builder,
+                                                  node["reftype"], imported, retry,
+                                                  contnode)
+        if found is not None:
+            return found
     name = drake_target(target, node.get("py:module"))
     if name is not None:
         url = drake_url(name)
