@@ -1,5 +1,7 @@
 """The executed motion on Drake's MultibodyPlant: the reference for the compiled one.
 
+::
+
     SCurveSource (2.9) --desired--> TrackingController (1 kHz, ZOH) --commanded-->
         [TorqueSaturation] --applied--> MultibodyPlant (+ payload body)
     plant.state -> S1Spring + JointFriction -> Adder -> applied_generalized_force

@@ -59,18 +59,26 @@ GA_GENERATIONS = 50
 
 @dataclass(frozen=True)
 class OnPlantConfig:
-    """Attributes:
+    """Minimize the energy (2.13) the plant measures over the S-curve rates B of (2.9).
+
+    Attributes:
         method: ``"es"``, ``"ga"`` or ``"nlp"`` (module docstring).
         setup: the arm and the seed's model (the controller's and the optimizers');
-            N dt sets the motion's duration.
-        plant: the realistic plant.
-        tracking: the tracking loop.
+            N dt sets the motion's duration, s.
+        plant: the realistic plant (friction, damping, saturation, payload, noise;
+            :class:`armlab.models.realistic_plant.PlantConfig`).
+        tracking: the tracking loop
+            (:class:`armlab.diagrams.executed_motion.TrackingConfig`).
         seed: GA and NLP starts.
         workers: GA processes.
-        generations, population, tol_fun: GA (defaults :data:`GA_GENERATIONS`,
-            :data:`GA_POPULATION`, the seed's TolFun).
+        generations: GA generations (default :data:`GA_GENERATIONS`).
+        population: GA population (default :data:`GA_POPULATION`).
+        tol_fun: GA stall tolerance, relative (default the seed's TolFun, 1e-6).
         starts: NLP starts (default 8).
-        es: :class:`ESSettings`.
+        es: :class:`~armlab.experiments.energy_optimize.ESSettings`.
+
+    Raises:
+        ArmlabInputError: an unknown method or a bad ES design.
     """
 
     method: str = "es"
@@ -93,6 +101,7 @@ class OnPlantConfig:
             self.es.check()
 
     def motion(self) -> ExecutedMotion:
+        """The executed motion of this config (the arm must be a Baxter)."""
         s = self.setup
         self.setup.cost()  # the arm check (the S-curve is Baxter's)
         return ExecutedMotion(self.plant, self.tracking, s.arm, s.options,
@@ -100,6 +109,7 @@ class OnPlantConfig:
 
 
 def finite_or_none(x):
+    """``x`` as a float, or None when it is None or not finite (strict JSON)."""
     return float(x) if x is not None and math.isfinite(x) else None
 
 
@@ -163,6 +173,7 @@ def es_on_plant(motion: ExecutedMotion, settings: ESSettings = ESSettings(), pro
 
 
 def ga_on_plant(motion: ExecutedMotion, config: OnPlantConfig, progress=None):
+    """The GA on the executed energy (J); returns (B in 1/s^C_i, record, histories)."""
     tol_fun = ga.TOL_FUN if config.tol_fun is None else config.tol_fun
     r = ga.run_ga_core(motion, seed=config.seed, population=config.population or GA_POPULATION,
                        generations=config.generations or GA_GENERATIONS,
@@ -177,6 +188,7 @@ def ga_on_plant(motion: ExecutedMotion, config: OnPlantConfig, progress=None):
 
 
 def nlp_on_model(model_cost, seed: int = 0, starts: int | None = None):
+    """SNOPT on the seed's model (2.24), B*_model; returns (B in 1/s^C_i, record, {})."""
     r = solve_nlp(model_cost, seed=seed, starts=starts or 8)
     rec = {"solver": r["solver"], "starts": len(r["runs"]),
            "distinct_minima_J": r["distinct_minima_J"], "evaluations": r["evaluations"],
@@ -186,7 +198,15 @@ def nlp_on_model(model_cost, seed: int = 0, starts: int | None = None):
 
 @dataclass
 class OnPlantResult:
-    """The optimum on the plant: ``B`` and the JSON ``record`` (``to_json``)."""
+    """The optimum on the plant.
+
+    Attributes:
+        B: the optimal rates of (2.9), 1/s^C_i.
+        record: the JSON record (energies in J measured on the plant and by the model,
+            ``saving_pct``, tracking error in rad, saturation, the plant).
+        histories: the convergence histories behind the figures.
+        motion: the executed motion it was found on.
+    """
 
     B: np.ndarray
     record: dict
@@ -195,12 +215,15 @@ class OnPlantResult:
 
     @property
     def method(self) -> str:
+        """``"es"``, ``"ga"`` or ``"nlp"``."""
         return self.record["method"]
 
     def to_json(self) -> dict:
+        """The record (what ``armlab energy optimize --on-plant --json`` prints)."""
         return dict(self.record)
 
     def figures(self) -> dict:
+        """The method's convergence figures (ES: B_n and energy; GA: energy)."""
         h, m = self.histories, self.method
         if m == "es":
             it = np.arange(len(h["E"]))
@@ -232,6 +255,8 @@ class OnPlantResult:
                                  **arm_replay_kwargs(self.motion.arm))
 
     def write(self, out) -> dict:
+        """``optimize_on_plant_<method>.json`` and its figures into folder ``out``;
+        returns the file names by role."""
         out = Path(out)
         stem = f"optimize_on_plant_{self.method}"
         files = {}

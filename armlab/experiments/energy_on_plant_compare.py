@@ -53,8 +53,17 @@ FIT_RANDOM_MOTIONS = 2
 
 @dataclass(frozen=True)
 class CompareConfig:
-    """Attributes: ``setup``, ``plant``, ``tracking`` as :class:`OnPlantConfig`;
-    ``seed`` (NLP starts, fit motions), ``starts`` (NLP, each solve), ``es``."""
+    """Five B's of (2.9), each executed on the same plant (module docstring).
+
+    Attributes:
+        setup: the arm and the seed's model, as in
+            :class:`~armlab.experiments.energy_on_plant.OnPlantConfig`.
+        plant: the realistic plant.
+        tracking: the tracking loop.
+        seed: seed of the NLP starts and of the fit's random motions.
+        starts: NLP starts of each solve.
+        es: the ES design of the ``es-on-plant`` row.
+    """
 
     setup: EnergySetup = field(default_factory=EnergySetup)
     plant: PlantConfig = field(default_factory=PlantConfig)
@@ -69,16 +78,23 @@ class CompareConfig:
 
 @dataclass
 class CompareResult:
+    """The table: one dict per row (energies in J, B in 1/s^C_i, gaps in %), and the
+    record (the plant, the oracle check)."""
+
     rows: list
     record: dict
 
     def to_json(self) -> dict:
+        """The record with the rows (what ``armlab energy compare-on-plant --json``
+        prints)."""
         return {**self.record, "rows": list(self.rows)}
 
     def row(self, name: str) -> dict:
+        """The row named ``name`` (one of :data:`ROWS`)."""
         return next(r for r in self.rows if r["name"] == name)
 
     def write(self, out) -> dict:
+        """``compare_on_plant.json`` into folder ``out``."""
         path = Path(out) / "compare_on_plant.json"
         write_result_json(path, self.to_json())
         return {"json": path.name}

@@ -21,7 +21,7 @@ Stiffness note: with viscous friction b the wrist roll W2 (inertia about its axi
 ~3e-4 kg m^2 along the path) has a time constant I / b of 0.6 ms at b = 0.5 N m s/rad,
 and the smoothed Coulomb term adds a slope c / v_eps near v = 0. That is the physics
 of the light wrist; the continuous integrator resolves it with smaller steps, which
-is what makes friction cost wall time (see :mod:`armlab.diagrams.robust_delay`).
+is what makes friction cost wall time (see ``armlab.diagrams.robust_delay``).
 """
 
 from __future__ import annotations
