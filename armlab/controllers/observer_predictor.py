@@ -4,7 +4,7 @@ The seed's predictor (3.7)-(3.8) rolls the model out from the measured X(t_k) ov
 torques in flight. Everything it does not know (a model error, a payload, friction,
 noise on the differenced velocities) it integrates open loop over D. This scheme keeps
 the roll-out but feeds it a *corrected* initial state and a *disturbance torque*
-estimated from the measurements:
+estimated from the measurements::
 
     measured at t_k: y_k = q(s_k) (+ noise, quantization), s_k = t_k - D_o
     observer:        (q^, v^, d^) at s_k, from y_k and the torque applied on [s_{k-1}, s_k)
