@@ -73,13 +73,17 @@ def add_out_option(p: argparse.ArgumentParser, default: str = "results") -> None
                    help=f"folder for result files (default: {default})")
 
 
-def add_model_options(p: argparse.ArgumentParser, arms=("right", "left")) -> None:
-    """The modelling switches every command shares (see armlab.models.options)."""
+def add_model_options(p: argparse.ArgumentParser, arms=("right", "left"),
+                      damping_help: str | None = None) -> None:
+    """The modelling switches every command shares (see armlab.models.options);
+    ``damping_help`` rewords ``--damping`` for a command that gives it to the plant
+    only."""
     p.add_argument("--arm", default="right", choices=arms, help="which arm (default: right)")
     p.add_argument("--hand", action="store_true",
                    help="include the hand link's mass (default: the seed's 7 links)")
     p.add_argument("--damping", action="store_true",
-                   help="include the manufacturer's joint damping, 0.7 N m s/rad")
+                   help=damping_help or "include the manufacturer's joint damping, "
+                                        "0.7 N m s/rad")
     p.add_argument("--no-spring", action="store_true", help="switch the S1 spring off")
     p.add_argument("--gravity", type=positive_float, default=None, metavar="G",
                    help="gravitational acceleration, m/s^2 (default 9.81)")

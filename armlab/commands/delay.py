@@ -26,6 +26,8 @@ from armlab.cli import (
 )
 
 PREDICTOR_CHOICES = ("none", "rollout", "integral")  # DelayConfig's; checked by a test
+DESIGN_CHOICES = ("seed", "robust", "impedance")
+CORRECTION_CHOICES = ("seed", "none", "observer", "integral")
 
 
 def _float(text: str) -> float:
@@ -36,6 +38,58 @@ def _float(text: str) -> float:
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
     return value
+
+
+def _pair(text: str) -> tuple:
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"must be VISCOUS,COULOMB, got {text!r}")
+    return tuple(_float(x) for x in parts)
+
+
+def _on_off(text: str) -> bool:
+    if text not in ("on", "off"):
+        raise argparse.ArgumentTypeError(f"must be on or off, got {text!r}")
+    return text == "on"
+
+
+def _add_design_options(p) -> None:
+    g = p.add_argument_group(
+        "design (issue 11; every switch left unset takes the design's value)")
+    g.add_argument("--design", default="seed", choices=DESIGN_CHOICES,
+                   help="seed: everything through the delay (default); robust: local gravity "
+                        "compensation + the robot's momentum observer + local damping, "
+                        "observer-corrected roll-out; impedance: the path sent one delay "
+                        "ahead to a local joint impedance")
+    g.add_argument("--robot-model-error", type=_float, default=0.0, metavar="F",
+                   help="relative link-mass error of the robot-side model (its gravity "
+                        "compensation and observer), independent of --model-error")
+    g.add_argument("--local-gravity", type=_on_off, default=None, metavar="on|off",
+                   help="robot-side gravity compensation from the robot's model")
+    g.add_argument("--local-damping", type=_float, default=None, metavar="RATE",
+                   help="robot-side joint damping, 1/s on the inertia each joint feels")
+    g.add_argument("--local-observer", type=_float, default=None, metavar="K_I",
+                   help="gain of the robot's momentum observer, 1/s (0: off)")
+    g.add_argument("--correction", default=None, choices=CORRECTION_CHOICES,
+                   help="prediction correction: seed (the seed's predictor), none (roll-out "
+                        "of the local loop), observer (extended-state observer), integral "
+                        "(integral action on the prediction error)")
+    g.add_argument("--observer-rate", type=_float, default=None, metavar="W",
+                   help="remote observer's state poles, 1/s")
+    g.add_argument("--disturbance-rate", type=_float, default=None, metavar="W",
+                   help="remote observer's disturbance pole, 1/s")
+    g.add_argument("--impedance-rate", type=_float, default=None, metavar="W",
+                   help="the impedance baseline's joint rate, 1/s")
+    r = p.add_argument_group("realistic plant (unknown to the controller; off by default)")
+    r.add_argument("--friction", type=_pair, default=(0.0, 0.0), metavar="VISCOUS,COULOMB",
+                   help="joint friction on every joint, N m s/rad and N m (smooth Coulomb)")
+    r.add_argument("--saturate", action="store_true",
+                   help="clamp actuator torques at the URDF's effort limits")
+    r.add_argument("--quantize", type=_float, default=0.0, metavar="RAD",
+                   help="encoder resolution, rad")
+    r.add_argument("--output-delay", type=_float, default=0.0, metavar="D_O",
+                   help="sensor delay, s (a multiple of the period): the predictor spans "
+                        "D_O + the assumed delay")
 
 
 def _add_case_options(p) -> None:
@@ -67,7 +121,10 @@ def _add_case_options(p) -> None:
                    help="what the delay line holds for t < D (default: holding torque)")
     p.add_argument("--predictor-backend", default="compiled", choices=("compiled", "python"),
                    help="compiled kernels (default) or the NumPy/Pinocchio reference")
-    add_model_options(p, arms=("right", "left"))
+    add_model_options(p, arms=("right", "left"),
+                      damping_help="the URDF's joint damping in the plant, unknown to the "
+                                   "controller")
+    _add_design_options(p)
 
 
 def register(sub) -> None:
@@ -99,9 +156,16 @@ def case_from_args(args):
         args.delay, args.predictor, assumed_delay=args.assumed_delay, alpha=args.alpha,
         beta=args.beta, model_error=args.model_error, payload_kg=args.payload,
         noise=args.noise, seed=args.seed, initial_input=args.initial_input, arm=args.arm,
-        options=model_options_from(args), predictor_method=args.method,
+        # --damping is the plant's (the controller never models it)
+        options=model_options_from(args).with_(damping=False), predictor_method=args.method,
         predictor_substeps=args.substeps, predictor_resync=args.resync,
-        predictor_backend=args.predictor_backend)
+        predictor_backend=args.predictor_backend, design=args.design,
+        robot_model_error=args.robot_model_error, friction=args.friction,
+        plant_damping=args.damping, saturate=args.saturate, quantize=args.quantize,
+        output_delay=args.output_delay, local_gravity=args.local_gravity,
+        local_damping=args.local_damping, local_observer=args.local_observer,
+        correction=args.correction, observer_rate=args.observer_rate,
+        disturbance_rate=args.disturbance_rate, impedance_rate=args.impedance_rate)
 
 
 def run_one(args) -> int:
@@ -124,7 +188,8 @@ def _fmt(x, spec=".3e"):
 
 
 def _run_text(r: dict) -> str:
-    lines = [f"D = {r['delay_s']:g} s, predictor {r['predictor']}: {r['status']}"
+    lines = [f"D = {r['delay_s']:g} s, design {r['design']}, predictor {r['predictor']}: "
+             f"{r['status']}"
              + (f" at t = {r['diverged_at_s']:.3f} s ({r['divergence_reason']})"
                 if r["status"] != "ok" else ""),
              f"  max |e| over [D + 3 s, end] = {_fmt(r['max_abs_error_rad'])} rad, "

@@ -252,10 +252,10 @@ class DelayConfig:
                                    "compensation (--local-gravity)")
         if r.correction != "seed" and self.predictor == "integral":
             raise ArmlabInputError(f"the {r.correction!r} correction rolls out; it does not "
-                                   "take --predictor integral")
+                                   f"take predictor {self.predictor!r}")
         if r.correction != "seed" and self.predictor == "none" and r.design != "impedance":
             raise ArmlabInputError(f"the {r.correction!r} correction needs a predictor, got "
-                                   "--predictor none")
+                                   f"predictor {self.predictor!r}")
 
     def resolved(self) -> "DelayConfig":
         """This config with every None switch filled from its design's preset."""

@@ -48,7 +48,7 @@ def test_run_text_output(capsys, tmp_path):
     code, out, _ = run(capsys, "delay", "run", "--delay", "0.2", "--predictor", "none",
                        "--duration", "1", "--out", str(tmp_path))
     # stable for its first second (it diverges at 2.2 s), too short for the error window
-    assert code == 0 and out.startswith("D = 0.2 s, predictor none: ok")
+    assert code == 0 and out.startswith("D = 0.2 s, design seed, predictor none: ok")
     assert "the error window [D + 3 s, end] was never reached" in out and "peak torque" in out
 
 
@@ -134,3 +134,34 @@ def test_study_scenarios_and_equivalence(capsys, tmp_path):
         assert rows[f"rollout, D = {d:g} s"]["peak_torque_time_s"] == pytest.approx(d)
     gaps = [g["gap_q_rad"] for g in r["equivalence"]]
     assert all(a > 3 * b for a, b in zip(gaps, gaps[1:]))  # second order in the step
+
+
+def test_design_flags_reach_the_json(capsys, tmp_path):
+    """Issue 11's keys: design, output_delay_s, robot_model_error, plant (the realism
+    switches); every switch set on the command line is the one the run used."""
+    code, out, _ = run(capsys, "delay", "run", "--delay", "0.3", "--design", "robust",
+                       "--robot-model-error", "0.05", "--friction", "0.2,0.1", "--saturate",
+                       "--quantize", "1e-4", "--output-delay", "0.1", "--damping",
+                       "--local-damping", "10", "--duration", "1.5", "--out", str(tmp_path),
+                       "--json")
+    r = json.loads(out)
+    assert code == 0 and r["status"] == "ok"
+    assert r["design"] == "robust" and r["robot_model_error"] == 0.05
+    assert r["output_delay_s"] == 0.1 and r["output_delay_steps"] == 10
+    assert r["plant"] == {"damping": True, "friction": [0.2, 0.1], "saturate": True,
+                          "quantize_rad": 1e-4, "payload_kg": 0.0}
+    assert r["switches"]["local_damping"] == 10.0 and r["switches"]["local_observer"] == 200.0
+    assert r["model_options"]["damping"] is False  # the controller never models it
+    assert r["plant_integrator"] == "velocity_implicit_euler"
+    for key in ("max_abs_error_rad", "rms_error_rad", "peak_torque_Nm", "predictor",
+                "delay_s", "model_error", "payload_kg", "noise_rad"):
+        assert key in r
+
+
+def test_impedance_baseline_from_the_cli(capsys, tmp_path):
+    code, out, _ = run(capsys, "delay", "run", "--delay", "0.5", "--design", "impedance",
+                       "--duration", "4", "--out", str(tmp_path), "--json")
+    r = json.loads(out)
+    assert code == 0 and r["status"] == "ok" and r["predictor"] == "none"
+    assert r["max_abs_error_rad"] < 0.01
+    assert not (tmp_path / "prediction_error.png").exists()
