@@ -6,7 +6,10 @@ worth of states and inputs, with the default (compiled) backend; ``step_ms_pytho
 the same with the NumPy/Pinocchio reference backend. ``realtime_factor``: simulated
 over wall seconds of the 6 s delayed closed loop (plant, spring, controller,
 predictor, loggers, watches) with each predictor's default scheme, best of
-``--repeat``. ``compiled_first_use_s``: building the first compiled predictor in this
+``--repeat``; ``robust`` is the robust design (issue 11: local loop, the robot's
+observer, the observer-corrected roll-out with 4 sub-steps), ``robust_realistic`` the
+same on the box's plant (friction 0.5 N m s/rad + 0.3 N m, saturation, noise 1e-3
+rad: a stiff plant, velocity-implicit Euler), ``impedance`` the baseline. ``compiled_first_use_s``: building the first compiled predictor in this
 process (Numba's start-up and loading the cached kernel; the first run after an
 install also compiles it).
 """
@@ -82,6 +85,14 @@ def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
             pred = make_predictor(name, dyn, period, steps_n, method=method, substeps=substeps,
                                   resync=resync, backend=backend)
             timings[backend][label] = 1e3 * time_steps(pred, x0, u0, steps, repeat)
+    from armlab.controllers.local_loop import inertia_scaled_damping, local_loop_model
+    from armlab.controllers.observer_predictor import ObserverPredictor
+
+    local = local_loop_model(dyn, inertia_scaled_damping(dyn, q0, 20.0))
+    obs = ObserverPredictor(local, period, steps_n, observer_rate=15.0, disturbance_rate=0.3,
+                            substeps=4)
+    timings["compiled"]["observer_rollout_heun2x4"] = 1e3 * time_steps(obs, x0, 0 * u0, steps,
+                                                                        repeat)
     # a model evaluation, for scale
     from armlab.benchmarks import time_call
     from armlab.models.kernels.arm_model import KernelModel
@@ -108,14 +119,18 @@ def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
         result["step_ms_python"] = timings["python"]
     if not no_closed_loop:
         rtf, wall = {}, {}
-        for name in ("rollout", "integral", "none"):
+        cases = {"rollout": DelayConfig(delay, "rollout"),
+                 "integral": DelayConfig(delay, "integral"),
+                 "delay_free": DelayConfig(0.0, "none"),
+                 "robust": DelayConfig(delay, design="robust"),
+                 "robust_realistic": DelayConfig(delay, design="robust", friction=(0.5, 0.3),
+                                                 saturate=True, noise=1e-3),
+                 "impedance": DelayConfig(delay, design="impedance")}
+        for key, case in cases.items():
             best = np.inf
             for _ in range(repeat):
-                built = make_delay_diagram(DelayConfig(delay if name != "none" else 0.0, name),
-                                           path)
-                r = simulate_delay(built, path.duration)
+                r = simulate_delay(make_delay_diagram(case, path), path.duration)
                 best = min(best, r.wall_s)
-            key = name if name != "none" else "delay_free"
             wall[key] = best
             rtf[key] = path.duration / best
         result["realtime_factor"] = rtf
