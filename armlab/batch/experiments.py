@@ -30,11 +30,16 @@ def delay_scenario(params: dict, seed: int) -> dict:
                        model_error=float(params["model_error"]),
                        payload_kg=float(params["payload_kg"]), assumed_delay=assumed,
                        noise=float(params["noise"]), seed=seed,
-                       predictor_method=params["method"] or None)
+                       predictor_method=params["method"] or None, design=params["design"],
+                       robot_model_error=float(params["robot_model_error"]),
+                       friction=(float(params["friction_viscous"]),
+                                 float(params["friction_coulomb"])),
+                       saturate=bool(params["saturate"]), quantize=float(params["quantize"]),
+                       output_delay=float(params["output_delay"]))
     result = run_delay(DelayRunConfig(case, float(params["duration"]))).record
     keep = ("status", "diverged_at_s", "divergence_reason", "max_abs_error_rad",
-            "rms_error_rad", "max_abs_error_whole_run_rad", "peak_torque_Nm",
-            "max_prediction_error", "wall_s")
+            "rms_error_rad", "max_abs_error_whole_run_rad", "max_abs_error_per_joint_rad",
+            "peak_torque_Nm", "max_prediction_error", "wall_s")
     out = {k: result.get(k) for k in keep}
     out["assumed_delay_s"] = assumed if assumed is not None else delay
     return out

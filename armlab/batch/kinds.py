@@ -112,6 +112,18 @@ register_kind(Kind(
         "noise": Param((int, float), 0.0, at_least(0), "joint-angle noise std, rad"),
         "method": Param((str,), "", one_of("", "heun2", "heun", "midpoint", "rk4", "euler",
                                             "symplectic_euler"), "predictor integration"),
+        "design": Param((str,), "seed", one_of("seed", "robust", "impedance"),
+                        "the loop's design (issue 11)"),
+        "robot_model_error": Param((int, float), 0.0,
+                                   lambda v: None if v > -1 else "must be > -1",
+                                   "relative error of the robot-side model's link masses"),
+        "friction_viscous": Param((int, float), 0.0, at_least(0),
+                                  "plant's viscous joint friction, N m s/rad"),
+        "friction_coulomb": Param((int, float), 0.0, at_least(0),
+                                  "plant's Coulomb joint friction, N m"),
+        "saturate": Param((bool,), False, None, "clamp torques at the effort limits"),
+        "quantize": Param((int, float), 0.0, at_least(0), "encoder resolution, rad"),
+        "output_delay": Param((int, float), 0.0, at_least(0), "sensor delay D_o, s"),
     },
 ))
 register_kind(Kind(

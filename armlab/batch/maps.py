@@ -132,3 +132,58 @@ def es_tuning_map(store, sweep, path):
     fig.colorbar(im, ax=ax)
     fig.tight_layout()
     return _save(fig, path)
+
+
+#: How each swept parameter of the ``delay`` kind reads on an axis.
+AXIS_LABELS = {
+    "delay": ("input delay D (s)", lambda v: f"{v:g}"),
+    "model_error": ("remote link-mass error", lambda v: f"{100 * v:+.0f} %"),
+    "robot_model_error": ("robot-side model error", lambda v: f"{100 * v:+.0f} %"),
+    "payload_kg": ("unknown payload (kg)", lambda v: f"{v:g}"),
+    "assumed_delay_factor": ("assumed delay D^ / D", lambda v: f"{v:g}"),
+    "noise": ("joint-angle noise (rad)", lambda v: f"{v:g}"),
+}
+
+
+def design_map(store, sweep, path, x: str, y: str, title: str):
+    """One panel per design: max |e| over [D + 3 s, end] (log colour, value printed) or
+    'x' (diverged) over the swept parameters ``x`` and ``y`` (issue 11's maps)."""
+    plt = _plt()
+    recs = _records(store, sweep)
+    designs = [d for d in ("seed", "robust", "impedance")
+               if any(s.params["design"] == d for s, _ in recs)]
+    xs = sorted({s.params[x] for s, _ in recs})
+    ys = sorted({s.params[y] for s, _ in recs})
+    fig, axes = plt.subplots(1, len(designs), figsize=(4.6 * len(designs), 4.0),
+                             squeeze=False)
+    im = None
+    for k, (ax, d) in enumerate(zip(axes[0], designs)):
+        grid = np.full((len(ys), len(xs)), np.nan)
+        div = np.zeros_like(grid, dtype=bool)
+        for s, r in recs:
+            if s.params["design"] != d:
+                continue
+            i, j = ys.index(s.params[y]), xs.index(s.params[x])
+            if r.get("status") == "ok" and r.get("max_abs_error_rad"):
+                grid[i, j] = r["max_abs_error_rad"]
+            else:
+                div[i, j] = True
+        im = ax.imshow(np.log10(grid), origin="lower", aspect="auto", cmap="viridis",
+                       vmin=-3.5, vmax=0)
+        for i in range(len(ys)):
+            for j in range(len(xs)):
+                if div[i, j]:
+                    ax.text(j, i, "x", ha="center", va="center", color="red", fontsize=12)
+                elif np.isfinite(grid[i, j]):
+                    ax.text(j, i, f"{grid[i, j]:.3f}", ha="center", va="center", fontsize=6,
+                            color="w" if grid[i, j] < 0.01 else "k")
+        (xl, xf), (yl, yf) = AXIS_LABELS.get(x, (x, str)), AXIS_LABELS.get(y, (y, str))
+        ax.set_xticks(range(len(xs)), [xf(v) for v in xs], fontsize=7)
+        ax.set_yticks(range(len(ys)), [yf(v) for v in ys], fontsize=7)
+        ax.set_xlabel(xl)
+        if k == 0:
+            ax.set_ylabel(yl)
+        ax.set_title(f"design {d}  (x = diverged)", fontsize=9)
+    fig.colorbar(im, ax=list(axes[0]), label="log10 max |e| over [D+3 s, end] (rad)")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)

@@ -146,6 +146,9 @@ def register(sub) -> None:
     add_out_option(s)
     add_json_flag(s)
     s.set_defaults(run=run_study)
+    from armlab.commands.delay_robust import register_robust
+
+    register_robust(dsub)
 
 
 def case_from_args(args):

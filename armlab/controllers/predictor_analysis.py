@@ -308,14 +308,17 @@ def spectral_radius(lin: Linearization, spec: LoopSpec) -> float:
 
     F is mostly the shift of the torque buffer (~6000 of 550000 entries non-zero and
     most eigenvalues at 0), so ARPACK finds the largest ones in ~0.05 s where a dense
-    eigensolve of the 742 x 742 matrix takes ~0.5 s; dense is the fallback."""
+    eigensolve of the 742 x 742 matrix takes ~0.5 s; dense is the fallback when ARPACK
+    does not converge quickly."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.linalg import ArpackError, ArpackNoConvergence, eigs
 
     F = loop_matrix(lin, spec)
     try:
+        # a cluster of near-equal moduli can take ARPACK 10 s to separate: past ~1 s
+        # of iterations the dense solve is the faster one
         w = eigs(csr_matrix(F), k=3, which="LM", return_eigenvectors=False, tol=1e-10,
-                 maxiter=20000)
+                 maxiter=1500)
         return float(np.abs(w).max())
     except (ArpackNoConvergence, ArpackError):
         return float(np.abs(np.linalg.eigvals(F)).max())
