@@ -101,6 +101,11 @@ CLI = [
     (["delay", "run", "--delay", "1", "--local-gravity", "maybe", "--out", OUT], "'maybe'"),
     (["delay", "run", "--delay", "1", "--design", "robust", "--predictor", "integral",
       "--out", OUT], "'integral'"),
+    (["delay", "run", "--delay", "1", "--adaptive", "kalman", "--out", OUT], "'kalman'"),
+    (["delay", "run", "--delay", "1", "--adaptive", "--design", "impedance", "--out", OUT],
+     "impedance"),
+    (["delay", "run", "--delay", "1", "--adaptive", "--adaptive-period", "-1", "--out", OUT],
+     "-1"),
     (["delay", "study", "--parts", "everything", "--out", OUT], "'everything'"),
     # BaLSI (Chapter 4)
     (["balsi", "run", "--case", "hover", "--out", OUT], "'hover'"),

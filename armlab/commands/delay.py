@@ -28,6 +28,7 @@ from armlab.cli import (
 PREDICTOR_CHOICES = ("none", "rollout", "integral")  # DelayConfig's; checked by a test
 DESIGN_CHOICES = ("seed", "robust", "impedance")
 CORRECTION_CHOICES = ("seed", "none", "observer", "integral")
+ADAPTIVE_CHOICES = ("none", "balsi", "exact")
 
 
 def _float(text: str) -> float:
@@ -80,6 +81,13 @@ def _add_design_options(p) -> None:
                    help="remote observer's disturbance pole, 1/s")
     g.add_argument("--impedance-rate", type=_float, default=None, metavar="W",
                    help="the impedance baseline's joint rate, 1/s")
+    g.add_argument("--adaptive", nargs="?", const="balsi", default="none",
+                   choices=ADAPTIVE_CHOICES,
+                   help="the remote model (predictor and kappa) from BaLSI's estimate, "
+                        "updated at its events (issue 12); 'exact': the base-parameter "
+                        "model at the plant's true values (default none)")
+    g.add_argument("--adaptive-period", type=_float, default=0.25, metavar="T",
+                   help="T of the identifier's trigger (4.8), s (default 0.25)")
     r = p.add_argument_group("realistic plant (unknown to the controller; off by default)")
     r.add_argument("--friction", type=_pair, default=(0.0, 0.0), metavar="VISCOUS,COULOMB",
                    help="joint friction on every joint, N m s/rad and N m (smooth Coulomb)")
@@ -168,7 +176,8 @@ def case_from_args(args):
         output_delay=args.output_delay, local_gravity=args.local_gravity,
         local_damping=args.local_damping, local_observer=args.local_observer,
         correction=args.correction, observer_rate=args.observer_rate,
-        disturbance_rate=args.disturbance_rate, impedance_rate=args.impedance_rate)
+        disturbance_rate=args.disturbance_rate, impedance_rate=args.impedance_rate,
+        adaptive=args.adaptive, adaptive_period=args.adaptive_period)
 
 
 def run_one(args) -> int:

@@ -176,6 +176,7 @@ class FeedbackLinearizingController(LeafSystem):
         desired (input, 3n): [q_des; qd_des; qdd_des] at the time the torque will act.
         disturbance (input, n; with ``disturbance=True``): an estimated torque the arm
             feels besides the model's, subtracted from kappa (a disturbance observer).
+        theta_hat (input, p; with ``law_of``): the estimated base parameters.
         commanded_torque (output, n): tau_k, held.
 
     Args:
@@ -185,17 +186,25 @@ class FeedbackLinearizingController(LeafSystem):
         initial_torque: what the controller is taken to have sent before t = 0 (the
             contents of the delay line; default zeros).
         disturbance: declare the ``disturbance`` input.
+        law_of: ``beta -> law`` on the model of base parameters ``beta`` (adaptive, issue
+            12); declares a ``theta_hat`` input (``parameters`` wide) whose estimate
+            the law of each update is built on.
+        parameters: the number of base parameters.
     """
 
-    def __init__(self, law, period: float, initial_torque=None, disturbance: bool = False):
+    def __init__(self, law, period: float, initial_torque=None, disturbance: bool = False,
+                 law_of=None, parameters: int = 0):
         super().__init__()
         self._law = law
+        self._law_of, self._laws = law_of, {}
         self._period = positive_float("period", period)
         n = law.dyn.n
         tau0 = np.zeros(n) if initial_torque is None else np.asarray(initial_torque, float)
         self._state_in = self.DeclareVectorInputPort("state", 2 * n)
         self._desired_in = self.DeclareVectorInputPort("desired", 3 * n)
         self._dist_in = self.DeclareVectorInputPort("disturbance", n) if disturbance else None
+        self._theta_in = (self.DeclareVectorInputPort("theta_hat", int(parameters))
+                          if law_of is not None else None)
         self._tau = self.DeclareDiscreteState(BasicVector(tau0))
         self.DeclareStateOutputPort("commanded_torque", self._tau)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
@@ -209,11 +218,21 @@ class FeedbackLinearizingController(LeafSystem):
     def law(self):
         return self._law
 
+    def _law_at(self, context):
+        """The law on the model of the estimate on ``theta_hat`` (cached per estimate)."""
+        if self._theta_in is None:
+            return self._law
+        theta = self._theta_in.Eval(context)
+        key = theta.tobytes()
+        if key not in self._laws:
+            self._laws[key] = self._law_of(theta.copy())
+        return self._laws[key]
+
     def _update(self, context, discrete_state):
         x = self._state_in.Eval(context)
         d = self._desired_in.Eval(context)
         n = self._n
-        tau = self._law(x[:n], x[n:], d[:n], d[n:2 * n], d[2 * n:])
+        tau = self._law_at(context)(x[:n], x[n:], d[:n], d[n:2 * n], d[2 * n:])
         if self._dist_in is not None:
             tau = tau - self._dist_in.Eval(context)
         discrete_state.get_mutable_vector(self._tau).SetFromVector(tau)

@@ -18,6 +18,11 @@ reach the law one period late. The step is a cache entry, evaluated once per per
 t_k stores the stepped scheme state (the record of sent torques and, for (3.8), the
 increments).
 
+Adaptive (issue 12). Built with ``scheme_of`` (base parameters -> a scheme of the same
+kind and layout on that model), the block declares a ``theta_hat`` input and steps, at
+each t_k, the scheme of the estimate it reads there (schemes are cached by estimate:
+an identifier changes it only at its events).
+
 Testable alone: fix ``measured_state`` and ``sent_torque``, advance, read
 ``predicted_state``.
 """
@@ -49,12 +54,17 @@ class PredictorSystem(LeafSystem):
         period: Ts, s (the scheme's period).
         initial_state: X(0), which with ``initial_torque`` fills the history (3.9).
         initial_torque: what was sent before t = 0 (the delay line's contents).
+        scheme_of: ``beta -> scheme`` on the model of base parameters ``beta`` (same
+            kind and state layout as ``scheme``); declares the ``theta_hat`` input.
+        parameters: the number of base parameters (the input's width).
     """
 
-    def __init__(self, scheme, period: float, initial_state, initial_torque):
+    def __init__(self, scheme, period: float, initial_state, initial_torque,
+                 scheme_of=None, parameters: int = 0):
         super().__init__()
         n = scheme.n
         self._scheme = scheme
+        self._scheme_of, self._schemes = scheme_of, {}
         self._period = positive_float("period", period)
         if abs(self._period - scheme.period) > 1e-12:
             raise ArmlabInputError(f"the predictor's period {scheme.period!r} s differs from "
@@ -64,6 +74,8 @@ class PredictorSystem(LeafSystem):
         self._s = self.DeclareDiscreteState(BasicVector(scheme.initial_state(x0, u0)))
         self._x_in = self.DeclareVectorInputPort("measured_state", 2 * n)
         self._u_in = self.DeclareVectorInputPort("sent_torque", n)
+        self._theta_in = (self.DeclareVectorInputPort("theta_hat", int(parameters))
+                          if scheme_of is not None else None)
         # (stepped scheme state, P): one step per period, shared by output and update
         self._step = self.DeclareCacheEntry(
             "predictor step",
@@ -79,7 +91,7 @@ class PredictorSystem(LeafSystem):
             self.DeclareVectorOutputPort(
                 name, BasicVector(width),
                 lambda context, output, name=name: output.SetFromVector(
-                    getattr(self._scheme, name)(self._step.Eval(context)[0])),
+                    getattr(self._scheme_at(context), name)(self._step.Eval(context)[0])),
                 prerequisites_of_calc={self._step.ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         self._n = n
@@ -96,11 +108,21 @@ class PredictorSystem(LeafSystem):
     def describe(self) -> dict:
         return self._scheme.describe()
 
+    def _scheme_at(self, context):
+        """The scheme of the estimate on ``theta_hat`` (the fixed one without it)."""
+        if self._theta_in is None:
+            return self._scheme
+        theta = self._theta_in.Eval(context)
+        key = theta.tobytes()
+        if key not in self._schemes:
+            self._schemes[key] = self._scheme_of(theta.copy())
+        return self._schemes[key]
+
     def _calc_step(self, context, value) -> None:
         s = context.get_discrete_state(self._s).get_value().copy()
         x = self._x_in.Eval(context)
         u = self._u_in.Eval(context)
-        p = self._scheme.step(s, x, u)
+        p = self._scheme_at(context).step(s, x, u)
         value.set_value((s, np.asarray(p, dtype=float)))
 
     def _calc_output(self, context, output) -> None:

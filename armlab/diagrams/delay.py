@@ -45,12 +45,9 @@ predictor). See :mod:`armlab.diagrams.delay_run` for running and scoring.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import Adder, DiscreteTimeDelay, LogVectorOutput
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput
 
 from armlab.controllers.feedback_linearization import (
     DesiredTrajectorySource,
@@ -71,83 +68,29 @@ from armlab.controllers.observer_predictor import ObserverPredictor
 from armlab.controllers.predictor import make_predictor
 from armlab.controllers.predictor_system import PredictorSystem
 from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.delay_adaptive import adaptation, add_identifier
 from armlab.diagrams.delay_config import (
     DEFAULT_PERIOD,
     SWITCHES,
     DelayConfig,
     delay_steps,
 )
+from armlab.diagrams.delay_plant import (
+    PAYLOAD_RADIUS,
+    JointMeasurementNoise,
+    add_payload,
+    add_plant,
+    plant_holding_torque,
+)
 from armlab.diagrams.pick_place_path import default_path
 from armlab.errors import ArmlabInputError
-from armlab.models.arm import ArmChain, load_arm
+from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
-from armlab.models.options import ModelOptions
-from armlab.models.payload import DEFAULT_RADIUS_M, Payload, add_payload_body
 from armlab.models.perturb import scale_link_masses
-from armlab.models.plant import add_arm, add_s1_springs, arm_indices
-from armlab.models.plant_effects import EncoderSensor, JointFriction, TorqueSaturation
-from armlab.models.spring import spring_gravity_term
+from armlab.models.plant_effects import EncoderSensor, TorqueSaturation
 
 __all__ = ["DEFAULT_PERIOD", "DelayConfig", "JointMeasurementNoise", "PAYLOAD_RADIUS",
            "add_payload", "delay_steps", "make_delay_diagram", "plant_holding_torque"]
-
-
-class JointMeasurementNoise(LeafSystem):
-    """Measured [q; qd] = true + noise, drawn per control period (seeded).
-
-    Joint angles get independent Gaussian noise n_k of std ``sigma`` rad, redrawn at
-    each sample t_k and held. Baxter's joint velocities are differences of angle
-    readings, so the velocity reading carries (n_k - n_{k-1}) / Ts on top of the true
-    velocity (std sqrt(2) sigma / Ts). n_k comes from NumPy's generator seeded with
-    (seed, k): the same seed gives the same bytes, whatever the simulation steps.
-
-    Ports:
-        state (input, 2n): the plant's state.
-        measured_state (output, 2n): what the controller reads.
-    """
-
-    def __init__(self, n: int, sigma: float, period: float, seed: int = 0):
-        super().__init__()
-        if not math.isfinite(sigma) or sigma < 0:
-            raise ArmlabInputError(f"noise must be a finite number >= 0 rad, got {sigma!r}")
-        self._n, self._sigma, self._period, self._seed = n, float(sigma), period, int(seed)
-        self.DeclareVectorInputPort("state", 2 * n)
-        self.DeclareVectorOutputPort("measured_state", BasicVector(2 * n), self._calc)
-
-    def angle_noise(self, k: int) -> np.ndarray:
-        if k < 0 or self._sigma == 0.0:
-            return np.zeros(self._n)
-        return self._sigma * np.random.default_rng([self._seed, k]).standard_normal(self._n)
-
-    def _calc(self, context, output):
-        x = self.get_input_port(0).Eval(context)
-        k = int(math.floor(context.get_time() / self._period + 1e-9))
-        nk, nk1 = self.angle_noise(k), self.angle_noise(k - 1)
-        output.SetFromVector(np.concatenate([x[:self._n] + nk,
-                                             x[self._n:] + (nk - nk1) / self._period]))
-
-
-#: Radius of the payload sphere, m (a small object held at the end effector).
-PAYLOAD_RADIUS = DEFAULT_RADIUS_M
-
-
-def add_payload(plant: MultibodyPlant, chain: ArmChain, mass: float, instance) -> None:
-    """A solid sphere of :data:`PAYLOAD_RADIUS` centred on the chain's end effector
-    (Baxter: the gripper endpoint), unknown to every model."""
-    add_payload_body(plant, chain.end_effectors[0], Payload(float(mass)), instance)
-
-
-def plant_holding_torque(plant, q0, chain: ArmChain, options: ModelOptions) -> np.ndarray:
-    """Actuator torque that holds the plant (links, payload, S1 spring) at rest at q0."""
-    ctx = plant.CreateDefaultContext()
-    plant.SetPositions(ctx, q0)
-    g = -plant.CalcGravityGeneralizedForces(ctx)  # tau_g is the force; G = -tau_g
-    if options.spring is not None:
-        for name in chain.spring_joints:
-            j = plant.GetJointByName(name)
-            g[j.velocity_start()] += spring_gravity_term(q0[j.position_start()],
-                                                         options.spring)
-    return g
 
 
 def _remote_model(cfg: DelayConfig, nominal: ArmDynamics) -> ArmDynamics:
@@ -155,38 +98,6 @@ def _remote_model(cfg: DelayConfig, nominal: ArmDynamics) -> ArmDynamics:
     if cfg.model_error != 0.0:
         model = scale_link_masses(model, 1.0 + float(cfg.model_error))
     return model
-
-
-def _add_plant(builder, cfg: DelayConfig, chain: ArmChain, systems: dict):
-    """The plant and everything the world adds to it: payload, S1 spring, friction."""
-    options = cfg.options.with_(damping=bool(cfg.options.damping or cfg.plant_damping))
-    plant = builder.AddNamedSystem("plant", MultibodyPlant(cfg.plant_time_step))
-    instance = add_arm(plant, cfg.arm, options, chain=chain)
-    if cfg.payload_kg > 0:
-        add_payload(plant, chain, float(cfg.payload_kg), instance)
-    plant.Finalize()
-    if not arm_indices(plant, chain).native_order:
-        raise ArmlabInputError("the delay diagram takes one serial chain (not 'both')")
-    systems["plant"] = plant
-    state = plant.get_state_output_port()
-    forces = []
-    spring = add_s1_springs(builder, plant, chain, cfg.options, connect=False)
-    if spring is not None:
-        systems["s1_spring"] = spring
-        forces.append(spring.get_output_port())
-    if cfg.friction[0] > 0 or cfg.friction[1] > 0:
-        fric = builder.AddNamedSystem("friction", JointFriction(chain.n, *cfg.friction))
-        builder.Connect(state, fric.get_input_port())
-        forces.append(fric.get_output_port())
-        systems["friction"] = fric
-    if len(forces) == 1:
-        builder.Connect(forces[0], plant.get_applied_generalized_force_input_port())
-    elif forces:
-        add = builder.AddNamedSystem("generalized_forces", Adder(len(forces), chain.n))
-        for i, f in enumerate(forces):
-            builder.Connect(f, add.get_input_port(i))
-        builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
-    return plant
 
 
 def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
@@ -226,7 +137,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     N, N_hat, N_o = cfg.steps, cfg.assumed_steps, cfg.output_steps
     systems: dict = {}
     builder = DiagramBuilder()
-    plant = _add_plant(builder, cfg, chain, systems)
+    plant = add_plant(builder, cfg, chain, systems)
     state = plant.get_state_output_port()
     hold = plant_holding_torque(plant, q0, chain, cfg.options)
 
@@ -238,7 +149,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     local = local - r0
     u_init = (hold - local) if cfg.initial_input == "hold" else np.zeros(n)
 
-    controller = predictor = line = None
+    controller = predictor = line = ad = None
     if cfg.design == "impedance":
         w = float(cfg.impedance_rate)
         m = np.diag(rmodel.mass_matrix(q0))
@@ -252,16 +163,30 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         u_init = np.concatenate([q0, np.zeros(2 * n)])
         systems.update(impedance=imp, delay=line, desired=desired)
     else:
-        remote = _remote_model(cfg, nominal)
-        if cfg.local_gravity or cfg.local_damping > 0:
-            remote = local_loop_model(remote, b_loc, bool(cfg.local_gravity))
+        looped = bool(cfg.local_gravity or cfg.local_damping > 0)
+
+        def to_remote(dyn):
+            return local_loop_model(dyn, b_loc, bool(cfg.local_gravity)) if looped else dyn
+
+        ad = None
+        if cfg.adaptive != "none":
+            ad = adaptation(cfg, chain, nominal, rmodel, to_remote, looped)
+            remote = ad.exact if cfg.adaptive == "exact" else to_remote(
+                _remote_model(cfg, nominal))
+        else:
+            remote = to_remote(_remote_model(cfg, nominal))
         gains = TrackingGains.of(cfg.alpha, cfg.beta, n=n)
-        law = KappaLaw(remote, gains)
-        if cfg.correction != "seed":
-            law = HeldKappaLaw(law, T)
+
+        def law_on(model):
+            law = KappaLaw(model, gains)
+            return law if cfg.correction == "seed" else HeldKappaLaw(law, T)
+
         record = u_init if cfg.initial_record == "line" else remote.gravity(q0)
+        balsi = cfg.adaptive == "balsi"
         controller = builder.AddNamedSystem("controller", FeedbackLinearizingController(
-            law, T, initial_torque=record, disturbance=cfg.correction not in ("seed",)))
+            law_on(remote), T, initial_torque=record, disturbance=cfg.correction != "seed",
+            law_of=(lambda beta: law_on(ad.remote_of(beta))) if balsi else None,
+            parameters=ad.model.p if balsi else 0))
         commanded = controller.GetOutputPort("commanded_torque")
         if N > 0:
             line = builder.AddNamedSystem("delay", DiscreteTimeDelay(T, N - 1, n))
@@ -270,6 +195,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
             actuator = line.get_output_port()
         else:
             actuator = commanded
+        arriving = actuator  # the remote command as it reaches the robot
         if cfg.local_gravity or cfg.local_damping > 0:
             loop = builder.AddNamedSystem("local_loop", LocalJointLoop(
                 rmodel if cfg.local_gravity else None, b_loc, n, compensated=use_obs))
@@ -318,24 +244,28 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     preview = 0.0
     if controller is not None:
         horizon = N_hat + N_o
-        if cfg.correction == "seed" and cfg.predictor != "none":
-            scheme = make_predictor(cfg.predictor, remote, T, horizon,
-                                    method=cfg.predictor_method,
-                                    substeps=cfg.predictor_substeps,
-                                    resync=cfg.predictor_resync,
-                                    backend=cfg.predictor_backend)
-        elif cfg.correction != "seed":
-            scheme = ObserverPredictor(
-                remote, T, horizon, correction=cfg.correction,
+        def scheme_on(model):
+            if cfg.correction == "seed":
+                return make_predictor(cfg.predictor, model, T, horizon,
+                                      method=cfg.predictor_method,
+                                      substeps=cfg.predictor_substeps,
+                                      resync=cfg.predictor_resync,
+                                      backend=cfg.predictor_backend)
+            return ObserverPredictor(
+                model, T, horizon, correction=cfg.correction,
                 observer_rate=cfg.observer_rate, disturbance_rate=cfg.disturbance_rate,
                 disturbance_order=cfg.disturbance_order, integral_gain=cfg.integral_gain,
                 initial_disturbance=remote.gravity(q0) - record,
                 substeps=cfg.predictor_substeps or 1)
-        else:
-            scheme = None
+
+        scheme = None
+        if cfg.correction != "seed" or cfg.predictor != "none":
+            scheme = scheme_on(remote)
         if scheme is not None:
             predictor = builder.AddNamedSystem("predictor", PredictorSystem(
-                scheme, T, x0, record))
+                scheme, T, x0, record,
+                scheme_of=(lambda beta: scheme_on(ad.remote_of(beta))) if balsi else None,
+                parameters=ad.model.p if balsi else 0))
             builder.Connect(measured, predictor.GetInputPort("measured_state"))
             builder.Connect(commanded, predictor.GetInputPort("sent_torque"))
             acted_on = predictor.GetOutputPort("predicted_state")
@@ -350,6 +280,13 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
             cfg.assumed if scheme is not None else 0.0)
         desired = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, preview))
         builder.Connect(desired.get_output_port(), controller.GetInputPort("desired"))
+        if balsi:
+            ident = add_identifier(builder, cfg, chain, ad,
+                                   arriving if looped else actuator, measured, path, systems)
+            theta = ident.GetOutputPort("theta_hat")
+            builder.Connect(theta, controller.GetInputPort("theta_hat"))
+            if predictor is not None:
+                builder.Connect(theta, predictor.GetInputPort("theta_hat"))
         systems.update(controller=controller, desired=desired)
 
     loggers = {}
@@ -359,6 +296,8 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     if predictor is not None and cfg.correction != "seed":
         ports.append(("disturbance_estimate",
                       predictor.GetOutputPort("disturbance_estimate")))
+    if "identifier" in systems:
+        ports.append(("theta_hat", systems["identifier"].GetOutputPort("theta_hat")))
     for name, port in ports:
         log = LogVectorOutput(port, builder, T)
         log.set_name(f"{name}_log")
@@ -373,7 +312,8 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     handles = {"path": path, "q0": q0, "holding_torque": hold, "initial_input": u_init,
                "model": remote if controller is not None else rmodel, "robot_model": rmodel,
                "chain": chain, "gains": None if controller is None else gains,
-               "local_damping_Nms": b_loc, "measurement_initial": x0}
+               "local_damping_Nms": b_loc, "measurement_initial": x0,
+               "adaptation": ad}
     built = BuiltDiagram(diagram, systems, loggers, handles, set_initial=_set_initial)
     built.config = {
         "delay_s": float(cfg.delay), "delay_steps": N, "period_s": float(T),
@@ -392,6 +332,9 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         "plant": cfg.plant_switches(),
         "switches": {k: getattr(cfg, k) for k in SWITCHES},
         "local_damping_Nms": b_loc.tolist(),
+        "adaptive": cfg.adaptive,
+        "adaptive_period_s": float(cfg.adaptive_period) if cfg.adaptive == "balsi" else None,
+        "base_parameters": ad.model.p if ad is not None else None,
     }
     return built
 

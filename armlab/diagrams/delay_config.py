@@ -39,6 +39,7 @@ PREDICTOR_BACKENDS = ("compiled", "python")
 DESIGNS = ("seed", "robust", "impedance")
 CORRECTIONS = ("seed", "none", "observer", "integral")
 INITIAL_RECORDS = ("line", "model")
+ADAPTIVE = ("none", "balsi", "exact")
 
 #: The seed's design: everything through the delay, the seed's predictor.
 SEED = dict(local_gravity=False, local_damping=0.0, local_observer=0.0, correction="seed",
@@ -145,6 +146,10 @@ class DelayConfig:
         initial_record: what the controller believes was sent before t = 0:
             ``"line"`` (what the line holds; the robot reports it) or ``"model"`` (what
             holds its model at rest).
+        adaptive: ``"none"``, ``"balsi"`` (the remote model is the BaLSI estimate,
+            updated at its events) or ``"exact"`` (the base-parameter model at the
+            plant's true values) (:mod:`armlab.diagrams.delay_adaptive`).
+        adaptive_period: T of the identifier's trigger (4.8), s.
     """
 
     delay: float
@@ -184,6 +189,8 @@ class DelayConfig:
     integral_gain: float | None = None
     impedance_rate: float | None = None
     initial_record: str | None = None
+    adaptive: str = "none"
+    adaptive_period: float = 0.25
 
     def __post_init__(self):
         if self.design not in DESIGNS:
@@ -255,6 +262,20 @@ class DelayConfig:
                                    f"take predictor {self.predictor!r}")
         if r.correction != "seed" and self.predictor == "none" and r.design != "impedance":
             raise ArmlabInputError(f"the {r.correction!r} correction needs a predictor, got "
+                                   f"predictor {self.predictor!r}")
+        self._check_adaptive(r)
+
+    def _check_adaptive(self, r) -> None:
+        if self.adaptive not in ADAPTIVE:
+            raise ArmlabInputError(f"unknown adaptation {self.adaptive!r}; choose from "
+                                   f"{', '.join(ADAPTIVE)}")
+        _finite("adaptive period", self.adaptive_period, 0.0, lo_open=True, unit=" s")
+        if self.adaptive == "none":
+            return
+        if r.design == "impedance":
+            raise ArmlabInputError("the impedance baseline has no remote model to adapt")
+        if self.predictor == "integral":
+            raise ArmlabInputError("adaptation runs with the roll-out predictor, got "
                                    f"predictor {self.predictor!r}")
 
     def resolved(self) -> "DelayConfig":

@@ -38,6 +38,8 @@ JOINT_RANGE_MARGIN_RAD = 0.5
 VELOCITY_BOUND_RAD_S = 20.0
 #: The error window of the issue: [D + SETTLE_S, end].
 SETTLE_S = 3.0
+#: The adaptive issue's window: the last 2 s.
+LAST_WINDOW_S = 2.0
 
 
 def _plant_checks(built: BuiltDiagram, error_bound: float):
@@ -106,6 +108,8 @@ class DelayRun:
     integrator: str = ""
     steps: int = 0
     disturbance: np.ndarray | None = None  # remote disturbance estimate at t_hold[j]
+    events: tuple = ()                      # the identifier's BaLSI events (adaptive)
+    theta_final: np.ndarray | None = None   # its estimate at the end
 
 
 def collect(built: BuiltDiagram, simulator) -> tuple:
@@ -166,6 +170,10 @@ def simulate_delay(built: BuiltDiagram, duration: float, *,
                    integrator=integrator if built.config["plant_time_step_s"] == 0.0
                    else "discrete plant",
                    steps=int(simulator.get_integrator().get_num_steps_taken()))
+    ident = built.systems.get("identifier")
+    if ident is not None:
+        ictx = ident.GetMyContextFromRoot(simulator.get_context())
+        run.events, run.theta_final = ident.events(ictx), ident.theta_hat(ictx)
     if "disturbance_estimate" in built.loggers:
         run.disturbance = built.log("disturbance_estimate",
                                     simulator.get_context()).data().T[:t_hold.size]
@@ -235,6 +243,9 @@ def metrics(run: DelayRun, built: BuiltDiagram) -> dict:
         "first_torque_arrival_s": float(delay),
         "wall_s": float(run.wall_s),
     }
+    last = t >= t[-1] - LAST_WINDOW_S - 1e-9 if t.size else t
+    out["max_abs_error_last_2s_rad"] = (float(np.abs(err[last]).max())
+                                        if ok and t.size else None)
     if reached:
         e = err[window]
         out["max_abs_error_rad"] = float(np.abs(e).max())

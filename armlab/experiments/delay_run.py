@@ -12,6 +12,7 @@ import numpy as np
 from armlab.diagrams import delay_figures as figs
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
+from armlab.diagrams.delay_adaptive import adaptive_metrics
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_run import (
     DelayRun,
@@ -170,6 +171,8 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
               "duration_s": float(config.duration)}
     record.update(built.config)
     record.update(metrics(run, built))
+    if built.config["adaptive"] != "none":
+        record.update(adaptive_metrics(built, run, config.case.seed))
     record["build_and_run_wall_s"] = time.perf_counter() - start
     discrete = built.config["plant_time_step_s"] != 0
     record["plant_integrator"] = "discrete" if discrete else run.integrator

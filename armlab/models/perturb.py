@@ -32,3 +32,43 @@ def scale_link_masses(dyn, factor: float):
                                             inertia.inertia * factor)
     out.data = out.model.createData()
     return out
+
+
+def with_inertial_parameters(dyn, theta):
+    """A new ArmDynamics like ``dyn`` with the links' 10 inertial parameters each
+    (Pinocchio's order, inertia about the link frame) set to ``theta``."""
+    import numpy as np
+
+    theta = np.asarray(theta, float)
+    links = dyn.model.njoints - 1
+    if theta.shape != (10 * links,) or not np.all(np.isfinite(theta)):
+        raise ArmlabInputError(f"inertial parameters must be {10 * links} finite numbers, "
+                               f"got shape {theta.shape}")
+    out = ArmDynamics(dyn.arm, dyn.options)
+    for j in range(1, out.model.njoints):
+        out.model.inertias[j] = pin.Inertia.FromDynamicParameters(theta[10 * (j - 1):10 * j])
+    out.data = out.model.createData()
+    return out
+
+
+def with_base_parameters(dyn, model, beta):
+    """The physically consistent arm nearest the base parameters ``beta`` of ``model``
+    (an :class:`armlab.models.base_regressor.BaseRegressor` of ``dyn``'s arm), as an
+    ArmDynamics like ``dyn``: what an identifier's estimate makes of the arm.
+
+    Base parameters fix the dynamics, not the individual inertias, and an estimate may
+    fit no real arm at all (an M(q) indefinite where the data never went);
+    :func:`armlab.models.physical.physical_parameters` finds the consistent one nearest
+    in the torque metric, tie-broken towards ``dyn``'s own inertias. Friction
+    parameters, if the model has any, are not carried (``dyn`` has none).
+    """
+    import numpy as np
+
+    from armlab.models.physical import physical_parameters
+
+    beta = np.asarray(beta, float)
+    if beta.shape != (model.p,) or not np.all(np.isfinite(beta)):
+        raise ArmlabInputError(f"base parameters must be {model.p} finite numbers, got "
+                               f"shape {beta.shape}")
+    theta = physical_parameters(model, beta, model.full.parameters_of(dyn.model))
+    return with_inertial_parameters(dyn, theta)

@@ -176,3 +176,53 @@ class EncoderSensor(LeafSystem):
         x = self._input.Eval(context)
         discrete_state.get_mutable_vector(self._prev).SetFromVector(
             self.reading_error(x[:self._n], context.get_time()))
+
+
+class TorqueReport(LeafSystem):
+    """The robot's report of the torque that acted: its mean over each control period.
+
+    Joint drives measure their torque; the firmware integrates it (here: exactly, a
+    continuous state z' = tau) and reports, with each state sample, the mean over the
+    period that ends there. An identifier on the remote side pairs that report with the
+    state increment of the same period: exact for a held torque (the seed design, where
+    the actuator torque is the delayed command) and for one the robot's own loop varies
+    continuously (local gravity compensation, damping, its observer).
+
+    Timing: at t_k, before the periodic update of t_k (which stores z(t_k)), the output
+    is (z(t_k) - z(t_{k-1})) / Ts, the mean over [t_{k-1}, t_k): what a system updating
+    at t_k reads.
+
+    Ports:
+        actuator_torque (input, n): the torque the drives apply.
+        mean_torque (output, n): the mean over the period ending now.
+    """
+
+    def __init__(self, n: int, period: float, initial_torque=None):
+        super().__init__()
+        self._n, self._period = n, float(period)
+        u0 = np.zeros(n) if initial_torque is None else np.asarray(initial_torque, float)
+        self._tau = self.DeclareVectorInputPort("actuator_torque", n)
+        self._z = self.DeclareContinuousState(n)
+        # [z at the last period start; the mean reported before the first period ends]
+        self._last = self.DeclareDiscreteState(BasicVector(np.zeros(n)))
+        self._u0 = u0
+        self.DeclareVectorOutputPort("mean_torque", BasicVector(n), self._calc,
+                                     prerequisites_of_calc={self.xc_ticket(),
+                                                            self.xd_ticket(),
+                                                            self.time_ticket()})
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        derivatives.get_mutable_vector().SetFromVector(self._tau.Eval(context))
+
+    def _calc(self, context, output):
+        z = context.get_continuous_state_vector().CopyToVector()
+        z_last = context.get_discrete_state(self._last).value()
+        if context.get_time() < 0.5 * self._period:  # no period has ended yet
+            output.SetFromVector(self._u0)
+            return
+        output.SetFromVector((z - z_last) / self._period)
+
+    def _update(self, context, discrete_state):
+        discrete_state.get_mutable_vector(self._last).SetFromVector(
+            context.get_continuous_state_vector().CopyToVector())
