@@ -35,11 +35,13 @@ def delay_scenario(params: dict, seed: int) -> dict:
                        friction=(float(params["friction_viscous"]),
                                  float(params["friction_coulomb"])),
                        saturate=bool(params["saturate"]), quantize=float(params["quantize"]),
-                       output_delay=float(params["output_delay"]))
+                       output_delay=float(params["output_delay"]),
+                       adaptive=params["adaptive"])
     result = run_delay(DelayRunConfig(case, float(params["duration"]))).record
     keep = ("status", "diverged_at_s", "divergence_reason", "max_abs_error_rad",
             "rms_error_rad", "max_abs_error_whole_run_rad", "max_abs_error_per_joint_rad",
-            "peak_torque_Nm", "max_prediction_error", "wall_s")
+            "peak_torque_Nm", "max_prediction_error", "max_abs_error_last_2s_rad",
+            "torque_prediction_rms_Nm", "torque_rms_Nm", "wall_s")
     out = {k: result.get(k) for k in keep}
     out["assumed_delay_s"] = assumed if assumed is not None else delay
     return out

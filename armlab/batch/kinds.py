@@ -124,6 +124,8 @@ register_kind(Kind(
         "saturate": Param((bool,), False, None, "clamp torques at the effort limits"),
         "quantize": Param((int, float), 0.0, at_least(0), "encoder resolution, rad"),
         "output_delay": Param((int, float), 0.0, at_least(0), "sensor delay D_o, s"),
+        "adaptive": Param((str,), "none", one_of("none", "balsi", "exact"),
+                          "the remote model from BaLSI (issue 12)"),
     },
 ))
 register_kind(Kind(

@@ -150,8 +150,12 @@ def design_map(store, sweep, path, x: str, y: str, title: str):
     'x' (diverged) over the swept parameters ``x`` and ``y`` (issue 11's maps)."""
     plt = _plt()
     recs = _records(store, sweep)
-    designs = [d for d in ("seed", "robust", "impedance")
-               if any(s.params["design"] == d for s, _ in recs)]
+    def panel(s):
+        a = s.params.get("adaptive", "none")
+        return s.params["design"] if a == "none" else f"{s.params['design']} + {a}"
+
+    designs = sorted({panel(s) for s, _ in recs},
+                     key=lambda d: (["seed", "robust", "impedance"].index(d.split(" ")[0]), d))
     xs = sorted({s.params[x] for s, _ in recs})
     ys = sorted({s.params[y] for s, _ in recs})
     fig, axes = plt.subplots(1, len(designs), figsize=(4.6 * len(designs), 4.0),
@@ -161,7 +165,7 @@ def design_map(store, sweep, path, x: str, y: str, title: str):
         grid = np.full((len(ys), len(xs)), np.nan)
         div = np.zeros_like(grid, dtype=bool)
         for s, r in recs:
-            if s.params["design"] != d:
+            if panel(s) != d:
                 continue
             i, j = ys.index(s.params[y]), xs.index(s.params[x])
             if r.get("status") == "ok" and r.get("max_abs_error_rad"):

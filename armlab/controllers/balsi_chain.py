@@ -152,8 +152,13 @@ class ChainBalsiIdentifier(LeafSystem):
             self.L = np.asarray(model.L, float)
         elif metric == "diagonal":
             self.L = np.diag(np.asarray(model.scale, float))
+        elif metric == "joint":
+            from armlab.models.physical import joint_metric
+
+            self.L = np.linalg.cholesky(joint_metric(model)).T
         else:
-            raise ArmlabInputError(f"unknown metric {metric!r}; choose from torque, diagonal")
+            raise ArmlabInputError(f"unknown metric {metric!r}; choose from torque, diagonal, "
+                                   "joint")
         self.metric = metric
         self.Linv = np.linalg.inv(self.L)
         self.updater = LdpUpdater(self.lower, self.upper, gamma, law, rank_rtol,

@@ -15,7 +15,7 @@ reports the mean of its actuator torque over each period
 (:class:`armlab.models.plant_effects.TorqueReport`), and the report travels with the
 state through the same output delay, so each state increment meets its own torque.
 The remote side samples at its control rate only, so the identifier's quadrature is
-the trapezoid on Ts.
+the trapezoid on Ts; its coordinates are joint-relative (:data:`METRIC`).
 
 Models. The estimate ``beta`` are the base parameters of the arm (links and payload)
 (:mod:`armlab.models.base_regressor`); the remote model of an estimate is
@@ -61,7 +61,15 @@ ADAPTIVE = ("none", "balsi", "exact")
 #: held still until t = D while the path moves on, so without a floor (4.10) would fire
 #: at every sample of the hold on the same, motionless, data.
 TRIGGER_FLOOR_RAD = 0.05
+#: The remote side has the state at its control rate only: the trapezoid on Ts.
 QUAD = "trapezoid"
+#: The identifier's coordinates: each base parameter weighed by its effect on every
+#: joint's torque *relative to that joint's own* (armlab.models.physical.joint_metric).
+#: A predictor integrates M^-1 (...): the wrist roll's inertia (3e-4 kg m^2) must be
+#: right relative to the wrist, which the plain torque metric ignores next to the
+#: shoulder; with it the estimate predicted the torques to 0.06 % and still made W2's
+#: inertia 20x too large, and the robust design diverged (issue 12 note).
+METRIC = "joint"
 _MODELS: dict = {}
 
 
@@ -168,7 +176,7 @@ def add_identifier(builder, cfg, chain, ad: Adaptation, torque, measured, path, 
     ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
         model, np.clip(beta0, lower, upper), lower, upper, T, cfg.adaptive_period,
         case.P_V, case.P_a, case.a_floor, case.gamma, case.law, case.rank_rtol,
-        quadrature=QUAD, metric=case.metric))
+        quadrature=QUAD, metric=METRIC))
     builder.Connect(measured, ident.GetInputPort("state"))
     builder.Connect(reported, ident.GetInputPort("applied_torque"))
     builder.Connect(lagged, ident.GetInputPort("desired"))

@@ -26,6 +26,8 @@ result reproduces it to the solver's tolerance.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from armlab.errors import ArmlabInputError
@@ -115,7 +117,13 @@ def physical_parameters(model, beta, theta_ref) -> np.ndarray:
         if tol is not None:
             for name in ("tol_gap_abs", "tol_gap_rel", "tol_feas"):
                 options.SetOption(ClarabelSolver.id(), name, tol)
-        result = ClarabelSolver().Solve(prog, None, options)
+        logger = logging.getLogger("drake")
+        level = logger.level
+        logger.setLevel(max(level, logging.WARNING))  # a stalled tight solve is retried
+        try:
+            result = ClarabelSolver().Solve(prog, None, options)
+        finally:
+            logger.setLevel(level)
         if result.is_success():
             break
     if not result.is_success():

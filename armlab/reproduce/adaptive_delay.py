@@ -1,0 +1,55 @@
+"""Report step: adaptive delay compensation (issue 12, part 3; beyond the seed: its
+future work "a nonlinear adaptive time-delay control scheme"): fixed wrong model vs the
+BaLSI-updated model vs the exact one, in the seed design and the robust one."""
+
+from __future__ import annotations
+
+from armlab.batch.maps import design_map
+from armlab.batch.runner import run_sweep
+from armlab.batch.spec import load_sweep
+from armlab.batch.store import ResultStore
+from armlab.experiments.delay_adaptive import AdaptiveStudyConfig, run_adaptive_study
+from armlab.io import write_result_json
+from armlab.reproduce import Row, StepResult
+
+ORDER = 37
+TITLE = "Adaptive delay compensation: BaLSI inside the predictor (beyond the seed)"
+
+
+def _e(r: dict) -> str:
+    if r["status"] != "ok":
+        return f"diverged at {r['diverged_at_s']:.2f} s"
+    return f"last 2 s max |e| {r['max_abs_error_last_2s_rad']:.4f} rad"
+
+
+def run(out_dir, fast: bool) -> StepResult:
+    out = out_dir / "adaptive_delay"
+    config = AdaptiveStudyConfig(delays=(1.0,) if fast else (0.5, 0.8, 1.0))
+    rows_ = run_adaptive_study(config)
+    write_result_json(out / "adaptive_study.json", {"rows": rows_})
+    rows = []
+    for r in rows_:
+        if r["adaptive"] == "exact":
+            continue
+        exact = next(x for x in rows_ if x["adaptive"] == "exact" and x["delay_s"] ==
+                     r["delay_s"] and x["design"] == r["design"] and
+                     x["model_error"] == r["model_error"])
+        pred = ""
+        if r["adaptive"] == "balsi" and r["torque_prediction_rms_Nm"] is not None:
+            pred = (f"; torque prediction {100 * r['torque_prediction_rms_Nm'] / r['torque_rms_Nm']:.2f}"
+                    f" % of rms, {len(r['trigger_times_s'])} events")
+        rows.append(Row(f"D = {r['delay_s']:g} s, {r['design']}, E {r['model_error']:+.0%}, "
+                        f"1 kg payload, adaptive {r['adaptive']}",
+                        "future work" if r["adaptive"] == "balsi" else "-",
+                        _e(r) + pred + f" (exact model: {_e(exact)})",
+                        f"armlab delay run --delay {r['delay_s']:g} --design {r['design']} "
+                        f"--model-error {r['model_error']:g} --payload 1"
+                        + (" --adaptive" if r["adaptive"] == "balsi" else ""), ""))
+    sweep = load_sweep("adaptive-delay-error" + ("-fast" if fast else ""))
+    folder = out / "sweeps" / sweep.name
+    report = run_sweep(sweep, folder, workers=2, progress=False)
+    fig = design_map(ResultStore(folder), sweep, out / "adaptive-delay-error.png", "delay",
+                     "model_error", "max |e| over (D, remote mass error), 1 kg payload, with "
+                     "and without adaptation")
+    return StepResult(TITLE, rows, [f"adaptive_delay/{fig.name}"],
+                      data={"rows": rows_, "sweep": report.as_dict()})
