@@ -87,10 +87,10 @@ def run_box_point(design: str, E: float, F: float, assumed: float, payload: floa
 
 def summarize_box(rows) -> dict:
     """Worst max |e| without and with payload against the issue's bounds (a diverged
-    point counts as infinite)."""
+    point fails the bound; the worst is then None, JSON has no infinity)."""
     def worst(key, sel):
         v = [math.inf if r["status"] != "ok" else r[key] for r in rows if sel(r)]
-        return float(max(v)) if v else None
+        return float(max(v)) if v and math.isfinite(max(v)) else None
 
     out = {}
     for name, sel, bound in (("no_payload", lambda r: r["payload_kg"] == 0,

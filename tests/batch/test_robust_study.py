@@ -48,7 +48,7 @@ def test_summary_counts_a_diverged_point_as_a_miss():
              "max_abs_error_S0_W1_rad": 0.02}]
     s = rd.summarize_box(rows)
     assert not s["no_payload"]["all_within"] and s["no_payload"]["diverged"] == 1
-    assert s["no_payload"]["worst_rad"] == float("inf")
+    assert s["no_payload"]["worst_rad"] is None
     assert s["payload"]["all_within"] and s["payload"]["worst_rad"] == 0.09
 
 
