@@ -9,7 +9,9 @@ predictor, loggers, watches) with each predictor's default scheme, best of
 ``--repeat``; ``robust`` is the robust design (issue 11: local loop, the robot's
 observer, the observer-corrected roll-out with 4 sub-steps), ``robust_realistic`` the
 same on the box's plant (friction 0.5 N m s/rad + 0.3 N m, saturation, noise 1e-3
-rad: a stiff plant, velocity-implicit Euler), ``impedance`` the baseline. ``compiled_first_use_s``: building the first compiled predictor in this
+rad: a stiff plant, velocity-implicit Euler), ``impedance`` the baseline,
+``robust_adaptive`` the robust design with BaLSI inside (+20 % links, 1 kg payload;
+identifier, physical projections at its events). ``compiled_first_use_s``: building the first compiled predictor in this
 process (Numba's start-up and loading the cached kernel; the first run after an
 install also compiles it).
 """
@@ -125,7 +127,9 @@ def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
                  "robust": DelayConfig(delay, design="robust"),
                  "robust_realistic": DelayConfig(delay, design="robust", friction=(0.5, 0.3),
                                                  saturate=True, noise=1e-3),
-                 "impedance": DelayConfig(delay, design="impedance")}
+                 "impedance": DelayConfig(delay, design="impedance"),
+                 "robust_adaptive": DelayConfig(delay, design="robust", adaptive="balsi",
+                                                model_error=0.2, payload_kg=1.0)}
         for key, case in cases.items():
             best = np.inf
             for _ in range(repeat):

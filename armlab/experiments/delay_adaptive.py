@@ -21,8 +21,10 @@ KEYS = ("status", "diverged_at_s", "max_abs_error_rad", "max_abs_error_last_2s_r
 
 @dataclass(frozen=True)
 class AdaptiveStudyConfig:
-    """Attributes:
-        delays: D values, s.
+    """The adaptive comparison's grid.
+
+    Attributes:
+        delays: input delays D, s.
         designs: designs compared.
         model_errors: remote link-mass errors.
         payload_kg: the unknown payload.
