@@ -41,7 +41,7 @@ def _run(**kw) -> dict:
 def run(out_dir, fast: bool) -> StepResult:
     out = out_dir / "robust_delay"
     study = run_robust_study(RobustStudyConfig(
-        designs=("robust",) if fast else ("robust", "impedance"), fast=fast), out)
+        designs=("robust",) if fast else ("robust", "impedance", "seed"), fast=fast), out)
     res = study.to_json()
     rows, figures = [], [f"robust_delay/{f}" for f in study.files if f.endswith(".png")]
     g = res["growth"]["summary"]
