@@ -52,7 +52,7 @@ class LocalMomentumObserver(LeafSystem):
         self._state = self.DeclareVectorInputPort("state", 2 * n)
         self._tau = self.DeclareVectorInputPort("actuator_torque", n)
         self._xc = self.DeclareContinuousState(n)
-        self.DeclareVectorOutputPort(
+        self._residual = self.DeclareVectorOutputPort(
             "residual", BasicVector(n), self._calc_residual,
             prerequisites_of_calc={self.xc_ticket(), self.input_port_ticket(
                 self._state.get_index())})
@@ -75,8 +75,11 @@ class LocalMomentumObserver(LeafSystem):
         n = self._n
         x = self._state.Eval(context)
         q, v = x[:n], x[n:]
-        xi = context.get_continuous_state_vector().CopyToVector()
-        r = self.residual(x, xi)
+        # the cached output, which the local loop reads too: once per state, and
+        # consistent with the plant state it saw even on the first stage after a
+        # rejected step, where Drake leaves xc-dependent caches stale
+        # (tests/diagrams/test_integrator_cache.py)
+        r = self._residual.Eval(context)
         C = pin.computeCoriolisMatrix(self._model, self._data, q, v)
         dxi = self._tau.Eval(context) + C.T @ v - self._dyn.gravity(q) + r
         derivatives.get_mutable_vector().SetFromVector(dxi)
