@@ -10,7 +10,8 @@ is read with ElementTree, link frames are chained with homogeneous transforms, a
 
 The partial derivatives dM/dq_k are *exact*: for revolute joint k upstream of a
 point p, dp/dq_k = z_k x (p - o_k), dz_j/dq_k = z_k x z_j (k upstream of j) and
-d(R I R^T)/dq_k = [z_k] R I R^T - R I R^T [z_k]. No finite differences anywhere, so
+d(R I R^T)/dq_k = [z_k] R I R^T - R I R^T [z_k]; for a prismatic joint k,
+dp/dq_k = z_k and neither axes nor inertias turn. No finite differences anywhere, so
 the oracle agrees with the libraries to round-off (about 1e-14), not to 1e-6.
 
 This module is for verification only; nothing in armlab's controllers uses it.
@@ -74,7 +75,8 @@ class LagrangeArm:
 
     Args:
         urdf_text: URDF XML.
-        joint_names: the revolute joints, in generalized-coordinate order.
+        joint_names: the moving (revolute or prismatic) joints, in generalized-coordinate
+                order.
         gravity: magnitude of g along -z of the URDF root frame.
         spring: optional ``(k_eq, x0, a, b, psi_sign, index)`` for the S1 spring of
             (2.3)-(2.4) acting on coordinate ``index``.
@@ -128,6 +130,10 @@ class LagrangeArm:
             stack.extend(reversed(children.get(link, [])))
         index = {n: k for k, n in enumerate(self.joint_names)}
         self._coord = {j.child: index[j.name] for j in joints.values() if j.name in index}
+        self._revolute = np.ones(self.n, dtype=bool)
+        for j in joints.values():
+            if j.name in index:
+                self._revolute[index[j.name]] = j.revolute
         # upstream coordinates of every link (ordered root -> tip)
         self._upstream = {}
         for link in self._order:
@@ -154,7 +160,10 @@ class LagrangeArm:
                 k = self._coord[link]
                 z[k] = Rj @ (j.axis / np.linalg.norm(j.axis))
                 o[k] = pj
-                Rj = Rj @ _axis_angle(j.axis, q[k])
+                if j.revolute:
+                    Rj = Rj @ _axis_angle(j.axis, q[k])
+                else:  # prismatic: the child frame slides along the axis by q_k
+                    pj = pj + z[k] * q[k]
             R[link], p[link] = Rj, pj
         return R, p, z, o
 
@@ -175,28 +184,40 @@ class LagrangeArm:
             Iw = Rc @ inertial.I @ Rc.T
             Jv = np.zeros((3, n))
             Jw = np.zeros((3, n))
+            rev = self._revolute
             for j in up:
-                Jv[:, j] = np.cross(z[j], pc - o[j])
-                Jw[:, j] = z[j]
+                if rev[j]:
+                    Jv[:, j] = np.cross(z[j], pc - o[j])
+                    Jw[:, j] = z[j]
+                else:
+                    Jv[:, j] = z[j]
             M += m * Jv.T @ Jv + Jw.T @ Iw @ Jw
             G -= m * (self.g @ Jv)
             if not derivatives:
                 continue
             for pos_k, k in enumerate(up):
-                dpc = np.cross(z[k], pc - o[k])
+                # a revolute q_k turns everything downstream about (o_k, z_k); a
+                # prismatic one translates it along z_k
+                dpc = np.cross(z[k], pc - o[k]) if rev[k] else z[k]
                 dJv = np.zeros((3, n))
                 dJw = np.zeros((3, n))
                 for pos_j, j in enumerate(up):
                     if pos_k < pos_j:       # joint k moves joint j's axis and origin
-                        dz = np.cross(z[k], z[j])
-                        do = np.cross(z[k], o[j] - o[k])
+                        dz = np.cross(z[k], z[j]) if rev[k] else np.zeros(3)
+                        do = np.cross(z[k], o[j] - o[k]) if rev[k] else z[k]
                     else:
                         dz = np.zeros(3)
                         do = np.zeros(3)
-                    dJv[:, j] = np.cross(dz, pc - o[j]) + np.cross(z[j], dpc - do)
-                    dJw[:, j] = dz
-                Zk = _skew(z[k])
-                dIw = Zk @ Iw - Iw @ Zk
+                    if rev[j]:
+                        dJv[:, j] = np.cross(dz, pc - o[j]) + np.cross(z[j], dpc - do)
+                        dJw[:, j] = dz
+                    else:
+                        dJv[:, j] = dz
+                if rev[k]:
+                    Zk = _skew(z[k])
+                    dIw = Zk @ Iw - Iw @ Zk
+                else:
+                    dIw = np.zeros((3, 3))
                 dM[k] += m * (dJv.T @ Jv + Jv.T @ dJv) + dJw.T @ Iw @ Jw \
                     + Jw.T @ dIw @ Jw + Jw.T @ Iw @ dJw
         if self.spring is not None:

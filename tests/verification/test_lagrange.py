@@ -57,3 +57,32 @@ def test_mass_matrix_derivative_is_exact_not_finite_difference():
     exact_d_m11_dq2 = -2 * M2 * L1 * LC2 * math.sin(q[1])
     assert dM[1][0, 0] == pytest.approx(exact_d_m11_dq2, rel=1e-14)
     assert np.abs(dM[0]).max() < 1e-15  # M does not depend on q1 (round-off only)
+
+
+# A vertical slider (q1, m) carrying a link that turns about +y (q2, rad):
+# com2 = (LC2 cos q2, 0, q1 - LC2 sin q2), so
+# M = [[M1 + M2, -M2 LC2 cos q2], [-M2 LC2 cos q2, M2 LC2^2 + I2]],
+# G = [(M1 + M2) g, -M2 g LC2 cos q2], C = [[0, M2 LC2 sin q2 qd2], [0, 0]].
+SLIDER = f"""<robot name="slider">
+  <link name="base"/>
+  <link name="l1"><inertial><mass value="{M1}"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="{LC2} 0 0"/><mass value="{M2}"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="{I2}" iyz="0" izz="0.03"/></inertial></link>
+  <joint name="lift" type="prismatic"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+  <joint name="hinge" type="revolute"><parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/></joint>
+</robot>"""
+
+
+@settings(max_examples=40)
+@given(q1=st.floats(-1.0, 1.0), q2=angle, v1=rate, v2=rate)
+def test_oracle_matches_slider_closed_form(q1, q2, v1, v2):
+    oracle = LagrangeArm(SLIDER, ["lift", "hinge"], gravity=G)
+    q, v = np.array([q1, q2]), np.array([v1, v2])
+    c2, s2 = math.cos(q2), math.sin(q2)
+    M = np.array([[M1 + M2, -M2 * LC2 * c2], [-M2 * LC2 * c2, M2 * LC2**2 + I2]])
+    C = np.array([[0.0, M2 * LC2 * s2 * v2], [0.0, 0.0]])
+    g = np.array([(M1 + M2) * G, -M2 * G * LC2 * c2])
+    np.testing.assert_allclose(oracle.mass_matrix(q), M, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(oracle.coriolis_matrix(q, v), C, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(oracle.gravity(q), g, rtol=1e-13, atol=1e-12)

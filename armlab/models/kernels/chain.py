@@ -128,7 +128,8 @@ class ChainConstants:
             if kind in _PRISMATIC:
                 raise ArmlabInputError(
                     f"{who} takes revolute joints only; joint {model.names[i]!r} is "
-                    "prismatic (use the Pinocchio reference for this arm)")
+                    "prismatic (the seed design's predictor runs such an arm on the "
+                    "Pinocchio reference: --predictor-backend python)")
             if kind not in _REVOLUTE:
                 raise ArmlabInputError(
                     f"{who} needs a serial chain of revolute joints; joint "
