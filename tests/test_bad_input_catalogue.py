@@ -117,6 +117,11 @@ CLI = [
      "4 entries, got 3"),
     (["balsi", "run", "--case", "regulation", "--theta0", "100,100,100,100", "--out", OUT],
      "100.0"),
+    (["balsi", "run", "--case", "regulation", "--urdf", LAB6, "--out", OUT], "--urdf"),
+    (["balsi", "run", "--arm", "baxter", "--case", "energy-optimal", "--urdf", LAB6,
+      "--out", OUT], "'lab6' is another arm"),
+    (["balsi", "run", "--arm", "baxter", "--case", "pick-place", "--urdf", LAB6,
+      "--tip", "nowhere", "--out", OUT], "no tip link 'nowhere'"),
     # sweeps and reproduce
     (["sweep", "/no/such/spec.toml", "--out", OUT], "/no/such/spec.toml"),
     (["sweep", "{spec_unknown_key}", "--out", OUT], "'colour'"),

@@ -49,6 +49,15 @@ def register(sub) -> None:
                    help="baxter: the payload's centre of mass in the gripper frame, m")
     r.add_argument("--model-error", type=float, default=None, metavar="F",
                    help="baxter: relative error of the model's link masses (default 0.3)")
+    r.add_argument("--urdf", default=None, metavar="PATH",
+                   help="baxter: another arm's URDF (a Baxter variant, or any serial arm: "
+                        "the chain from --base to --tip; the payload hangs from its end)")
+    r.add_argument("--base", default=None, metavar="LINK",
+                   help="baxter: the chain's base link (default: Baxter's 'base', or the "
+                        "URDF's root link)")
+    r.add_argument("--tip", default=None, metavar="LINK",
+                   help="baxter: the chain's tip link (default: Baxter's right_hand, or "
+                        "the end of the URDF's only chain)")
     r.add_argument("--duration", type=positive_float, default=None, metavar="S",
                    help="simulated seconds (default 20)")
     r.add_argument("--T", dest="period", type=float, default=None, metavar="S",
@@ -127,14 +136,20 @@ def _run_baxter(args) -> int:
                                "two-link arm only")
     idents = ("balsi", "none", "slotine-li", "exact") if args.identifier == "all" \
         else (args.identifier,)
+    options = None
+    if args.urdf is not None or args.base is not None or args.tip is not None:
+        from armlab.models.options import ModelOptions
+
+        options = ModelOptions(urdf=args.urdf, base=args.base, tip=args.tip)
     r = run_balsi_arm(BalsiArmConfig(args.case, idents, args.payload,
                                      None if args.payload_com is None
-                                     else tuple(args.payload_com), args.model_error))
+                                     else tuple(args.payload_com), args.model_error,
+                                     options=options))
     r.write(args.out)
     result = r.to_json()
     runs = result["runs"].values() if "runs" in result else [result]
     text = "\n".join(
-        f"baxter {s['case']} / {s['identifier']}: {s['status']}; events "
+        f"{s['arm']} {s['case']} / {s['identifier']}: {s['status']}; events "
         f"{[round(t, 3) for t in s['trigger_times_s']]}; torque prediction rms "
         f"{s['torque_prediction_rms_Nm']} N m (of {s['torque_rms_Nm']:.3g} N m); "
         f"tracking, last 2 s: {s['tracking_error_last_2s_rad']} rad" for s in runs)
@@ -151,7 +166,7 @@ def run_balsi(args) -> int:
     if args.case not in CASES or args.identifier == "exact":
         bad = args.case if args.case not in CASES else "--identifier exact"
         raise ArmlabInputError(f"{bad!r} applies to --arm baxter only")
-    for flag in ("payload", "payload_com", "model_error"):
+    for flag in ("payload", "payload_com", "model_error", "urdf", "base", "tip"):
         if getattr(args, flag) is not None:
             raise ArmlabInputError(f"--{flag.replace('_', '-')} applies to --arm baxter only")
 

@@ -1,4 +1,5 @@
-"""BaLSI on the 7-DOF Baxter arm: the closed loop, one runner, and the comparison.
+"""BaLSI on the 7-DOF Baxter arm (or any serial arm): the closed loop, one runner, and
+the comparison. The payload hangs from the chain's end effector (Baxter: the gripper).
 
 ``make_arm_balsi_diagram(case, identifier)`` wires::
 
@@ -58,7 +59,6 @@ from armlab.models.plant import add_arm, add_s1_springs
 
 IDENTIFIERS = ("balsi", "none", "slotine-li", "exact")
 ARM = "right"
-GRIPPER = f"{ARM}_gripper"
 RATE_BOUND = 20.0          # rad/s, as the delay experiment
 TORQUE_BOUND = 1e3         # N m, 20x Baxter's largest effort limit
 ERROR_BOUND = 1.0          # rad
@@ -75,14 +75,21 @@ def arm_model(options: ModelOptions | None = None) -> tuple[BaseRegressor, objec
     return _MODELS[key]
 
 
-def true_and_initial(case: ArmBalsiCase, model: BaseRegressor) -> tuple[np.ndarray, np.ndarray]:
-    """``(beta_true, beta_0)``: the plant's base parameters (URDF + payload) and the
-    initial model's (link masses scaled by ``1 + model_error``, no payload)."""
+def payload_frame(dyn) -> str:
+    """The frame the payload hangs from: the chain's end effector (Baxter's gripper)."""
+    return dyn.chain.end_effectors[0]
+
+
+def true_and_initial(case: ArmBalsiCase, model: BaseRegressor,
+                     frame: str = "right_gripper") -> tuple[np.ndarray, np.ndarray]:
+    """``(beta_true, beta_0)``: the plant's base parameters (URDF + payload at
+    ``frame``) and the initial model's (link masses scaled by ``1 + model_error``, no
+    payload)."""
     pm = model.full.model
     theta = model.full.parameters_of(pm)
     pay = np.zeros_like(theta)
     if case.payload.mass > 0:
-        j, pi = payload_parameters(pm, GRIPPER, case.payload)
+        j, pi = payload_parameters(pm, frame, case.payload)
         pay[10 * (j - 1):10 * j] = pi
     wrong = theta.copy()
     wrong[:model.full.n_inertial] *= 1.0 + case.model_error
@@ -102,21 +109,23 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
     check_identifier(identifier)
     options = options or ModelOptions()
     model, dyn = arm_model(options)
-    beta_true, beta0 = true_and_initial(case, model)
-    lower, upper = parameter_box(model, GRIPPER)
-    path = case.path()
+    n, frame = dyn.n, payload_frame(dyn)
+    case = case.with_(dof=n)
+    beta_true, beta0 = true_and_initial(case, model, frame)
+    lower, upper = parameter_box(model, frame)
+    path = case.path(dyn)
     q0 = np.array(path.start, float)
 
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
     chain = load_arm(ARM, options)
     instance = add_arm(plant, ARM, options, chain=chain)
-    add_payload_body(plant, GRIPPER, case.payload, instance, name=f"{ARM}_payload")
+    add_payload_body(plant, frame, case.payload, instance, name="payload")
     plant.Finalize()
     add_s1_springs(builder, plant, chain, options)
     desired = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, 0.0))
     systems = {"plant": plant, "desired": desired}
-    hold = model.inverse_dynamics(beta0, q0, np.zeros(7), np.zeros(7))
+    hold = model.inverse_dynamics(beta0, q0, np.zeros(n), np.zeros(n))
     if identifier == "slotine-li":
         M0 = dyn.mass_matrix(q0) * (1.0 + case.model_error)
         controller = builder.AddNamedSystem("controller", SlotineLiChainController(
@@ -162,10 +171,11 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
     def set_initial(built, ctx):
         pctx = plant.GetMyMutableContextFromRoot(ctx)
         plant.SetPositions(pctx, q0)
-        plant.SetVelocities(pctx, np.zeros(7))
+        plant.SetVelocities(pctx, np.zeros(n))
 
     return BuiltDiagram(diagram, systems, loggers, handles={
         "model": model, "dynamics": dyn, "path": path, "q0": q0, "beta_true": beta_true,
+        "case": case, "payload_frame": frame,
         "beta0": beta0, "lower": lower, "upper": upper, "identifier": identifier},
         config={"case": case.describe(), "identifier": identifier,
                 "base_parameters": model.p}, set_initial=set_initial)
@@ -232,9 +242,10 @@ def _watches(built: BuiltDiagram):
     def state(root):
         return port.Eval(plant.GetMyContextFromRoot(root))
 
-    return [Watch("joint rate (rad/s)", lambda r: state(r)[7:], RATE_BOUND),
+    n = built.handles["dynamics"].n
+    return [Watch("joint rate (rad/s)", lambda r: state(r)[n:], RATE_BOUND),
             Watch("torque (N m)", lambda r: torque.Eval(r), TORQUE_BOUND),
-            Watch("tracking error (rad)", lambda r: state(r)[:7] - path.q(r.get_time()),
+            Watch("tracking error (rad)", lambda r: state(r)[:n] - path.q(r.get_time()),
                   ERROR_BOUND)]
 
 
@@ -268,9 +279,10 @@ def summarize(case, built, identifier, outcome, t, state, desired, torque, theta
               events) -> dict:
     model = built.handles["model"]
     beta_true, beta0 = built.handles["beta_true"], built.handles["beta0"]
-    E = state - desired[:, :14]
+    n = built.handles["dynamics"].n
+    E = state - desired[:, :2 * n]
     err = np.linalg.norm(E, axis=1)
-    e1 = np.abs(E[:, :7]).max(axis=1) if E.size else np.zeros(0)
+    e1 = np.abs(E[:, :n]).max(axis=1) if E.size else np.zeros(0)
     marks = [s for s in (1.0, 2.0, 4.0, 6.0, 8.0) if t.size and s <= t[-1] + 1e-9]
     truth = TorqueTruth(built.plant, model)
     path_states, random_states = held_out_states(built.handles["path"], model, case.seed)
@@ -280,7 +292,8 @@ def summarize(case, built, identifier, outcome, t, state, desired, torque, theta
     last = t[-1] if t.size else 0.0
     window = t >= last - LAST_WINDOW_S
     return {
-        "case": case.name, "identifier": identifier, "arm": ARM,
+        "case": case.name, "identifier": identifier,
+        "arm": built.handles["dynamics"].chain.preset or built.handles["dynamics"].chain.label,
         "status": outcome.status, "t_end_s": float(outcome.t_end),
         "divergence_reason": outcome.reason, "wall_s": float(outcome.wall_s),
         "realtime_factor": float(outcome.t_end / outcome.wall_s) if outcome.wall_s > 0 else None,
@@ -296,13 +309,13 @@ def summarize(case, built, identifier, outcome, t, state, desired, torque, theta
         "switches": count_switches(events, SWITCH_RTOL) if identifier == "balsi" else None,
         "switch_rtol": SWITCH_RTOL,
         "final_error_norm": float(err[-1]) if err.size else None,
-        "final_position_error_norm": float(np.linalg.norm(E[-1, :7])) if err.size else None,
-        "final_rate_error_norm": float(np.linalg.norm(E[-1, 7:])) if err.size else None,
+        "final_position_error_norm": float(np.linalg.norm(E[-1, :n])) if err.size else None,
+        "final_rate_error_norm": float(np.linalg.norm(E[-1, n:])) if err.size else None,
         "error_norm_at_s": {f"{s:g}": float(np.interp(s, t, err)) for s in marks},
         "max_error_norm": float(err.max()) if err.size else None,
         "max_abs_angle_error_rad": float(e1.max()) if e1.size else None,
         "tracking_error_last_2s_rad": float(e1[window].max()) if e1.size else None,
-        "tracking_error_rms_last_2s_rad": float(np.sqrt(np.mean(E[window, :7] ** 2)))
+        "tracking_error_rms_last_2s_rad": float(np.sqrt(np.mean(E[window, :n] ** 2)))
         if e1.size else None,
         "settle_time_s": settle_time(t, err, SETTLE_TOL) if outcome.status == "ok" else None,
         "settle_tol": SETTLE_TOL,

@@ -29,7 +29,9 @@ grounds and documented here:
   :data:`LINK_FACTOR_RANGE` of the URDF's carrying a payload of at most
   :data:`BOX_PAYLOAD_KG` with its centre of mass within :data:`BOX_PAYLOAD_COM_M` of the
   gripper and radius of gyration at most :data:`BOX_PAYLOAD_GYRATION_M` (interval
-  bound through ``K``, :func:`parameter_box`);
+  bound through ``K``, :func:`parameter_box`); where an idealized URDF makes a base
+  parameter 0 for every such arm, a margin of a 1 cm centre-of-mass and 5 % inertia
+  uncertainty per link in that direction;
 * Slotine-Li: ``Lambda = alpha``, ``K_D = beta diag(M_hat(q0))`` (rate beta for the
   guessed inertia at the start, the two-link study's choice; the full ``beta M_hat(q0)``
   did worse), so that its linear error dynamics are about those of (4.41);
@@ -45,7 +47,7 @@ import numpy as np
 
 from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
 from armlab.controllers.momentum_gram import QUADRATURES
-from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath
+from armlab.diagrams.pick_place_path import DesiredSample, default_path
 from armlab.errors import ArmlabInputError
 from armlab.models.payload import Payload
 from armlab.optimization.energy import EnergyCost
@@ -56,13 +58,18 @@ from armlab.optimization.trajectory import (
     check_B,
     seed_trajectory,
 )
-from armlab.validation import positive_float
+from armlab.validation import positive_float, positive_int
 
 CASES = ("pick-place", "energy-optimal")
 LINK_FACTOR_RANGE = (0.5, 1.5)
 BOX_PAYLOAD_KG = 2.5
 BOX_PAYLOAD_COM_M = 0.15
 BOX_PAYLOAD_GYRATION_M = 0.1
+#: Theta's margin along base parameters an idealized URDF makes identically zero
+#: (:func:`parameter_box`): each link's centre of mass within this, m ...
+LINK_COM_SPREAD_M = 0.01
+#: ... and its inertia entries within this fraction of its largest principal one.
+LINK_INERTIA_SPREAD = 0.05
 DEFAULT_PERIOD = 0.01
 DEFAULT_T = 2.0
 #: a_floor is V of an angle error of this size on one joint (zero rate error), rad;
@@ -108,6 +115,13 @@ class SCurvePath:
 _NLP_B = {}
 
 
+def default_path_baxter():
+    """The pick-and-place path of Ch. 3 on Baxter's right arm."""
+    from armlab.diagrams.pick_place_path import PickPlacePath
+
+    return PickPlacePath()
+
+
 def energy_optimal_B(seed: int = 0, starts: int = 8) -> np.ndarray:
     """The NLP optimum of B (``armlab energy optimize --method nlp``, key ``"B"``)."""
     key = (seed, starts)
@@ -142,12 +156,22 @@ class ArmBalsiCase:
     accuracy: float = DEFAULT_ACCURACY
     integrator: str = DEFAULT_INTEGRATOR
     seed: int = 0
+    #: joints of the arm: V's and a's forms are (2 dof) x (2 dof); the diagram sets it
+    #: from the model it loads
+    dof: int = 7
 
-    def path(self):
+    def path(self, dyn=None):
+        """The desired path on the arm ``dyn`` (default Baxter's right arm): pick-place
+        is the Ch. 3 path on Baxter's right arm and the generic joint-space path
+        (:func:`armlab.diagrams.pick_place_path.joint_space_path`) on any other;
+        energy-optimal needs the seed's S-curve, which exists for Baxter only."""
         if self.name == "pick-place":
-
-            return PickPlacePath()
-
+            return default_path(dyn) if dyn is not None else default_path_baxter()
+        if dyn is not None and dyn.chain.preset != "right":
+            raise ArmlabInputError(
+                f"the energy-optimal case uses the seed's S-curve of Tables 2.5-2.6, "
+                f"defined for Baxter's right arm; {dyn.chain.label!r} is another arm "
+                f"(use --case pick-place)")
         B = energy_optimal_B() if self.B is None else np.asarray(self.B, float)
         return SCurvePath(seed_trajectory().with_B(B), DEFAULT_N * DEFAULT_DT)
 
@@ -156,8 +180,8 @@ class ArmBalsiCase:
         """``V`` as a 14x14 form: the CLF (4.36) of the design, or given weights."""
 
         if isinstance(self.V, str):
-            return backstepping_form(self.alpha, 7)
-        return quadratic_form("V", self.V, 7)
+            return backstepping_form(self.alpha, self.dof)
+        return quadratic_form("V", self.V, self.dof)
 
     @property
     def P_a(self) -> np.ndarray:
@@ -166,7 +190,7 @@ class ArmBalsiCase:
 
     @property
     def a_floor(self) -> float:
-        E = np.zeros(14)
+        E = np.zeros(2 * self.dof)
         E[0] = self.floor_rad
         return float(E @ self.P_V @ E)
 
@@ -201,6 +225,7 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
             f"identifier's box Theta (<= {BOX_PAYLOAD_KG:g} kg within {BOX_PAYLOAD_COM_M:g} m)")
     for name in ("period", "alpha", "beta", "T", "gamma", "rank_rtol", "sl_gamma", "accuracy"):
         positive_float(name, getattr(case, name))
+    positive_int("dof", case.dof)
 
     if case.quadrature not in QUADRATURES:
         raise ArmlabInputError(f"unknown quadrature {case.quadrature!r}; choose from "
@@ -271,4 +296,22 @@ def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.n
     T = np.column_stack([act(ref + e) - act(ref) for e in np.eye(10)])
     Kj = K[:, 10 * (j - 1):10 * j] @ T
     spread = np.abs(Kj) @ bound
-    return lower - spread, upper + spread
+    lower, upper = lower - spread, upper + spread
+    flat = upper - lower <= 1e-9 * np.max(upper - lower)
+    if np.any(flat):
+        # An idealized URDF (diagonal inertias, centres of mass on the axes) makes some
+        # base parameters 0 for every link scaling; a real link is never that exact.
+        # Those directions only get each link's own spread: its centre of mass within
+        # LINK_COM_SPREAD_M and its inertia entries within LINK_INERTIA_SPREAD of its
+        # largest (the Baxter's box has no such direction and stays as it was).
+        margin = np.zeros(model.p)
+        for jj in range(1, pmodel.njoints):
+            pi = pmodel.inertias[jj].toDynamicParameters()
+            m = hi_f * pi[0]
+            d_i = LINK_INERTIA_SPREAD * hi_f * max(pi[4], pi[6], pi[9]) \
+                + m * LINK_COM_SPREAD_M ** 2
+            b = np.array([0.0] + [m * LINK_COM_SPREAD_M] * 3 + [d_i] * 6)
+            margin += np.abs(K[:, 10 * (jj - 1):10 * jj]) @ b
+        lower = np.where(flat, lower - margin, lower)
+        upper = np.where(flat, upper + margin, upper)
+    return lower, upper

@@ -171,7 +171,7 @@ def add_identifier(builder, cfg, chain, ad: Adaptation, torque, measured, path, 
         lagged = dline.get_output_port()
         systems.update(torque_report_delay=tline, identifier_desired_delay=dline)
     case = ArmBalsiCase(alpha=float(np.mean(cfg.alpha)), beta=float(np.mean(cfg.beta)),
-                        floor_rad=TRIGGER_FLOOR_RAD)
+                        floor_rad=TRIGGER_FLOOR_RAD, dof=n)
     lower, upper = parameter_box(model, chain.end_effectors[0])
     ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
         model, np.clip(beta0, lower, upper), lower, upper, T, cfg.adaptive_period,

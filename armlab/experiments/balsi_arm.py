@@ -12,6 +12,7 @@ from armlab.diagrams.balsi_arm import IDENTIFIERS, check_identifier, run_arm_cas
 from armlab.diagrams.balsi_arm_cases import CASES, make_arm_case
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, finite_or_none, write_result_json
+from armlab.models.options import ModelOptions
 
 
 @dataclass(frozen=True)
@@ -28,6 +29,10 @@ class BalsiArmConfig:
         model_error: relative error of the model's link masses (default +0.3, +30 %).
         B: the energy-optimal rates of (2.9), 1/s^C_i (default: SNOPT on the model,
             in-process).
+        options: the arm (:class:`armlab.models.options.ModelOptions`; default
+            Baxter's right arm). Any serial arm runs the pick-place case on its
+            generic joint-space path, the payload at the chain's end effector; the
+            energy-optimal case needs the seed's S-curve (Baxter only).
 
     Raises:
         ArmlabInputError: an unknown case or identifier, or no identifier.
@@ -39,6 +44,7 @@ class BalsiArmConfig:
     payload_com: tuple | None = None
     model_error: float | None = None
     B: tuple | None = None
+    options: ModelOptions | None = None
 
     def __post_init__(self):
         if self.case not in CASES:
@@ -82,16 +88,23 @@ class BalsiArmResult:
 
         if len(self.runs) == 1:
             return one(next(iter(self.runs.values())))
-        return {"case": self.case.name, "arm": "baxter", "identifier": "all",
+        return {"case": self.case.name, "arm": self.arm_tag, "identifier": "all",
                 "runs": {k: one(r) for k, r in self.runs.items()}}
 
+    @property
+    def arm_tag(self) -> str:
+        """``"baxter"`` for a Baxter arm, else the chain's name."""
+        arm = next(iter(self.runs.values())).summary["arm"]
+        return "baxter" if arm in ("right", "left") else arm
+
     def write(self, out: str | Path) -> list[str]:
-        """``balsi_baxter_<case>_<identifier>.json`` and ``.npz`` per run into folder
-        ``out``; returns the names."""
+        """``balsi_<arm>_<case>_<identifier>.json`` and ``.npz`` per run into folder
+        ``out`` (``<arm>``: ``baxter`` or the chain's name); returns the names."""
         out = Path(out)
         files = []
         for ident, run in self.runs.items():
-            stem = f"balsi_baxter_{self.case.name}_{ident}"
+            tag = "".join(c if c.isalnum() or c in "-_" else "_" for c in self.arm_tag)
+            stem = f"balsi_{tag}_{self.case.name}_{ident}"
             atomic_save_npz(out / f"{stem}.npz", t=run.t, state=run.state,
                             desired=run.desired, torque=run.torque,
                             theta_hat=run.theta_hat)
@@ -107,7 +120,7 @@ def run_balsi_arm(config: BalsiArmConfig = BalsiArmConfig()) -> BalsiArmResult:
     (4.41) on the base-parameter model, its estimate from BaLSI ((4.8)-(4.10),
     (4.20)/(4.22) on the chain's momentum regressor), none, Slotine-Li, or exact."""
     case = config.arm_case()
-    return BalsiArmResult(case, {ident: run_arm_case(case, ident)
+    return BalsiArmResult(case, {ident: run_arm_case(case, ident, config.options)
                                  for ident in config.identifiers})
 
 

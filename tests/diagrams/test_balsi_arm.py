@@ -115,3 +115,43 @@ def test_targets_plus_30_percent_and_1_kg(name):
     # the update's speed (target 20 ms) is measured by `armlab bench balsi --arm baxter`,
     # not asserted here: a timed assertion fails on a loaded machine, not on slow code
     assert b["torque_prediction_rms_Nm"] < 1e-3 * res["none"]["torque_prediction_rms_Nm"]
+
+
+OTHER_ARMS = {
+    "lab6": dict(urdf="examples/data/lab6.urdf"),
+    "six_dof": dict(urdf="tests/data/six_dof_arm.urdf"),
+}
+
+
+@pytest.mark.parametrize("arm", sorted(OTHER_ARMS))
+def test_any_serial_arm_identifies_its_payload_and_tracks_like_the_exact_model(arm):
+    """Pick-place on the generic joint-space path, payload at the chain's end effector;
+    idealized URDFs (diagonal inertias) get a non-empty Theta (parameter_box)."""
+    from pathlib import Path
+
+    from armlab.models.options import ModelOptions
+
+    root = Path(__file__).resolve().parents[2]
+    opts = ModelOptions(urdf=root / OTHER_ARMS[arm]["urdf"])
+    case = make_arm_case("pick-place", payload_kg=0.5, model_error=0.2)
+    model, dyn = arm_model(opts)
+    lo, hi = parameter_box(model, dyn.chain.end_effectors[0])
+    assert np.all(hi - lo > 0)
+    runs = {ident: run_arm_case(case, ident, opts).summary for ident in ("balsi", "exact")}
+    s, exact = runs["balsi"], runs["exact"]
+    assert s["status"] == "ok" and exact["status"] == "ok"
+    assert s["base_parameters"] == model.p
+    assert len(s["trigger_times_s"]) >= 2
+    assert s["torque_prediction_rms_Nm"] <= 0.01 * s["torque_rms_Nm"]
+    assert s["tracking_error_last_2s_rad"] <= 2.0 * exact["tracking_error_last_2s_rad"]
+
+
+def test_energy_optimal_case_on_another_arm_is_one_line():
+    from pathlib import Path
+
+    from armlab.models.options import ModelOptions
+
+    lab6 = Path(__file__).resolve().parents[2] / OTHER_ARMS["lab6"]["urdf"]
+    with pytest.raises(ArmlabInputError, match="S-curve .* another arm"):
+        make_arm_balsi_diagram(make_arm_case("energy-optimal"), "balsi",
+                               ModelOptions(urdf=lab6))

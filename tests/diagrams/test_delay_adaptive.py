@@ -86,6 +86,23 @@ def test_identifier_fed_the_delayed_torque_learns_the_payload():
     assert len(r["trigger_times_s"]) >= 2
 
 
+@pytest.mark.parametrize("urdf", ["examples/data/lab6.urdf", "tests/data/six_dof_arm.urdf"])
+def test_adaptive_predictor_runs_on_any_serial_arm(urdf):
+    """The trigger's forms follow the arm's joints (6 here, not Baxter's 7), and an
+    idealized URDF's Theta is not empty; the identifier learns the 0.5 kg payload."""
+    from pathlib import Path
+
+    from armlab.models.options import ModelOptions
+
+    opts = ModelOptions(urdf=Path(__file__).resolve().parents[2] / urdf)
+    r = run_delay(DelayRunConfig(DelayConfig(0.5, design="robust", adaptive="balsi",
+                                             model_error=0.2, payload_kg=0.5,
+                                             options=opts), duration=2.0)).record
+    assert r["status"] == "ok"
+    assert r["base_parameters"] > 0 and len(r["trigger_times_s"]) >= 2
+    assert r["torque_prediction_rms_Nm"] < 0.01 * r["torque_rms_Nm"]
+
+
 @pytest.mark.parametrize("bad, named", [
     (dict(adaptive="kalman"), "kalman"), (dict(adaptive="balsi", design="impedance"),
                                           "impedance"),
