@@ -312,6 +312,9 @@ def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.n
                 + m * LINK_COM_SPREAD_M ** 2
             b = np.array([0.0] + [m * LINK_COM_SPREAD_M] * 3 + [d_i] * 6)
             margin += np.abs(K[:, 10 * (jj - 1):10 * jj]) @ b
+        # a direction only massless (virtual) links reach stays exactly 0 on the
+        # plant too: a box of 1e-6 of the widest keeps the solver's interior non-empty
+        margin = np.maximum(margin, 1e-6 * np.max(upper - lower))
         lower = np.where(flat, lower - margin, lower)
         upper = np.where(flat, upper + margin, upper)
     return lower, upper

@@ -79,6 +79,13 @@ def inertial_parameters(model: pin.Model) -> np.ndarray:
                            for j in range(1, model.njoints)])
 
 
+def _joint_torque_regressor(model, data, q, v, a) -> np.ndarray:
+    """Pinocchio's joint-torque regressor as an owned (nv, 10 links) array: Pinocchio
+    hands back a view into its data, and a 1-row matrix as a vector (a one-joint arm)."""
+    Y = pin.computeJointTorqueRegressor(model, data, q, v, a)
+    return np.array(Y, dtype=float).reshape(model.nv, -1)
+
+
 class ArmRegressor:
     """Full regressors of a serial arm (a Pinocchio model with 1-DOF joints).
 
@@ -142,13 +149,14 @@ class ArmRegressor:
         Phi = np.zeros((self.n, P))
         D = np.zeros((self.n, P))
         for j in range(1, model.njoints):
-            dv_dq, dv_dv = pin.getJointVelocityDerivatives(model, data, j, pin.LOCAL)
+            dv_dq, dv_dv = (np.reshape(m, (6, self.n)) for m in
+                            pin.getJointVelocityDerivatives(model, data, j, pin.LOCAL))
             X = pin.bodyRegressor(self._z6, data.v[j])
             cols = slice(10 * (j - 1), 10 * j)
             Phi[:, cols] = dv_dv.T @ X
             D[:, cols] = dv_dq.T @ X
-        D[:, :self.n_inertial] -= pin.computeJointTorqueRegressor(model, data, q, self._zero,
-                                                                  self._zero)
+        D[:, :self.n_inertial] -= _joint_torque_regressor(model, data, q, self._zero,
+                                                          self._zero)
         if self.friction:
             D[:, self.n_inertial:] = self._friction_columns(v, -1.0)
         return Phi, D
@@ -167,16 +175,16 @@ class ArmRegressor:
     def gravity(self, q) -> np.ndarray:
         """``Gamma`` with ``G(q) = Gamma theta``."""
         out = np.zeros((self.n, self.n_params))
-        out[:, :self.n_inertial] = pin.computeJointTorqueRegressor(
+        out[:, :self.n_inertial] = _joint_torque_regressor(
             self.model, self.data, np.asarray(q, float), self._zero, self._zero)
         return out
 
     def torque(self, q, v, a) -> np.ndarray:
         """``Y`` with ``M a + C(q, qd) qd + G + friction = Y theta``."""
-        Y = pin.computeJointTorqueRegressor(self.model, self.data, np.asarray(q, float),
-                                            np.asarray(v, float), np.asarray(a, float))
+        Y = _joint_torque_regressor(self.model, self.data, np.asarray(q, float),
+                                    np.asarray(v, float), np.asarray(a, float))
         if not self.friction:
-            return Y.copy()
+            return Y
         return np.hstack([Y, self._friction_columns(v, 1.0)])
 
     def slotine_li(self, q, v, w, a) -> np.ndarray:
@@ -191,9 +199,9 @@ class ArmRegressor:
         v = np.asarray(v, float)
         w = np.asarray(w, float)
         model, data = self.model, self.data
-        ma_g = pin.computeJointTorqueRegressor(model, data, q, self._zero, np.asarray(a, float))
-        plus = pin.computeJointTorqueRegressor(model, data, q, v + w, self._zero).copy()
-        minus = pin.computeJointTorqueRegressor(model, data, q, v - w, self._zero)
+        ma_g = _joint_torque_regressor(model, data, q, self._zero, np.asarray(a, float))
+        plus = _joint_torque_regressor(model, data, q, v + w, self._zero)
+        minus = _joint_torque_regressor(model, data, q, v - w, self._zero)
         Y = ma_g + 0.25 * (plus - minus)   # the gravity parts of plus and minus cancel
         if not self.friction:
             return Y

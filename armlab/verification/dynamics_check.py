@@ -30,8 +30,15 @@ RANDOM_SPEED_CAP = 10.0
 RANDOM_EFFORT_CAP = 1000.0
 
 
-def _rel(a: np.ndarray, b: np.ndarray) -> float:
-    scale = max(np.linalg.norm(b), np.linalg.norm(a))
+#: A term that is zero by structure (C of a one-joint arm, G of an arm whose joints
+#: all turn about the vertical) is compared against this fraction of the state's
+#: torque scale, not against its own round-off.
+ZERO_TERM_FLOOR = 1e-6
+
+
+def _rel(a: np.ndarray, b: np.ndarray, floor: float = 0.0) -> float:
+    """||a - b|| over the larger norm, or over ``floor`` (N m) when both are smaller."""
+    scale = max(np.linalg.norm(b), np.linalg.norm(a), floor)
     return 0.0 if scale == 0.0 else float(np.linalg.norm(a - b) / scale)
 
 
@@ -150,11 +157,18 @@ class ThreeWayCheck:
         Cl = oracle.coriolis_matrix(q, v)
         lg = {"mass_matrix": oracle.mass_matrix(q), "bias": Cl @ v,
               "coriolis_matrix": Cl, "gravity": oracle.gravity(q)}
-        out = {"terms": {k: max(_rel(d[k], lg[k]), _rel(d[k], p[k]), _rel(lg[k], p[k]))
+        # the state's torque scale: inertial, velocity-product and gravity torques
+        floor = ZERO_TERM_FLOOR * (np.linalg.norm(d["mass_matrix"]) * (1.0 + float(v @ v))
+                                   + np.linalg.norm(d["gravity"]))
+
+        def rel(x, y):
+            return _rel(x, y, floor)
+
+        out = {"terms": {k: max(rel(d[k], lg[k]), rel(d[k], p[k]), rel(lg[k], p[k]))
                          for k in d}}
-        out["drake_vs_lagrange"] = max(_rel(d[k], lg[k]) for k in d)
-        out["drake_vs_pinocchio"] = max(_rel(d[k], p[k]) for k in d)
-        out["lagrange_vs_pinocchio"] = max(_rel(lg[k], p[k]) for k in d)
+        out["drake_vs_lagrange"] = max(rel(d[k], lg[k]) for k in d)
+        out["drake_vs_pinocchio"] = max(rel(d[k], p[k]) for k in d)
+        out["lagrange_vs_pinocchio"] = max(rel(lg[k], p[k]) for k in d)
         M = d["mass_matrix"]
         out["asymmetry"] = float(np.abs(M - M.T).max())
         out["min_eig"] = float(np.linalg.eigvalsh(0.5 * (M + M.T)).min())

@@ -120,6 +120,8 @@ def test_targets_plus_30_percent_and_1_kg(name):
 OTHER_ARMS = {
     "lab6": dict(urdf="examples/data/lab6.urdf"),
     "six_dof": dict(urdf="tests/data/six_dof_arm.urdf"),
+    "pendulum": dict(urdf="tests/data/pendulum.urdf"),
+    "virtual_link": dict(urdf="tests/data/virtual_link_arm.urdf"),
 }
 
 

@@ -86,10 +86,13 @@ def test_identifier_fed_the_delayed_torque_learns_the_payload():
     assert len(r["trigger_times_s"]) >= 2
 
 
-@pytest.mark.parametrize("urdf", ["examples/data/lab6.urdf", "tests/data/six_dof_arm.urdf"])
+@pytest.mark.parametrize("urdf", ["examples/data/lab6.urdf", "tests/data/six_dof_arm.urdf",
+                                  "tests/data/pendulum.urdf",
+                                  "tests/data/virtual_link_arm.urdf"])
 def test_adaptive_predictor_runs_on_any_serial_arm(urdf):
-    """The trigger's forms follow the arm's joints (6 here, not Baxter's 7), and an
-    idealized URDF's Theta is not empty; the identifier learns the 0.5 kg payload."""
+    """The trigger's forms follow the arm's joints (1 to 6 here, not Baxter's 7), and an
+    idealized URDF's or a massless link's Theta is not empty; the identifier learns the
+    0.5 kg payload."""
     from pathlib import Path
 
     from armlab.models.options import ModelOptions

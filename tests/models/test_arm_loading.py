@@ -106,12 +106,15 @@ def test_non_baxter_arm_loads_as_a_chain_with_defaults():
         sum(model.inertias[i].mass for i in range(1, model.njoints)), rel=1e-12)
 
 
-SLIDER_ARM = Path(__file__).resolve().parents[1] / "data" / "slider_arm.urdf"
+DATA = Path(__file__).resolve().parents[1] / "data"
+SLIDER_ARM = DATA / "slider_arm.urdf"
 
 
 @pytest.mark.parametrize("options", [ModelOptions(urdf=LAB6),
-                                     ModelOptions(urdf=SLIDER_ARM, base="base", tip="slide2")],
-                         ids=["lab6", "prismatic-joints"])
+                                     ModelOptions(urdf=SLIDER_ARM, base="base", tip="slide2"),
+                                     ModelOptions(urdf=DATA / "pendulum.urdf"),
+                                     ModelOptions(urdf=DATA / "virtual_link_arm.urdf")],
+                         ids=["lab6", "prismatic-joints", "one-joint", "virtual-link"])
 def test_non_baxter_arm_verifies_three_ways(options):
     r = verify_dynamics("right", options, samples=20, seed=2)
     worst = max(r["max_rel_err_drake_vs_lagrange"], r["max_rel_err_drake_vs_pinocchio"],

@@ -22,6 +22,7 @@ from armlab.models.regressor import (
 from armlab.models.regressor_check import check_arm, check_urdf
 
 FIXTURE = Path(__file__).resolve().parents[1] / "data" / "six_dof_arm.urdf"
+PENDULUM = Path(__file__).resolve().parents[1] / "data" / "pendulum.urdf"
 TOL = 1e-9
 _CACHE = {}
 
@@ -31,6 +32,8 @@ def _arm(name, friction=()):
     if key not in _CACHE:
         if name == "baxter":
             reg, _ = arm_regressor("right", friction=friction)
+        elif name == "pendulum":
+            reg = ArmRegressor(serial_chain_model(PENDULUM.read_text()), friction)
         else:
             reg = ArmRegressor(serial_chain_model(FIXTURE.read_text()), friction)
         _CACHE[key] = (reg, base_parameters(reg))
@@ -49,7 +52,8 @@ def _state(reg, fractions):
 
 
 @pytest.mark.parametrize("arm,friction", [("baxter", ()), ("six_dof", ()),
-                                          ("six_dof", ("viscous", "coulomb"))])
+                                          ("six_dof", ("viscous", "coulomb")),
+                                          ("pendulum", ("viscous",))])
 @settings(max_examples=120)
 @given(fractions=state)
 def test_regressors_times_parameters_are_the_model_dynamics(arm, friction, fractions):
@@ -111,7 +115,8 @@ def test_fixture_regressor_against_drakes_inverse_dynamics(fractions):
                                atol=TOL)
 
 
-@pytest.mark.parametrize("arm,expected", [("baxter", 43), ("six_dof", 38)])
+# the pendulum (one joint about y, gravity along -z): I_yy about the axis, m c_x, m c_z
+@pytest.mark.parametrize("arm,expected", [("baxter", 43), ("six_dof", 38), ("pendulum", 3)])
 def test_base_set_rank_is_clear_and_does_not_depend_on_the_samples(arm, expected):
     reg, base = _arm(arm)
     assert base.size == expected
@@ -144,10 +149,11 @@ def test_base_expressions_name_their_full_parameters():
         assert e[name] == 1.0
 
 
-@pytest.mark.parametrize("which", ["baxter", "six_dof"])
+@pytest.mark.parametrize("which", ["baxter", "six_dof", "pendulum"])
 def test_check_report(which):
     out = (check_arm(samples=200) if which == "baxter"
-           else check_urdf(FIXTURE.read_text(), samples=200))
+           else check_urdf((PENDULUM if which == "pendulum" else FIXTURE).read_text(),
+                           samples=200))
     assert {"samples", "parameters", "base_parameters", "max_abs_residual",
             "wall_s"} <= set(out)
     assert out["samples"] == 200

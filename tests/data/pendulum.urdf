@@ -1,0 +1,2 @@
+<!-- One revolute joint: the smallest serial arm (terms zero by structure, 1-row regressors). -->
+<robot name="pendulum"><link name="base"/><link name="rod"><inertial><origin xyz="0.3 0 0"/><mass value="1.0"/><inertia ixx="0.001" iyy="0.03" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial></link><joint name="j" type="revolute"><parent link="base"/><child link="rod"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint></robot>
