@@ -17,7 +17,7 @@ grounds and documented here:
   same instants;
 * gains ``alpha = beta = 5`` 1/s (the Ch. 3 default): error dynamics of (4.41)
   ``e'' + 10 e' + 26 e = 0``;
-* the trigger: ``T = 2 s``; ``V`` the design's own CLF (4.36),
+* the trigger: ``T = 0.5 s`` (:data:`DEFAULT_T`); ``V`` the design's own CLF (4.36),
   ``|e1|^2/2 + |e2 + alpha e1|^2/2`` (Theorem 7 asks for the CLF of the nominal loop;
   the seed's two-link weights were ad hoc), ``a = V`` (an event when V has doubled),
   no floor (``floor_rad`` > 0 adds the V of that angle error on one joint to the
@@ -71,7 +71,12 @@ LINK_COM_SPREAD_M = 0.01
 #: ... and its inertia entries within this fraction of its largest principal one.
 LINK_INERTIA_SPREAD = 0.05
 DEFAULT_PERIOD = 0.01
-DEFAULT_T = 2.0
+#: Longest time between events, s. It bounds how long an estimate made from the first
+#: few samples (while a light model lets the arm fall) can act: at 2 s a -30 % model
+#: with 0.5 kg on the S-curve left the 1 rad bound at 1.39 s, before the first period
+#: event; at 0.5 s every point of +-30 % x 0.5-2 kg tried holds, tracking as the exact
+#: model (tests/diagrams/test_balsi_arm.py, slow).
+DEFAULT_T = 0.5
 #: a_floor is V of an angle error of this size on one joint (zero rate error), rad;
 #: 0 is (4.10) as printed.
 DEFAULT_FLOOR_RAD = 0.0

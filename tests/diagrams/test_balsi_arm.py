@@ -117,6 +117,23 @@ def test_targets_plus_30_percent_and_1_kg(name):
     assert b["torque_prediction_rms_Nm"] < 1e-3 * res["none"]["torque_prediction_rms_Nm"]
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["pick-place", "energy-optimal"])
+@pytest.mark.parametrize("payload,error,com", [(0.5, -0.3, None), (1.0, -0.3, None),
+                                               (2.0, -0.3, (0.1, 0.1, 0.1)),
+                                               (2.0, 0.3, (0.05, 0.05, 0.1))])
+def test_whole_region_of_link_errors_and_payloads_holds(name, payload, error, com):
+    """Inside Build 2's region (link masses +-30 %, an unknown payload), not only at its
+    +30 %, 1 kg point: BaLSI stays ok and tracks within 2x the exact model over the
+    last 2 s. (With T = 2 s the first case fell before the first period event.)"""
+    case = make_arm_case(name, payload_kg=payload, model_error=error, payload_com=com)
+    b = run_arm_case(case, "balsi").summary
+    ex = run_arm_case(case, "exact").summary
+    assert b["status"] == "ok", b["divergence_reason"]
+    assert b["tracking_error_last_2s_rad"] <= 2.0 * ex["tracking_error_last_2s_rad"]
+    assert b["torque_prediction_rms_Nm"] <= 0.01 * b["torque_rms_Nm"]
+
+
 OTHER_ARMS = {
     "lab6": dict(urdf="examples/data/lab6.urdf"),
     "six_dof": dict(urdf="tests/data/six_dof_arm.urdf"),
