@@ -52,6 +52,13 @@ from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize
 METHODS = ("es", "ga", "nlp")
 #: Repeats of the nominal motion that measure the cost's noise (noisy plants only).
 NOISE_REPEATS = 8
+#: Half-width in ln B of the probes that set ES's gain when the measured energy is
+#: noisy. The gain comes from the curvature, a second difference with noise
+#: sqrt(6) sigma_E / a^2: at the dither's 0.05 and 0.01 rad/s of velocity noise
+#: (sigma_E = 0.078 J) that is 76 J against the map's 1.9, so the gain came out 100x
+#: too small and ES stalled (+14.7 %); at 0.5 it is 0.76 and ES ends within 0.5 % of
+#: the plant's optimum. Noise-free designs keep probing at the dither amplitude.
+NOISY_PROBE_AMPLITUDE = 0.5
 #: GA defaults on the plant (each evaluation is an 8 s motion, ~30 ms).
 GA_POPULATION = 40
 GA_GENERATIONS = 50
@@ -152,9 +159,11 @@ def es_on_plant(motion: ExecutedMotion, settings: ESSettings = ESSettings(), pro
 
     start = time.perf_counter()
     a = kw["a"] or DEFAULT_AMPLITUDE["averaged"]
-    scales = estimate_map_scales(fn, B0, lo, hi, a, "log")
-    probe = es_design_for(B0, lo, hi, scales, **kw)
-    tol_E, sigma_E, _, repeats = noise_tolerance(motion, motion.trajectory.B, probe.window)
+    # the window depends on the dither frequencies only (any gain will do here)
+    window = es_design_for(B0, lo, hi, None, **{**kw, "kappa": 1.0}).window
+    tol_E, sigma_E, _, repeats = noise_tolerance(motion, motion.trajectory.B, window)
+    probe_a = max(a, NOISY_PROBE_AMPLITUDE) if sigma_E > 0 else a
+    scales = estimate_map_scales(fn, B0, lo, hi, probe_a, "log")
     design = es_design_for(B0, lo, hi, scales, tol_E=tol_E, **kw)
     block = ExecutedEnergyBlock(motion)
     r = run_es(design, block, progress)
@@ -165,7 +174,8 @@ def es_on_plant(motion: ExecutedMotion, settings: ESSettings = ESSettings(), pro
            "running_mean_energy_J": finite_or_none(float(r.history_mean[-1])),
            "es_design": design.describe(), "es_scheme": kw["scheme"],
            "kappa": float(design.averaged_gain()[0]), "gain_adaptation": r.gain_adaptation,
-           "tol_E": tol_E, "cost_noise_sigma_J": sigma_E, "simulation": r.outcome,
+           "tol_E": tol_E, "cost_noise_sigma_J": sigma_E, "probe_amplitude": probe_a,
+           "simulation": r.outcome,
            "evaluations": r.evaluations + design_evals, "wall_s": wall}
     hist = {"E": r.history_E, "mean": r.history_mean, "B_hat": r.history_B_hat,
             "window": design.window, "lower": lo, "upper": hi}

@@ -178,3 +178,20 @@ def test_bad_tracking_config_is_one_line(kw, named):
     with pytest.raises(ArmlabInputError) as err:
         TrackingConfig(**kw)
     assert named in str(err.value)
+
+
+@pytest.mark.slow
+def test_es_under_velocity_noise_still_reaches_the_noise_free_optimum():
+    """0.01 rad/s of velocity noise (the measured energy noisy to ~0.08 J): ES's gain,
+    set from probes wide enough for the noise (NOISY_PROBE_AMPLITUDE), still takes it
+    within 1 % of the optimum ES finds without noise, both measured noise-free. With
+    probes at the dither amplitude it stalled 14.7 % above."""
+    from armlab.experiments.energy_on_plant import OnPlantConfig, es_on_plant
+
+    plant = dict(viscous=0.5, coulomb=0.3)
+    clean = OnPlantConfig(plant=PlantConfig(**plant)).motion()
+    noisy = OnPlantConfig(plant=PlantConfig(**plant, noise=0.01)).motion()
+    B_clean, _, _ = es_on_plant(clean)
+    B_noisy, rec, _ = es_on_plant(noisy)
+    assert rec["cost_noise_sigma_J"] > 0.01 and rec["probe_amplitude"] > 0.05
+    assert clean.energy(B_noisy) <= 1.01 * clean.energy(B_clean)
