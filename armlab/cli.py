@@ -87,15 +87,21 @@ def add_model_options(p: argparse.ArgumentParser, arms=("right", "left"),
     p.add_argument("--no-spring", action="store_true", help="switch the S1 spring off")
     p.add_argument("--gravity", type=positive_float, default=None, metavar="G",
                    help="gravitational acceleration, m/s^2 (default 9.81)")
+    add_chain_options(p)
+
+
+def add_chain_options(p: argparse.ArgumentParser, scope: str = "") -> None:
+    """``--urdf``, ``--base``, ``--tip``: which arm (any serial chain of a URDF);
+    ``scope`` prefixes the help of a command where they apply to one mode only."""
     p.add_argument("--urdf", default=None, metavar="PATH",
-                   help="a URDF: a Baxter with the manufacturer's joint names, or any "
-                        "serial arm (the chain from --base to --tip)")
+                   help=f"{scope}a URDF: a Baxter with the manufacturer's joint names, or "
+                        "any serial arm (the chain from --base to --tip)")
     p.add_argument("--base", default=None, metavar="LINK",
-                   help="the chain's base link, welded to the world (default: Baxter's "
-                        "'base', or the URDF's root link)")
+                   help=f"{scope}the chain's base link, welded to the world (default: "
+                        "Baxter's 'base', or the URDF's root link)")
     p.add_argument("--tip", default=None, metavar="LINK",
-                   help="the chain's tip link (default: Baxter's <arm>_hand, or the end of "
-                        "the URDF's only chain)")
+                   help=f"{scope}the chain's tip link (default: Baxter's <arm>_hand, or the "
+                        "end of the URDF's only chain)")
 
 
 def add_html_option(p: argparse.ArgumentParser) -> None:

@@ -10,6 +10,7 @@ seed's parametrization (4.47)-(4.50) is exact.
 from __future__ import annotations
 
 from armlab.cli import (
+    add_chain_options,
     add_html_option,
     add_json_flag,
     add_out_option,
@@ -49,15 +50,7 @@ def register(sub) -> None:
                    help="baxter: the payload's centre of mass in the gripper frame, m")
     r.add_argument("--model-error", type=float, default=None, metavar="F",
                    help="baxter: relative error of the model's link masses (default 0.3)")
-    r.add_argument("--urdf", default=None, metavar="PATH",
-                   help="baxter: another arm's URDF (a Baxter variant, or any serial arm: "
-                        "the chain from --base to --tip; the payload hangs from its end)")
-    r.add_argument("--base", default=None, metavar="LINK",
-                   help="baxter: the chain's base link (default: Baxter's 'base', or the "
-                        "URDF's root link)")
-    r.add_argument("--tip", default=None, metavar="LINK",
-                   help="baxter: the chain's tip link (default: Baxter's right_hand, or "
-                        "the end of the URDF's only chain)")
+    add_chain_options(r, scope="baxter (the payload hangs from the chain's end): ")
     r.add_argument("--duration", type=positive_float, default=None, metavar="S",
                    help="simulated seconds (default 20)")
     r.add_argument("--T", dest="period", type=float, default=None, metavar="S",

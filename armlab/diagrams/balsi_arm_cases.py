@@ -47,7 +47,7 @@ import numpy as np
 
 from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
 from armlab.controllers.momentum_gram import QUADRATURES
-from armlab.diagrams.pick_place_path import DesiredSample, default_path
+from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath, default_path
 from armlab.errors import ArmlabInputError
 from armlab.models.payload import Payload
 from armlab.optimization.energy import EnergyCost
@@ -120,13 +120,6 @@ class SCurvePath:
 _NLP_B = {}
 
 
-def default_path_baxter():
-    """The pick-and-place path of Ch. 3 on Baxter's right arm."""
-    from armlab.diagrams.pick_place_path import PickPlacePath
-
-    return PickPlacePath()
-
-
 def energy_optimal_B(seed: int = 0, starts: int = 8) -> np.ndarray:
     """The NLP optimum of B (``armlab energy optimize --method nlp``, key ``"B"``)."""
     key = (seed, starts)
@@ -171,7 +164,7 @@ class ArmBalsiCase:
         (:func:`armlab.diagrams.pick_place_path.joint_space_path`) on any other;
         energy-optimal needs the seed's S-curve, which exists for Baxter only."""
         if self.name == "pick-place":
-            return default_path(dyn) if dyn is not None else default_path_baxter()
+            return default_path(dyn) if dyn is not None else PickPlacePath()
         if dyn is not None and dyn.chain.preset != "right":
             raise ArmlabInputError(
                 f"the energy-optimal case uses the seed's S-curve of Tables 2.5-2.6, "

@@ -174,6 +174,7 @@ class LagrangeArm:
         M = np.zeros((n, n))
         dM = np.zeros((n, n, n)) if derivatives else None  # dM[k] = dM/dq_k
         G = np.zeros(n)
+        rev = self._revolute
         for link, inertial in self._inertials.items():
             up = self._upstream.get(link, [])
             if not up:
@@ -184,7 +185,6 @@ class LagrangeArm:
             Iw = Rc @ inertial.I @ Rc.T
             Jv = np.zeros((3, n))
             Jw = np.zeros((3, n))
-            rev = self._revolute
             for j in up:
                 if rev[j]:
                     Jv[:, j] = np.cross(z[j], pc - o[j])

@@ -137,6 +137,7 @@ def test_whole_region_of_link_errors_and_payloads_holds(name, payload, error, co
 OTHER_ARMS = {
     "lab6": dict(urdf="examples/data/lab6.urdf"),
     "six_dof": dict(urdf="tests/data/six_dof_arm.urdf"),
+    "iiwa_like": dict(urdf="tests/data/iiwa_like_arm.urdf"),
     "pendulum": dict(urdf="tests/data/pendulum.urdf"),
     "virtual_link": dict(urdf="tests/data/virtual_link_arm.urdf"),
 }
