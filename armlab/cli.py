@@ -1,6 +1,6 @@
-"""The ``armlab`` command.
+"""armlab: adaptive, delay-compensating and energy-optimal control of robot arms on Drake.
 
-Every subcommand takes ``--json`` (one JSON object on stdout) and, when it writes
+The ``armlab`` command. Every subcommand takes ``--json`` (one JSON object on stdout) and, when it writes
 files, ``--out DIR``. Bad input ends with one line ``armlab: error: ...`` naming the
 bad value and exit status 2, before anything is written.
 """
@@ -21,10 +21,28 @@ EXIT_INTERRUPTED = 130
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line and exit status 2."""
 
+    #: the command line being parsed (set by main), to name a misspelt flag
+    argv: tuple = ()
+
     def error(self, message):
         # "armlab: error: " is printed by main(); name the subcommand, not "armlab" again
         where = " ".join(self.prog.split()[1:])
+        message = self._misspelt(message)
         raise ArmlabInputError(f"{where}: {message}" if where else message)
+
+    def _misspelt(self, message: str) -> str:
+        """A flag this parser does not know, with the closest one it does, instead of
+        what argparse says first (often "--delay is required" for ``--dealy 1``)."""
+        import difflib
+
+        known = [o for o in self._option_string_actions if o.startswith("--")]
+        unknown = [tok.split("=", 1)[0] for tok in _Parser.argv
+                   if tok.startswith("--") and tok.split("=", 1)[0] not in known]
+        if not unknown or not known or self._subparsers is not None:
+            return message
+        close = difflib.get_close_matches(unknown[0], known, n=1)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        return f"unrecognized argument {unknown[0]}{hint}"
 
 
 def _int_at_least(minimum: int, what: str):
@@ -158,7 +176,7 @@ def _json_default(obj):
 def build_parser() -> argparse.ArgumentParser:
     from armlab.commands import command_modules
 
-    parser = _Parser(prog="armlab", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="armlab", description=__doc__.splitlines()[0].split(": ", 1)[1])
     from armlab import __version__
 
     parser.add_argument("--version", action="version", version=f"armlab {__version__}")
@@ -206,6 +224,7 @@ def main(argv=None) -> int:
     try:
         parser = build_parser()
         argv = _join_negative_numbers(list(sys.argv[1:] if argv is None else argv))
+        _Parser.argv = tuple(argv)
         args = parser.parse_args(argv)
         return int(args.run(args) or 0)
     except ArmlabInputError as exc:
@@ -214,6 +233,13 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("armlab: interrupted; no partial result files were left", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader stopped (``armlab ... | head``): results on disk are whole; say
+        # nothing more to a closed pipe
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except ImportError as exc:
         # Ctrl-C while a compiled module (pydrake) initializes can surface as ImportError;
         # a genuine import failure (a broken install) keeps its traceback

@@ -15,6 +15,13 @@ from armlab.errors import ArmlabInputError
 
 OUT = "{out}"  # replaced by a fresh folder per case
 LAB6 = str(Path(__file__).resolve().parents[1] / "examples" / "data" / "lab6.urdf")
+DATA = Path(__file__).resolve().parent / "data"
+#: Bad URDF fixtures under tests/data (each one edit away from a good two-link arm).
+NAN_ORIGIN, INF_ORIGIN = str(DATA / "bad_nan_origin.urdf"), str(DATA / "bad_inf_origin.urdf")
+DUP_JOINT, DUP_LINK = str(DATA / "bad_duplicate_joint.urdf"), str(DATA / "bad_duplicate_link.urdf")
+NEG_DAMPING = str(DATA / "bad_negative_damping.urdf")
+MIMIC_ON, MIMIC_OFF = str(DATA / "bad_mimic_on_chain.urdf"), str(DATA / "bad_mimic_off_chain.urdf")
+MASSLESS = str(DATA / "bad_massless_inertia.urdf")
 #: Bad URDFs: lab6 with one edit each (old text, new text).
 URDF_EDITS = {
     "urdf_not_xml": ('<robot name="lab6">', '<robot name="lab6" <<'),
@@ -79,6 +86,10 @@ CLI = [
     (["energy", "compare-on-plant", "--friction", "0.5", "--out", OUT], "got 1"),
     (["energy", "compare-on-plant", "--friction", "0.5,-0.3", "--out", OUT], "-0.3"),
     (["energy", "compare-on-plant", "--payload", "nan", "--out", OUT], "nan"),
+    (["energy", "compare-on-plant", "--noise", "0.01", "--noise-seeds", "0", "--out", OUT], "'0'"),
+    (["energy", "compare-on-plant", "--noise", "0.01", "--noise-seeds", "-3", "--out", OUT],
+     "'-3'"),
+    (["energy", "compare-on-plant", "--noise-seeds", "3", "--out", OUT], "--noise SIGMA > 0"),
     (["energy", "sensitivity", "--method", "fast", "--out", OUT], "'fast'"),
     # delay (Chapter 3)
     (["delay", "run", "--delay", "-0.1", "--out", OUT], "-0.1"),
@@ -151,6 +162,30 @@ CLI = [
      "'flange' has an inertia that is not positive definite"),
     (["energy", "optimize", "--method", "nlp", "--urdf", LAB6, "--out", OUT],
      "Baxter's 7 joints"),
+    # URDFs that parse but describe no model (the loader's element checks)
+    (["model", "verify", "--urdf", NAN_ORIGIN, "--out", OUT],
+     f"{NAN_ORIGIN}': joint 'elbow' <origin xyz='0 nan 0.2'>"),
+    (["delay", "run", "--delay", "0.1", "--urdf", INF_ORIGIN, "--out", OUT],
+     f"{INF_ORIGIN}': joint 'shoulder' <origin rpy='0 inf 0'>"),
+    (["delay", "run", "--delay", "0.1", "--urdf", DUP_JOINT, "--out", OUT],
+     f"{DUP_JOINT}' defines joint 'elbow' twice"),
+    (["balsi", "run", "--case", "pick-place", "--urdf", DUP_LINK, "--out", OUT],
+     f"{DUP_LINK}' defines link 'fore' twice"),
+    (["model", "--urdf", NEG_DAMPING, "--damping"],
+     f"{NEG_DAMPING}': joint 'elbow' <dynamics damping='-0.5'>"),
+    (["balsi", "run", "--case", "pick-place", "--urdf", NEG_DAMPING, "--out", OUT],
+     "damping='-0.5'"),
+    (["model", "verify", "--urdf", MIMIC_ON, "--out", OUT],
+     f"{MIMIC_ON}': joint 'elbow' on the chain mimics joint 'shoulder'"),
+    (["model", "--urdf", MIMIC_OFF, "--tip", "fore"],
+     f"{MIMIC_OFF}': joint 'finger_joint' mimics chain joint 'elbow'"),
+    (["delay", "run", "--delay", "0.1", "--urdf", MASSLESS, "--out", OUT],
+     f"{MASSLESS}': link 'fore' has mass '0' kg but a non-zero inertia"),
+    # run lengths
+    (["delay", "run", "--delay", "0.5", "--duration", "1e6", "--out", OUT],
+     "duration 1000000.0 s is longer than 60 s"),
+    (["balsi", "run", "--case", "regulation", "--duration", "1e6", "--out", OUT],
+     "duration 1000000.0 s is longer than 200 s"),
 ]
 
 
@@ -200,6 +235,8 @@ def _api_cases():
     from armlab.diagrams.delay import make_delay_diagram
     from armlab.diagrams.delay_config import DelayConfig
     from armlab.diagrams.simulate import run_simulation
+    from armlab.experiments.balsi import BalsiConfig
+    from armlab.experiments.delay_run import DelayRunConfig
     from armlab.models.arm import load_arm
     from armlab.models.dynamics import ArmDynamics
     from armlab.models.options import ModelOptions
@@ -225,6 +262,10 @@ def _api_cases():
         (lambda: make_case("hover"), "'hover'"),
         (lambda: run_simulation(None, -1.0), "-1.0"),
         (lambda: sweep_from_dict({"kind": "delay", "grid": {"delay": [0.1]}, "x": 1}), "'x'"),
+        (lambda: load_arm("right", ModelOptions(urdf=DUP_JOINT)), "joint 'elbow' twice"),
+        (lambda: load_arm("right", ModelOptions(urdf=MIMIC_ON)), "mimics joint 'shoulder'"),
+        (lambda: DelayRunConfig(DelayConfig(0.5), duration=61.0), "61.0"),
+        (lambda: BalsiConfig("regulation", duration=201.0), "201.0"),
     ]
 
 

@@ -41,7 +41,9 @@ def delay_scenario(params: dict, seed: int) -> dict:
     keep = ("status", "diverged_at_s", "divergence_reason", "max_abs_error_rad",
             "rms_error_rad", "max_abs_error_whole_run_rad", "max_abs_error_per_joint_rad",
             "peak_torque_Nm", "max_prediction_error", "max_abs_error_last_2s_rad",
-            "torque_prediction_rms_Nm", "torque_rms_Nm", "wall_s")
+            "torque_prediction_rms_Nm", "torque_rms_Nm", "wall_s", "status_reason",
+            "stop_reason", "max_abs_error_since_arrival_rad",
+            "max_abs_error_since_arrival_per_joint_rad", "settling_time_s")
     out = {k: result.get(k) for k in keep}
     out["assumed_delay_s"] = assumed if assumed is not None else delay
     return out

@@ -26,7 +26,8 @@ def _records(store, sweep):
 
 
 def stability_map(store, sweep, path, title="Stability over delay and model error"):
-    """One panel per predictor: max |e| (log colour) or 'diverged' over (D, mass error)."""
+    """One panel per predictor: max |e| (log colour; '*': "poor", above the ok bound) or
+    'x' (diverged) over (D, mass error)."""
     plt = _plt()
     recs = _records(store, sweep)
     preds = sorted({s.params["predictor"] for s, _ in recs})
@@ -36,26 +37,36 @@ def stability_map(store, sweep, path, title="Stability over delay and model erro
     for ax, p in zip(axes[0], preds):
         grid = np.full((len(errors), len(delays)), np.nan)
         div = np.zeros_like(grid, dtype=bool)
+        poor = np.zeros_like(div)
         for s, r in recs:
             if s.params["predictor"] != p:
                 continue
             i, j = errors.index(s.params["model_error"]), delays.index(s.params["delay"])
-            if r.get("status") == "ok" and r.get("max_abs_error_rad"):
+            if _scored(r):
                 grid[i, j] = np.log10(r["max_abs_error_rad"])
+                poor[i, j] = r.get("status") == "poor"
             else:
                 div[i, j] = True
         im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", vmin=-3.5, vmax=0)
         for i, j in zip(*np.nonzero(div)):
             ax.text(j, i, "x", ha="center", va="center", color="red", fontsize=12)
+        for i, j in zip(*np.nonzero(poor)):
+            ax.text(j, i, "*", ha="center", va="center", color="orange", fontsize=12)
         ax.set_xticks(range(len(delays)), [f"{d:g}" for d in delays])
         ax.set_yticks(range(len(errors)), [f"{100 * e:+.0f} %" for e in errors])
         ax.set_xlabel("delay D (s)")
         ax.set_ylabel("model link-mass error")
-        ax.set_title(f"predictor: {p}  (x = diverged)")
+        ax.set_title(f"predictor: {p}  (x = diverged, * = poor)")
         fig.colorbar(im, ax=ax, label="log10 max |e| over [D+3 s, end] (rad)")
     fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def _scored(r: dict) -> bool:
+    """A run with a tail figure to map: it ran to the end ("ok", or "poor": above the ok
+    bound, shown with its value and marked), as opposed to "diverged" (an x)."""
+    return r.get("status") in ("ok", "poor") and bool(r.get("max_abs_error_rad"))
 
 
 def accuracy_map(store, sweep, path):
@@ -146,8 +157,9 @@ AXIS_LABELS = {
 
 
 def design_map(store, sweep, path, x: str, y: str, title: str):
-    """One panel per design: max |e| over [D + 3 s, end] (log colour, value printed) or
-    'x' (diverged) over the swept parameters ``x`` and ``y`` (issue 11's maps)."""
+    """One panel per design: max |e| over [D + 3 s, end] (log colour, value printed; a
+    '*' marks a "poor" run, above the ok bound) or 'x' (diverged) over the swept
+    parameters ``x`` and ``y`` (issue 11's maps)."""
     plt = _plt()
     recs = _records(store, sweep)
     def panel(s):
@@ -164,12 +176,14 @@ def design_map(store, sweep, path, x: str, y: str, title: str):
     for k, (ax, d) in enumerate(zip(axes[0], designs)):
         grid = np.full((len(ys), len(xs)), np.nan)
         div = np.zeros_like(grid, dtype=bool)
+        poor = np.zeros_like(div)
         for s, r in recs:
             if panel(s) != d:
                 continue
             i, j = ys.index(s.params[y]), xs.index(s.params[x])
-            if r.get("status") == "ok" and r.get("max_abs_error_rad"):
+            if _scored(r):
                 grid[i, j] = r["max_abs_error_rad"]
+                poor[i, j] = r.get("status") == "poor"
             else:
                 div[i, j] = True
         im = ax.imshow(np.log10(grid), origin="lower", aspect="auto", cmap="viridis",
@@ -179,7 +193,8 @@ def design_map(store, sweep, path, x: str, y: str, title: str):
                 if div[i, j]:
                     ax.text(j, i, "x", ha="center", va="center", color="red", fontsize=12)
                 elif np.isfinite(grid[i, j]):
-                    ax.text(j, i, f"{grid[i, j]:.3f}", ha="center", va="center", fontsize=6,
+                    ax.text(j, i, f"{grid[i, j]:.3f}" + ("*" if poor[i, j] else ""),
+                            ha="center", va="center", fontsize=6,
                             color="w" if grid[i, j] < 0.01 else "k")
         (xl, xf), (yl, yf) = AXIS_LABELS.get(x, (x, str)), AXIS_LABELS.get(y, (y, str))
         ax.set_xticks(range(len(xs)), [xf(v) for v in xs], fontsize=7)
@@ -187,7 +202,8 @@ def design_map(store, sweep, path, x: str, y: str, title: str):
         ax.set_xlabel(xl)
         if k == 0:
             ax.set_ylabel(yl)
-        ax.set_title(f"design {d}  (x = diverged)", fontsize=9)
+        ax.set_title(f"design {d}  (x = diverged, * = poor: above the ok bound)",
+                     fontsize=9)
     fig.colorbar(im, ax=list(axes[0]), label="log10 max |e| over [D+3 s, end] (rad)")
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)

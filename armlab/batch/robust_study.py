@@ -117,16 +117,11 @@ def box_rows(store, sweep) -> list[dict]:
     rows = []
     for s in sweep.scenarios:
         r = store.load(s)["result"]
-        per = r.get("max_abs_error_per_joint_rad")
         p = s.params
         rows.append({"design": p["design"], "model_error": p["model_error"],
                      "robot_model_error": p["robot_model_error"],
                      "assumed_delay_ratio": p["assumed_delay_factor"],
-                     "payload_kg": p["payload_kg"], "status": r["status"],
-                     "diverged_at_s": r.get("diverged_at_s"),
-                     "max_abs_error_rad": r.get("max_abs_error_rad"),
-                     "max_abs_error_S0_W1_rad": None if per is None else float(max(per[:-1])),
-                     "max_abs_error_per_joint_rad": per})
+                     "payload_kg": p["payload_kg"], **rd.box_scores(r)})
     return rows
 
 

@@ -4,7 +4,9 @@
 simulates one case (all three identifiers with ``all``), writes
 ``balsi_<case>_<identifier>.json``, the trajectories (``.npz``) and the figures under
 ``--out``, and prints the summary. ``armlab balsi seed-regressor`` tests whether the
-seed's parametrization (4.47)-(4.50) is exact.
+seed's parametrization (4.47)-(4.50) is exact. ``armlab balsi region --points N --seed S``
+runs the 7-DOF BaLSI at seeded random points of link-mass errors and payloads and
+prints the table.
 """
 
 from __future__ import annotations
@@ -36,8 +38,10 @@ def register(sub) -> None:
     bsub = p.add_subparsers(dest="balsi_command", metavar="SUBCOMMAND", parser_class=type(p))
     bsub.required = True
     r = bsub.add_parser("run", help="simulate a case of Sec. 4.3-4.4, or on the 7-DOF arm")
-    r.add_argument("--arm", default="two-link", choices=("two-link", "baxter"),
-                   help="the seed's two-link arm (default) or the 7-DOF Baxter")
+    r.add_argument("--arm", default=None, choices=("two-link", "baxter"),
+                   help="the seed's two-link arm or the 7-DOF Baxter (any --urdf arm); "
+                        "default: two-link for regulation and tracking, the 7-DOF path "
+                        "for pick-place and energy-optimal")
     r.add_argument("--case", required=True, choices=CASES + ARM_CASES,
                    help="two-link: regulation (Sec. 4.3) or tracking (Sec. 4.4); baxter: "
                         "pick-place or energy-optimal")
@@ -77,10 +81,25 @@ def register(sub) -> None:
     r.add_argument("--beta", type=float, default=None,
                    help="backstepping gain beta (times I; default 1)")
     r.add_argument("--no-figures", action="store_true", help="write only the JSON and NPZ files")
+    r.add_argument("--ok-bound", type=positive_float, default=0.1, metavar="RAD",
+                   help="max joint-angle error over the last 2 s above which a run that "
+                        "completes is 'poor', not 'ok' (default 0.1 rad: 10 cm at a 1 m "
+                        "reach)")
     add_out_option(r)
     add_html_option(r)
     add_json_flag(r)
     r.set_defaults(run=run_balsi)
+    g = bsub.add_parser("region", help="7-DOF BaLSI at seeded random points of link-mass "
+                                       "errors, payloads and centres of mass")
+    g.add_argument("--points", type=positive_int, default=30,
+                   help="random points, each run on every path (default 30)")
+    g.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
+    g.add_argument("--case", choices=ARM_CASES, action="append", default=None,
+                   help="a path (repeatable; default both)")
+    g.add_argument("--no-named", action="store_true",
+                   help="only the random points (not the named ones in front)")
+    add_json_flag(g)
+    g.set_defaults(run=run_region)
     s = bsub.add_parser("seed-regressor", help="is the seed's (4.49) parametrization exact?")
     s.add_argument("--samples", type=positive_int, default=500, help="random states (default 500)")
     s.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
@@ -98,13 +117,20 @@ def config_from_args(args):
                        tup(args.theta_upper), args.law, args.gamma, args.alpha, args.beta)
 
 
+def _num(x) -> str:
+    return "n/a" if x is None else f"{x:.3g}"
+
+
 def _text(s: dict) -> str:
     theta = ", ".join(f"{x:.6g}" for x in s["theta_hat_final"])
     settle = "never" if s["settle_time_s"] is None else f"{s['settle_time_s']:.3g} s"
     trig = ", ".join(f"{t:.4g} ({r})" for t, r in zip(s["trigger_times_s"], s["trigger_reasons"]))
     lines = [
         f"{s['case']} / {s['identifier']}: {s['status']} at t = {s['t_end_s']:.4g} s"
-        + (f" ({s['divergence_reason']})" if s["divergence_reason"] else ""),
+        + (f" ({s['divergence_reason']})" if s["divergence_reason"] else "")
+        + (f" ({s['status_reason']})" if s.get("status_reason") else ""),
+        f"  max angle error: last 2 s {_num(s['tracking_error_last_2s_rad'])} rad, whole run "
+        f"{_num(s['max_abs_angle_error_rad'])} rad",
         f"  events: {trig or 'none'}   switches: {s['switches']} (p = {s['p']})",
         f"  theta_hat final: [{theta}]   true: {s['theta_true']}",
         f"  final |E|: {s['final_error_norm']:.3g}   settle (|E| < {s['settle_tol']:g}): "
@@ -112,6 +138,14 @@ def _text(s: dict) -> str:
         f"  wall: {s['wall_s']:.3f} s ({s['realtime_factor']:.1f}x real time)",
     ]
     return "\n".join(lines)
+
+
+def _judge(result, bound: float) -> None:
+    """Each run's status against ``--ok-bound`` (before anything is written)."""
+    from armlab.diagrams.balsi_run import rejudge
+
+    for run in result.runs.values():
+        run.summary = rejudge(run.summary, bound)
 
 
 def _run_baxter(args) -> int:
@@ -138,14 +172,17 @@ def _run_baxter(args) -> int:
                                      None if args.payload_com is None
                                      else tuple(args.payload_com), args.model_error,
                                      options=options))
+    _judge(r, args.ok_bound)
     r.write(args.out)
     result = r.to_json()
     runs = result["runs"].values() if "runs" in result else [result]
     text = "\n".join(
         f"{s['arm']} {s['case']} / {s['identifier']}: {s['status']}; events "
         f"{[round(t, 3) for t in s['trigger_times_s']]}; torque prediction rms "
-        f"{s['torque_prediction_rms_Nm']} N m (of {s['torque_rms_Nm']:.3g} N m); "
-        f"tracking, last 2 s: {s['tracking_error_last_2s_rad']} rad" for s in runs)
+        f"{s['torque_prediction_rms_Nm']:.3g} N m, {100 * s['torque_prediction_rel']:.3g} % "
+        f"of the identified {s['identified_torque_rms_Nm']:.3g} N m; "
+        f"tracking, last 2 s: {s['tracking_error_last_2s_rad']} rad (whole run "
+        f"{s['max_abs_angle_error_rad']} rad)" for s in runs)
     emit(args, result, text)
     return 0
 
@@ -154,18 +191,24 @@ def run_balsi(args) -> int:
     from armlab.errors import ArmlabInputError
     from armlab.experiments.balsi import run_balsi as balsi
 
-    if args.arm == "baxter":
+    # the case names the arm: an arm case (pick-place, energy-optimal) runs on the
+    # 7-DOF path (Baxter, or the --urdf arm) without --arm baxter
+    arm = args.arm or ("baxter" if args.case in ARM_CASES else "two-link")
+    if arm == "baxter":
         return _run_baxter(args)
     if args.case not in CASES or args.identifier == "exact":
         bad = args.case if args.case not in CASES else "--identifier exact"
         raise ArmlabInputError(f"{bad!r} applies to --arm baxter only")
     for flag in ("payload", "payload_com", "model_error", "urdf", "base", "tip"):
         if getattr(args, flag) is not None:
-            raise ArmlabInputError(f"--{flag.replace('_', '-')} applies to --arm baxter only")
+            raise ArmlabInputError(
+                f"--{flag.replace('_', '-')} applies to the arm cases "
+                f"({' and '.join(ARM_CASES)}), not the two-link {args.case!r}")
 
     config = config_from_args(args)
     html = check_html(args)
     r = balsi(config)
+    _judge(r, args.ok_bound)
     r.write(args.out, figures=not args.no_figures)
     result = r.to_json()
     if html is not None:
@@ -175,6 +218,22 @@ def run_balsi(args) -> int:
     else:
         text = "\n".join(_text(s) for s in result["runs"].values())
     emit(args, result, text)
+    return 0
+
+
+def run_region(args) -> int:
+    import sys
+
+    from armlab.experiments.balsi_region import region_table
+    from armlab.experiments.balsi_region import run_region as region
+
+    def progress(r):
+        print(f"{r['case']} {r['model_error']:+.3f} {r['payload_kg']:.2f} kg: {r['status']}",
+              file=sys.stderr, flush=True)
+
+    result = region(args.points, args.seed, tuple(args.case or ARM_CASES), not args.no_named,
+                    progress=progress)
+    emit(args, result, region_table(result))
     return 0
 
 

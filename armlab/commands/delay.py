@@ -143,6 +143,9 @@ def register(sub) -> None:
     r.add_argument("--delay", type=_float, required=True, metavar="D",
                    help="input delay, s (a multiple of the 0.01 s control period)")
     _add_case_options(r)
+    r.add_argument("--ok-bound", type=positive_float, default=0.1, metavar="RAD",
+                   help="tail max |e| over [D + 3 s, end] above which a run that completes "
+                        "is 'poor', not 'ok' (default 0.1 rad: 10 cm at the arm's reach)")
     add_out_option(r)
     add_html_option(r)
     add_json_flag(r)
@@ -183,7 +186,7 @@ def case_from_args(args):
 def run_one(args) -> int:
     from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
-    config = DelayRunConfig(case_from_args(args), args.duration)
+    config = DelayRunConfig(case_from_args(args), args.duration, ok_bound=args.ok_bound)
     html = check_html(args)
     r = run_delay(config)
     r.write(args.out)
@@ -202,11 +205,15 @@ def _fmt(x, spec=".3e"):
 def _run_text(r: dict) -> str:
     lines = [f"D = {r['delay_s']:g} s, design {r['design']}, predictor {r['predictor']}: "
              f"{r['status']}"
-             + (f" at t = {r['diverged_at_s']:.3f} s ({r['divergence_reason']})"
-                if r["status"] != "ok" else ""),
+             + (f" at t = {r['diverged_at_s']:.3f} s ({r['divergence_reason']}; "
+                f"{r['stop_reason']['kind']})" if r["status"] == "diverged" else "")
+             + (f" ({r['status_reason']})" if r["status"] == "poor" else ""),
              f"  max |e| over [D + 3 s, end] = {_fmt(r['max_abs_error_rad'])} rad, "
              f"rms {_fmt(r['rms_error_rad'])} rad" if r["error_window_reached"] else
              "  the error window [D + 3 s, end] was never reached",
+             f"  max |e| over [D, end] = {_fmt(r['max_abs_error_since_arrival_rad'])} rad; "
+             f"last above {r['settling_threshold_rad']:g} rad at "
+             f"{_fmt(r['settling_time_s'], '.2f')} s",
              "  peak torque (N m): " + ", ".join(f"{x:.1f}" for x in r["peak_torque_Nm"] or []),
              f"  wall {r['wall_s']:.2f} s; files under {r['out']}"]
     return "\n".join(lines)
@@ -226,12 +233,13 @@ def run_study(args) -> int:
 
 def _table(rows, label_key="scenario") -> list[str]:
     lines = [f"  {'case':<44} {'status':<9} {'diverged':>8} {'max|e| late':>11} "
-             f"{'rms late':>9} {'peak tau S0..W2 (N m)':<44} {'wall':>6}"]
+             f"{'max|e| D..':>10} {'rms late':>9} {'peak tau S0..W2 (N m)':<44} {'wall':>6}"]
     for r in rows:
         label = r.get(label_key) or f"D = {r['delay_s']:g} s, {r['predictor']}"
         peak = ",".join(f"{x:.0f}" for x in (r["peak_torque_Nm"] or []))
         lines.append(f"  {label:<44} {r['status']:<9} "
                      f"{_fmt(r['diverged_at_s'], '.2f'):>8} {_fmt(r['max_abs_error_rad']):>11} "
+                     f"{_fmt(r.get('max_abs_error_since_arrival_rad'), '.2e'):>10} "
                      f"{_fmt(r['rms_error_rad'], '.2e'):>9} {peak:<44} "
                      f"{r['wall_s']:>6.2f}")
     return lines
@@ -253,9 +261,12 @@ def _study_text(res: dict) -> str:
     if "scenarios" in res:
         lines += ["scenarios (" + SEED_FINDINGS["predictor"] + "):"] + _table(res["scenarios"])
         for p, t in res["target_D1"].items():
-            lines.append(f"  target D = 1 s, {p}: max|e| {_fmt(t['max_abs_error_rad'])} vs "
-                         f"delay-free {_fmt(t['delay_free_max_abs_error_rad'])} rad "
-                         f"(ratio {t['ratio']:.2f}, target <= 2)")
+            lines.append(f"  target D = 1 s, {p}: max|e| over [4, 6] s "
+                         f"{_fmt(t['max_abs_error_rad'])} vs delay-free "
+                         f"{_fmt(t['delay_free_same_window_rad'])} rad over the same window "
+                         f"(ratio {t['ratio']:.2f}, target <= 2); whole runs "
+                         f"{_fmt(t['max_abs_error_since_arrival_rad'])} vs "
+                         f"{_fmt(t['delay_free_since_arrival_rad'])} rad")
     if "robustness" in res:
         lines += ["robustness:"] + _table(res["robustness"])
     if "prediction_error_study" in res:

@@ -75,9 +75,10 @@ def _text(res: dict) -> str:
             lines.append(f"seed loop, mass error {E:+.0%}: largest spectral radius along "
                          f"the path {rho:.4f} ({'unstable' if rho >= 1 else 'stable'})")
     for r in res.get("claims", []):
-        v = f"{r['value']:.3g}" if "value" in r else (
+        v = ("not finite" if r["value"] is None else f"{r['value']:.3g}") if "value" in r else (
             f"{r['status']}" + (f" at {r['diverged_at_s']:.2f} s" if r["diverged_at_s"]
-                                else f", max|e| {_e(r['max_abs_error_rad'])} rad"))
+                                else f", max|e| {_e(r['max_abs_error_rad'])} rad (whole run "
+                                f"after arrival {_e(r.get('max_abs_error_since_arrival_rad'))})"))
         lines.append(f"claim: {r['case']}: {v}")
     for r in res.get("check", []):
         lines.append(f"check {r['design']} {r.get('model_error', '')}: radius "
@@ -88,7 +89,9 @@ def _text(res: dict) -> str:
             lines.append(f"box {key}, {half.replace('_', ' ')} ({s['points']} points): worst "
                          f"{_e(s['worst_rad'])} rad (S0..W1 {_e(s['worst_S0_W1_rad'])}), "
                          f"bound {s['bound_rad']:g}: "
-                         f"{'met' if s['all_within'] else 'not met'}; {s['diverged']} diverged")
+                         f"{'met' if s['all_within'] else 'not met'}; whole run after arrival "
+                         f"{_e(s.get('worst_since_arrival_rad'))}; {s.get('poor', 0)} poor, "
+                         f"{s['diverged']} diverged")
     for r in res.get("tolerance", []):
         lines.append("tolerance " + ", ".join(f"{k} {v}" for k, v in r.items()))
     lines.append(f"files under {res['files_under']}")

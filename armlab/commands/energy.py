@@ -122,8 +122,15 @@ def register(sub) -> None:
                    help="seed of the NLP starts, the fit's motions and the noise (default 0)")
     c.add_argument("--starts", type=positive_int, default=8,
                    help="NLP starts of each SNOPT solve (default 8)")
+    c.add_argument("--noise-seeds", type=positive_int, default=None, metavar="N",
+                   help="with --noise: run the ES row for noise seeds 0..N-1 (model and "
+                        "plant optima once, noise-free) and print the distribution of its "
+                        "gap to the plant's optimum")
+    c.add_argument("--workers", type=positive_int, default=1,
+                   help="processes running the noise seeds (default 1; same result)")
     c.add_argument("--out", default=None, metavar="DIR",
-                   help="write compare_on_plant.json into DIR")
+                   help="write compare_on_plant.json (compare_on_plant_noise_seeds.json "
+                        "with --noise-seeds) into DIR")
     add_json_flag(c)
     c.set_defaults(run=run_compare_on_plant)
 
@@ -328,6 +335,8 @@ def run_compare_on_plant(args) -> int:
 
     plant, tracking = _plant(args)
     config = CompareConfig(_setup(args), plant, tracking, args.seed, args.starts)
+    if args.noise_seeds is not None:
+        return _run_noise_seeds(args, config)
     r = run_compare_on_plant(config)
     if args.out is not None:
         r.write(args.out)
@@ -353,6 +362,34 @@ def run_compare_on_plant(args) -> int:
     lines.append(f"oracle check: model {oc['model_energy_J']:.4f} J, executed "
                  f"{oc['executed_energy_J']:.4f} J ({100 * oc['relative_difference']:+.3f} %); "
                  f"ES within 1 % of the plant optimum: {result['es_within_1pct_of_plant_optimum']}")
+    emit(args, result, "\n".join(lines))
+    return 0
+
+
+def _run_noise_seeds(args, compare) -> int:
+    from armlab.experiments.energy_on_plant_seeds import NoiseSeedsConfig, run_noise_seeds
+
+    config = NoiseSeedsConfig(compare, args.noise_seeds, args.workers)
+    bar, update = _progress(args.noise_seeds, "noise seeds")
+    r = run_noise_seeds(config, update)
+    bar.close()
+    if args.out is not None:
+        r.write(args.out)
+    result = r.to_json()
+    es, mo = result["es"], result["model_optimum"]
+    lines = [f"ES on the plant, velocity noise {result['velocity_noise_rad_s']:g} rad/s, noise "
+             f"seeds 0..{es['seeds'] - 1} (gap %: to the plant optimum "
+             f"{result['plant_optimum']['energy_J']:.4f} J, executed noise-free)",
+             f"gap %: median {es['median_gap_pct']:.3f}, 90th percentile "
+             f"{es['p90_gap_pct']:.3f}, min {es['min_gap_pct']:.3f}, max {es['max_gap_pct']:.3f}",
+             f"below the model optimum executed ({mo['gap_to_plant_optimum_pct']:.3f} %) in "
+             f"{100 * es['fraction_below_model_optimum']:.0f} % of the seeds",
+             f"on the noisy plant itself (mean of repeats), ES's B measures "
+             f"{es['median_es_minus_plant_optimum_on_noisy_plant_J']:+.3f} J (median) against"
+             f" the noise-free optimum's, less in "
+             f"{100 * es['fraction_below_plant_optimum_on_noisy_plant']:.0f} % of the seeds",
+             "seed gaps %: " + ", ".join(f"{x['seed']}: {x['gap_to_plant_optimum_pct']:.3f}"
+                                         for x in es["runs"])]
     emit(args, result, "\n".join(lines))
     return 0
 

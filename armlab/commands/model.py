@@ -66,13 +66,17 @@ def run_describe(args) -> int:
     def bound(x):
         return "unbounded" if x is None else f"{x:+.5f}"
 
+    def limit(x, unit):
+        return "unlimited" if x is None else f"<= {x} {unit}"
+
     for j in info["joints"]:
         lines.append(f"  {j['name']:<10} [{bound(j['lower_rad'])}, {bound(j['upper_rad'])}] "
-                     f"rad  |v| <= {j['velocity_limit_rad_s']} rad/s  |tau| <= "
-                     f"{j['effort_limit_nm']} N m  damping {j['damping_nms_rad']}")
-    lines.append(f"hand mass {'on' if info['hand'] else 'off'}, damping "
-                 f"{'on' if info['damping'] else 'off'}, S1 spring "
-                 f"{'on' if info['spring'] else 'off'}, g = {info['gravity_m_s2']} m/s^2")
+                     f"rad  |v| {limit(j['velocity_limit_rad_s'], 'rad/s')}  |tau| "
+                     f"{limit(j['effort_limit_nm'], 'N m')}  damping {j['damping_nms_rad']}")
+    baxter = (f"hand mass {'on' if info['hand'] else 'off'}, " if "hand" in info else "")
+    spring = (f", S1 spring {'on' if info['spring'] else 'off'}" if "spring" in info else "")
+    lines.append(f"{baxter}damping {'on' if info['damping'] else 'off'}{spring}, "
+                 f"g = {info['gravity_m_s2']} m/s^2")
     emit(args, info, "\n".join(lines))
     return 0
 

@@ -50,11 +50,29 @@ from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from armlab.controllers.balsi import BalsiEvent
-from armlab.controllers.balsi_ldp import LdpUpdater
+from armlab.controllers.balsi_ldp import LdpUpdater, torque_bound
 from armlab.controllers.balsi_update import check_box, check_in_box
 from armlab.controllers.momentum_gram import MomentumGram
 from armlab.errors import ArmlabInputError
 from armlab.validation import positive_float
+
+
+@dataclass(frozen=True)
+class ChainBalsiEvent(BalsiEvent):
+    """A :class:`BalsiEvent` with the identifier's own bound on its torque prediction
+    along the path (module docstring; None without path samples or with the gate
+    off; inf when the bound is not below the predicted torque) and whether that
+    declares the estimate complete."""
+
+    predicted_bound_rel: float | None = None
+    complete: bool = False
+
+    def as_dict(self) -> dict:
+        """As :meth:`BalsiEvent.as_dict`; an infinite bound as None (JSON has no inf)."""
+        out = super().as_dict()
+        b = out["predicted_bound_rel"]
+        out["predicted_bound_rel"] = b if b is None or math.isfinite(b) else None
+        return out
 
 
 class EventLog(tuple):
@@ -109,6 +127,16 @@ class TriggerSettings:
     a_floor: float
 
 
+def determined(event) -> int | None:
+    """How many directions a gated update used (the batch determined them), from the
+    event's status; 0 when the batch was too short to judge; None when ungated."""
+    status = getattr(event, "status", "")
+    if not status.startswith("gated: "):
+        return None
+    head = status[len("gated: "):]
+    return 0 if "equations" in head else int(head.split("/")[0])
+
+
 class ChainBalsiIdentifier(LeafSystem):
     """BaLSI with event trigger for an n-DOF arm, sampled; piecewise-constant estimate.
 
@@ -129,12 +157,22 @@ class ChainBalsiIdentifier(LeafSystem):
             :class:`armlab.controllers.balsi_update.LeastIncrementUpdater`.
         quadrature: ``"simpson"`` (samples at ``h/2``) or ``"trapezoid"`` (at ``h``).
         metric: ``"diagonal"`` or ``"torque"`` (module docstring).
+        gate: ``"residual"`` (default): an update moves the estimate only along the
+            directions of G the batch determines so well that the error along them
+            cannot grow (bounded by the batch's own residual of the identity), and
+            gives none from a batch with no more equations than directions;
+            ``"none"``: every direction the rank test resolves
+            (armlab.controllers.balsi_ldp).
+        path_samples: ``(Q, V, A)`` desired-path states for the completeness bound
+            (module docstring); None: no bound.
+        complete_rel: the relative bound at or below which an event is complete.
     """
 
     def __init__(self, model, theta0, lower, upper, hold_period: float, period: float,
                  V=(1.0, 0.1), a=(1.0, 0.1), a_floor: float = 0.0, gamma: float = 1e6,
                  law: str = "auto", rank_rtol: float = 1e-7, excitation_floor: float = 1e-9,
-                 quadrature: str = "simpson", metric: str = "diagonal"):
+                 quadrature: str = "simpson", metric: str = "diagonal", gate: str = "residual",
+                 path_samples=None, complete_rel: float = 0.01):
         super().__init__()
         self.model = model
         n, p = model.n, model.p
@@ -162,7 +200,10 @@ class ChainBalsiIdentifier(LeafSystem):
         self.metric = metric
         self.Linv = np.linalg.inv(self.L)
         self.updater = LdpUpdater(self.lower, self.upper, gamma, law, rank_rtol,
-                                  excitation_floor, transform=self.Linv)
+                                  excitation_floor, transform=self.Linv, gate=gate)
+        self.complete_rel = positive_float("complete_rel", complete_rel)
+        self.path_rows = None if path_samples is None else np.concatenate(
+            [model.torque(q, v, a) @ self.Linv for q, v, a in zip(*path_samples)])
         self.acc = MomentumGram(n, p, quadrature)
         self.sub = 2 if quadrature == "simpson" else 1
         self._state = self.DeclareVectorInputPort("state", 2 * n)
@@ -245,18 +286,30 @@ class ChainBalsiIdentifier(LeafSystem):
     def _update(self, context, state, x, reason, E) -> None:
         start = time.perf_counter()
         G, Z, W = self.acc.gram(x)
+        S, m = self.acc.residual(x)
         before = context.get_discrete_state(self._theta).value().copy()
-        result = self.updater.update(G, Z, self.internal(before), window=W)
+        result = self.updater.update(G, Z, self.internal(before), window=W, S=S, equations=m)
         after = self.Linv @ result.theta
         update_ms = 1e3 * (time.perf_counter() - start)
         state.get_mutable_discrete_state(self._theta).SetFromVector(after)
-        record = BalsiEvent(
+        bound = self.bound_rel(result.theta)
+        record = ChainBalsiEvent(
             time=context.get_time(), reason=reason, theta_before=tuple(before.tolist()),
             theta_after=tuple(after.tolist()), law=result.law, status=result.status,
             update_ms=update_ms, G=(), Z=(), g_eigenvalues=tuple(result.g_eigenvalues.tolist()),
-            rank=result.rank, V=self.V(E), threshold_next=self._threshold(E))
+            rank=result.rank, V=self.V(E), threshold_next=self._threshold(E),
+            predicted_bound_rel=bound, complete=bound is not None and bound <= self.complete_rel)
         events = context.get_abstract_state(self._events).get_value()
         state.get_mutable_abstract_state(self._events).set_value(EventLog(events + (record,)))
+
+    def bound_rel(self, th) -> float | None:
+        """The relative bound on the torque prediction of the estimate ``th`` (internal
+        coordinates) the last update left (module docstring); inf when the bound
+        exceeds the predicted torque itself."""
+        if self.path_rows is None or self.updater.uncertainty is None:
+            return None
+        B, P = torque_bound(self.path_rows, self.updater.uncertainty, th)
+        return B / (P - B) if P > B else math.inf
 
     def internal(self, beta) -> np.ndarray:
         """The identifier's coordinates ``th = L beta`` of base parameters ``beta``."""

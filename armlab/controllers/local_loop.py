@@ -70,6 +70,46 @@ def inertia_scaled_damping(dyn, q_ref, rate: float) -> np.ndarray:
     return float(rate) / np.diag(minv)
 
 
+#: Real-axis stability limits |lambda h| of the explicit schemes the predictors use:
+#: Heun (the roll-out's heun2 takes Heun steps of two sub-periods) and RK4 (the
+#: observer's one-period prior).
+STABILITY_LIMIT = {"heun": 2.0, "rk4": 2.785}
+#: The fraction of that limit a step may use on the fastest damped mode: half keeps the
+#: mode's per-step amplification below 1 with room for the model's error and for the
+#: arm's excursion off the path the rate is measured on (Heun at lambda h = 1: factor
+#: 0.5 against exp(-1) = 0.37, a decaying mode decaying).
+STABILITY_FRACTION = 0.5
+
+
+def fastest_local_rate(dyn, damping, path, samples: int = 61) -> float:
+    """max over the desired path of the largest eigenvalue of M^-1(q) B, 1/s: the
+    fastest mode the local damping B = diag(``damping``) gives the arm as the remote
+    model ``dyn`` knows it. B is sized at one pose (:func:`inertia_scaled_damping`),
+    but M^-1 and its coupling change along the path: Baxter's reaches 63 1/s for a
+    design rate of 20, an arm with a light distal link several hundred."""
+    b = np.asarray(damping, dtype=float)
+    if not np.any(b > 0):
+        return 0.0
+    times = np.linspace(0.0, float(path.duration), int(samples))
+    # M^-1 B is similar to B^1/2 M^-1 B^1/2: real, non-negative eigenvalues
+    root = np.sqrt(b)
+    worst = 0.0
+    for t in times:
+        M = dyn.mass_matrix(np.asarray(path.q(t), float))
+        worst = max(worst, float(np.linalg.eigvalsh(
+            root[:, None] * np.linalg.inv(M) * root[None, :]).max()))
+    return worst
+
+
+def substeps_for(rate: float, step: float, scheme: str, minimum: int = 1) -> int:
+    """The fewest sub-steps (>= ``minimum``) that cut a step of ``step`` s so that
+    ``rate`` (1/s) times each sub-step stays within :data:`STABILITY_FRACTION` of
+    ``scheme``'s real-axis limit (:data:`STABILITY_LIMIT`)."""
+    bound = STABILITY_FRACTION * STABILITY_LIMIT[scheme]
+    need = math.ceil(float(rate) * float(step) / bound - 1e-12) if rate > 0 else 1
+    return max(int(minimum), need, 1)
+
+
 def local_loop_model(dyn, damping, gravity_compensated: bool = True) -> object:
     """The arm as the remote side sees it behind the local loop: a new ArmDynamics with
     ``dyn``'s inertias (exact or perturbed), joint damping ``damping`` (n values, >= 0)

@@ -22,7 +22,8 @@ its ends. Two rules, both applied interval by interval:
 
 The flat state ``x`` (a Drake discrete state in the identifier) holds ``W``, ``J``
 (= int D), ``A``, the means, ``M_BB``, ``M_BA`` and the last node's ``B``, ``A``, ``D``,
-``known``; :meth:`view` names the pieces.
+``known``, then ``M_AA`` and the number of intervals (for the residual of the identity,
+:meth:`MomentumGram.residual`); :meth:`view` names the pieces.
 """
 
 from __future__ import annotations
@@ -50,7 +51,8 @@ class MomentumGram:
         self.n, self.p, self.quadrature = n, p, quadrature
         np_ = n * p
         sizes = [("W", 1), ("J", np_), ("A", n), ("mB", np_), ("mA", n), ("MBB", p * p),
-                 ("MBA", p), ("pB", np_), ("pA", n), ("pD", np_), ("pk", n)]
+                 ("MBA", p), ("pB", np_), ("pA", n), ("pD", np_), ("pk", n), ("MAA", 1),
+                 ("K", 1)]
         self.slices = {}
         k = 0
         for name, size in sizes:
@@ -88,6 +90,7 @@ class MomentumGram:
         g = w * W / W_new
         self.view(x, "MBB")[:] += g * (dB.T @ dB)
         self.view(x, "MBA")[:] += g * (dB.T @ dA)
+        self.view(x, "MAA")[:] += g * (dA @ dA)
         x[0] = W_new
 
     def step(self, x, h: float, end, tau, mid=None) -> None:
@@ -124,9 +127,19 @@ class MomentumGram:
         pA[:] = A
         D0[:] = D1
         k0[:] = k1
+        self.view(x, "K")[:] += 1.0
 
     def gram(self, x) -> tuple[np.ndarray, np.ndarray, float]:
         """``(G, Z, W)`` of (4.16)-(4.17) over the window so far."""
         W = float(x[0])
         G = 2.0 * W * self.view(x, "MBB")
         return 0.5 * (G + G.T), 2.0 * W * self.view(x, "MBA").copy(), W
+
+    def residual(self, x) -> tuple[float, int]:
+        """``(S, m)``: ``S = 2W int |A - m_A|^2`` (the "Z" of the torque side with
+        itself, so that ``(S - 2 th^T Z + th^T G th) / 2W`` is the identity's residual
+        energy at ``th``) and ``m``, the number of scalar equations of the window: ``n``
+        per quadrature node, less the ``n`` the means take."""
+        nodes = int(round(float(self.view(x, "K")[0]))) * (2 if self.quadrature == "simpson"
+                                                            else 1)
+        return 2.0 * float(x[0]) * float(self.view(x, "MAA")[0]), self.n * nodes

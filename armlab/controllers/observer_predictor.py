@@ -121,6 +121,9 @@ class ObserverPredictor:
         initial_disturbance: d^(0), N m: the part of the held torque the model cannot
             explain (the arm at rest under it), so the model explains the rest state.
         substeps: heun2 sub-steps per period of the roll-out.
+        prior_substeps: RK4 steps of the observer's one-period prior (more where the
+            local damping makes the arm stiff,
+            :func:`armlab.controllers.local_loop.substeps_for`).
     """
 
     name = "observer-rollout"
@@ -130,7 +133,7 @@ class ObserverPredictor:
     def __init__(self, dyn, period: float, steps: int, correction: str = "observer",
                  observer_rate: float = 15.0, disturbance_rate: float | None = None,
                  disturbance_order: int = 1, integral_gain: float = 0.5,
-                 initial_disturbance=None, substeps: int = 1):
+                 initial_disturbance=None, substeps: int = 1, prior_substeps: int = 1):
         if correction not in CORRECTIONS:
             raise ArmlabInputError(f"unknown correction {correction!r}; choose from "
                                    f"{', '.join(CORRECTIONS)}")
@@ -139,6 +142,7 @@ class ObserverPredictor:
         self.period = positive_float("period", period)
         self.steps = N = positive_int("predictor horizon (periods)", steps)
         self.substeps = positive_int("substeps", substeps)
+        self.prior_substeps = positive_int("observer prior substeps", prior_substeps)
         self.correction = correction
         self.order = int(disturbance_order)
         self._l = observer_gains(observer_rate, self.period, disturbance_rate, self.order) \
@@ -161,7 +165,8 @@ class ObserverPredictor:
         self.size = b + 5 * n + N * n
         self._describe = {
             "predictor": self.name, "correction": correction, "horizon_steps": N,
-            "method": "heun2", "substeps": self.substeps, "backend": self.backend,
+            "method": "heun2", "substeps": self.substeps,
+            "prior_substeps": self.prior_substeps, "backend": self.backend,
             "observer_rate_1_s": float(observer_rate) if correction == "observer" else None,
             "disturbance_rate_1_s": (float(disturbance_rate or observer_rate)
                                      if correction == "observer" else None),
@@ -203,7 +208,8 @@ class ObserverPredictor:
         if self.correction == "observer":
             q, v = est[:n].copy(), est[n:].copy()
             held = hist[0] + dhat + (0.5 * T) * ddot if ramp else hist[0] + dhat
-            period_kernel(k.chain, k.extra, _RK4, q, v, np.ascontiguousarray(held), T, 1)
+            period_kernel(k.chain, k.extra, _RK4, q, v, np.ascontiguousarray(held), T,
+                          self.prior_substeps)
             if ramp:
                 dhat += T * ddot
             nu = y[:n] - q

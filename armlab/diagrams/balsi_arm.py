@@ -21,35 +21,40 @@ tracking error over the last 2 s); :func:`compare_arm` runs all four.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from armlab.controllers.balsi_chain import ChainBalsiIdentifier
+from armlab.controllers.balsi_chain import ChainBalsiIdentifier, determined
 from armlab.controllers.chain_adaptive import (
     CertaintyEquivalenceController,
     SlotineLiChainController,
 )
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
-from armlab.diagrams.balsi_arm_cases import (
-    HELD_OUT_SAMPLES,
-    ArmBalsiCase,
-    parameter_box,
-)
+from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box
 from armlab.diagrams.balsi_run import (
     SETTLE_TOL,
     SWITCH_RTOL,
     count_switches,
     settle_time,
+    tracking_summary,
 )
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.simulate import Watch, run_simulation
+from armlab.diagrams.torque_prediction import (
+    HELD_OUT_SAMPLES,
+    TorqueTruth,
+    held_out_states,
+    path_grid,
+    prediction_metrics,
+    prediction_rms,
+)
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
 from armlab.models.base_regressor import BaseRegressor, baxter_base_regressor
@@ -139,7 +144,8 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
             ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
                 model, beta0, lower, upper, case.period, case.T, case.P_V, case.P_a,
                 case.a_floor, case.gamma, case.law, case.rank_rtol,
-                quadrature=case.quadrature, metric=case.metric))
+                quadrature=case.quadrature, metric=case.metric,
+                path_samples=path_grid(path)))
             builder.Connect(plant.get_state_output_port(), ident.GetInputPort("state"))
             builder.Connect(controller.GetOutputPort("torque"),
                             ident.GetInputPort("applied_torque"))
@@ -179,39 +185,6 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
         "beta0": beta0, "lower": lower, "upper": upper, "identifier": identifier},
         config={"case": case.describe(), "identifier": identifier,
                 "base_parameters": model.p}, set_initial=set_initial)
-
-
-class TorqueTruth:
-    """The plant's inverse dynamics (Drake, payload and spring included) on given states."""
-
-    def __init__(self, plant, model: BaseRegressor):
-        self.plant = plant
-        self.ctx = plant.CreateDefaultContext()
-        self.model = model
-
-    def __call__(self, q, v, a) -> np.ndarray:
-        p, ctx = self.plant, self.ctx
-        p.SetPositions(ctx, q)
-        p.SetVelocities(ctx, v)
-        forces = MultibodyForces(p)
-        p.CalcForceElementsContribution(ctx, forces)
-        return p.CalcInverseDynamics(ctx, a, forces) + self.model.known_torque(q, v)
-
-
-def held_out_states(path, model: BaseRegressor, seed: int, samples: int = HELD_OUT_SAMPLES):
-    """``(path_states, random_states)``: the desired path at random times (seeded) and
-    random states of the joint box (as the base-set states, other seed)."""
-    rng = np.random.default_rng([seed, 12])
-    times = np.sort(rng.uniform(0.0, path.duration, samples))
-    Q, V, A = path.sample_many(times)
-    return (Q, V, A), model.full.random_states(samples, seed=1000 + seed)
-
-
-def prediction_rms(model: BaseRegressor, truth_tau, states, beta) -> float:
-    Q, V, A = states
-    err = [model.inverse_dynamics(beta, q, v, a) - tau
-           for q, v, a, tau in zip(Q, V, A, truth_tau)]
-    return float(np.sqrt(np.mean(np.square(err))))
 
 
 @dataclass
@@ -286,15 +259,17 @@ def summarize(case, built, identifier, outcome, t, state, desired, torque, theta
     marks = [s for s in (1.0, 2.0, 4.0, 6.0, 8.0) if t.size and s <= t[-1] + 1e-9]
     truth = TorqueTruth(built.plant, model)
     path_states, random_states = held_out_states(built.handles["path"], model, case.seed)
-    tau_path = [truth(*s) for s in zip(*path_states)]
-    tau_rand = [truth(*s) for s in zip(*random_states)]
     after = [np.asarray(ev.theta_after) for ev in events]
+    pred = prediction_metrics(model, truth, path_states, theta_final, beta0, after)
+    rand = prediction_metrics(model, truth, random_states, theta_final, beta0)
     last = t[-1] if t.size else 0.0
     window = t >= last - LAST_WINDOW_S
-    return {
+    track = tracking_summary(t, E[:, :n], outcome, "torque (N m)")
+    track.pop("_score")
+    return track | {
         "case": case.name, "identifier": identifier,
         "arm": built.handles["dynamics"].chain.preset or built.handles["dynamics"].chain.label,
-        "status": outcome.status, "t_end_s": float(outcome.t_end),
+        "status": track["status"], "t_end_s": float(outcome.t_end),
         "divergence_reason": outcome.reason, "wall_s": float(outcome.wall_s),
         "realtime_factor": float(outcome.t_end / outcome.wall_s) if outcome.wall_s > 0 else None,
         "p": model.p, "base_parameters": model.p,
@@ -322,18 +297,33 @@ def summarize(case, built, identifier, outcome, t, state, desired, torque, theta
         "torque_peak_nm": np.max(np.abs(torque), axis=0).tolist() if torque.size else None,
         "seed_first_trigger_s": None,
         "samples": int(t.size),
-        "torque_rms_Nm": float(np.sqrt(np.mean(np.square(tau_path)))),
-        "torque_prediction_rms_Nm": prediction_rms(model, tau_path, path_states, theta_final),
-        "torque_prediction_rms_initial_Nm": prediction_rms(model, tau_path, path_states, beta0),
-        "torque_prediction_rms_after_event_Nm": [
-            prediction_rms(model, tau_path, path_states, b) for b in after],
-        "torque_prediction_rms_random_Nm": prediction_rms(model, tau_rand, random_states,
-                                                          theta_final),
-        "torque_rms_random_Nm": float(np.sqrt(np.mean(np.square(tau_rand)))),
+        **pred,
+        "torque_prediction_rms_random_Nm": rand["torque_prediction_rms_Nm"],
+        "torque_prediction_rel_random": rand["torque_prediction_rel"],
+        "torque_rms_random_Nm": rand["torque_rms_Nm"],
+        "update_statuses": [ev.status for ev in events],
+        "determined_parameters": [determined(ev) for ev in events],
+        **completeness(events, pred["torque_prediction_rel_after_event"]),
         "held_out": f"{HELD_OUT_SAMPLES} desired-path states at random times (seed "
                     f"{case.seed}); *_random: {HELD_OUT_SAMPLES} random states of the joint box",
         "payload": case.payload.describe(), "model_error": case.model_error,
     }
+
+
+def completeness(events, rel_after) -> dict:
+    """The identifier's own bound per event (None: no bound, or one not below the
+    predicted torque), its completeness flags, and the first complete event with the
+    truth-based prediction there (armlab.controllers.balsi_chain)."""
+    bounds = [getattr(ev, "predicted_bound_rel", None) for ev in events]
+    flags = [bool(getattr(ev, "complete", False)) for ev in events]
+    first = flags.index(True) if True in flags else None
+    return {"predicted_bound_rel": [b if b is not None and math.isfinite(b) else None
+                                    for b in bounds],
+            "complete": flags,
+            "first_complete_event": None if first is None else first + 1,
+            "first_complete_event_s": None if first is None else events[first].time,
+            "torque_prediction_rel_after_first_complete":
+                None if first is None else rel_after[first]}
 
 
 def compare_arm(case: ArmBalsiCase, identifiers=IDENTIFIERS) -> dict:
@@ -341,8 +331,8 @@ def compare_arm(case: ArmBalsiCase, identifiers=IDENTIFIERS) -> dict:
     return {ident: run_arm_case(case, ident).summary for ident in identifiers}
 
 
-TABLE_KEYS = ("status", "t_end_s", "trigger_times_s", "switches", "torque_prediction_rms_Nm",
-              "torque_rms_Nm", "tracking_error_last_2s_rad", "max_abs_angle_error_rad",
+TABLE_KEYS = ("status", "t_end_s", "trigger_times_s", "switches", "torque_prediction_rel",
+              "torque_prediction_rms_Nm", "identified_torque_rms_Nm", "tracking_error_last_2s_rad", "max_abs_angle_error_rad",
               "realtime_factor")
 
 
@@ -363,17 +353,19 @@ def comparison_table(results: dict) -> str:
 
 
 def events_table(summary: dict) -> str:
-    """A Markdown table of one BaLSI run's events: time, reason, law, rank, and the
-    torque prediction on the held-out states after the update."""
-    rms = summary["torque_rms_Nm"]
-    lines = ["| event | t (s) | reason | law | directions resolved | prediction rms (N m) "
-             "| % of rms torque |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
-    for k, (t, why, law, rank, pred) in enumerate(zip(
+    """A Markdown table of one BaLSI run's events: time, reason, law, rank, parameters
+    determined, and the torque prediction on the held-out states after the update (N m
+    and % of the identified part, armlab.diagrams.torque_prediction)."""
+    lines = ["| event | t (s) | reason | law | directions resolved | parameters determined "
+             "| prediction rms (N m) | % of the identified torque |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for k, (t, why, law, rank, det, pred, rel) in enumerate(zip(
             summary["trigger_times_s"], summary["trigger_reasons"], summary["update_laws"],
-            summary["update_ranks"], summary["torque_prediction_rms_after_event_Nm"])):
+            summary["update_ranks"], summary["determined_parameters"],
+            summary["torque_prediction_rms_after_event_Nm"],
+            summary["torque_prediction_rel_after_event"])):
         lines.append(f"| {k + 1} | {t:.2f} | {why} | {law} | {rank} / {summary['p']} | "
-                     f"{pred:.3g} | {100 * pred / rms:.3g} |")
+                     f"{'-' if det is None else det} | {pred:.3g} | {100 * rel:.3g} |")
     return "\n".join(lines)
 
 

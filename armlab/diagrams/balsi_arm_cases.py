@@ -23,8 +23,17 @@ grounds and documented here:
   no floor (``floor_rad`` > 0 adds the V of that angle error on one joint to the
   threshold; armlab.controllers.balsi_chain);
 * Simpson quadrature on the hold intervals and ``rank_rtol`` = :data:`DEFAULT_RANK_RTOL`;
-  the identifier's coordinates ``scale * beta`` (``metric="diagonal"``; the full
-  torque metric and an acceleration metric were tried and were no better);
+  the identifier's coordinates ``metric="joint"``: each base parameter weighed by its
+  effect on every joint's torque relative to that joint's own
+  (armlab.models.physical.joint_metric), as in the adaptive delay loop. The
+  controller's law is ``M_hat(q) a_ref + ...``: the loop needs ``M^-1 M_hat`` near the
+  identity joint by joint, and the least increment, in the coordinates where it is
+  least, decides what the first estimates do to the directions the data leave open.
+  In ``scale * beta`` (``"diagonal"``, N m per unit parameter over the joint box) a
+  wrist inertia is cheap to move: the first estimate from one hold interval (-35 %
+  links, 0.5 kg, S-curve) made ``M_hat(q0)`` indefinite (generalized eigenvalue -15.8
+  against the plant's) and the loop left the 1 rad bound at 0.11 s; in the joint
+  metric it holds (``armlab balsi region``);
 * Theta: every base parameter of any arm whose link masses are within
   :data:`LINK_FACTOR_RANGE` of the URDF's carrying a payload of at most
   :data:`BOX_PAYLOAD_KG` with its centre of mass within :data:`BOX_PAYLOAD_COM_M` of the
@@ -82,14 +91,16 @@ DEFAULT_T = 0.5
 DEFAULT_FLOOR_RAD = 0.0
 #: (4.20) resolves eigen-directions of G with lambda > this x lambda_max. With Simpson
 #: quadrature at the default accuracy, Z - G beta is ~5e-9 of |Z| and the error it
-#: causes along every direction kept is <= 1e-6 of |beta_s| (tests/diagrams/
-#: test_balsi_arm.py); the trapezoid's is ~1e-3 there.
+#: causes along every direction kept is <= 1e-6 of |beta_s|; the trapezoid's is ~1e-3
+#: there. In the joint coordinates it leaves 9-10 of 43 directions unresolved. The
+#: numerical rank (1e-14, p machine epsilons) with the gate judging the rest was
+#: tried: it tracked as the exact model at pick-and-place -30 % (this threshold: 4-6x
+#: worse over the last 2 s) but one of the 65 region runs (seed 0: S-curve +3.7 %,
+#: 1.19 kg) diverged at 0.19 s; with this threshold none did.
 DEFAULT_RANK_RTOL = 1e-9
 DEFAULT_SL_GAMMA = 1.0
 DEFAULT_ACCURACY = 1e-6
 DEFAULT_INTEGRATOR = "runge_kutta3"
-#: Held-out states for the torque prediction: this many path samples at random times.
-HELD_OUT_SAMPLES = 400
 
 
 class SCurvePath:
@@ -139,7 +150,7 @@ class ArmBalsiCase:
     duration: float | None = None
     period: float = DEFAULT_PERIOD
     quadrature: str = "simpson"
-    metric: str = "diagonal"
+    metric: str = "joint"
     alpha: float = 5.0
     beta: float = 5.0
     T: float = DEFAULT_T

@@ -1,5 +1,8 @@
 """Running the Chapter 4 diagrams (:mod:`armlab.diagrams.balsi`) and summarizing a run:
 trigger times, switches, estimates, errors, settling (the keys of ``armlab balsi run``).
+
+The joint-angle tracking figures (last 2 s and whole run, per joint, settling, status)
+come from :mod:`armlab.diagrams.tracking_score`, as the delay loop's.
 """
 
 from __future__ import annotations
@@ -17,12 +20,21 @@ from armlab.diagrams.balsi import (
 )
 from armlab.diagrams.balsi_cases import SEED_FIRST_TRIGGER_S, BalsiCase
 from armlab.diagrams.simulate import run_simulation
+from armlab.diagrams.tracking_score import (
+    DEFAULT_OK_BOUND_RAD,
+    error_at_stop,
+    score_tracking,
+    stop_reason,
+    tracking_status,
+)
 
 #: A switch of the estimate: an event that moves it by more than this (infinity norm,
 #: relative to 1 + |theta_hat|). Integration error alone moves it by ~1e-7 (tests).
 SWITCH_RTOL = 1e-4
 #: Settled: |E| (rad, rad/s) stays below this from the settle time on.
 SETTLE_TOL = 1e-2
+#: The tail window of a BaLSI run: its last 2 s.
+LAST_WINDOW_S = 2.0
 
 
 @dataclass
@@ -90,6 +102,52 @@ def settle_time(t, err_norm, tol: float = SETTLE_TOL):
     return float(t[above[-1] + 1])
 
 
+def tracking_summary(t, angle_error, outcome, command_watch: str,
+                     ok_bound: float = DEFAULT_OK_BOUND_RAD) -> dict:
+    """The tracking keys of a BaLSI summary (both arms), by
+    :func:`~armlab.diagrams.tracking_score.score_tracking`: the last
+    :data:`LAST_WINDOW_S` s (tail) and the whole run from t = 0, overall and per joint;
+    the angle settling time; ``status`` (``"ok"`` only if the tail max |e| is within
+    ``ok_bound`` rad, else ``"poor"``, or ``"diverged"``) and ``stop_reason``."""
+    last = float(t[-1]) if len(t) else 0.0
+    # no slack on the window: the 7-DOF summary's last-2-s keys are t >= end - 2 s
+    s = score_tracking(t, angle_error, tail_start=last - LAST_WINDOW_S, whole_start=0.0,
+                       edge=0.0)
+    ok = outcome.status == "ok"
+    tail = s["tail_max_abs_rad"] if ok else None
+    status, why = tracking_status(outcome.status, tail, ok_bound)
+    return {
+        "status": status, "status_reason": why, "ok_bound_rad": float(ok_bound),
+        "stop_reason": stop_reason(outcome, command_watches=(command_watch,),
+                                   plant_left_bounds_at_s=_plant_left(outcome, command_watch),
+                                   plant_error_at_stop_rad=error_at_stop(angle_error)),
+        "tail_window_s": s["tail_window_s"] if ok else None,
+        "tracking_error_last_2s_per_joint_rad": s["tail_max_abs_per_joint_rad"] if ok else None,
+        "max_abs_angle_error_per_joint_rad": s["whole_max_abs_per_joint_rad"],
+        "angle_settling_time_s": s["settling_time_s"], "angle_settled": s["settled"],
+        "angle_settling_threshold_rad": s["settling_threshold_rad"],
+        "_score": s,
+    }
+
+
+def _plant_left(outcome, command_watch: str) -> float | None:
+    """When the plant left its bounds: the stop, if a plant watch (rate, error) stopped
+    the run; None otherwise (the joint-rate watch runs before the torque's, so a torque
+    stop saw the rates within bounds; the 7-DOF arm's error bound, watched after the
+    torque, was not checked then)."""
+    if outcome.status == "ok" or outcome.watch in (None, command_watch):
+        return None
+    return float(outcome.t_end)
+
+
+def rejudge(summary: dict, ok_bound: float) -> dict:
+    """``summary`` with its status judged against ``ok_bound`` rad instead (the
+    simulation's outcome is ``stop_reason``'s kind; the tail is the last 2 s)."""
+    sim = "ok" if summary["stop_reason"]["kind"] == "time_limit" else "diverged"
+    status, why = tracking_status(sim, summary.get("tracking_error_last_2s_rad"), ok_bound)
+    return dict(summary, status=status, status_reason=why, ok_bound_rad=float(ok_bound))
+
+
 def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, theta_true,
               events) -> dict:
     err = np.linalg.norm(E, axis=1)
@@ -97,10 +155,12 @@ def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, t
     e2 = np.linalg.norm(E[:, 2:], axis=1)
     marks = [s for s in (1.0, 2.0, 5.0, 10.0, 15.0, 20.0) if t.size and s <= t[-1] + 1e-9]
     at = {f"{s:g}": float(np.interp(s, t, err)) for s in marks}
+    track = tracking_summary(t, E[:, :2], outcome, "torque")
+    score = track.pop("_score")
     summary = {
         "case": case.name,
         "identifier": identifier,
-        "status": outcome.status,
+        "status": track.pop("status"),
         "t_end_s": float(outcome.t_end),
         "divergence_reason": outcome.reason,
         "wall_s": float(outcome.wall_s),
@@ -123,10 +183,14 @@ def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, t
         "max_error_norm": float(err.max()) if err.size else None,
         "settle_time_s": settle_time(t, err) if outcome.status == "ok" else None,
         "settle_tol": SETTLE_TOL,
+        "tracking_error_last_2s_rad": (score["tail_max_abs_rad"]
+                                       if outcome.status == "ok" else None),
+        "max_abs_angle_error_rad": score["whole_max_abs_rad"],
         "torque_peak_nm": np.max(np.abs(torque), axis=0).tolist() if torque.size else None,
         "seed_first_trigger_s": SEED_FIRST_TRIGGER_S[case.name],
         "samples": int(t.size),
     }
+    summary.update(track)
     return summary
 
 

@@ -59,9 +59,11 @@ from armlab.controllers.feedback_linearization import (
 from armlab.controllers.local_loop import (
     LocalImpedance,
     LocalJointLoop,
+    fastest_local_rate,
     inertia_scaled_damping,
     local_loop_model,
     robot_model,
+    substeps_for,
 )
 from armlab.controllers.local_observer import LocalMomentumObserver
 from armlab.controllers.observer_predictor import ObserverPredictor
@@ -98,6 +100,32 @@ def _remote_model(cfg: DelayConfig, nominal: ArmDynamics) -> ArmDynamics:
     if cfg.model_error != 0.0:
         model = scale_link_masses(model, 1.0 + float(cfg.model_error))
     return model
+
+
+def _stiff_substeps(cfg: DelayConfig, remote, b_loc, path) -> tuple:
+    """(roll-out substeps, observer-prior substeps): the configured ones, raised where
+    the local damping makes the arm stiffer than the explicit schemes can step.
+
+    The rate is the fastest mode of M^-1 B along the path on the remote model (the
+    remote side knows B and its own model; :func:`fastest_local_rate`). heun2 takes
+    Heun steps of two sub-periods, the observer's prior RK4 steps of one period; each
+    gets the fewest sub-steps that keep rate x step within half its stability limit
+    (:func:`substeps_for`). On Baxter (63 1/s) the configured numbers already do, so
+    nothing changes; an arm with a light distal link (several hundred 1/s) gets more.
+    Other roll-out methods keep what was asked for.
+    """
+    configured = cfg.predictor_substeps
+    if cfg.local_damping <= 0 or not np.any(b_loc > 0):
+        return configured, 1
+    rate = fastest_local_rate(remote, b_loc, path)
+    T = cfg.period
+    method = cfg.predictor_method or "heun2"
+    roll = configured  # None keeps the scheme's own default
+    if method == "heun2" and (cfg.correction != "seed" or cfg.predictor == "rollout"):
+        need = substeps_for(rate, 2.0 * T, "heun")
+        roll = need if need > (configured or 1) else configured
+    prior = substeps_for(rate, T, "rk4") if cfg.correction == "observer" else 1
+    return roll, prior
 
 
 def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
@@ -244,11 +272,12 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     preview = 0.0
     if controller is not None:
         horizon = N_hat + N_o
+        roll_sub, prior_sub = _stiff_substeps(cfg, remote, b_loc, path)
+
         def scheme_on(model):
             if cfg.correction == "seed":
                 return make_predictor(cfg.predictor, model, T, horizon,
-                                      method=cfg.predictor_method,
-                                      substeps=cfg.predictor_substeps,
+                                      method=cfg.predictor_method, substeps=roll_sub,
                                       resync=cfg.predictor_resync,
                                       backend=cfg.predictor_backend)
             return ObserverPredictor(
@@ -256,7 +285,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
                 observer_rate=cfg.observer_rate, disturbance_rate=cfg.disturbance_rate,
                 disturbance_order=cfg.disturbance_order, integral_gain=cfg.integral_gain,
                 initial_disturbance=remote.gravity(q0) - record,
-                substeps=cfg.predictor_substeps or 1)
+                substeps=roll_sub or 1, prior_substeps=prior_sub)
 
         scheme = None
         if cfg.correction != "seed" or cfg.predictor != "none":
@@ -326,7 +355,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         "model_error": float(cfg.model_error), "payload_kg": float(cfg.payload_kg),
         "noise_rad": float(cfg.noise), "seed": int(cfg.seed),
         "initial_input": cfg.initial_input, "plant_time_step_s": float(cfg.plant_time_step),
-        "model_options": cfg.options.describe(), "arm": chain.describe(),
+        "model_options": chain.options_record(cfg.options), "arm": chain.describe(),
         "holding_torque_Nm": hold.tolist(), "initial_input_Nm": np.asarray(u_init).tolist(),
         "design": cfg.design, "robot_model_error": float(cfg.robot_model_error),
         "plant": cfg.plant_switches(),

@@ -1,4 +1,4 @@
-"""Adaptive delay compensation (issue 12, part 3): the predictor's model and kappa's are
+"""Adaptive delay compensation: the predictor's model and kappa's are
 the BaLSI estimate, updated at its events.
 
 What the remote side adds to the delayed loop of :mod:`armlab.diagrams.delay`::
@@ -7,7 +7,7 @@ What the remote side adds to the delayed loop of :mod:`armlab.diagrams.delay`::
       actuator --> [TorqueReport] --mean torque--> [output delay] ----^
                                           identifier --theta_hat--> predictor, controller
 
-Pairing (the issue's requirement). The identifier integrates the momentum identity
+Pairing. The identifier integrates the momentum identity
 (4.11)-(4.13) on the remote side's data: the measured state and, with it, the torque
 that *acted* on the arm over the same period. That is not what the controller sent (it
 left D earlier and, in the robust design, the robot's own loop adds to it): the robot
@@ -42,9 +42,14 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.primitives import DiscreteTimeDelay
 
-from armlab.controllers.balsi_chain import ChainBalsiIdentifier
+from armlab.controllers.balsi_chain import ChainBalsiIdentifier, determined
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
 from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box
+from armlab.diagrams.torque_prediction import (
+    TorqueTruth,
+    held_out_states,
+    prediction_metrics,
+)
 from armlab.errors import ArmlabInputError
 from armlab.models.base_regressor import BaseRegressor
 from armlab.models.payload import Payload, payload_parameters
@@ -68,8 +73,12 @@ QUAD = "trapezoid"
 #: A predictor integrates M^-1 (...): the wrist roll's inertia (3e-4 kg m^2) must be
 #: right relative to the wrist, which the plain torque metric ignores next to the
 #: shoulder; with it the estimate predicted the torques to 0.06 % and still made W2's
-#: inertia 20x too large, and the robust design diverged (issue 12 note).
+#: inertia 20x too large, and the robust design diverged.
 METRIC = "joint"
+#: The identifier's rank test there: the trapezoid's error of Z - G beta is ~1e-3 of
+#: |Z|, and the loop's figures were measured with this threshold (the 7-DOF loop's
+#: numerical-rank default with the gate alone was not tried here).
+RANK_RTOL = 1e-9
 _MODELS: dict = {}
 
 
@@ -175,7 +184,7 @@ def add_identifier(builder, cfg, chain, ad: Adaptation, torque, measured, path, 
     lower, upper = parameter_box(model, chain.end_effectors[0])
     ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
         model, np.clip(beta0, lower, upper), lower, upper, T, cfg.adaptive_period,
-        case.P_V, case.P_a, case.a_floor, case.gamma, case.law, case.rank_rtol,
+        case.P_V, case.P_a, case.a_floor, case.gamma, case.law, RANK_RTOL,
         quadrature=QUAD, metric=METRIC))
     builder.Connect(measured, ident.GetInputPort("state"))
     builder.Connect(reported, ident.GetInputPort("applied_torque"))
@@ -185,34 +194,41 @@ def add_identifier(builder, cfg, chain, ad: Adaptation, torque, measured, path, 
 
 
 def adaptive_metrics(built, run, seed: int = 0) -> dict:
-    """The issue's keys: ``base_parameters``, ``trigger_times_s``,
-    ``torque_prediction_rms_Nm`` (the final model's torque error on held-out states of
-    the desired path, against the plant's inverse dynamics with payload and spring) and
-    ``torque_rms_Nm`` (the true torque there, for scale); also the same error of the
-    initial model and after each event."""
-    from armlab.diagrams.balsi_arm import TorqueTruth, held_out_states, prediction_rms
+    """``base_parameters``, the events, and the torque prediction of the final, initial
+    and after-event estimates on held-out desired-path states
+    (:mod:`armlab.diagrams.torque_prediction`; headline ``torque_prediction_rel``,
+    relative to the part of the torque the identifier estimates).
 
+    The reference is the plant's own torque, Drake's inverse dynamics of the
+    MultibodyPlant with its payload body. Without a local loop that is the whole
+    torque (links, payload, gravity, spring). Behind a local loop the remote side
+    identifies the arm the loop presents, gravity cancelled by the loop and observer
+    (:func:`presented_regressor`, known torque the loop's ``b qd``); what its model
+    must predict is the torque that moves the plant's inertia, payload included,
+    ``M_p(q) qdd + C_p(q, qd) qd`` (Drake, gravity off) ``+ b qd``: the observer absorbs
+    the payload's weight, not its inertia. The same error against the robot's own
+    model as the loop presents it (no payload: what the arm would behave as were the
+    observer perfect) is reported with the suffix ``_presented``.
+    """
     ad = built.handles["adaptation"]
     model, beta_true, beta0 = ad.model, ad.beta_true, ad.beta0
     states, _ = held_out_states(built.handles["path"], model, seed)
-    if ad.looped:  # the arm the local loop presents: the robot's model
-        tau = [model.inverse_dynamics(beta_true, *x) for x in zip(*states)]
-    else:
-        truth = TorqueTruth(built.plant, model)
-        tau = [truth(*x) for x in zip(*states)]
     if built.config["adaptive"] == "exact":
         final, after = beta_true, []
     else:
         final = beta0 if run.theta_final is None else run.theta_final
         after = [np.asarray(ev.theta_after) for ev in run.events]
-    return {
+    truth = TorqueTruth(built.plant, model, gravity=not ad.looped)
+    out = {
         "base_parameters": model.p,
         "trigger_times_s": [float(ev.time) for ev in run.events],
         "trigger_reasons": [ev.reason for ev in run.events],
         "update_ms": [float(ev.update_ms) for ev in run.events],
-        "torque_rms_Nm": float(np.sqrt(np.mean(np.square(tau)))),
-        "torque_prediction_rms_Nm": prediction_rms(model, tau, states, final),
-        "torque_prediction_rms_initial_Nm": prediction_rms(model, tau, states, beta0),
-        "torque_prediction_rms_after_event_Nm": [prediction_rms(model, tau, states, b)
-                                                 for b in after],
+        "determined_parameters": [determined(ev) for ev in run.events],
+        **prediction_metrics(model, truth, states, final, beta0, after),
     }
+    if ad.looped:
+        out.update(prediction_metrics(
+            model, lambda q, v, a: model.inverse_dynamics(beta_true, q, v, a), states,
+            final, beta0, after, suffix="_presented"))
+    return out

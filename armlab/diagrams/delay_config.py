@@ -219,8 +219,10 @@ class DelayConfig:
         _finite("Coulomb friction", fr[1], 0.0, unit=" N m")
         if self.preview is not None:
             _finite("preview", self.preview, 0.0, unit=" s")
+        # the delay first: a bad --delay also makes the default assumed delay bad
+        n_true = delay_steps("delay", self.delay, self.period)
         n_hat = delay_steps("assumed delay", self.assumed, self.period)
-        if delay_steps("delay", self.delay, self.period) == 0 and self.design == "impedance":
+        if n_true == 0 and self.design == "impedance":
             raise ArmlabInputError("the impedance baseline needs a delay of at least one "
                                    f"period, got {self.delay!r} s")
         delay_steps("output delay", self.output_delay, self.period)

@@ -150,7 +150,7 @@ def delay_margin_plot(sweep, margin: dict, radius_curve, path: Path) -> Path:
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
     d = np.array([r["delay_s"] for r in sweep])
-    ok = np.array([r["status"] == "ok" for r in sweep])
+    ok = np.array([r["status"] != "diverged" for r in sweep])  # "poor" runs are stable
     err = np.array([r["max_abs_error_whole_run_rad"] or np.nan for r in sweep])
     a1.semilogy(d[ok], err[ok], "o-", color="tab:blue", label="stable run: max |e| (whole run)")
     if (~ok).any():

@@ -3,7 +3,8 @@
 * :func:`delay_watches`: the divergence bounds (the shared mechanism of
   :mod:`armlab.diagrams.simulate`);
 * :func:`simulate_delay`: one run, its logs re-timed (:class:`DelayRun`);
-* :func:`metrics`: its figures of merit (the JSON keys of ``armlab delay run``).
+* :func:`metrics`: its figures of merit (the JSON keys of ``armlab delay run``), scored
+  by :mod:`armlab.diagrams.tracking_score`.
 
 Drake publishes a periodic log at t_k before the discrete updates of t_k, so a held
 signal (a torque) logged at t_k is the value held over [t_{k-1}, t_k); :func:`collect`
@@ -19,6 +20,13 @@ import numpy as np
 
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.simulate import Watch, run_simulation, watch_port
+from armlab.diagrams.tracking_score import (
+    DEFAULT_OK_BOUND_RAD,
+    error_at_stop,
+    score_tracking,
+    stop_reason,
+    tracking_status,
+)
 
 #: Error-controlled integration of the continuous plant (see README: chosen by the
 #: accuracy/speed study in ``armlab delay study``).
@@ -36,6 +44,8 @@ FIXED_STEP_INTEGRATORS = ("runge_kutta2", "explicit_euler", "semi_explicit_euler
 ERROR_BOUND_RAD = 1.0
 JOINT_RANGE_MARGIN_RAD = 0.5
 VELOCITY_BOUND_RAD_S = 20.0
+#: The watch on the controller's output (a blow-up there is the controller's).
+COMMAND_WATCH = "commanded torque"
 #: The error window of the issue: [D + SETTLE_S, end].
 SETTLE_S = 3.0
 #: The adaptive issue's window: the last 2 s.
@@ -84,7 +94,7 @@ def delay_watches(built: BuiltDiagram, error_bound: float = ERROR_BOUND_RAD):
     watches = [Watch("plant state", state)]
     controller = built.systems.get("controller")
     if controller is not None:  # the impedance baseline sends no torque
-        watches.append(watch_port("commanded torque", controller,
+        watches.append(watch_port(COMMAND_WATCH, controller,
                                   controller.GetOutputPort("commanded_torque")))
     for name, f, bound in _plant_checks(built, error_bound):
         watches.append(Watch(name, lambda root, f=f: f(root.get_time(), state(root)), bound))
@@ -207,35 +217,61 @@ def plant_left_bounds_at(built: BuiltDiagram, run: DelayRun,
     return None
 
 
-def metrics(run: DelayRun, built: BuiltDiagram) -> dict:
-    """Figures of merit of one run.
+def window_error(run: DelayRun, start: float) -> float | None:
+    """max |q_des - q| over [start, end] of a run's log, rad (None if it ends before
+    ``start``): a reference run scored over another run's window."""
+    n = run.q_des.shape[1]
+    return score_tracking(run.t, run.q_des - run.x[:, :n], tail_start=start,
+                          whole_start=start)["tail_max_abs_rad"]
 
-    The error window is [D + :data:`SETTLE_S`, end]; a run that diverged before it
-    reports ``error_window_reached = False`` and no windowed errors.
+
+def metrics(run: DelayRun, built: BuiltDiagram,
+            ok_bound: float = DEFAULT_OK_BOUND_RAD) -> dict:
+    """Figures of merit of one run, scored by
+    :func:`~armlab.diagrams.tracking_score.score_tracking`.
+
+    The tail window is [D + :data:`SETTLE_S`, end] (``max_abs_error_rad``, rms, per
+    joint); the whole run after the hold is [D, end], from the first torque arrival
+    (``max_abs_error_since_arrival_rad``, per joint, and the settling time); a run that
+    diverged before the tail reports ``error_window_reached = False`` and no tail
+    errors. ``status`` is ``"ok"`` only if the tail max |e| is within ``ok_bound`` rad
+    (else ``"poor"``; ``"diverged"`` when a watch stopped it); ``stop_reason`` says what
+    ended the run.
     """
     delay = built.config["delay_s"]
     n = run.q_des.shape[1]
-    q, qd = run.x[:, :n], run.q_des
-    err = qd - q
+    err = run.q_des - run.x[:, :n]
     t = run.t
     start = delay + SETTLE_S
-    window = t >= start - 1e-9
     ok = run.outcome.status == "ok"
-    reached = bool(ok and window.any())
-    plant = built.plant
-    effort = np.array([plant.get_joint_actuator(i).effort_limit()
-                       for i in plant.GetJointActuatorIndices()])
+    whole = score_tracking(t, err, tail_start=start, whole_start=delay)
+    # a stopped run has no tail figures, even if it stopped inside the tail window
+    score = whole if ok else dict.fromkeys(whole)
+    reached = bool(ok and score["tail_max_abs_rad"] is not None)
+    status, why = tracking_status(run.outcome.status, score["tail_max_abs_rad"], ok_bound)
+    left = None if ok else plant_left_bounds_at(built, run)
+    if left is None and not ok and run.outcome.watch not in (None, COMMAND_WATCH):
+        # a plant watch fired between two logged samples, both within the bounds
+        left = float(run.outcome.t_end)
     out = {
-        "status": run.outcome.status,
+        "status": status, "status_reason": why, "ok_bound_rad": float(ok_bound),
         "diverged_at_s": None if ok else float(run.outcome.t_end),
         "divergence_reason": run.outcome.reason,
-        "plant_left_bounds_at_s": None if ok else plant_left_bounds_at(built, run),
+        "stop_reason": stop_reason(run.outcome, command_watches=(COMMAND_WATCH,),
+                                   plant_left_bounds_at_s=left,
+                                   plant_error_at_stop_rad=error_at_stop(err)),
+        "plant_left_bounds_at_s": left,
         "t_end_s": float(run.outcome.t_end),
         "error_window_s": [start, float(t[-1])] if reached else None,
         "error_window_reached": reached,
-        "max_abs_error_rad": None, "rms_error_rad": None,
-        "max_abs_error_per_joint_rad": None,
+        "max_abs_error_rad": score["tail_max_abs_rad"], "rms_error_rad": score["tail_rms_rad"],
+        "max_abs_error_per_joint_rad": score["tail_max_abs_per_joint_rad"],
         "max_abs_error_whole_run_rad": float(np.abs(err).max()) if err.size else None,
+        "since_arrival_window_s": whole["whole_window_s"],
+        "max_abs_error_since_arrival_rad": whole["whole_max_abs_rad"],
+        "max_abs_error_since_arrival_per_joint_rad": whole["whole_max_abs_per_joint_rad"],
+        "settling_time_s": whole["settling_time_s"], "settled": whole["settled"],
+        "settling_threshold_rad": whole["settling_threshold_rad"],
         "peak_torque_Nm": (np.abs(run.applied).max(axis=0).tolist()
                            if run.applied.size else None),
         "peak_torque_time_s": (float(run.t_hold[np.abs(run.applied).max(axis=1).argmax()])
@@ -246,12 +282,9 @@ def metrics(run: DelayRun, built: BuiltDiagram) -> dict:
     last = t >= t[-1] - LAST_WINDOW_S - 1e-9 if t.size else t
     out["max_abs_error_last_2s_rad"] = (float(np.abs(err[last]).max())
                                         if ok and t.size else None)
-    if reached:
-        e = err[window]
-        out["max_abs_error_rad"] = float(np.abs(e).max())
-        out["rms_error_rad"] = float(np.sqrt(np.mean(e ** 2)))
-        out["max_abs_error_per_joint_rad"] = np.abs(e).max(axis=0).tolist()
     if run.applied.size:
+        effort = np.array([built.plant.get_joint_actuator(i).effort_limit()
+                           for i in built.plant.GetJointActuatorIndices()])
         out["peak_over_effort_limit"] = bool(np.any(np.abs(run.applied).max(axis=0) > effort))
     if run.prediction.size and delay > 0:
         out["max_prediction_error"] = prediction_error(run, delay, built.config["period_s"])

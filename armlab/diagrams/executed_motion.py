@@ -9,6 +9,19 @@ energy (2.13) is what the robot measures: sum_k |tau_k qd_meas(t_k)| T_c from th
 applied (saturated) torque and the measured velocity, with the true tracking error
 and whether a command reached an effort limit.
 
+The meter under velocity noise (:func:`offline_velocity`): |tau (v + n)| rectifies
+the noise (E|tau (v + n)| >= |tau v|), a bias of the meter that depends on B and
+is not energy the actuators delivered. The robot logs the whole motion, so the
+measured energy is computed after it from the logged velocity smoothed by a
+centred (zero-phase) moving average over 1/a (:data:`METER_WINDOW_RATES`): the
+closed loop's poles are at -a, so velocity content faster than a is sensor noise,
+not motion; the average cuts the noise's variance by the window length (13 samples
+at 1 kHz, a = 80 1/s) and changes a sinusoid at a by 4 %, the motion's own
+(seconds-long) velocity by far less. The derivative action on the noisy velocity
+is real (it changes the torques, and the energy the actuators deliver, as on a
+robot) and stays. Noise-free, the meter is the servo-rate sum itself (no filter:
+nothing to remove).
+
 Two implementations of one motion:
 
 * :class:`ExecutedMotion` (this module): the whole closed loop compiled
@@ -25,15 +38,24 @@ Two implementations of one motion:
   compiled path is held to (its accuracy study: ``tests/diagrams/test_executed_motion.py``,
   ``armlab bench executed-motion``).
 
-Noise: the k-th period's velocity noise is drawn from ``default_rng([seed, key])``,
-key a 63-bit hash of B's bytes, so a motion's measurement depends on the seed and B
-only: the same B measures the same, in any process and any batch (the GA's workers
-stay deterministic), while every distinct probe of ES gets fresh noise.
+Noise: the k-th period's velocity noise of a motion is drawn from
+``default_rng([seed, stream, *index])``: the plant's seed, the stream of the
+evaluation's role and its index in that stream's sequence (:func:`noise_key`):
+``STREAM_RUN`` (a motion run on its own: the records, the replays; index the repeat,
+default 0), ``STREAM_REPEAT`` (the repeats of the nominal motion that measure the
+cost's noise), ``STREAM_DESIGN`` (ES's design probes, in the order they are run),
+``STREAM_ES`` (ES iteration l: :class:`ExecutedEnergyBlock` reads l from the
+seeker's ``iteration`` port) and ``STREAM_BATCH`` (a batch's rows, numbered by the
+caller: the GA's running count of its evaluations, fixed by its own bookkeeping, so
+its result does not depend on how the rows are split among workers). Nothing in
+the key is a computed float: two machines whose B's differ in their last bits
+(BLAS, SIMD) draw the same noise for the same evaluation, so the measurement of
+evaluation k differs between them by the O(1 ulp) change of the motion, not by a
+fresh draw. Every evaluation of a search gets its own draw, as on a robot.
 """
 
 from __future__ import annotations
 
-import hashlib
 import multiprocessing as mp
 import time
 from dataclasses import dataclass, field
@@ -119,11 +141,34 @@ class ExecutedResult:
                 "peak_speed_rad_s": self.peak_speed_rad_s, "wall_s": self.wall_s}
 
 
-def noise_key(B, repeat: int = 0) -> int:
-    """A 63-bit key of B's bytes and the repeat index (the noise stream of that run)."""
-    digest = hashlib.blake2b(np.ascontiguousarray(B, dtype=float).tobytes()
-                             + int(repeat).to_bytes(8, "little"), digest_size=8)
-    return int.from_bytes(digest.digest(), "little") >> 1
+#: the offline meter's moving-average window, in closed-loop time constants 1/a
+METER_WINDOW_RATES = 1.0
+
+
+def offline_velocity(v, half: int) -> np.ndarray:
+    """The logged velocity (K, n) under a centred moving average of 2 half + 1 samples
+    (shortened at the ends: the mean of the samples there are); zero phase, so the
+    smoothed velocity is not delayed against the logged torque."""
+    v = np.asarray(v, dtype=float)
+    K = v.shape[0]
+    c = np.concatenate([np.zeros((1, v.shape[1])), np.cumsum(v, axis=0)])
+    k = np.arange(K)
+    lo, hi = np.maximum(k - half, 0), np.minimum(k + half + 1, K)
+    return (c[hi] - c[lo]) / (hi - lo)[:, None]
+
+
+#: noise streams (module docstring): what an evaluation is in its optimizer's sequence
+STREAM_RUN, STREAM_REPEAT, STREAM_DESIGN, STREAM_ES, STREAM_BATCH = range(5)
+
+
+def noise_key(stream: int, *index: int) -> tuple:
+    """The noise key ``(stream, *index)`` of an evaluation: integers >= 0 only (no float
+    enters a key, so the noise of evaluation k is the same on every machine)."""
+    key = (stream, *index)
+    for x in key:
+        if isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < 0:
+            raise ArmlabInputError(f"noise key {key!r}: every entry must be an integer >= 0")
+    return tuple(int(x) for x in key)
 
 
 class ExecutedMotion:
@@ -138,6 +183,9 @@ class ExecutedMotion:
         trajectory: the S-curve family (default Tables 2.5-2.6).
         duration: s (default N dt = 8 s of (2.13)).
     """
+
+    #: :meth:`energy_batch` takes the evaluation number of its first row (the GA's)
+    keyed_batches = True
 
     def __init__(self, plant: PlantConfig | None = None, tracking: TrackingConfig | None = None,
                  arm: str = "right", options: ModelOptions | None = None,
@@ -166,35 +214,40 @@ class ExecutedMotion:
         self.limits = self.plant.effort_limits
         self.evaluations = 0
 
-    def velocity_noise(self, B, repeat: int = 0) -> np.ndarray:
-        """The (K, n) velocity noise of run ``repeat`` of the motion of B ((0, n) when
-        noise is off)."""
+    def velocity_noise(self, key: tuple | None = None) -> np.ndarray:
+        """The (K, n) velocity noise of the evaluation ``key`` (:func:`noise_key`;
+        default ``(STREAM_RUN, 0)``), (0, n) when noise is off."""
         sigma = self.plant_config.noise
         if sigma == 0.0:
             return np.empty((0, self.n))
-        rng = np.random.default_rng([self.plant_config.seed, noise_key(B, repeat)])
+        key = noise_key(STREAM_RUN, 0) if key is None else noise_key(*key)
+        rng = np.random.default_rng([self.plant_config.seed, *key])
         return sigma * rng.standard_normal((self.K, self.n))
 
     def run(self, B, record: bool = False, bounded: bool = True,
-            repeat: int = 0) -> ExecutedResult:
-        """Execute the motion of B (within (2.15)-(2.16) if ``bounded``); ``repeat``
-        numbers the runs of one B (each has its own noise)."""
+            key: tuple | None = None) -> ExecutedResult:
+        """Execute the motion of B (within (2.15)-(2.16) if ``bounded``); ``key``
+        names the evaluation whose noise it measures (:meth:`velocity_noise`)."""
         B = check_B(B, bounded=bounded)
+        noise = self.velocity_noise(key)
         start = time.perf_counter()
         n, K, tr = self.n, self.K, self.trajectory
         energy, true, err, info = np.empty(n), np.empty(n), np.empty(n), np.empty(4)
-        shape = (K, n) if record else (0, n)
+        noisy = noise.shape[0] > 0
+        shape = (K, n) if (record or noisy) else (0, n)
         logs = [np.zeros(shape) for _ in range(3)]
         p = self.plant
         executed_motion_kernel(
             self._ctrl_chain, self._ctrl_spring, self._ctrl_site, p.chain, p.extra,
             tr.A, B, tr.C, tr.D, self.gains.kp, self.gains.kd, self.gains.ki, self.z0,
             self.limits, bool(self.plant_config.saturate), True, self.tracking.period,
-            self.tracking.substeps, K, self.velocity_noise(B, repeat), SPEED_BOUND, record,
+            self.tracking.substeps, K, noise, SPEED_BOUND, record or noisy,
             energy, true, err, info, *logs)
         self.evaluations += 1
         ok = info[0] == 0
         done = int(info[1])
+        if noisy and ok:
+            energy = self.offline_energy(logs[2][:done], logs[1][:done])
         out = {}
         if record:
             T = self.tracking.period
@@ -207,41 +260,60 @@ class ExecutedMotion:
             float(info[2]) / max(done, 1), "ok" if ok else "diverged",
             done * self.tracking.period, float(info[3]), time.perf_counter() - start, out)
 
-    def energy(self, B, bounded: bool = True) -> float:
-        """The measured energy of the motion of B, J (inf if the motion diverged)."""
-        return self.run(B, bounded=bounded).energy_J
+    def offline_energy(self, tau, v_measured) -> np.ndarray:
+        """Per-joint measured energy (2.13) from the logged torque and measured velocity,
+        the velocity smoothed by :func:`offline_velocity` over 1/a (module docstring), J."""
+        T = self.tracking.period
+        half = int(round(METER_WINDOW_RATES / (self.tracking.rate * T))) // 2
+        return np.sum(np.abs(tau * offline_velocity(v_measured, half)), axis=0) * T
 
-    def energy_batch(self, B, bounded: bool = True) -> np.ndarray:
-        """Energies of many motions (rows of B); each row as :meth:`energy` alone."""
+    def energy(self, B, bounded: bool = True, key: tuple | None = None) -> float:
+        """The measured energy of the motion of B, J (inf if the motion diverged)."""
+        return self.run(B, bounded=bounded, key=key).energy_J
+
+    def energy_batch(self, B, bounded: bool = True, first: int | None = None) -> np.ndarray:
+        """Energies of many motions (rows of B); each row as :meth:`energy` alone.
+        ``first``: row i is evaluation ``first + i`` of ``STREAM_BATCH`` (None: every
+        row a run of its own, ``STREAM_RUN`` 0)."""
         B = np.atleast_2d(np.asarray(B, dtype=float))
-        return np.array([self.energy(b, bounded=bounded) for b in B])
+        keys = [None] * len(B) if first is None else \
+            [(STREAM_BATCH, first + i) for i in range(len(B))]
+        return np.array([self.energy(b, bounded=bounded, key=k) for b, k in zip(B, keys)])
 
     def describe(self) -> dict:
         return {"arm": self.arm, "plant": self.plant.describe(),
                 "tracking": {**self.tracking.describe(), **self.gains.describe()},
                 "duration_s": self.duration, "servo_periods": self.K,
-                "energy_sum": "sum_k |tau_k qd_meas(t_k)| T_c (2.13) at the servo rate"}
+                "energy_sum": "sum_k |tau_k qd_meas(t_k)| T_c (2.13) at the servo rate"
+                if self.plant_config.noise == 0.0 else
+                "sum_k |tau_k qd_f(t_k)| T_c (2.13), qd_f the logged velocity under a "
+                "centred moving average over 1/a"}
 
 
 _POOL_MOTION = None
 
 
-def _pool_energy(rows):
-    return _POOL_MOTION.energy_batch(rows)
+def _pool_energy(job):
+    rows, first = job
+    return _POOL_MOTION.energy_batch(rows, first=first)
 
 
-def energy_batch_parallel(motion: ExecutedMotion, B, workers: int = 1) -> np.ndarray:
+def energy_batch_parallel(motion: ExecutedMotion, B, workers: int = 1,
+                          first: int | None = None) -> np.ndarray:
     """:meth:`ExecutedMotion.energy_batch` over ``workers`` forked processes (the same
-    numbers: each motion depends on its B alone)."""
+    numbers: each row's noise is keyed by its position ``first + i``, not by the
+    worker that runs it)."""
     global _POOL_MOTION
     B = np.atleast_2d(np.asarray(B, dtype=float))
     if workers <= 1 or B.shape[0] < 2:
-        return motion.energy_batch(B)
+        return motion.energy_batch(B, first=first)
     _POOL_MOTION = motion
+    parts = np.array_split(np.arange(B.shape[0]), workers)
+    jobs = [(B[p], None if first is None else first + int(p[0])) for p in parts if p.size]
     with mp.get_context("fork").Pool(workers) as pool:
-        parts = pool.map(_pool_energy, np.array_split(B, workers))
+        out = pool.map(_pool_energy, jobs)
     motion.evaluations += B.shape[0]
-    return np.concatenate(parts)
+    return np.concatenate(out)
 
 
 class ExecutedEnergyBlock(LeafSystem):
@@ -249,11 +321,15 @@ class ExecutedEnergyBlock(LeafSystem):
 
     Ports:
         B (input, 7): the probe, in the ES's units (B_n = B x 10^4 by default).
+        iteration (input, 1): the seeker's iteration l (its ``iteration`` port, which
+            :func:`armlab.diagrams.extremum_seeking.make_es_diagram` connects): the
+            motion of iteration l measures the noise of ``(STREAM_ES, l)``. Left
+            unconnected, the block numbers the distinct probes itself.
         cost (output, 1): the energy the plant measured, J.
         tracking_error (output, 1): max |q_des - q| of that motion, rad.
         saturated (output, 1): 1 if a command reached an effort limit, else 0.
 
-    The outputs of one probe come from one motion (cached per input value).
+    The outputs of one iteration come from one motion (cached per iteration).
 
     Args:
         motion: :class:`ExecutedMotion`.
@@ -268,23 +344,32 @@ class ExecutedEnergyBlock(LeafSystem):
         self.history: list[dict] = []
         self._last = None
         self.DeclareVectorInputPort("B", motion.n)
-        self.DeclareVectorOutputPort("cost", BasicVector(1), self._calc_cost,
-                                     prerequisites_of_calc={self.all_input_ports_ticket()})
-        self.DeclareVectorOutputPort("tracking_error", BasicVector(1), self._calc_err,
-                                     prerequisites_of_calc={self.all_input_ports_ticket()})
-        self.DeclareVectorOutputPort("saturated", BasicVector(1), self._calc_sat,
-                                     prerequisites_of_calc={self.all_input_ports_ticket()})
+        self._iteration = self.DeclareVectorInputPort("iteration", 1)
+        for name, calc in (("cost", self._calc_cost), ("tracking_error", self._calc_err),
+                           ("saturated", self._calc_sat)):
+            self.DeclareVectorOutputPort(name, BasicVector(1), calc,
+                                         prerequisites_of_calc={self.all_input_ports_ticket()})
+
+    def _which(self, context, Bn):
+        """The evaluation at the input: the seeker's iteration, or (port unconnected)
+        the count of distinct probes."""
+        if self._iteration.HasValue(context):
+            l = int(round(float(self._iteration.Eval(context)[0])))
+            return l, self._last is None or self._last[0] != l
+        fresh = self._last is None or not np.array_equal(self._last[2], Bn)
+        return (self.evaluations if fresh else self._last[0]), fresh
 
     def result(self, context) -> ExecutedResult:
-        """The motion of the probe at the input (run once per distinct probe)."""
+        """The motion of the probe at the input (run once per iteration)."""
         Bn = np.array(self.get_input_port(0).Eval(context), dtype=float)
-        if self._last is None or not np.array_equal(self._last[0], Bn):
-            r = self.motion.run(Bn / self._scale)
+        l, fresh = self._which(context, Bn)
+        if fresh:
+            r = self.motion.run(Bn / self._scale, key=(STREAM_ES, l))
             self.evaluations += 1
             self.history.append({"B": (Bn / self._scale).tolist(), "energy_J": r.energy_J,
                                  "tracking_max_abs_error_rad": r.tracking_max_abs_error_rad,
                                  "saturated": r.saturated})
-            self._last = (Bn, r)
+            self._last = (l, r, Bn)
         return self._last[1]
 
     def _calc_cost(self, context, output):

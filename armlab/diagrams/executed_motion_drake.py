@@ -191,7 +191,7 @@ def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
             builder.Connect(f, add.get_input_port(i))
         builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
     desired = builder.AddNamedSystem("desired", SCurveSource(motion.trajectory, B))
-    noise = motion.velocity_noise(B)
+    noise = motion.velocity_noise()
     sensor = builder.AddNamedSystem("sensor", VelocityNoise(n, T, noise))
     builder.Connect(state, sensor.get_input_port(0))
     ctrl = builder.AddNamedSystem("controller", TrackingController(

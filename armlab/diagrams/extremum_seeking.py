@@ -33,6 +33,7 @@ class ESResult:
     wall_s: float
     outcome: dict
     gain_adaptation: dict
+    settling: dict | None = None
 
 
 def make_es_diagram(design: ESDesign, fn) -> BuiltDiagram:
@@ -53,6 +54,8 @@ def make_es_diagram(design: ESDesign, fn) -> BuiltDiagram:
                                   StaticMap(fn, design.n))
     builder.Connect(es.GetOutputPort("B"), cost.get_input_port(0))
     builder.Connect(cost.get_output_port(0), es.get_input_port(0))
+    if cost.HasInputPort("iteration"):  # a block that keys its noise on l
+        builder.Connect(es.GetOutputPort("iteration"), cost.GetInputPort("iteration"))
     logs = {}
     for name, port in (("B", es.GetOutputPort("B")), ("B_hat", es.GetOutputPort("B_hat")),
                        ("cost", cost.get_output_port(0)),
@@ -104,4 +107,4 @@ def run_es(design: ESDesign, fn, progress=None) -> ESResult:
               "iteration cap" if it >= design.max_iterations else "stopping rule")
     return ESResult(es.GetOutputPort("B_hat").Eval(ctx).copy(), it, built["cost"].evaluations,
                     reason, hB, hBh, hE[:, 0], hM[:, 0], wall, outcome.as_dict(),
-                    es.gain_adaptation(ctx))
+                    es.gain_adaptation(ctx), es.settling(ctx))

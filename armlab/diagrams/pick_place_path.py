@@ -224,6 +224,45 @@ def obstacle_clearance(Q, arm: str = "right", per_segment: int = 8) -> np.ndarra
 
 GENERIC_TRAVEL = 0.15
 GENERIC_MAX_TRAVEL_RAD = 0.5
+#: The share of each joint's effort limit the generic path's own inverse dynamics may
+#: take. MultibodyPlant clamps actuation at the URDF's effort limits (a continuous
+#: plant too), so a path that needs more cannot be tracked by any controller; the rest
+#: is the feedback's headroom: the catch-up after a delayed start, a wrong model, a
+#: payload.
+GENERIC_EFFORT_SHARE = 0.5
+#: Samples of the path on which its torque is checked.
+GENERIC_TORQUE_SAMPLES = 121
+
+
+def _effort_use(dyn, path) -> float:
+    """max over the path and the joints of |tau_id_i| / effort_i (joints with a finite,
+    positive effort limit only; 0 when none has one)."""
+    effort = np.asarray(dyn.effort_limits, float)
+    use = np.isfinite(effort) & (effort > 0)
+    if not use.any():
+        return 0.0
+    t = np.linspace(0.0, path.duration, GENERIC_TORQUE_SAMPLES)
+    Q, V, A = path.sample_many(t)
+    tau = np.array([dyn.inverse_dynamics(q, v, a) for q, v, a in zip(Q, V, A)])
+    return float((np.abs(tau[:, use]) / effort[use]).max())
+
+
+def _low_gravity_centre(dyn, centre, lo, hi, d):
+    """The centre, moved inside [lo + d, hi - d] to where holding the arm takes the
+    smallest share of any joint's effort limit (bounded quasi-Newton from the range's
+    centre; deterministic)."""
+    from scipy.optimize import minimize
+
+    effort = np.asarray(dyn.effort_limits, float)
+    use = np.isfinite(effort) & (effort > 0)
+    lower, upper = lo + d, hi - d
+
+    def share(q):
+        return float(np.sum((dyn.gravity(q)[use] / effort[use]) ** 2))
+
+    res = minimize(share, np.clip(centre, lower, upper), method="L-BFGS-B",
+                   bounds=list(zip(lower, upper)))
+    return res.x if res.fun < share(centre) else centre
 
 
 def joint_space_path(dyn, duration: float = DURATION) -> PickPlacePath:
@@ -235,12 +274,32 @@ def joint_space_path(dyn, duration: float = DURATION) -> PickPlacePath:
     GENERIC_MAX_TRAVEL_RAD); the same clamped quintic B-spline as the pick-and-place
     path (rest and zero acceleration at the ends), through (q_a, q_b, q_a) at
     (0, T/2, T). It exercises gravity, coupling and both directions of every joint.
+
+    Within the arm's effort limits. Where that path's inverse dynamics take more than
+    :data:`GENERIC_EFFORT_SHARE` of a joint's effort limit (the plant clamps at the
+    limit), c moves to the pose inside the range where holding the arm takes the
+    least of its limits, and the travel d shrinks (bisection on a common factor) until
+    the path's torques fit; an arm that fits keeps the path above unchanged.
     """
     lo, hi = dyn.sampling_bounds()
     centre = np.where(np.isfinite(dyn.lower) & np.isfinite(dyn.upper), 0.5 * (lo + hi), 0.0)
     d = np.minimum(GENERIC_TRAVEL * (hi - lo), GENERIC_MAX_TRAVEL_RAD)
-    qa, qb = centre - d, centre + d
-    return PickPlacePath(np.array([qa, qb, qa]), duration=duration)
+
+    def path_of(c, f):
+        return PickPlacePath(np.array([c - f * d, c + f * d, c - f * d]), duration=duration)
+
+    path = path_of(centre, 1.0)
+    if _effort_use(dyn, path) <= GENERIC_EFFORT_SHARE:
+        return path
+    centre = _low_gravity_centre(dyn, centre, lo, hi, d)
+    if _effort_use(dyn, path_of(centre, 1.0)) <= GENERIC_EFFORT_SHARE:
+        return path_of(centre, 1.0)
+    low, high = 0.0, 1.0
+    for _ in range(12):  # the travel to 1/4096 of d
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if _effort_use(dyn, path_of(centre, mid)) \
+            <= GENERIC_EFFORT_SHARE else (low, mid)
+    return path_of(centre, max(low, 1.0 / 4096))
 
 
 def default_path(dyn, duration: float = DURATION) -> PickPlacePath:

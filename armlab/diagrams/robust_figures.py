@@ -76,7 +76,8 @@ def box_figure(rows, out, design, name=None, title=None):
     worst = np.full((len(F), len(E)), np.nan)
     for r in rows:
         i, j = F.index(r["robot_model_error"]), E.index(r["model_error"])
-        v = r["max_abs_error_rad"] if r["status"] == "ok" else np.inf
+        # a "poor" point (ran to the end above the ok bound) shows its error
+        v = r["max_abs_error_rad"] if r["status"] != "diverged" else np.inf
         worst[i, j] = np.nanmax([worst[i, j], v])
     fig, ax = plt.subplots(figsize=(5.5, 4))
     shown = np.where(np.isfinite(worst), worst, np.nan)

@@ -57,21 +57,29 @@ def watch_state(name: str, system, bound: float = math.inf) -> Watch:
 
 @dataclass
 class SimulationOutcome:
-    """How a run ended: ``status`` is ``"ok"`` or ``"diverged"``."""
+    """How a run ended: ``status`` is ``"ok"`` or ``"diverged"``.
+
+    ``watch`` names the watch that stopped it (None: it ran to the end, or the
+    integrator failed) and ``finite`` whether that watch's value was still finite (a
+    bound crossed) or not (a blow-up).
+    """
 
     status: str
     t_end: float
     reason: str | None = None
     wall_s: float = 0.0
     extra: dict = field(default_factory=dict)
+    watch: str | None = None
+    finite: bool = True
 
     def as_dict(self) -> dict:
         return {"status": self.status, "t_end_s": self.t_end, "divergence_reason": self.reason,
                 "wall_s": self.wall_s}
 
 
-def first_violation(watches, root_context) -> str | None:
-    """The first watch that is non-finite or out of bounds, as a sentence, or None."""
+def violation(watches, root_context) -> tuple | None:
+    """(watch name, sentence, finite) of the first watch that is non-finite or out of
+    bounds, or None."""
     for w in watches:
         x = np.asarray(w.value(root_context), dtype=float)
         if x.size == 0:
@@ -79,10 +87,16 @@ def first_violation(watches, root_context) -> str | None:
         # one reduction: the largest |x| is NaN or inf exactly when some entry is
         worst = float(np.abs(x).max())
         if not math.isfinite(worst):
-            return f"{w.name} is not finite"
+            return w.name, f"{w.name} is not finite", False
         if worst > w.bound:
-            return f"|{w.name}| reached {worst:.4g} > bound {w.bound:.4g}"
+            return w.name, f"|{w.name}| reached {worst:.4g} > bound {w.bound:.4g}", True
     return None
+
+
+def first_violation(watches, root_context) -> str | None:
+    """The first watch that is non-finite or out of bounds, as a sentence, or None."""
+    v = violation(watches, root_context)
+    return None if v is None else v[1]
 
 
 def run_simulation(diagram, duration: float, watches=(), context=None,
@@ -105,29 +119,31 @@ def run_simulation(diagram, duration: float, watches=(), context=None,
         simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
     root = simulator.get_mutable_context()
     t0 = root.get_time()
-    reason: list[str] = []
+    reason: list[tuple] = []
 
     def monitor(ctx):
-        why = first_violation(watches, ctx)
-        if why is None:
+        v = violation(watches, ctx)
+        if v is None:
             return EventStatus.Succeeded()
-        reason.append(why)
-        return EventStatus.ReachedTermination(diagram, why)
+        reason.append(v)
+        return EventStatus.ReachedTermination(diagram, v[1])
 
     simulator.set_monitor(monitor)
     start = time.perf_counter()
-    why = first_violation(watches, root)
-    if why is None:
+    v = violation(watches, root)
+    if v is None:
         try:
             simulator.Initialize()
             simulator.AdvanceTo(t0 + duration)
         except RuntimeError as exc:  # e.g. the integrator's step size went to zero
-            reason.append(f"simulation failed: {str(exc).splitlines()[0]}")
+            reason.append((None, f"simulation failed: {str(exc).splitlines()[0]}", True))
     else:
-        reason.append(why)
+        reason.append(v)
     simulator.clear_monitor()
     wall = time.perf_counter() - start
     t_end = simulator.get_context().get_time()
     if reason:
-        return SimulationOutcome("diverged", t_end, reason[0], wall), simulator
+        watch, why, finite = reason[0]
+        return SimulationOutcome("diverged", t_end, why, wall, watch=watch,
+                                 finite=finite), simulator
     return SimulationOutcome("ok", t_end, None, wall), simulator

@@ -20,6 +20,11 @@ from armlab.models.two_link import TWO_LINK_URDF
 from armlab.validation import as_vector
 
 
+#: Longest run, s: ten times the seed's 20 s horizon (Sec. 4.3-4.4), room for slow
+#: settling while a slip such as ``--duration 1e6`` (days of wall time) is refused.
+MAX_DURATION_S = 200.0
+
+
 @dataclass(frozen=True)
 class BalsiConfig:
     """One BaLSI experiment on the two-link arm (4.42)-(4.46); ``None`` keeps the
@@ -28,7 +33,7 @@ class BalsiConfig:
     Attributes:
         case: ``"regulation"`` (to the upright q = (-pi/2, 0) rad) or ``"tracking"``.
         identifiers: which of ``"balsi"``, ``"none"``, ``"slotine-li"`` to run.
-        duration: simulated time, s (default 20).
+        duration: simulated time, s (default 20; at most :data:`MAX_DURATION_S`).
         period: T of (4.8), the longest time between events, s (default 5).
         V: the Lyapunov function of the trigger (4.10): two weights (of |e1|^2 in
             rad^2, |e2|^2 in (rad/s)^2) or the 16 entries of P in E^T P E.
@@ -66,6 +71,10 @@ class BalsiConfig:
     beta: float | None = None
 
     def __post_init__(self):
+        if isinstance(self.duration, (int, float)) and self.duration > MAX_DURATION_S:
+            raise ArmlabInputError(
+                f"duration {self.duration!r} s is longer than {MAX_DURATION_S:g} s, ten "
+                "times the seed's 20 s runs of Sec. 4.3-4.4")
         for ident in self.identifiers:
             check_identifier(ident)
         if not self.identifiers:

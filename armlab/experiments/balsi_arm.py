@@ -72,8 +72,10 @@ class BalsiArmResult:
         runs: the runs by identifier; each summary has ``base_parameters`` (the
             URDF's base parameters: combinations of link masses in kg, first moments
             in kg m and inertias in kg m^2),
-            ``torque_prediction_rms_Nm`` and ``torque_rms_Nm`` (N m), the trigger
-            times (s) and the tracking errors (rad).
+            ``torque_prediction_rms_Nm`` and ``torque_rms_Nm`` (N m),
+            ``torque_prediction_rel`` (relative to the identified part of the torque,
+            ``identified_torque_rms_Nm``; armlab.diagrams.torque_prediction), the
+            trigger times (s) and the tracking errors (rad).
     """
 
     case: object

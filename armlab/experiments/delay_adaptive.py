@@ -16,7 +16,10 @@ from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
 KEYS = ("status", "diverged_at_s", "max_abs_error_rad", "max_abs_error_last_2s_rad",
         "torque_prediction_rms_Nm", "torque_rms_Nm", "trigger_times_s",
-        "torque_prediction_rms_after_event_Nm", "base_parameters", "wall_s")
+        "torque_prediction_rms_after_event_Nm", "base_parameters", "wall_s",
+        "max_abs_error_since_arrival_rad", "stop_reason", "identified_torque_rms_Nm",
+        "torque_prediction_rel", "torque_prediction_rel_presented",
+        "torque_prediction_rel_after_event")
 
 
 @dataclass(frozen=True)

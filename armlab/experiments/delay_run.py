@@ -20,12 +20,19 @@ from armlab.diagrams.delay_run import (
     metrics,
     simulate_delay,
 )
-from armlab.diagrams.pick_place_path import default_path
+from armlab.diagrams.pick_place_path import DURATION, default_path
+from armlab.diagrams.tracking_score import DEFAULT_OK_BOUND_RAD
 from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, write_result_json
 from armlab.models.dynamics import ArmDynamics
 from armlab.validation import positive_float
+
+
+#: Longest run, s: ten path lengths. Past the path's end the desired state is at rest,
+#: so a longer run only adds the hold of the last pose, while its wall time grows with
+#: the simulated time: a slip such as ``--duration 1e6`` is refused, not run for days.
+MAX_DURATION_S = 10.0 * DURATION
 
 
 @dataclass(frozen=True)
@@ -35,21 +42,32 @@ class DelayRunConfig:
     Attributes:
         case: the loop (:class:`~armlab.diagrams.delay_config.DelayConfig`: the input
             delay D in s, the predictor, the gains, model errors, noise).
-        duration: simulated time, s (default 6, the path's length).
+        duration: simulated time, s (default 6, the path's length; at most
+            :data:`MAX_DURATION_S`).
         integrator: the continuous plant's Drake integrator (default
             :func:`~armlab.diagrams.delay_run.default_integrator`: ``"runge_kutta5"``,
             error-controlled, steps capped at Ts; velocity-implicit Euler for a stiff
             friction plant).
         accuracy: its target accuracy, relative (default 1e-6; 1e-4 implicit).
+        ok_bound: the tail max |e| (rad) above which a completed run is ``"poor"``, not
+            ``"ok"`` (default :data:`~armlab.diagrams.tracking_score.DEFAULT_OK_BOUND_RAD`,
+            0.1 rad: 10 cm at the arm's 1 m reach).
     """
 
     case: DelayConfig
     duration: float = 6.0
     integrator: str | None = None
     accuracy: float | None = None
+    ok_bound: float = DEFAULT_OK_BOUND_RAD
 
     def __post_init__(self):
         positive_float("duration", self.duration)
+        if self.duration > MAX_DURATION_S:
+            raise ArmlabInputError(
+                f"duration {self.duration!r} s is longer than {MAX_DURATION_S:g} s, ten "
+                f"times the {DURATION:g} s pick-and-place path: after the path the arm only "
+                "holds its last pose")
+        positive_float("ok bound", self.ok_bound)
 
 
 @dataclass
@@ -57,8 +75,10 @@ class DelayResult:
     """A run's figures of merit, its logs and the diagram it ran.
 
     Attributes:
-        record: the JSON record of ``armlab delay run`` (``status``, ``diverged_at_s``,
-            ``max_abs_error_rad`` and ``rms_error_rad`` over [D + 3 s, end] in rad,
+        record: the JSON record of ``armlab delay run`` (``status``, ``stop_reason``,
+            ``diverged_at_s``, ``max_abs_error_rad`` and ``rms_error_rad`` over
+            [D + 3 s, end] in rad, ``max_abs_error_since_arrival_rad`` over [D, end],
+            ``settling_time_s``,
             ``peak_torque_Nm`` per joint in N m, wall times in s, ...).
         run: the logs (:class:`~armlab.diagrams.delay_run.DelayRun`: t in s, states in
             rad and rad/s, torques in N m).
@@ -71,7 +91,8 @@ class DelayResult:
 
     @property
     def status(self) -> str:
-        """``"ok"``, or ``"diverged"`` when a watch stopped the run."""
+        """``"ok"`` (it tracks: tail max |e| within the ok bound), ``"poor"`` (it ran
+        to the end above the bound) or ``"diverged"`` (a watch stopped the run)."""
         return self.record["status"]
 
     @property
@@ -170,7 +191,7 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
     record = {"delay_s": float(config.case.delay), "predictor": config.case.predictor,
               "duration_s": float(config.duration)}
     record.update(built.config)
-    record.update(metrics(run, built))
+    record.update(metrics(run, built, config.ok_bound))
     if built.config["adaptive"] != "none":
         record.update(adaptive_metrics(built, run, config.case.seed))
     record["build_and_run_wall_s"] = time.perf_counter() - start

@@ -7,11 +7,9 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from armlab.controllers.feedback_linearization import DEFAULT_ALPHA, DEFAULT_BETA
 from armlab.diagrams import delay_figures as figs
-from armlab.diagrams.delay_run import SETTLE_S
+from armlab.diagrams.delay_run import SETTLE_S, window_error
 from armlab.errors import ArmlabInputError
 from armlab.experiments import delay_studies as st
 from armlab.io import atomic_write_json
@@ -96,7 +94,7 @@ class DelayStudyResult:
             figs.torques(seedlike + [("delay-free", runs[("none", 0.0)])],
                          out / "uncompensated_torques.png",
                          "Applied torques without predictor (cf. Fig. 3.4)")
-            unstable = [r["delay_s"] for r in rows if r["status"] != "ok"]
+            unstable = [r["delay_s"] for r in rows if r["status"] == "diverged"]
             unst = [(f"D = {d:g} s", runs[("none", d)]) for d in unstable[:3]]
             if unst:
                 figs.joint_paths(unst, out / "uncompensated_unstable_joint_paths.png",
@@ -139,8 +137,10 @@ def _scheme(label: str, delay: float) -> tuple[str, dict]:
 
 
 def _row(result: dict, **extra) -> dict:
-    keys = ("delay_s", "predictor", "status", "diverged_at_s", "divergence_reason",
-            "max_abs_error_rad", "rms_error_rad", "max_abs_error_whole_run_rad",
+    keys = ("delay_s", "predictor", "status", "status_reason", "diverged_at_s",
+            "divergence_reason", "stop_reason", "max_abs_error_rad", "rms_error_rad",
+            "max_abs_error_whole_run_rad", "max_abs_error_since_arrival_rad",
+            "max_abs_error_since_arrival_per_joint_rad", "settling_time_s",
             "peak_torque_Nm", "peak_torque_time_s", "max_prediction_error", "wall_s",
             "model_error", "payload_kg", "assumed_delay_s", "noise_rad")
     row = {k: result.get(k) for k in keys}
@@ -148,18 +148,10 @@ def _row(result: dict, **extra) -> dict:
     return row
 
 
-def _late_error(run, start: float):
-    w = run.t >= start - 1e-9
-    if not w.any():
-        return None
-    n = run.q_des.shape[1]
-    return float(np.abs(run.q_des[w] - run.x[w, :n]).max())
-
-
-def _get(rows, scenario):
+def _get(rows, scenario, key="max_abs_error_rad"):
     for r in rows:
         if r.get("scenario") == scenario:
-            return r["max_abs_error_rad"]
+            return r[key]
     return None
 
 
@@ -180,8 +172,9 @@ def _uncompensated(res, runs):
         runs[("none", d)] = run
         rows.append(_row(r))
     res["uncompensated"] = rows
-    stable = [r["delay_s"] for r in rows if r["status"] == "ok"]
-    unstable = [r["delay_s"] for r in rows if r["status"] != "ok"]
+    # stable: not stopped by a watch ("poor" runs are stable but do not track)
+    stable = [r["delay_s"] for r in rows if r["status"] != "diverged"]
+    unstable = [r["delay_s"] for r in rows if r["status"] == "diverged"]
     res["uncompensated_largest_stable_s"] = max(stable) if stable else None
     res["uncompensated_smallest_unstable_s"] = min(unstable) if unstable else None
 
@@ -199,15 +192,26 @@ def _scenarios(res, runs):
             runs[(p, d)] = run
             rows.append(_row(r, scenario=f"{p}, D = {d:g} s"))
     res["scenarios"] = rows
-    # the issue's target: D = 1 s, exact model, vs the delay-free loop on the same path
-    free_same = _late_error(runs[("free", 0.0)], 1.0 + SETTLE_S)
-    res["target_D1"] = {
-        p: {"max_abs_error_rad": _get(rows, f"{p}, D = 1 s"),
-            "delay_free_max_abs_error_rad": free["max_abs_error_rad"],
-            "delay_free_same_window_rad": free_same,
-            "ratio": (_get(rows, f"{p}, D = 1 s") or math.inf) / free["max_abs_error_rad"],
+    res["target_D1"] = {p: _target(rows, runs, p) for p in
+                        ("rollout", "integral", "integral+resync")}
+
+
+def _target(rows, runs, p: str, delay: float = 1.0) -> dict:
+    """The issue's target: D = 1 s, exact model, against the delay-free loop on the same
+    path over the SAME window [D + 3 s, end] (``ratio``), and the whole runs after the
+    first torque arrival beside it (delayed loop over [D, end], delay-free over
+    [0, end])."""
+    free = runs[("free", 0.0)]
+    same = window_error(free, delay + SETTLE_S)
+    tail = _get(rows, f"{p}, D = {delay:g} s")
+    return {"max_abs_error_rad": tail, "error_window_s": [delay + SETTLE_S, float(free.t[-1])],
+            "delay_free_same_window_rad": same,
+            "ratio": (tail if tail is not None else math.inf) / same,
+            "max_abs_error_since_arrival_rad": _get(rows, f"{p}, D = {delay:g} s",
+                                                    "max_abs_error_since_arrival_rad"),
+            "delay_free_since_arrival_rad": _get(rows, "delay-free",
+                                                 "max_abs_error_since_arrival_rad"),
             "target_ratio": 2.0}
-        for p in ("rollout", "integral", "integral+resync")}
 
 
 def _robustness(res, runs):

@@ -9,7 +9,13 @@ the realistic plant of :class:`armlab.models.realistic_plant.PlantConfig`):
   tolerance is the noise's: R = :data:`NOISE_REPEATS` repeats of the nominal motion
   measure the cost's noise sigma_E, and the window means must agree to
   2 sigma_E sqrt(2 / P) (two standard deviations of a difference of two P-means);
-  a tighter test could only stop by chance;
+  a tighter test could only stop by chance; and the probes that measure the
+  curvature behind the gain are widened until the curvature's noise is a quarter of
+  its signal (:func:`probe_width`); a first pass of that test only starts the
+  settling phase (iterate averaging until the average is pinned to half a dither
+  amplitude, :mod:`armlab.optimization.extremum_seeking`), whose average is the
+  estimate returned. Every motion's noise is keyed by its place in
+  the search (:mod:`armlab.diagrams.executed_motion`), never by B;
 * ``ga``: the genetic algorithm of :mod:`armlab.optimization.ga` on the executed
   energy (population and generations default smaller than the seed's: each
   evaluation is a motion);
@@ -31,6 +37,8 @@ from typing import Callable
 import numpy as np
 
 from armlab.diagrams.executed_motion import (
+    STREAM_DESIGN,
+    STREAM_REPEAT,
     ExecutedEnergyBlock,
     ExecutedMotion,
     TrackingConfig,
@@ -43,7 +51,7 @@ from armlab.io import atomic_savefig, write_result_json
 from armlab.models.realistic_plant import PlantConfig
 from armlab.optimization import figures as figs
 from armlab.optimization import ga
-from armlab.optimization.es_design import DEFAULT_AMPLITUDE, DEFAULT_TOL_E
+from armlab.optimization.es_design import DEFAULT_AMPLITUDE, DEFAULT_TOL_E, GAIN_MARGIN
 from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales
 from armlab.optimization.nlp import solve_nlp
 from armlab.optimization.results import optimizer_result
@@ -52,13 +60,11 @@ from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize
 METHODS = ("es", "ga", "nlp")
 #: Repeats of the nominal motion that measure the cost's noise (noisy plants only).
 NOISE_REPEATS = 8
-#: Half-width in ln B of the probes that set ES's gain when the measured energy is
-#: noisy. The gain comes from the curvature, a second difference with noise
-#: sqrt(6) sigma_E / a^2: at the dither's 0.05 and 0.01 rad/s of velocity noise
-#: (sigma_E = 0.078 J) that is 76 J against the map's 1.9, so the gain came out 100x
-#: too small and ES stalled (+14.7 %); at 0.5 it is 0.76 and ES ends within 0.5 % of
-#: the plant's optimum. Noise-free designs keep probing at the dither amplitude.
-NOISY_PROBE_AMPLITUDE = 0.5
+#: The curvature noise the design probes may leave, as a fraction rho of the
+#: curvature: (1 - 1/GAIN_MARGIN) / 2 = 1/4, so that two standard deviations of the
+#: noise stay inside the gain margin (a curvature estimate above half the true one
+#: keeps kappa lambda < mu_max; :func:`probe_width`).
+CURVATURE_NOISE_FRACTION = (1.0 - 1.0 / GAIN_MARGIN) / 2.0
 #: GA defaults on the plant (each evaluation is an 8 s motion, ~30 ms).
 GA_POPULATION = 40
 GA_GENERATIONS = 50
@@ -139,32 +145,73 @@ def noise_tolerance(motion: ExecutedMotion, B0, window: int, repeats: int = NOIS
     """(tol_E, sigma_E, E mean, motions): the stopping tolerance for a noisy plant."""
     if motion.plant_config.noise == 0.0:
         return DEFAULT_TOL_E, 0.0, None, 0
-    E = np.array([motion.run(B0, repeat=1 + r).energy_J for r in range(repeats)])
+    E = np.array([motion.run(B0, key=(STREAM_REPEAT, r)).energy_J for r in range(repeats)])
     sigma = float(E.std(ddof=1))
     return (max(DEFAULT_TOL_E, 2.0 * sigma * math.sqrt(2.0 / window) / float(E.mean())),
             sigma, float(E.mean()), repeats)
 
 
+def probe_width(sigma_E: float, curvature: float, a_dither: float, a_max: float) -> float:
+    """Half-width a (ln B) of the design probes that measure the curvature behind ES's gain.
+
+    The curvature is a second difference (E(u + a) - 2 E(u) + E(u - a)) / a^2: with
+    independent noise sigma_E on each motion its noise is sqrt(6) sigma_E / a^2. The
+    width is the narrowest that brings it down to rho = :data:`CURVATURE_NOISE_FRACTION`
+    of the curvature signal c: a = (sqrt(6) sigma_E / (rho c))^(1/2), clipped to the
+    dither amplitude below (the noise-free design: sigma_E = 0 gives ``a_dither``
+    itself) and to ``a_max`` above (probes about B0 inside the box, the range the
+    estimate travels; beyond it the quadratic's curvature is no longer the map's).
+    No measurable curvature (c <= 0): ``a_max``.
+    """
+    if sigma_E <= 0.0:
+        return a_dither
+    if not (curvature > 0.0 and math.isfinite(curvature)):
+        return max(a_dither, a_max)
+    a = math.sqrt(math.sqrt(6.0) * sigma_E / (CURVATURE_NOISE_FRACTION * curvature))
+    return max(a_dither, min(a, a_max))
+
+
+def design_scales(fn, B0, lo, hi, a: float, sigma_E: float):
+    """(MapScales, probe width, pilot curvature or None): the map's scales at B0 for the
+    gain; with noise, a pilot at the widest probe measures the curvature signal
+    that :func:`probe_width` needs (its motions are counted in the scales')."""
+    if sigma_E <= 0.0:
+        return estimate_map_scales(fn, B0, lo, hi, a, "log"), a, None
+    u0, ulo, uhi = np.log(B0), np.log(lo), np.log(hi)
+    a_max = float(np.min(np.minimum(u0 - ulo, uhi - u0)))
+    pilot = estimate_map_scales(fn, B0, lo, hi, max(a, a_max), "log")
+    probe_a = probe_width(sigma_E, pilot.curvature_scale, a, a_max)
+    if probe_a == max(a, a_max):
+        return pilot, probe_a, pilot.curvature_scale
+    scales = estimate_map_scales(fn, B0, lo, hi, probe_a, "log")
+    scales.evaluations += pilot.evaluations
+    return scales, probe_a, pilot.curvature_scale
+
+
 def es_on_plant(motion: ExecutedMotion, settings: ESSettings = ESSettings(), progress=None):
-    """ES on the executed motion from the nominal B; returns (B, record, histories)."""
+    """ES on the executed motion from the nominal B; returns (B, record, histories).
+
+    With noise, the design's probes are run as evaluations ``(STREAM_DESIGN, j)`` in
+    order and iteration l as ``(STREAM_ES, l)`` (:mod:`armlab.diagrams.executed_motion`).
+    """
     kw = settings.design_kwargs()
     if kw["scheme"] == "plain":
         raise ArmlabInputError("ES on the plant uses the averaged or newton scheme (the "
                                "plain one sets its gain from the model's gradient)")
     B0 = normalize(motion.trajectory.B)
     lo, hi = normalize(B_MIN), normalize(B_MAX)
+    probes = iter(range(1 << 62))
 
     def fn(Bn):
-        return motion.energy(denormalize(Bn))
+        return motion.energy(denormalize(Bn), key=(STREAM_DESIGN, next(probes)))
 
     start = time.perf_counter()
     a = kw["a"] or DEFAULT_AMPLITUDE["averaged"]
     # the window depends on the dither frequencies only (any gain will do here)
     window = es_design_for(B0, lo, hi, None, **{**kw, "kappa": 1.0}).window
     tol_E, sigma_E, _, repeats = noise_tolerance(motion, motion.trajectory.B, window)
-    probe_a = max(a, NOISY_PROBE_AMPLITUDE) if sigma_E > 0 else a
-    scales = estimate_map_scales(fn, B0, lo, hi, probe_a, "log")
-    design = es_design_for(B0, lo, hi, scales, tol_E=tol_E, **kw)
+    scales, probe_a, pilot_c = design_scales(fn, B0, lo, hi, a, sigma_E)
+    design = es_design_for(B0, lo, hi, scales, tol_E=tol_E, settle=sigma_E > 0, **kw)
     block = ExecutedEnergyBlock(motion)
     r = run_es(design, block, progress)
     wall = time.perf_counter() - start
@@ -174,8 +221,9 @@ def es_on_plant(motion: ExecutedMotion, settings: ESSettings = ESSettings(), pro
            "running_mean_energy_J": finite_or_none(float(r.history_mean[-1])),
            "es_design": design.describe(), "es_scheme": kw["scheme"],
            "kappa": float(design.averaged_gain()[0]), "gain_adaptation": r.gain_adaptation,
+           "settling": r.settling,
            "tol_E": tol_E, "cost_noise_sigma_J": sigma_E, "probe_amplitude": probe_a,
-           "simulation": r.outcome,
+           "pilot_curvature_J": pilot_c, "simulation": r.outcome,
            "evaluations": r.evaluations + design_evals, "wall_s": wall}
     hist = {"E": r.history_E, "mean": r.history_mean, "B_hat": r.history_B_hat,
             "window": design.window, "lower": lo, "upper": hi}

@@ -20,7 +20,9 @@ seed's model at B), ``oracle_energy_J``, ``tracking_max_abs_error_rad``,
 ``saturated``, ``evaluations`` (``plant_evaluations`` executed motions,
 ``model_evaluations`` model evaluations), ``wall_s`` and ``gap_to_plant_optimum_pct``:
 100 (E(B) - E(B_oracle)) / E(B_oracle), both executed on the noise-free plant (the
-quality of B itself, whatever noise the search had to cope with).
+quality of B itself, whatever noise the search had to cope with). On a noisy plant
+one ES run is one draw: :mod:`armlab.experiments.energy_on_plant_seeds` runs its row
+over noise seeds (``--noise-seeds N``).
 """
 
 from __future__ import annotations

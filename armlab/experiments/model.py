@@ -18,6 +18,7 @@ from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 from armlab.models.plant import make_arm_plant
 from armlab.models.regressor_check import check_arm
+from armlab.models.urdf_checks import UNLIMITED
 from armlab.validation import positive_int
 from armlab.verification.dh import dh_report
 from armlab.verification.dynamics_check import verify_dynamics
@@ -77,6 +78,12 @@ def _finite_or_none(x: float):
     return float(x) if np.isfinite(x) else None
 
 
+def _limit_or_none(x: float):
+    """A speed or effort limit, or None where the URDF sets none (or 0, unspecified:
+    :mod:`armlab.models.urdf_checks`)."""
+    return float(x) if np.isfinite(x) and x < UNLIMITED else None
+
+
 def describe_model(config: ModelConfig = ModelConfig()) -> ModelDescription:
     """Joints (limits, damping), link masses, switches and damping time constants.
 
@@ -90,15 +97,15 @@ def describe_model(config: ModelConfig = ModelConfig()) -> ModelDescription:
     joints = [{"name": name,
                "lower_rad": _finite_or_none(dyn.lower[k]),
                "upper_rad": _finite_or_none(dyn.upper[k]),
-               "velocity_limit_rad_s": float(dyn.velocity_limits[k]),
-               "effort_limit_nm": float(dyn.effort_limits[k]),
+               "velocity_limit_rad_s": _limit_or_none(dyn.velocity_limits[k]),
+               "effort_limit_nm": _limit_or_none(dyn.effort_limits[k]),
                "damping_nms_rad": float(dyn.damping[k])}
               for k, name in enumerate(dyn.joint_names)]
     chain = dyn.chain
     names = []
     if chain.is_baxter:  # per arm: its 7 links, then its hand (Tables 2.3-2.4 order)
-        for a in chain.arms:
-            names += [x for x in chain.link_names if x.startswith(f"{a}_")] + [f"{a}_hand"]
+        for a, hand in zip(chain.arms, chain.hands):
+            names += [x for x in chain.link_names if x.startswith(f"{a}_")] + [hand]
     else:
         names = list(chain.link_names)
     links = [{"name": name, "mass_kg": plant.GetBodyByName(name).default_mass(),
@@ -117,12 +124,13 @@ def describe_model(config: ModelConfig = ModelConfig()) -> ModelDescription:
         "links": links,
         "num_actuators": plant.num_actuators(),
         "total_mass_kg": dyn.total_mass(),
-        "hand": options.hand,
         "damping": options.damping,
-        "spring": dyn.spring is not None,
-        "spring_params": None if dyn.spring is None else dyn.spring.as_dict(),
         "gravity_m_s2": options.gravity,
         "damping_time_constants_s": sorted((1.0 / rates).tolist()),
+        # Baxter's switches: another arm has no hand switch and no S1 spring
+        **({"hand": options.hand, "spring": dyn.spring is not None,
+            "spring_params": None if dyn.spring is None else dyn.spring.as_dict()}
+           if chain.is_baxter else {}),
     })
 
 
@@ -205,7 +213,8 @@ def verify_model(config: VerifyConfig = VerifyConfig()) -> VerifyResult:
                        "seed_checks": "skipped: Table 2.1 and Tables 2.1-2.4 describe the "
                                       "shipped Baxter model"})
     result["chain"] = chain.describe()
-    result["model_options"] = config.options.describe()
+    result["arm"] = config.arm if chain.is_baxter else chain.label
+    result["model_options"] = chain.options_record(config.options)
     return VerifyResult(result, time.perf_counter() - start)
 
 
@@ -323,5 +332,7 @@ def regressor_report(config: RegressorConfig = RegressorConfig()) -> RegressorRe
 
     record = check_arm(config.arm, config.samples, config.seed, tuple(config.friction),
                        config.options)
-    record["chain"] = ArmDynamics(config.arm, config.options).chain.describe()
+    chain = ArmDynamics(config.arm, config.options).chain
+    record["chain"] = chain.describe()
+    record["arm"] = config.arm if chain.is_baxter else chain.label
     return RegressorReport(record)

@@ -71,25 +71,45 @@ def run_box_point(design: str, E: float, F: float, assumed: float, payload: floa
                   delay: float = 1.0, noise: float = BOX_NOISE_RAD,
                   friction=BOX_FRICTION, saturate: bool = True, seed: int = 0,
                   **overrides) -> dict:
-    """One box point, scored: max |e| over all joints and over S0 ... W1."""
+    """One box point, scored: max |e| over all joints and over S0 ... W1, over the tail
+    [D + 3 s, end] and the whole run after the first torque arrival [D, end]."""
     case = DelayConfig(delay, design=design, model_error=E, robot_model_error=F,
                        assumed_delay=assumed, payload_kg=payload, noise=noise, seed=seed,
                        friction=tuple(friction), saturate=saturate, **overrides)
     r = run_delay(DelayRunConfig(case)).record
-    per = r["max_abs_error_per_joint_rad"]
     return {"design": design, "model_error": E, "robot_model_error": F,
             "assumed_delay_s": assumed, "payload_kg": payload, "noise_rad": noise,
-            "friction": list(friction), "saturate": saturate, "status": r["status"],
-            "diverged_at_s": r["diverged_at_s"], "max_abs_error_rad": r["max_abs_error_rad"],
+            "friction": list(friction), "saturate": saturate, **box_scores(r),
+            "wall_s": r["wall_s"]}
+
+
+def box_scores(r: dict) -> dict:
+    """The scoring keys of a box point from its ``armlab delay run`` record (or the
+    sweep's subset of it)."""
+    per = r.get("max_abs_error_per_joint_rad")
+    whole = r.get("max_abs_error_since_arrival_per_joint_rad")
+    return {"status": r["status"], "diverged_at_s": r.get("diverged_at_s"),
+            "stop_reason": r.get("stop_reason"),
+            "max_abs_error_rad": r.get("max_abs_error_rad"),
             "max_abs_error_S0_W1_rad": None if per is None else float(max(per[:-1])),
-            "max_abs_error_per_joint_rad": per, "wall_s": r["wall_s"]}
+            "max_abs_error_per_joint_rad": per,
+            "max_abs_error_since_arrival_rad": r.get("max_abs_error_since_arrival_rad"),
+            "max_abs_error_since_arrival_S0_W1_rad": None if whole is None
+            else float(max(whole[:-1])),
+            "settling_time_s": r.get("settling_time_s")}
 
 
 def summarize_box(rows) -> dict:
-    """Worst max |e| without and with payload against the issue's bounds (a diverged
-    point fails the bound; the worst is then None, JSON has no infinity)."""
+    """Worst max |e| without and with payload against the issue's bounds, over the tail
+    and (beside it) the whole run after the first torque arrival.
+
+    A diverged point fails the bound (the worst is then None: JSON has no infinity); a
+    "poor" point (it ran to the end above the ok bound) keeps its figure and is not
+    "within" either: ``all_within`` needs every point "ok" and within the bound.
+    """
     def worst(key, sel):
-        v = [math.inf if r["status"] != "ok" else r[key] for r in rows if sel(r)]
+        v = [math.inf if r["status"] == "diverged" else r.get(key) for r in rows if sel(r)]
+        v = [math.inf if x is None else x for x in v]
         return float(max(v)) if v and math.isfinite(max(v)) else None
 
     out = {}
@@ -97,11 +117,18 @@ def summarize_box(rows) -> dict:
                               BOUND_NO_PAYLOAD_RAD),
                              ("payload", lambda r: r["payload_kg"] > 0, BOUND_PAYLOAD_RAD)):
         w, w6 = worst("max_abs_error_rad", sel), worst("max_abs_error_S0_W1_rad", sel)
+        count = {s: sum(1 for r in rows if sel(r) and r["status"] == s)
+                 for s in ("ok", "poor", "diverged")}
+        all_ok = count["poor"] == 0 and count["diverged"] == 0
         out[name] = {"points": sum(1 for r in rows if sel(r)), "worst_rad": w,
                      "worst_S0_W1_rad": w6, "bound_rad": bound,
-                     "all_within": w is not None and w <= bound,
-                     "all_within_S0_W1": w6 is not None and w6 <= bound,
-                     "diverged": sum(1 for r in rows if sel(r) and r["status"] != "ok")}
+                     "worst_since_arrival_rad": worst("max_abs_error_since_arrival_rad", sel),
+                     "worst_since_arrival_S0_W1_rad": worst(
+                         "max_abs_error_since_arrival_S0_W1_rad", sel),
+                     "all_within": all_ok and w is not None and w <= bound,
+                     "all_within_S0_W1": count["diverged"] == 0 and w6 is not None
+                     and w6 <= bound,
+                     "ok": count["ok"], "poor": count["poor"], "diverged": count["diverged"]}
     return out
 
 
@@ -152,9 +179,13 @@ def claims_table() -> list[dict]:
     for name, kw in cases:
         r, _, _ = _run(**kw)
         rows.append({"case": name, "status": r["status"], "diverged_at_s": r["diverged_at_s"],
-                     "max_abs_error_rad": r["max_abs_error_rad"]})
+                     "stop_reason": r["stop_reason"],
+                     "max_abs_error_rad": r["max_abs_error_rad"],
+                     "max_abs_error_since_arrival_rad": r["max_abs_error_since_arrival_rad"]})
+    # the roll-out blows up here: JSON has no NaN, so a non-finite |P| is None
+    v = uniform_damping_rollout(1.0)
     rows.append({"case": "roll-out with uniform damping 1 N m s/rad: max |P| after 1 s",
-                 "value": uniform_damping_rollout(1.0)})
+                 "value": v if math.isfinite(v) else None, "finite": math.isfinite(v)})
     return rows
 
 

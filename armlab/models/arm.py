@@ -57,6 +57,9 @@ class ArmChain:
         prismatic: per joint, True for a prismatic joint.
         end_effectors: per chain, the frame a payload hangs from and IK aims
             (Baxter: the gripper endpoint ``<arm>_gripper`` where the file has it).
+        hands: per Baxter arm, its hand link (``<arm>_hand``, or ``<arm>_hand_link``
+            in files that suffix link names, or the tip the user named); empty for
+            another arm.
         spring_joints: joints carrying the S1 spring (Baxter only, when on).
         preset: ``"right"``, ``"left"`` or ``"both"`` for a Baxter, else None.
         locked: movable joints off the chain, locked at zero.
@@ -72,6 +75,7 @@ class ArmChain:
     continuous: tuple[bool, ...]
     prismatic: tuple[bool, ...]
     end_effectors: tuple[str, ...]
+    hands: tuple[str, ...]
     spring_joints: tuple[str, ...]
     preset: str | None
     locked: tuple[str, ...]
@@ -93,10 +97,22 @@ class ArmChain:
         return ARMS if self.preset == "both" else (self.preset,)
 
     def describe(self) -> dict:
+        """What the arm is: its file, base and tip links, DOF and joints; Baxter's
+        preset, hands and spring joints (empty for another arm)."""
         return {"urdf": self.source, "base": self.base, "tip": list(self.tips),
-                "end_effectors": list(self.end_effectors), "joints": list(self.joint_names),
-                "baxter": self.preset, "locked_joints": list(self.locked),
-                "label": self.label}
+                "dof": self.n, "end_effectors": list(self.end_effectors),
+                "joints": list(self.joint_names), "baxter": self.preset,
+                "hands": list(self.hands), "spring_joints": list(self.spring_joints),
+                "locked_joints": list(self.locked), "label": self.label}
+
+    def options_record(self, options: ModelOptions) -> dict:
+        """``options.describe()`` as it applies to this arm: another arm than Baxter
+        has no hand switch and no S1 spring, so the record lists neither."""
+        record = options.describe()
+        if not self.is_baxter:
+            record.pop("hand")
+            record.pop("spring")
+        return record
 
 
 def _baxter_arms(arm: str) -> tuple[str, ...]:
@@ -111,15 +127,33 @@ def _has_joints(root: ET.Element, names) -> bool:
     return all(n in have for n in names)
 
 
+def _hand(links, arm: str, tip: str | None) -> str:
+    """Baxter's hand link in a file: the manufacturer's ``<arm>_hand``, else
+    ``<arm>_hand_link`` (files that suffix every link name with ``_link``), else the
+    tip the chain ends at."""
+    for name in (f"{arm}_hand", f"{arm}_hand_link"):
+        if name in links:
+            return name
+    return tip or f"{arm}_hand"
+
+
+def _gripper(links, arm: str, hand: str) -> str:
+    """The gripper endpoint a payload hangs from: ``<arm>_gripper`` where the file has
+    it, else the hand."""
+    return f"{arm}_gripper" if f"{arm}_gripper" in links else hand
+
+
 @functools.lru_cache(maxsize=64)
 def _load(path: str, mtime: float, arm: str, base, tip, hand: bool,
-          keep_visuals: bool) -> tuple[ChainText, str | None, tuple[str, ...]]:
+          keep_visuals: bool) -> tuple[ChainText, str | None, tuple[str, ...],
+                                       tuple[str, ...]]:
     root, label = read_urdf(path)
     arms = _baxter_arms(arm)
     baxter_guess = base is None and tip is None and _has_joints(
         root, [n for a in arms for n in arm_joint_names(a)])
+    all_links = {el.get("name") for el in root.findall("link")}
     if baxter_guess:
-        base, tips = "base", tuple(f"{a}_hand" for a in arms)
+        base, tips = "base", tuple(_hand(all_links, a, None) for a in arms)
     else:
         if arm == "both":
             raise ArmlabInputError(f"--arm both needs a Baxter URDF; {label!r} is read as "
@@ -137,17 +171,18 @@ def _load(path: str, mtime: float, arm: str, base, tip, hand: bool,
                                f"{[list(c) for c in chain.joints]}, not Baxter's S0...W2")
     text = chain.text
     frames = {el.get("name") for el in parse_urdf_text(text, label).findall("link")}
+    hands = ()
     if preset is not None:
-        effectors = tuple(f"{a}_gripper" if f"{a}_gripper" in frames else f"{a}_hand"
-                          for a in (ARMS if preset == "both" else (preset,)))
+        sides = ARMS if preset == "both" else (preset,)
+        hands = tuple(_hand(frames, a, t) for a, t in zip(sides, chain.tips))
+        effectors = tuple(_gripper(frames, a, h) for a, h in zip(sides, hands))
         if not hand:
-            text = _strip_mass(text, [f"{a}_hand" for a in
-                                      (ARMS if preset == "both" else (preset,))])
+            text = _strip_mass(text, hands)
     else:
         effectors = chain.tips
     return (ChainText(text, chain.source, chain.base, chain.tips, chain.joints,
                       chain.links, chain.continuous, chain.prismatic, chain.locked),
-            preset, effectors)
+            preset, effectors, hands)
 
 
 def _strip_mass(text: str, links) -> str:
@@ -178,7 +213,7 @@ def load_arm(arm: str = "right", options: ModelOptions | None = None,
         mtime = os.stat(path).st_mtime_ns
     except OSError:
         mtime = -1.0  # read_urdf reports it
-    chain, preset, effectors = _load(str(path), mtime, arm, options.base, options.tip,
+    chain, preset, effectors, hands = _load(str(path), mtime, arm, options.base, options.tip,
                                      bool(options.hand), keep_visuals)
     joints = tuple(j for c in chain.joints for j in c)
     springs = ()
@@ -194,7 +229,7 @@ def load_arm(arm: str = "right", options: ModelOptions | None = None,
         link_names=tuple(x for c in chain.links for x in c),
         continuous=tuple(x for c in chain.continuous for x in c),
         prismatic=tuple(x for c in chain.prismatic for x in c),
-        end_effectors=tuple(effectors), spring_joints=springs, preset=preset,
+        end_effectors=tuple(effectors), hands=hands, spring_joints=springs, preset=preset,
         locked=chain.locked, label=label)
 
 

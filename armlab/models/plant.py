@@ -45,7 +45,8 @@ def add_arm(plant: MultibodyPlant, arm: str = "right", options: ModelOptions | N
     parser = Parser(plant)
     parser.package_map().AddPackageXml(str(PACKAGE_XML))
     (instance,) = parser.AddModelsFromString(chain.text, "urdf")
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(chain.base, instance))
+    if chain.base != "world":  # a URDF link named "world" is Drake's world body itself
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(chain.base, instance))
     if not options.damping:
         for name in chain.joint_names:
             plant.GetJointByName(name, instance).set_default_damping(0.0)

@@ -16,12 +16,14 @@ model. What it keeps, and why:
   plant's actuators are the chain's joints in order, whatever the file declared;
 * no geometry by default (meshes need packages the dynamics do not), no Gazebo tags.
 
-Checked, each as one line naming the file and the problem: a missing file, text that
-is not XML or not a ``<robot>``, no such base or tip link, a tip that is not below the
-base, a link with two parents, a floating or planar joint on the chain, a revolute or
-prismatic joint without ``<limit>`` (or an empty range), a joint type the URDF
-standard does not define, a negative mass, an inertia that is not positive
-semi-definite or violates the triangle inequality, and a chain with no moving joint.
+Checked, each as one line naming the file, the element and the value: a missing
+file, text that is not XML or not a ``<robot>``, a link or joint name defined twice,
+no such base or tip link, a tip that is not below the base, a link with two parents,
+a floating or planar joint on the chain, a joint type the URDF standard does not
+define, a chain with no moving joint, and every element check of
+:mod:`armlab.models.urdf_checks` (non-finite origins and axes, missing or empty
+limits, negative damping, masses and inertias, mimic joints). An effort or velocity
+limit of 0 is read as unspecified (no limit), as explained there.
 
 Continuous joints have no position limits: they are written as revolute joints with
 the range +-:data:`CONTINUOUS_RANGE` (the URDF needs numbers), and :class:`ChainText`
@@ -30,20 +32,24 @@ flags them so that callers report an unbounded range and sample them on [-pi, pi
 
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from armlab.errors import ArmlabInputError
+from armlab.models.urdf_checks import (
+    MOVING,
+    UNLIMITED,
+    check_joint_numbers,
+    inertial_check,
+    limit_check,
+    mimic_check,
+    visual_check,
+    with_unspecified_limits,
+)
 
 #: Position range written for a continuous joint, rad (read back as unbounded).
 CONTINUOUS_RANGE = 1e9
-#: Effort / velocity limit written when a continuous joint declares none.
-UNLIMITED = 1e9
-MOVING = ("revolute", "continuous", "prismatic")
 _URDF_TYPES = MOVING + ("fixed", "floating", "planar")
 
 
@@ -107,6 +113,8 @@ class _Tree:
             name = el.get("name")
             if not name:
                 raise ArmlabInputError(f"URDF {label!r} has a <link> without a name")
+            if name in self.links:
+                raise ArmlabInputError(f"URDF {label!r} defines link {name!r} twice")
             self.links[name] = el
         self.joints: dict[str, ET.Element] = {}
         self.parent_joint: dict[str, ET.Element] = {}
@@ -122,6 +130,8 @@ class _Tree:
             if jtype not in _URDF_TYPES:
                 raise ArmlabInputError(f"URDF {label!r}: joint {name!r} has type {jtype!r}, "
                                        f"not one of {', '.join(_URDF_TYPES)}")
+            if name in self.joints:
+                raise ArmlabInputError(f"URDF {label!r} defines joint {name!r} twice")
             c = child.get("link")
             for link in (parent.get("link"), c):
                 if link not in self.links:
@@ -192,62 +202,6 @@ class _Tree:
             f"{', '.join(sorted(ends)[:6]) or 'no moving joint'}): name the tip link")
 
 
-def _limit_check(joint: ET.Element, label: str) -> None:
-    name, jtype = joint.get("name"), joint.get("type")
-    if jtype in ("floating", "planar"):
-        raise ArmlabInputError(f"URDF {label!r}: joint {name!r} on the chain is {jtype}: "
-                               "armlab needs a serial chain of revolute or prismatic joints")
-    if jtype not in ("revolute", "prismatic"):
-        return
-    limit = joint.find("limit")
-    if limit is None:
-        raise ArmlabInputError(f"URDF {label!r}: {jtype} joint {name!r} has no <limit> "
-                               "(its range, effort and velocity limits)")
-    try:
-        lo, hi = float(limit.get("lower", "0")), float(limit.get("upper", "0"))
-    except ValueError:
-        raise ArmlabInputError(f"URDF {label!r}: joint {name!r} has a non-numeric "
-                               "limit") from None
-    if not (math.isfinite(lo) and math.isfinite(hi)) or lo >= hi:
-        raise ArmlabInputError(f"URDF {label!r}: joint {name!r} has an empty or invalid "
-                               f"range [{limit.get('lower')}, {limit.get('upper')}]")
-    if limit.get("effort") is None:
-        raise ArmlabInputError(f"URDF {label!r}: joint {name!r} has no effort limit")
-
-
-def _inertial_check(link: ET.Element, label: str) -> None:
-    inertial = link.find("inertial")
-    if inertial is None:
-        return
-    name = link.get("name")
-    mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
-    try:
-        mass = float(mass_el.get("value")) if mass_el is not None else 0.0
-        keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-        vals = {k: float(inertia_el.get(k, "0")) if inertia_el is not None else 0.0
-                for k in keys}
-    except (TypeError, ValueError):
-        raise ArmlabInputError(f"URDF {label!r}: link {name!r} has a non-numeric "
-                               "inertial") from None
-    if not math.isfinite(mass) or mass < 0:
-        raise ArmlabInputError(f"URDF {label!r}: link {name!r} has mass {mass!r} kg "
-                               "(must be finite and >= 0)")
-    I = np.array([[vals["ixx"], vals["ixy"], vals["ixz"]],
-                  [vals["ixy"], vals["iyy"], vals["iyz"]],
-                  [vals["ixz"], vals["iyz"], vals["izz"]]])
-    if not np.all(np.isfinite(I)):
-        raise ArmlabInputError(f"URDF {label!r}: link {name!r} has a non-finite inertia")
-    eig = np.linalg.eigvalsh(I)
-    tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
-    triangle = all(eig[i] + eig[j] >= eig[k] - tol
-                   for i, j, k in ((0, 1, 2), (0, 2, 1), (1, 2, 0)))
-    if eig[0] < -tol or not triangle:
-        raise ArmlabInputError(
-            f"URDF {label!r}: link {name!r} has an inertia that is not positive definite "
-            f"or breaks the triangle inequality (principal moments "
-            f"{', '.join(f'{e:.4g}' for e in eig)} kg m^2)")
-
-
 def _copy(el: ET.Element, drop: tuple[str, ...] = ()) -> ET.Element:
     out = ET.Element(el.tag, dict(el.attrib))
     out.text = el.text if el.text and el.text.strip() else None
@@ -275,7 +229,9 @@ def _as_revolute(joint: ET.Element) -> ET.Element:
     attrs = {"lower": repr(-CONTINUOUS_RANGE), "upper": repr(CONTINUOUS_RANGE),
              "effort": repr(UNLIMITED), "velocity": repr(UNLIMITED)}
     if old is not None:
-        attrs.update({k: old.get(k) for k in ("effort", "velocity") if old.get(k)})
+        # 0 is "unspecified" (armlab.models.urdf_checks): keep the unlimited default
+        attrs.update({k: old.get(k) for k in ("effort", "velocity")
+                      if old.get(k) and float(old.get(k)) > 0.0})
     ET.SubElement(out, "limit", attrs)
     return out
 
@@ -317,7 +273,7 @@ def extract_chains(root: ET.Element, label: str, base: str | None, tips,
         tree.need_link(tip, "tip")
         path = tree.path(base, tip)
         for j in path:
-            _limit_check(j, label)
+            limit_check(j, label)
         if not any(j.get("type") in MOVING for j in path):
             raise ArmlabInputError(f"URDF {label!r}: no moving joint between {base!r} and "
                                    f"{tip!r}")
@@ -341,12 +297,18 @@ def extract_chains(root: ET.Element, label: str, base: str | None, tips,
         else:
             keep_joints.append(_locked(j))
             locked.append(name)
+    mimic_check([j for j in tree.joints.values() if j.find("child").get("link")
+                 in keep_links], on_path, label)
+    for j in keep_joints:
+        check_joint_numbers(j, label)
     robot = ET.Element("robot", {"name": root.get("name", "robot")})
     drop = () if keep_visuals else ("visual", "collision")
     drop = drop + (("collision",) if keep_visuals else ())
     for name, el in tree.links.items():
         if name in keep_links:
-            _inertial_check(el, label)
+            inertial_check(el, label)
+            for visual in (el.findall("visual") if keep_visuals else ()):
+                visual_check(visual, name, label)
             link = _copy(el, drop=drop + (("inertial",) if name in strip_inertials else ()))
             robot.append(link)
     for j in keep_joints:
@@ -356,7 +318,8 @@ def extract_chains(root: ET.Element, label: str, base: str | None, tips,
             robot.append(_copy(j, drop=("axis", "limit", "dynamics", "mimic",
                                         "safety_controller", "calibration")))
         else:
-            robot.append(_copy(j, drop=("mimic", "safety_controller", "calibration")))
+            robot.append(with_unspecified_limits(
+                _copy(j, drop=("mimic", "safety_controller", "calibration"))))
     moving = [[j for j in p if j.get("type") in MOVING] for p in paths]
     for chain in moving:
         for j in chain:

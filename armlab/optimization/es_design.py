@@ -100,6 +100,11 @@ GAIN_MARGIN = 2.0
 DEFAULT_MAX_ITERATIONS = 8000
 #: stopping rule: relative change of the window mean (the GA's TolFun, Sec. 2.5.3)
 DEFAULT_TOL_E = 1e-6
+#: noisy cost, settling phase (:mod:`armlab.optimization.extremum_seeking`): window
+#: means of E whose trend is tested, and of uhat averaged, before ES may stop. 8: the
+#: slope of 8 points is fitted with 6 degrees of freedom, and the average of 8
+#: independent windows has about a third of the noise of one (1 / sqrt(8))
+SETTLE_MIN_WINDOWS = 8
 
 
 def washout_response(omega, h):
@@ -145,6 +150,9 @@ class ESDesign:
             Nesic, Automatica 48 (2012), diagonal part); ``curvature0`` (|.|) is used
             until the first window is full; ``newton_floor`` (see NEWTON_FLOOR).
         tol_E, tol_B: stopping rule (see :class:`ExtremumSeeker`).
+        settle: a noisy cost: the first pass of the stopping test starts the settling
+            phase (iterate averaging over ``settle_min_windows`` windows or more,
+            until their E shows no significant descent; see :class:`ExtremumSeeker`).
         max_iterations: iteration cap.
         window: running-mean window (default: the common period of the dithers).
         design_evaluations: cost evaluations spent on the design (probes at B0).
@@ -171,6 +179,8 @@ class ESDesign:
     tol_E: float = 1e-5
     tol_B: float = 0.5
     max_iterations: int = 4000
+    settle: bool = False
+    settle_min_windows: int = SETTLE_MIN_WINDOWS
     window: int | None = None
     design_evaluations: int = 0
     notes: dict = field(default_factory=dict)
@@ -255,6 +265,9 @@ class ESDesign:
             period = _common_period(self.b)
             self.window = int(period if period <= 1000
                               else math.ceil(2.0 / float(np.min(np.abs(self.b)))))
+        if self.settle and not int(self.settle_min_windows) >= 3:
+            raise ArmlabInputError(f"ES settling needs >= 3 windows (a slope and its noise), "
+                                   f"got {self.settle_min_windows!r}")
         if self.window < 1:
             raise ArmlabInputError(f"ES window must be >= 1, got {self.window!r}")
         if self.newton:
@@ -310,6 +323,8 @@ class ESDesign:
                 "averaged_gain": self.averaged_gain().tolist(), "window": self.window,
                 "tol_E": self.tol_E, "tol_B": None if math.isinf(self.tol_B) else self.tol_B,
                 "max_iterations": self.max_iterations,
+                **({"settling_min_windows": int(self.settle_min_windows)}
+                   if self.settle else {}),
                 "design_evaluations": self.design_evaluations, **self.notes,
                 "warnings": list(self.warnings)}
 
@@ -452,7 +467,7 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
                   phases=None, b=None, max_iterations=DEFAULT_MAX_ITERATIONS,
                   tol_E=None, adapt=DEFAULT_ADAPT, coordinates=None,
                   projection=None, averaging=None, rate_limit=True,
-                  dither_cut=None) -> ESDesign:
+                  dither_cut=None, settle=False) -> ESDesign:
     """The ES designs used on the energy maps.
 
     In both schemes eps K_k = kappa / |W(e^{j omega_k})| and phi_k = -arg W(e^{j omega_k}),
@@ -474,7 +489,8 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
     fixed gain, center projection, u = B (normalized units).
 
     The stopping rule watches the running mean of J only (tol_B = inf): a coordinate that
-    barely changes J (W2's B) wanders within the ripple without mattering.
+    barely changes J (W2's B) wanders within the ripple without mattering. ``settle``
+    (a noisy cost): the settling phase of :class:`ESDesign` after the first pass.
     """
     _choice("scheme", scheme, SCHEMES)
     newton = scheme == "newton"
@@ -527,5 +543,5 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
                     adapt=adapt if averaged else None, projection=projection,
                     newton=newton, curvature0=None if scales is None else scales.curvature,
                     dither_cut=dither_cut if averaged else None,
-                    tol_E=tol_E, tol_B=math.inf,
+                    tol_E=tol_E, tol_B=math.inf, settle=bool(settle),
                     max_iterations=max_iterations, design_evaluations=evaluations, notes=notes)

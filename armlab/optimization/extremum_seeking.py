@@ -28,6 +28,23 @@ the last window is compared with the previous one. The run stops (Drake
 over the window, or after ``max_iterations``. With gain adaptation, s is multiplied
 by ``adapt[1]`` after a window whose mean rose and by ``adapt[0]`` after one whose
 mean fell.
+
+Under measurement noise (``design.settle``, set when the cost's noise sigma_E > 0)
+the window test is not evidence of convergence: it passes as soon as one window's
+descent is hidden by the noise, and the estimate then still wanders with the noisy
+gradient estimates. There a first pass of the test only starts a *settling phase*:
+ES goes on, and each window's mean of uhat and mean of E are collected. Once
+:data:`~armlab.optimization.es_design.SETTLE_MIN_WINDOWS` windows are in, the
+least-squares slope of their E means is tested: a descent beyond two standard errors
+(sigma_w sqrt(12 / (m (m^2 - 1))) per window, sigma_w = sigma_E / sqrt(P) the noise
+of a window mean, recovered from tol_E = 2 sqrt(2) sigma_w / E) means ES is still
+descending: the phase restarts from that window. Otherwise the run stops, and the
+estimate it returns is the average of the phase's window means of uhat
+(Polyak-Ruppert iterate averaging: the stationary iterates' average has the noise
+of one window divided by the square root of the windows; coordinates along which E
+is flat may wander without moving E, which is why the test is on E, not on uhat).
+Noise-free (``settle`` False) the first pass stops the run,
+as before.
 """
 
 from __future__ import annotations
@@ -60,9 +77,10 @@ from armlab.optimization.es_design import (  # noqa: F401  (re-exported)
 class _Layout:
     """Slices of the one discrete-state vector of :class:`ExtremumSeeker`."""
 
-    VECTORS = ("u", "u_prev", "E", "Z", "Z_sum", "Hz", "Hz_sum")
+    VECTORS = ("u", "u_prev", "E", "Z", "Z_sum", "Hz", "Hz_sum", "u_win", "u_bsum")
 
-    def __init__(self, n: int, P: int, averaging: bool, newton: bool = False):
+    def __init__(self, n: int, P: int, averaging: bool, newton: bool = False,
+                 settle: bool = False):
         fields = [("u", n), ("w", 1), ("l", 1), ("E", P), ("E_sum", 1), ("prev_mean", 1),
                   ("u_prev", n), ("stop", 1), ("scale", 1), ("cuts", 1), ("grows", 1),
                   ("ascale", 1)]
@@ -70,6 +88,9 @@ class _Layout:
             fields += [("Z", P * n), ("Z_sum", n)]
         if newton:
             fields += [("Hz", P * n), ("Hz_sum", n)]
+        if settle:
+            fields += [("phase", 1), ("batches", 1), ("e_sum", 1), ("je_sum", 1), ("u_win", n),
+                       ("u_bsum", n)]
         i = 0
         for name, size in fields:
             setattr(self, name, slice(i, i + size) if name in self.VECTORS else i)
@@ -85,6 +106,8 @@ class ExtremumSeeker(LeafSystem):
         B (output, size n): the probe B(l), in the map's units.
         B_hat (output, size n): the estimate, in the map's units.
         running_mean (output, size 1): mean of E over the last ``window`` iterations.
+        iteration (output, size 1): l, the iteration whose probe ``B`` is (a cost
+            block may key its measurement noise on it).
 
     State (one discrete group, see :class:`_Layout`): [uhat (n), w (washout), l,
     E ring buffer (window), its sum, previous window mean, uhat at the previous window
@@ -99,7 +122,8 @@ class ExtremumSeeker(LeafSystem):
         self._n, self._P = n, P
         self._avg = d.averaging == "period"
         self._newton = d.newton
-        self._L = L = _Layout(n, P, self._avg, self._newton)
+        self._settle = bool(d.settle)
+        self._L = L = _Layout(n, P, self._avg, self._newton, self._settle)
         if self._newton:
             self._eight_over_a2 = 8.0 / (d.a ** 2 * d.W2_abs)
             self._psi = d.psi.copy()
@@ -127,6 +151,8 @@ class ExtremumSeeker(LeafSystem):
                                      prerequisites_of_calc={self.xd_ticket()})
         self.DeclareVectorOutputPort("running_mean", 1, self._calc_mean,
                                      prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareVectorOutputPort("iteration", 1, self._calc_iteration,
+                                     prerequisites_of_calc={self.xd_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(1.0, 0.0, self._update)
 
     def _x(self, context):
@@ -146,6 +172,9 @@ class ExtremumSeeker(LeafSystem):
 
     def _calc_B_hat(self, context, output):
         output.SetFromVector(self.design.from_u(self._x(context)[self._L.u]))
+
+    def _calc_iteration(self, context, output):
+        output.SetFromVector([self._x(context)[self._L.l]])
 
     def _calc_mean(self, context, output):
         x = self._x(context)
@@ -193,6 +222,8 @@ class ExtremumSeeker(LeafSystem):
         else:  # center projection: one (current) dither amplitude inside the box
             lo, hi = self._ulo + sa * d.a, self._uhi - sa * d.a
         x[L.u] = np.minimum(np.maximum(x[L.u] - step, lo), hi)
+        if self._settle:
+            x[L.u_win] += x[L.u]
         i = L.E.start + l % P
         x[L.E_sum] += E - x[i]
         x[i] = E
@@ -212,6 +243,8 @@ class ExtremumSeeker(LeafSystem):
                 dE = abs(mean - prev_mean) / max(abs(mean), 1e-300)
                 dB = float(np.max(np.abs(x[L.u] - x[L.u_prev])))
                 stop = dE <= d.tol_E and dB <= d.tol_B
+                if self._settle:
+                    stop = self._settling(x, stop, mean)
                 if d.adapt is not None and not stop:
                     if mean > prev_mean:
                         x[L.scale] *= d.adapt[1]
@@ -223,12 +256,49 @@ class ExtremumSeeker(LeafSystem):
                         x[L.grows] += 1
             x[L.prev_mean] = mean
             x[L.u_prev] = x[L.u]
+            if self._settle:
+                x[L.u_win] = 0.0
         if stop or l >= d.max_iterations:
             x[L.stop] = 1.0
+            if self._settle and x[L.batches] > 0:
+                x[L.u] = x[L.u_bsum] / x[L.batches]  # the settled estimate: the average
         discrete_state.get_mutable_vector(self._state).SetFromVector(x)
         if x[L.stop] > 0:
             return EventStatus.ReachedTermination(self, "ES stopped")
         return EventStatus.Succeeded()
+
+    def _settling(self, x, passed: bool, mean: float) -> bool:
+        """The noisy stopping rule (module docstring): a first pass of the window test
+        starts the settling phase; then stop once SETTLE_MIN_WINDOWS window means of E
+        show no significant descent. Updates the phase and the batch sums in x."""
+        d, L = self.design, self._L
+        if x[L.phase] == 0:
+            x[L.phase] = 1.0 if passed else 0.0
+            return False
+        j = x[L.batches]
+        x[L.batches] = m = j + 1
+        x[L.u_bsum] += x[L.u_win] / self._P
+        x[L.e_sum] += mean
+        x[L.je_sum] += j * mean
+        if m < d.settle_min_windows:
+            return False
+        # slope of E over windows 0..m-1: (sum j E - mean(j) sum E) / sum (j - mean(j))^2
+        sxx = m * (m * m - 1.0) / 12.0
+        slope = (x[L.je_sum] - 0.5 * (m - 1.0) * x[L.e_sum]) / sxx
+        sigma_w = d.tol_E * abs(x[L.e_sum] / m) / (2.0 * math.sqrt(2.0))
+        if slope < -2.0 * sigma_w / math.sqrt(sxx):
+            x[L.batches] = x[L.e_sum] = x[L.je_sum] = 0.0  # still descending: restart
+            x[L.u_bsum] = 0.0
+            return False
+        return True
+
+    def settling(self, context) -> dict | None:
+        """The settling phase's record (None noise-free): windows averaged."""
+        if not self._settle:
+            return None
+        x = self._x(context)
+        return {"settling_started": bool(x[self._L.phase] > 0),
+                "windows_averaged": int(x[self._L.batches])}
 
     def iterations(self, context) -> int:
         return int(self._x(context)[self._L.l])

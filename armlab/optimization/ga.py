@@ -21,6 +21,9 @@ fraction and interval, which act only with sub-populations; it does not say how 
 Every random choice comes from ``random.Random(seed)`` in the main process; workers
 only evaluate (the batch entry point, bit-for-bit independent of how a population
 is split), so the result depends on the seed alone, not on the number of workers.
+A cost whose measurements are noisy (``keyed_batches``, the executed motion) is told
+each individual's evaluation number, the GA's running count, so its noise is fixed by
+the GA's bookkeeping and not by the worker that runs it.
 """
 
 from __future__ import annotations
@@ -60,8 +63,17 @@ class Individual(list):
         self.fitness = _Fitness()
 
 
-def _evaluate_chunk(rows):
-    return _WORKER_COST.energy_batch(denormalize(np.asarray(rows)))
+def _energies(cost, rows, first: int):
+    """Energies of ``rows`` (B_n), the first being evaluation number ``first``."""
+    B = denormalize(np.asarray(rows))
+    if getattr(cost, "keyed_batches", False):
+        return cost.energy_batch(B, first=first)
+    return cost.energy_batch(B)
+
+
+def _evaluate_chunk(job):
+    rows, first = job
+    return _energies(_WORKER_COST, rows, first)
 
 
 class _Evaluator:
@@ -83,10 +95,11 @@ class _Evaluator:
             return
         rows = np.array(todo, dtype=float)
         if self.pool is None:
-            values = self.cost.energy_batch(denormalize(rows))
+            values = _energies(self.cost, rows, self.count)
         else:
-            chunks = np.array_split(rows, self.workers)
-            values = np.concatenate(self.pool.map(_evaluate_chunk, chunks))
+            parts = [p for p in np.array_split(np.arange(len(rows)), self.workers) if p.size]
+            jobs = [(rows[p], self.count + int(p[0])) for p in parts]
+            values = np.concatenate(self.pool.map(_evaluate_chunk, jobs))
         for ind, v in zip(todo, values):
             ind.fitness.values = (float(v),)
         self.count += len(todo)

@@ -17,9 +17,13 @@ TITLE = "Adaptive delay compensation: BaLSI inside the predictor (beyond the see
 
 
 def _e(r: dict) -> str:
-    if r["status"] != "ok":
-        return f"diverged at {r['diverged_at_s']:.2f} s"
-    return f"last 2 s max |e| {r['max_abs_error_last_2s_rad']:.4f} rad"
+    """Last-2-s max |e| with the whole run after the first torque arrival beside it;
+    "poor" when the tail is above the ok bound."""
+    if r["status"] == "diverged":
+        return f"diverged at {r['diverged_at_s']:.2f} s ({r['stop_reason']['kind']})"
+    return (f"{'poor: ' if r['status'] == 'poor' else ''}last 2 s max |e| "
+            f"{r['max_abs_error_last_2s_rad']:.4f} rad (whole run after arrival "
+            f"{r['max_abs_error_since_arrival_rad']:.3f})")
 
 
 def run(out_dir, fast: bool) -> StepResult:
@@ -35,9 +39,14 @@ def run(out_dir, fast: bool) -> StepResult:
                      r["delay_s"] and x["design"] == r["design"] and
                      x["model_error"] == r["model_error"])
         pred = ""
-        if r["adaptive"] == "balsi" and r["torque_prediction_rms_Nm"] is not None:
-            pred = (f"; torque prediction {100 * r['torque_prediction_rms_Nm'] / r['torque_rms_Nm']:.2f}"
-                    f" % of rms, {len(r['trigger_times_s'])} events")
+        if r["adaptive"] == "balsi" and r.get("torque_prediction_rel") is not None:
+            # relative to the part identified, against the plant with its payload (and
+            # against the arm the local loop presents, where there is one)
+            shown = r.get("torque_prediction_rel_presented")
+            pred = (f"; torque prediction {100 * r['torque_prediction_rel']:.2f} % of the "
+                    "identified torque" + ("" if shown is None else
+                                           f" ({100 * shown:.2f} % of the presented arm)")
+                    + f", {len(r['trigger_times_s'])} events")
         rows.append(Row(f"D = {r['delay_s']:g} s, {r['design']}, E {r['model_error']:+.0%}, "
                         f"1 kg payload, adaptive {r['adaptive']}",
                         "future work" if r["adaptive"] == "balsi" else "-",

@@ -16,9 +16,13 @@ def _fmt(x, spec=".2e"):
 
 
 def _status(r: dict) -> str:
-    if r["status"] == "ok":
-        return f"ok, max |e| {_fmt(r['max_abs_error_rad'])} rad over [D + 3 s, 6 s]"
-    return f"diverged at {r['diverged_at_s']:.2f} s"
+    """The status with the tail max |e| and, beside it, the whole run after the first
+    torque arrival; "poor" says which bound it is above."""
+    if r["status"] == "diverged":
+        return f"diverged at {r['diverged_at_s']:.2f} s ({r['stop_reason']['kind']})"
+    text = (f"{r['status']}, max |e| {_fmt(r['max_abs_error_rad'])} rad over [D + 3 s, 6 s] "
+            f"({_fmt(r['max_abs_error_since_arrival_rad'])} over [D, 6 s])")
+    return text + (f": {r['status_reason']}" if r["status"] == "poor" else "")
 
 
 def run(out_dir, fast: bool) -> StepResult:
@@ -43,7 +47,7 @@ def run(out_dir, fast: bool) -> StepResult:
         rows.append(Row(f"no predictor, D = {d:g} s (Figs. 3.3-3.4)", says, _status(unc[d]), cmd,
                         "with our gains the loop tolerates 0.13 s; the seed's boundary "
                         "(0.01-0.02 s) corresponds to gains of about 30 1/s"
-                        if unc[d]["status"] == "ok" else ""))
+                        if unc[d]["status"] != "diverged" else ""))
     for d in (0.01, 0.02, 0.04):
         folder = out_dir / "delay" / f"gains30_D{d:g}"
         argv30 = ["delay", "run", "--delay", f"{d:g}", "--predictor", "none", "--alpha", "30",
@@ -64,7 +68,7 @@ def run(out_dir, fast: bool) -> StepResult:
             seed = ("no torque before t = D, peak at t = D, errors converge after ~4 s"
                     if p != "none" else "- (not shown)")
             ours = _status(r)
-            if r["status"] == "ok":
+            if r["status"] != "diverged":
                 ours += (f"; peak torque at t = {r['peak_torque_time_s']:.2f} s, "
                          f"S1 {r['peak_torque_Nm'][1]:.0f} N m")
             note = {"rollout": "forward roll-out of the model over the input buffer (3.8)",
@@ -73,8 +77,13 @@ def run(out_dir, fast: bool) -> StepResult:
                     "none": "kappa without predictor, aimed at q_des(t)"}[p]
             rows.append(Row(f"{p} predictor, D = {d:g} s (Figs. 3.5-3.10)", seed, ours, cmd, note))
     target = res["target_D1"]["rollout"]
-    rows.append(Row("target: D = 1 s, exact model, max |e| vs delay-free", "-",
-                    f"ratio {target['ratio']:.2f} (target <= {target['target_ratio']:g})", cmd, ""))
+    rows.append(Row("target: D = 1 s, exact model, max |e| vs delay-free over the same "
+                    "window [4, 6] s", "-",
+                    f"ratio {target['ratio']:.2f} (target <= {target['target_ratio']:g}); "
+                    f"whole runs {target['max_abs_error_since_arrival_rad']:.3f} rad over "
+                    f"[D, 6 s] vs {target['delay_free_since_arrival_rad']:.3f} rad", cmd,
+                    "the delayed loop starts its transient at t = D with the error built "
+                    "up while it waited for the first torque"))
     if "robustness" in res:
         for r in res["robustness"]:
             if ", D = 1 s," in r["scenario"] and r["predictor"] == "rollout":

@@ -10,6 +10,7 @@ from armlab.batch.runner import run_sweep
 from armlab.batch.spec import load_sweep
 from armlab.batch.store import ResultStore
 from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_run import window_error
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 from armlab.reproduce import Row, StepResult
 
@@ -29,13 +30,39 @@ MAPS = (("robust-delay-error", "delay", "model_error", "max |e| over (D, remote 
 
 
 def _e(r: dict) -> str:
-    if r["status"] != "ok":
-        return f"diverged at {r['diverged_at_s']:.2f} s"
-    return f"max |e| {r['max_abs_error_rad']:.4f} rad"
+    """Tail max |e| with the whole run after the first torque arrival beside it."""
+    if r["status"] == "diverged":
+        kind = r["stop_reason"]["kind"] if r.get("stop_reason") else "stopped"
+        return f"diverged at {r['diverged_at_s']:.2f} s ({kind})"
+    return (f"{'poor: ' if r['status'] == 'poor' else ''}max |e| "
+            f"{r['max_abs_error_rad']:.4f} rad over [D + 3 s, 6 s] "
+            f"({r['max_abs_error_since_arrival_rad']:.3f} over [D, 6 s])")
 
 
-def _run(**kw) -> dict:
-    return run_delay(DelayRunConfig(DelayConfig(kw.pop("delay", 1.0), **kw))).record
+def _run(**kw):
+    return run_delay(DelayRunConfig(DelayConfig(kw.pop("delay", 1.0), **kw)))
+
+
+def _ratio_row(item: str, res, free, command: str, seed: str) -> Row:
+    """A run's tail max |e| against the delay-free loop's over the SAME window, with
+    the whole runs after the first torque arrival beside it."""
+    r = res.record
+    start = r["error_window_s"][0]
+    same = window_error(free.run, start)
+    return Row(item, seed, f"{r['max_abs_error_rad'] / same:.2f} over [{start:g}, 6] s "
+               f"({r['max_abs_error_rad']:.2e} vs {same:.2e} rad); whole runs "
+               f"{r['max_abs_error_since_arrival_rad']:.3f} rad over [D, 6 s] vs "
+               f"{free.record['max_abs_error_since_arrival_rad']:.3f} rad", command,
+               "target <= 2")
+
+
+def _box_text(s: dict) -> str:
+    if s["diverged"]:
+        return f"{s['diverged']} point(s) diverged"
+    text = (f"worst {s['worst_rad']:.3f} rad (S0..W1 {s['worst_S0_W1_rad']:.3f}); whole run "
+            f"after arrival {s['worst_since_arrival_rad']:.3f} (S0..W1 "
+            f"{s['worst_since_arrival_S0_W1_rad']:.3f})")
+    return text + (f"; {s['poor']} poor (tail above 0.1 rad)" if s["poor"] else "")
 
 
 def run(out_dir, fast: bool) -> StepResult:
@@ -68,23 +95,20 @@ def run(out_dir, fast: bool) -> StepResult:
                         + (" --model-error 0.02" if "2 %" in case else " --payload 1"), ""))
     for key, b in res["box"].items():
         for half, s in b["summary"].items():
-            worst = "a point diverged" if s["diverged"] else \
-                f"worst {s['worst_rad']:.3f} rad (S0..W1 {s['worst_S0_W1_rad']:.3f})"
             rows.append(Row(f"box, {key}, {half.replace('_', ' ')}, {s['points']} points",
-                            "-", f"{worst}; target <= {s['bound_rad']:g}: "
+                            "-", f"{_box_text(s)}; target <= {s['bound_rad']:g}: "
                             f"{'met' if s['all_within'] else 'not met'}", b["command"],
                             "E -20..20 %, F -10..10 %, D^ 0.9..1.1 D, noise 1e-3 rad"))
-    free = _run(delay=0.0, predictor="none")["max_abs_error_rad"]
-    exact = _run(design="robust")
-    out_d = _run(delay=0.5, design="robust", output_delay=0.5)
-    rows.append(Row("exact models, D = 1 s, robust / delay-free", "1.11 (seed design)",
-                    f"{exact['max_abs_error_rad'] / free:.2f}", "armlab delay run --delay 1 "
-                    "--design robust", "target <= 2"))
-    rows.append(Row("output delay D = D_o = 0.5 s, exact, robust / delay-free",
-                    "future work", f"{out_d['max_abs_error_rad'] / free:.2f}",
-                    "armlab delay run --delay 0.5 --output-delay 0.5 --design robust",
-                    "target <= 2"))
-    data = {"study": res, "delay_free_max_abs_error_rad": free}
+    free = _run(delay=0.0, predictor="none")
+    rows.append(_ratio_row("exact models, D = 1 s, seed design / delay-free", _run(),
+                           free, "armlab delay run --delay 1", "-"))
+    rows.append(_ratio_row("exact models, D = 1 s, robust / delay-free", _run(design="robust"),
+                           free, "armlab delay run --delay 1 --design robust", "-"))
+    rows.append(_ratio_row("output delay D = D_o = 0.5 s, exact, robust / delay-free",
+                           _run(delay=0.5, design="robust", output_delay=0.5), free,
+                           "armlab delay run --delay 0.5 --output-delay 0.5 --design robust",
+                           "future work"))
+    data = {"study": res, "delay_free_max_abs_error_rad": free.record["max_abs_error_rad"]}
     for spec, x, y, title in MAPS:
         sweep = load_sweep(spec + ("-fast" if fast else ""))
         folder = out / "sweeps" / sweep.name

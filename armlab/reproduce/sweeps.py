@@ -32,10 +32,12 @@ def run(out_dir, fast: bool) -> StepResult:
             for pred in ("none", "rollout"):
                 sel = [(s, r) for s, r in zip(sweep.scenarios, results)
                        if s.params["predictor"] == pred]
-                ok = [s for s, r in sel if r["status"] == "ok"]
+                ok = [s for s, r in sel if r["status"] != "diverged"]
+                poor = sum(1 for _, r in sel if r["status"] == "poor")
                 exact_ok = [s.params["delay"] for s in ok if s.params["model_error"] == 0.0]
                 rows.append(Row(f"stable cases, predictor {pred}", "ISS: robust to small errors",
-                                f"{len(ok)} of {len(sel)} stable; exact model stable up to "
+                                f"{len(ok)} of {len(sel)} stable ({poor} of them poor: tail "
+                                f"max |e| above 0.1 rad); exact model stable up to "
                                 f"D = {max(exact_ok) if exact_ok else 0:g} s", cmd,
                                 "noise 1e-4 rad; see the map for which (D, error) fail"))
         elif name == "predictor-accuracy":

@@ -14,6 +14,10 @@ d(R I R^T)/dq_k = [z_k] R I R^T - R I R^T [z_k]; for a prismatic joint k,
 dp/dq_k = z_k and neither axes nor inertias turn. No finite differences anywhere, so
 the oracle agrees with the libraries to round-off (about 1e-14), not to 1e-6.
 
+The sums run over rigid bodies, not URDF links: links hung by fixed joints (a flange,
+sensors, a locked hand) are summed once into the body that carries them, by the
+parallel-axis theorem, so a locked hand of many links costs nothing per state.
+
 This module is for verification only; nothing in armlab's controllers uses it.
 """
 
@@ -45,6 +49,12 @@ def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
     k = axis / np.linalg.norm(axis)
     K = _skew(k)
     return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors (np.cross costs ten times more on 3-vectors)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
 
 
 def _skew(w: np.ndarray) -> np.ndarray:
@@ -117,6 +127,8 @@ class LagrangeArm:
             ])
             self._inertials[el.get("name")] = _Inertial(
                 float(inertial.find("mass").get("value")), xyz, _rpy(*rpy), I)
+        self._inertials = self._lumped(joints, set(self.joint_names))
+        self._dM_key, self._dM = None, None
         # The links whose pose depends on q: descendants of the chain's first joint.
         self._order = []   # links in topological order, from the root outwards
         children = {}
@@ -142,6 +154,41 @@ class LagrangeArm:
             if link in self._coord:
                 up.append(self._coord[link])
             self._upstream[link] = up
+
+    @staticmethod
+    def _pose_in_body(joints, link: str, moving: set) -> tuple[str, np.ndarray, np.ndarray]:
+        """The rigid body ``link`` belongs to (the nearest link at or above it whose
+        parent joint moves, or the root) and the link's pose in that body's frame."""
+        R, p = np.eye(3), np.zeros(3)
+        while link in joints and joints[link].name not in moving:
+            j = joints[link]
+            R, p = j.R @ R, j.R @ p + j.p
+            link = j.parent
+        return link, R, p
+
+    def _lumped(self, joints, moving: set) -> dict:
+        """One inertial per rigid body: links hung by fixed joints (flanges, sensors, a
+        locked hand of many fingers) are summed into the body that carries them, by
+        the parallel-axis theorem; M, G and dM/dq are sums over bodies, so this is
+        exact, and the per-state cost scales with the chain's joints, not the file's
+        links."""
+        parts: dict[str, list] = {}
+        for name, inertial in self._inertials.items():
+            body, R, p = self._pose_in_body(joints, name, moving)
+            parts.setdefault(body, []).append(
+                (inertial.mass, R @ inertial.com + p, (R @ inertial.R) @ inertial.I
+                 @ (R @ inertial.R).T))
+        out = {}
+        for body, items in parts.items():
+            mass = sum(m for m, _, _ in items)
+            com = (sum(m * c for m, c, _ in items) / mass if mass > 0
+                   else np.zeros(3))
+            I = np.zeros((3, 3))
+            for m, c, Ic in items:
+                d = c - com
+                I += Ic + m * (float(d @ d) * np.eye(3) - np.outer(d, d))
+            out[body] = _Inertial(mass, com, np.eye(3), I)
+        return out
 
     def _kinematics(self, q):
         """World pose of every link, and axis z_k / origin o_k of every coordinate."""
@@ -187,7 +234,7 @@ class LagrangeArm:
             Jw = np.zeros((3, n))
             for j in up:
                 if rev[j]:
-                    Jv[:, j] = np.cross(z[j], pc - o[j])
+                    Jv[:, j] = _cross(z[j], pc - o[j])
                     Jw[:, j] = z[j]
                 else:
                     Jv[:, j] = z[j]
@@ -198,18 +245,18 @@ class LagrangeArm:
             for pos_k, k in enumerate(up):
                 # a revolute q_k turns everything downstream about (o_k, z_k); a
                 # prismatic one translates it along z_k
-                dpc = np.cross(z[k], pc - o[k]) if rev[k] else z[k]
+                dpc = _cross(z[k], pc - o[k]) if rev[k] else z[k]
                 dJv = np.zeros((3, n))
                 dJw = np.zeros((3, n))
                 for pos_j, j in enumerate(up):
                     if pos_k < pos_j:       # joint k moves joint j's axis and origin
-                        dz = np.cross(z[k], z[j]) if rev[k] else np.zeros(3)
-                        do = np.cross(z[k], o[j] - o[k]) if rev[k] else z[k]
+                        dz = _cross(z[k], z[j]) if rev[k] else np.zeros(3)
+                        do = _cross(z[k], o[j] - o[k]) if rev[k] else z[k]
                     else:
                         dz = np.zeros(3)
                         do = np.zeros(3)
                     if rev[j]:
-                        dJv[:, j] = np.cross(dz, pc - o[j]) + np.cross(z[j], dpc - do)
+                        dJv[:, j] = _cross(dz, pc - o[j]) + _cross(z[j], dpc - do)
                         dJw[:, j] = dz
                     else:
                         dJv[:, j] = dz
@@ -240,8 +287,12 @@ class LagrangeArm:
         return self._terms(q, False)[2]
 
     def mass_matrix_derivatives(self, q) -> np.ndarray:
-        """dM/dq as an array D with D[k] = dM/dq_k, exact."""
-        return self._terms(q, True)[1]
+        """dM/dq as an array D with D[k] = dM/dq_k, exact (the last q's is kept:
+        C and Mdot at one state both need it)."""
+        key = np.asarray(q, dtype=float).tobytes()
+        if self._dM_key != key:
+            self._dM_key, self._dM = key, self._terms(q, True)[1]
+        return self._dM.copy()
 
     def coriolis_matrix(self, q, v) -> np.ndarray:
         """C(q, qd) of (2.8) from the Christoffel symbols (2.7)."""

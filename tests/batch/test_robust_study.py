@@ -52,6 +52,25 @@ def test_summary_counts_a_diverged_point_as_a_miss():
     assert s["payload"]["all_within"] and s["payload"]["worst_rad"] == 0.09
 
 
+def test_summary_counts_a_poor_point_with_its_figure_and_not_within():
+    """A "poor" point (ran to the end, tail above the ok bound) keeps its error in the
+    worst figure and is not "within", even when its error is under the box's bound."""
+    rows = [{"payload_kg": 1.0, "status": "ok", "max_abs_error_rad": 0.05,
+             "max_abs_error_S0_W1_rad": 0.05, "max_abs_error_since_arrival_rad": 0.3,
+             "max_abs_error_since_arrival_S0_W1_rad": 0.3},
+            {"payload_kg": 1.0, "status": "poor", "max_abs_error_rad": 0.132,
+             "max_abs_error_S0_W1_rad": 0.08, "max_abs_error_since_arrival_rad": 0.4,
+             "max_abs_error_since_arrival_S0_W1_rad": 0.38}]
+    s = rd.summarize_box(rows)["payload"]
+    assert s["poor"] == 1 and s["ok"] == 1 and s["diverged"] == 0
+    assert s["worst_rad"] == 0.132 and not s["all_within"]
+    assert s["worst_S0_W1_rad"] == 0.08 and s["all_within_S0_W1"]
+    assert s["worst_since_arrival_rad"] == 0.4 and s["worst_since_arrival_S0_W1_rad"] == 0.38
+    rows[1]["status"] = "poor"
+    rows[1]["max_abs_error_rad"] = 0.09  # under the box's 0.1 bound, still not "ok"
+    assert not rd.summarize_box(rows)["payload"]["all_within"]
+
+
 @pytest.mark.parametrize("bad", [dict(parts=("box", "everything")), dict(designs=("best",)),
                                  dict(realism=("ice",)), dict(workers=0), dict(interior=-1)])
 def test_study_config_rejects_bad_values(bad):

@@ -105,7 +105,10 @@ def test_delay_kind_runs_and_scores(tmp_path):
 
     store = ResultStore(tmp_path)
     results = [store.load(s)["result"] for s in sweep_from_dict(spec).scenarios]
-    assert [r["status"] for r in results] == ["ok", "ok"]
+    # 2 s end before the tail window [D + 3 s, end]: ran their time, nothing to judge
+    assert [r["status"] for r in results] == ["poor", "poor"]
+    assert [r["stop_reason"]["kind"] for r in results] == ["time_limit", "time_limit"]
+    assert all(r["max_abs_error_since_arrival_rad"] < 0.05 for r in results)
     assert results[1]["max_prediction_error"]["q_rad"] < 1e-3
     assert "wall_s" not in results[0]  # timings are stored apart
 

@@ -38,7 +38,6 @@ def test_balsi_on_the_seven_dof_arm_identifies_the_payload(capsys, tmp_path):
 
 @pytest.mark.parametrize("argv,named", [
     (["balsi", "run", "--arm", "baxter", "--case", "regulation"], "'regulation'"),
-    (["balsi", "run", "--case", "pick-place"], "'pick-place'"),
     (["balsi", "run", "--arm", "baxter", "--case", "pick-place", "--payload", "-1"], "-1"),
     (["balsi", "run", "--case", "tracking", "--model-error", "0.2"], "--model-error"),
     (["model", "regressor", "--friction", "stiction"], "'stiction'"),

@@ -44,12 +44,30 @@ def test_short_run_writes_keys_and_files(tmp_path, capsys):
     for key in REQUIRED:
         assert key in result
     assert result["case"] == "regulation" and result["identifier"] == "balsi"
-    assert result["status"] == "ok" and len(result["trigger_times_s"]) == 1
+    # 2 s do not regulate pi/2 rad away (the last 2 s are the whole run): "poor"
+    assert result["status"] == "poor" and result["stop_reason"]["kind"] == "time_limit"
+    assert len(result["trigger_times_s"]) == 1
     saved = json.loads((tmp_path / "balsi_regulation_balsi.json").read_text())
     assert saved["events"][0]["law"] == "4.20"
     for name in result["files"]:
         assert (tmp_path / name).stat().st_size > 0
     assert (tmp_path / "balsi_regulation_balsi_lyapunov.png").exists()
+
+
+@pytest.mark.parametrize("bound,status", [(None, "poor"), ("2", "ok"), ("0.5", "poor")])
+def test_ok_bound_decides_ok_or_poor(tmp_path, capsys, bound, status):
+    """The two-link regulation over 1 s keeps 1.57 rad (its start, pi/2 away) in its
+    last 2 s: "poor" at the default 0.1 rad and at 0.5 rad, "ok" with a 2 rad bound; the
+    written JSON says the same as the printed one."""
+    argv = ["balsi", "run", "--case", "regulation", "--duration", "1", "--no-figures",
+            "--out", str(tmp_path), "--json"] + ([] if bound is None else ["--ok-bound", bound])
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["status"] == status
+    assert result["tracking_error_last_2s_rad"] == pytest.approx(1.5707963, abs=1e-6)
+    assert result["ok_bound_rad"] == (0.1 if bound is None else float(bound))
+    saved = json.loads((tmp_path / "balsi_regulation_balsi.json").read_text())
+    assert saved["status"] == status
 
 
 def test_seed_regressor_is_reported_inexact(capsys):

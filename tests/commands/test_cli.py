@@ -121,3 +121,37 @@ def test_bench_dynamics_json(capsys):
     r = json.loads(out)
     assert code == 0 and r["benchmark"] == "dynamics"
     assert 0 < r["pinocchio_mass_matrix_us"] < 1e4
+
+
+@pytest.mark.parametrize("argv,says", [
+    (["delay", "run", "--dealy", "1.0"], "unrecognized argument --dealy (did you mean --delay?)"),
+    (["balsi", "run", "--identifer", "all"], "did you mean --identifier?"),
+    (["delay", "run", "--delay", "1", "--zzzz", "3"], "unrecognized arguments: --zzzz"),
+])
+def test_a_misspelt_flag_is_named_with_the_closest_one(capsys, argv, says):
+    """Not "--delay is required": the flag the user typed, and the one they meant."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and says in err[0]
+
+
+def test_help_has_no_markup(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert "``" not in out and "delay-compensating" in out
+
+
+def test_a_closed_pipe_is_not_a_traceback():
+    import subprocess
+    import sys
+
+    proc = subprocess.run(f"{sys.executable} -m armlab model --json | head -c 1",
+                          shell=True, capture_output=True, text=True, timeout=120)
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr
+
+
+def test_a_bad_delay_names_the_delay_not_the_assumed_delay_it_defaults(capsys, tmp_path):
+    assert main(["delay", "run", "--delay", "-1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "error: delay must be >= 0 s, got -1" in err and "assumed" not in err

@@ -47,8 +47,10 @@ def test_diverged_run_is_a_result(capsys, tmp_path):
 def test_run_text_output(capsys, tmp_path):
     code, out, _ = run(capsys, "delay", "run", "--delay", "0.2", "--predictor", "none",
                        "--duration", "1", "--out", str(tmp_path))
-    # stable for its first second (it diverges at 2.2 s), too short for the error window
-    assert code == 0 and out.startswith("D = 0.2 s, design seed, predictor none: ok")
+    # stable for its first second (it diverges at 2.2 s), too short for the error window:
+    # nothing to judge its tracking on, so not "ok"
+    assert code == 0 and out.startswith("D = 0.2 s, design seed, predictor none: poor "
+                                        "(the run ended before its tail window")
     assert "the error window [D + 3 s, end] was never reached" in out and "peak torque" in out
 
 
@@ -145,7 +147,8 @@ def test_design_flags_reach_the_json(capsys, tmp_path):
                        "--local-damping", "10", "--duration", "1.5", "--out", str(tmp_path),
                        "--json")
     r = json.loads(out)
-    assert code == 0 and r["status"] == "ok"
+    # 1.5 s ends before the tail window [D + 3 s, end]: it ran its time, "poor"
+    assert code == 0 and r["status"] == "poor" and r["stop_reason"]["kind"] == "time_limit"
     assert r["design"] == "robust" and r["robot_model_error"] == 0.05
     assert r["output_delay_s"] == 0.1 and r["output_delay_steps"] == 10
     assert r["plant"] == {"damping": True, "friction": [0.2, 0.1], "saturate": True,
@@ -165,3 +168,24 @@ def test_impedance_baseline_from_the_cli(capsys, tmp_path):
     assert code == 0 and r["status"] == "ok" and r["predictor"] == "none"
     assert r["max_abs_error_rad"] < 0.01
     assert not (tmp_path / "prediction_error.png").exists()
+
+
+@pytest.mark.parametrize("bound,status", [(None, "ok"), ("1e-3", "poor")])
+def test_ok_bound_decides_ok_or_poor(capsys, tmp_path, bound, status):
+    """The delay-free loop keeps 2.0e-3 rad over [3 s, 6 s]: "ok" at the default 0.1 rad,
+    "poor" with a 1e-3 rad bound; its figures do not depend on the bound."""
+    code, out, _ = run(capsys, "delay", "run", "--delay", "0", "--predictor", "none",
+                       "--out", str(tmp_path), "--json",
+                       *([] if bound is None else ["--ok-bound", bound]))
+    r = json.loads(out)
+    assert code == 0 and r["status"] == status
+    assert r["max_abs_error_rad"] == pytest.approx(2.0e-3, rel=0.05)
+    assert (r["status_reason"] is None) == (status == "ok")
+    assert r["stop_reason"]["kind"] == "time_limit"
+    assert r["ok_bound_rad"] == (0.1 if bound is None else 1e-3)
+
+
+def test_ok_bound_must_be_positive(capsys, tmp_path):
+    code, _, err = run(capsys, "delay", "run", "--delay", "0", "--ok-bound", "-1",
+                       "--out", str(tmp_path))
+    assert code == 2 and "ok-bound" in err and "Traceback" not in err

@@ -210,3 +210,25 @@ def test_compare_on_plant_rows(capsys):
             assert key in x
     assert r["es_within_1pct_of_plant_optimum"] is True
     assert abs(r["oracle_check"]["relative_difference"]) < 1e-3
+
+
+@pytest.mark.slow
+def test_compare_on_plant_noise_seeds_keys_and_worker_invariance(capsys):
+    """2 s motions, 2 noise seeds: the distribution's keys, one run record per seed, and
+    the same numbers on 1 or 2 workers (each seed's noise is keyed by its evaluations)."""
+    argv = ["energy", "compare-on-plant", "--friction", "0.5,0.3", "--noise", "0.01",
+            "--N", "200", "--starts", "1", "--noise-seeds", "2", "--json"]
+    results = []
+    for workers in ("1", "2"):
+        code, out, _ = run(capsys, *argv, "--workers", workers)
+        assert code == 0
+        results.append(json.loads(out))
+    es = results[0]["es"]
+    for key in ("median_gap_pct", "p90_gap_pct", "min_gap_pct", "max_gap_pct",
+                "fraction_below_model_optimum", "fraction_below_plant_optimum_on_noisy_plant"):
+        assert key in es
+    assert [x["seed"] for x in es["runs"]] == [0, 1] and es["seeds"] == 2
+    assert es["min_gap_pct"] <= es["median_gap_pct"] <= es["p90_gap_pct"] <= es["max_gap_pct"]
+    assert results[0]["model_optimum"]["gap_to_plant_optimum_pct"] > -1e-6  # B* is optimal
+    for a, b in zip(es["runs"], results[1]["es"]["runs"]):
+        assert a["B"] == b["B"] and a["noisy_plant_energy_J"] == b["noisy_plant_energy_J"]

@@ -7,6 +7,7 @@ from pydrake.systems.analysis import Simulator
 from armlab.controllers.balsi_chain import (
     ChainBalsiIdentifier,
     backstepping_form,
+    determined,
     quadratic_form,
 )
 from armlab.errors import ArmlabInputError
@@ -54,6 +55,8 @@ def test_fixed_consistent_inputs_identify_the_excited_directions_exactly(quadrat
     th = ident.GetOutputPort("theta_hat").Eval(sim.get_context())
     # n equations at one state, one of them empty: T does not depend on S0's angle
     assert events[-1].rank == np.linalg.matrix_rank(D @ ident.Linv) == 6
+    # exact data: the gate lets every resolved direction through
+    assert [determined(e) for e in events] == [6, 6]
     np.testing.assert_allclose(D @ th, D @ beta, rtol=0, atol=1e-9 * np.abs(D @ beta).max())
     # the increment lies in the span the data resolve (identifier's coordinates)
     Ds = D @ ident.Linv

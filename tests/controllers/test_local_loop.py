@@ -86,3 +86,20 @@ def test_impedance_is_pd_plus_gravity_plus_feedforward(dyn):
 def test_robot_model_error_must_be_above_minus_one_and_finite(dyn, bad):
     with pytest.raises(ArmlabInputError):
         robot_model(dyn, bad - 1.0 if bad < 0 else bad)
+
+
+@pytest.mark.parametrize("scheme", ["heun", "rk4"])
+@pytest.mark.parametrize("rate,step", [(63.0, 0.005), (482.0, 0.02), (816.0, 0.01),
+                                       (1e4, 0.02), (5.0, 0.02)])
+def test_substeps_keep_the_fastest_damped_mode_contracting(scheme, rate, step):
+    """The sub-step the rule picks makes the scheme's amplification of x' = -rate x a
+    contraction (0 < R < 1 on the real axis), and one sub-step fewer would leave half
+    the stability limit (the rule is the fewest)."""
+    from armlab.controllers.local_loop import STABILITY_LIMIT, substeps_for
+
+    m = substeps_for(rate, step, scheme)
+    z = -rate * step / m
+    R = 1 + z + z * z / 2 if scheme == "heun" else 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+    assert 0.0 < R < 1.0
+    if m > 1:
+        assert rate * step / (m - 1) > 0.5 * STABILITY_LIMIT[scheme]

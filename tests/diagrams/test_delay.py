@@ -207,10 +207,15 @@ def test_delay_longer_than_the_path_is_rejected():
 
 
 def test_metrics_of_a_short_run_have_no_window():
+    """A run that ends before its tail window has tracked nothing that can be judged:
+    not "ok" but "poor" (it ran its time), with its whole-run figures."""
     result, run, built = run_case(0.0, "none", duration=2.0)
-    assert result["max_abs_error_rad"] is None and result["status"] == "ok"
+    assert result["max_abs_error_rad"] is None and result["status"] == "poor"
+    assert "tail window" in result["status_reason"]
+    assert result["stop_reason"]["kind"] == "time_limit"
     assert result["error_window_reached"] is False
     assert metrics(run, built)["max_abs_error_whole_run_rad"] < 5e-3
+    assert result["max_abs_error_since_arrival_rad"] < 5e-3
 
 
 def test_the_diagram_has_one_shape_named_systems_and_exported_ports():

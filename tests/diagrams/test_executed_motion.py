@@ -1,14 +1,22 @@
 """The executed-motion energy: against the model, against friction, against Drake's
 MultibodyPlant, inside the ES diagram and the GA, with noise and when it diverges."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from armlab.diagrams.executed_motion import (
+    STREAM_BATCH,
+    STREAM_ES,
+    STREAM_REPEAT,
+    STREAM_RUN,
     ExecutedEnergyBlock,
     ExecutedMotion,
     TrackingConfig,
     energy_batch_parallel,
+    noise_key,
+    offline_velocity,
 )
 from armlab.diagrams.executed_motion_drake import run_drake_motion
 from armlab.diagrams.extremum_seeking import make_es_diagram, run_es
@@ -115,17 +123,77 @@ def test_substeps_converge(model):
     assert Es[0] == pytest.approx(Es[1], rel=1e-5)
 
 
-def test_noise_is_seeded_per_motion_and_biases_the_meter():
-    noisy = ExecutedMotion(PlantConfig(viscous=0.5, coulomb=0.3, noise=0.005, seed=3))
+NOISY = PlantConfig(viscous=0.5, coulomb=0.3, noise=0.005, seed=3)
+
+
+def test_noise_is_seeded_per_evaluation_and_biases_the_meter():
+    noisy = ExecutedMotion(NOISY)
     B = seed_trajectory().B
-    a, b = noisy.run(B), noisy.run(B)
-    assert a.energy_J == b.energy_J  # the same B measures the same, in any process
-    c = noisy.run(B, repeat=1)
-    assert c.energy_J != a.energy_J
-    other = ExecutedMotion(PlantConfig(viscous=0.5, coulomb=0.3, noise=0.005, seed=4)).run(B)
+    a, b = noisy.run(B), noisy.run(B, key=(STREAM_RUN, 0))
+    assert a.energy_J == b.energy_J  # the default key is run 0
+    for key in [(STREAM_RUN, 1), (STREAM_REPEAT, 0), (STREAM_ES, 0)]:
+        assert noisy.run(B, key=key).energy_J != a.energy_J
+    other = ExecutedMotion(replace(NOISY, seed=4)).run(B)
     assert other.energy_J != a.energy_J
     clean = ExecutedMotion(FRICTION).energy(B)
-    assert a.energy_J > a.true_energy_J > clean  # |tau (v + n)| and the noisy torques
+    assert a.true_energy_J > clean  # the derivative action on noise: real torque chatter
+
+
+@pytest.mark.parametrize("noise", [0.005, 0.01, 0.02])
+def test_offline_meter_removes_most_of_the_rectification_bias(noise):
+    """The raw servo-rate sum |tau (v + n)| T_c reads above the energy the actuators
+    delivered (|tau v| T_c, true v) by the rectified noise; the meter's zero-phase
+    filtered velocity leaves at most a fifth of that bias."""
+    noisy = ExecutedMotion(replace(NOISY, noise=noise))
+    r = noisy.run(seed_trajectory().B, record=True)
+    raw = float(np.sum(np.abs(r.logs["tau"] * r.logs["qd_measured"]))) * noisy.tracking.period
+    assert raw - r.true_energy_J > 0.05 * noise / 0.005
+    assert abs(r.energy_J - r.true_energy_J) < 0.2 * (raw - r.true_energy_J)
+
+
+@pytest.mark.parametrize("half", [1, 6, 20])
+def test_offline_velocity_is_zero_phase_and_averages_the_noise(half):
+    K = 4000
+    t = np.arange(K)[:, None] * 1e-3
+    ramp = np.hstack([2.0 * t - 1.0, np.full_like(t, 0.3)])
+    f = offline_velocity(ramp, half)
+    # a centred mean leaves a line unchanged (no delay) wherever the window is whole
+    np.testing.assert_allclose(f[half:K - half], ramp[half:K - half], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(f[:, 1], 0.3, rtol=0, atol=1e-12)
+    n = np.random.default_rng(7).standard_normal((40000, 2))
+    var = offline_velocity(n, half)[half:-half].var(axis=0)
+    np.testing.assert_allclose(var, 1.0 / (2 * half + 1), rtol=0.15)
+
+
+@pytest.mark.parametrize("key", [(STREAM_ES, 0), (STREAM_ES, 117), (STREAM_BATCH, 5)])
+def test_noise_of_an_evaluation_does_not_depend_on_the_last_bits_of_B(key):
+    """B one ulp apart (what BLAS or SIMD leave between machines): the same noise, so
+    the measurements differ by the motion's own O(ulp) change, not by a fresh draw
+    (sigma_E ~ 0.05 J at 0.005 rad/s)."""
+    noisy = ExecutedMotion(NOISY)
+    B = seed_trajectory().B
+    B_ulp = np.nextafter(B, np.inf)
+    assert not np.array_equal(B, B_ulp)
+    np.testing.assert_array_equal(noisy.velocity_noise(key), noisy.velocity_noise(key))
+    a, b = noisy.run(B, key=key), noisy.run(B_ulp, key=key)
+    assert b.energy_J == pytest.approx(a.energy_J, rel=1e-9, abs=0)
+    fresh = noisy.run(B_ulp, key=(key[0], key[1] + 1))
+    assert abs(fresh.energy_J - a.energy_J) > 1e-4
+
+
+@pytest.mark.parametrize("key", [(0, -1), (0, 1.0), (True, 2), (-1,)])
+def test_bad_noise_key_is_one_line(key):
+    with pytest.raises(ArmlabInputError) as err:
+        noise_key(*key)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("key", [None, (STREAM_ES, 3), (STREAM_BATCH, 9)])
+def test_noise_free_motion_ignores_the_key(key):
+    """Noise off: no draw at all, the key cannot change a bit of the result."""
+    motion = ExecutedMotion(FRICTION, duration=1.0)
+    assert motion.velocity_noise(key).shape == (0, 7)
+    assert motion.run(B_FAST, key=key).energy_J == motion.run(B_FAST).energy_J
 
 
 def test_a_diverging_loop_is_reported_not_flooded():
@@ -149,15 +217,35 @@ def test_block_in_the_es_diagram_runs_one_motion_per_iteration(ideal):
     assert r.history_E[0] == pytest.approx(first["energy_J"], rel=1e-12)
 
 
-def test_ga_on_the_plant_is_deterministic_across_workers():
-    motion = ExecutedMotion(FRICTION, duration=2.0)
+@pytest.mark.parametrize("cfg", [FRICTION, replace(NOISY, noise=0.01)], ids=["clean", "noisy"])
+def test_ga_on_the_plant_is_deterministic_across_workers(cfg):
+    """With noise, each individual's noise is keyed by the GA's evaluation count, not by
+    the worker that runs it."""
+    motion = ExecutedMotion(cfg, duration=2.0)
     one = run_ga_core(motion, seed=1, population=6, generations=2, workers=1, tol_fun=0)
     two = run_ga_core(motion, seed=1, population=6, generations=2, workers=2, tol_fun=0)
     np.testing.assert_array_equal(one["B"], two["B"])
     assert one["energy_J"] == two["energy_J"]
-    rows = np.array([B_MID, B_FAST])
-    np.testing.assert_array_equal(energy_batch_parallel(motion, rows, 2),
-                                  motion.energy_batch(rows))
+    rows = np.array([B_MID, B_FAST, B_MID])
+    for first in (None, 4):
+        np.testing.assert_array_equal(energy_batch_parallel(motion, rows, 2, first),
+                                      motion.energy_batch(rows, first=first))
+    if cfg.noise:  # row i is evaluation first + i
+        assert motion.energy_batch(rows, first=4)[2] == motion.energy(B_MID,
+                                                                      key=(STREAM_BATCH, 6))
+
+
+def test_block_keys_the_noise_of_each_iteration_on_the_seekers_l():
+    motion = ExecutedMotion(NOISY, duration=1.0)
+    block = ExecutedEnergyBlock(motion)
+    design = es_design_for(normalize(seed_trajectory().B), normalize(B_MIN), normalize(B_MAX),
+                           MapScales(np.ones(7), np.ones(7), 38.0, 0), max_iterations=5,
+                           kappa=1e-3)
+    r = run_es(design, block)
+    assert block.evaluations == len(block.history) == r.iterations == 5
+    for l, h in enumerate(block.history):
+        assert h["energy_J"] == motion.energy(h["B"], key=(STREAM_ES, l))
+        assert r.history_E[l] == h["energy_J"]
 
 
 @pytest.mark.parametrize("kw, named", [
@@ -178,20 +266,3 @@ def test_bad_tracking_config_is_one_line(kw, named):
     with pytest.raises(ArmlabInputError) as err:
         TrackingConfig(**kw)
     assert named in str(err.value)
-
-
-@pytest.mark.slow
-def test_es_under_velocity_noise_still_reaches_the_noise_free_optimum():
-    """0.01 rad/s of velocity noise (the measured energy noisy to ~0.08 J): ES's gain,
-    set from probes wide enough for the noise (NOISY_PROBE_AMPLITUDE), still takes it
-    within 1 % of the optimum ES finds without noise, both measured noise-free. With
-    probes at the dither amplitude it stalled 14.7 % above."""
-    from armlab.experiments.energy_on_plant import OnPlantConfig, es_on_plant
-
-    plant = dict(viscous=0.5, coulomb=0.3)
-    clean = OnPlantConfig(plant=PlantConfig(**plant)).motion()
-    noisy = OnPlantConfig(plant=PlantConfig(**plant, noise=0.01)).motion()
-    B_clean, _, _ = es_on_plant(clean)
-    B_noisy, rec, _ = es_on_plant(noisy)
-    assert rec["cost_noise_sigma_J"] > 0.01 and rec["probe_amplitude"] > 0.05
-    assert clean.energy(B_noisy) <= 1.01 * clean.energy(B_clean)

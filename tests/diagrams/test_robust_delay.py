@@ -7,7 +7,7 @@ from pydrake.systems.analysis import Simulator
 
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import SEED, DelayConfig
-from armlab.diagrams.delay_run import simulate_delay
+from armlab.diagrams.delay_run import simulate_delay, window_error
 from armlab.errors import ArmlabInputError
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
@@ -18,8 +18,10 @@ def _record(**kw):
 
 @pytest.fixture(scope="module")
 def delay_free_error():
-    """max |e| over [3 s, end] of the loop without delay (target (c)'s yardstick)."""
-    return _record(delay=0.0, predictor="none")["max_abs_error_rad"]
+    """max |e| of the loop without delay over a window [start, end] (the yardstick of
+    targets (c) and (d), taken over the delayed run's own window)."""
+    run = run_delay(DelayRunConfig(DelayConfig(0.0, "none"))).run
+    return lambda start: window_error(run, start)
 
 
 def test_a_design_is_only_its_switches():
@@ -96,10 +98,13 @@ def test_bad_configuration_is_one_clear_error(bad, names):
 
 
 def test_robust_design_with_exact_models_matches_the_delay_free_loop(delay_free_error):
-    """Target (c): exact models, D = 1 s, <= 2x the delay-free error."""
+    """Target (c): exact models, D = 1 s, <= 1.3x the delay-free error over the SAME
+    window [D + 3 s, end] (measured 1.26x)."""
     res = _record(design="robust")
     assert res["status"] == "ok"
-    assert res["max_abs_error_rad"] <= 2.0 * delay_free_error
+    start = res["error_window_s"][0]
+    assert start == pytest.approx(4.0, abs=1e-9)
+    assert res["max_abs_error_rad"] <= 1.3 * delay_free_error(start)
 
 
 def test_seed_design_breaks_at_two_percent_the_robust_design_does_not():
@@ -127,10 +132,11 @@ def test_robust_design_holds_single_mismatches_with_noise(E, F, dh):
 
 @pytest.mark.slow
 def test_output_delay_exact_model_matches_the_delay_free_loop(delay_free_error):
-    """Target (d): D = D_o = 0.5 s, exact model, <= 2x the delay-free error."""
+    """Target (d): D = D_o = 0.5 s, exact model, <= 2x the delay-free error over the
+    same window (measured 1.27x)."""
     res = _record(delay=0.5, design="robust", output_delay=0.5)
     assert res["status"] == "ok"
-    assert res["max_abs_error_rad"] <= 2.0 * delay_free_error
+    assert res["max_abs_error_rad"] <= 2.0 * delay_free_error(res["error_window_s"][0])
 
 
 @pytest.mark.slow

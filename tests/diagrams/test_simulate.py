@@ -33,6 +33,7 @@ def test_unstable_run_stops_at_the_bound():
     # |x| = e^{2t} passes 1e3 at t = ln(1e3)/2 = 3.45 s; stops within one step of it
     assert math.log(1e3) / 2 <= outcome.t_end < math.log(1e3) / 2 + 0.5
     assert "bound" in outcome.reason
+    assert outcome.watch == "x" and outcome.finite  # a bound crossed, not a blow-up
 
 
 def test_non_finite_is_divergence():
@@ -46,6 +47,16 @@ def test_non_finite_is_divergence():
     outcome, _ = run_simulation(diagram, 10.0, [Watch("fake", value)], context=ctx)
     assert outcome.status == "diverged" and "not finite" in outcome.reason
     assert outcome.t_end < 10.0
+    assert outcome.watch == "fake" and not outcome.finite
+
+
+@pytest.mark.parametrize("bounds,fired", [((50.0, 10.0), "b"), ((10.0, 50.0), "a")])
+def test_the_outcome_names_the_watch_that_fired(bounds, fired):
+    """|x| = e^{2t} grows through both bounds: the watch with the lower one fires."""
+    diagram, sys, ctx = _first_order(+2.0)
+    watches = [watch_state(name, sys, b) for name, b in zip("ab", bounds)]
+    outcome, _ = run_simulation(diagram, 100.0, watches, context=ctx)
+    assert outcome.status == "diverged" and outcome.watch == fired and outcome.finite
 
 
 def test_bad_duration():

@@ -17,6 +17,7 @@ from armlab.models.plant import make_arm_plant
 from armlab.verification.dynamics_check import verify_dynamics
 
 LAB6 = Path(__file__).resolve().parents[2] / "examples" / "data" / "lab6.urdf"
+DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 def baxter_variant(folder: Path) -> Path:
@@ -213,3 +214,66 @@ def test_bad_urdf_is_one_line_naming_file_and_problem(tmp_path, case, old, new, 
     assert "\n" not in text
     assert path.name in text
     assert message in text
+
+
+@pytest.fixture(scope="module")
+def hand_link_variant(tmp_path_factory):
+    """The manufacturer's Baxter with its hands renamed ``<arm>_hand_link``, as in
+    files that suffix every link name with ``_link``."""
+    text = MANUFACTURER_URDF.read_text()
+    for side in ("right", "left"):
+        text = text.replace(f'"{side}_hand"', f'"{side}_hand_link"')
+    path = tmp_path_factory.mktemp("hand_link") / "baxter_hand_link.urdf"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("arm,tip", [("right", "right_hand_link"), ("right", None),
+                                     ("left", "left_hand_link"), ("left", None)])
+def test_baxter_with_hand_link_names_loads_as_baxter(hand_link_variant, arm, tip):
+    """``--tip <arm>_hand_link`` (or no tip) gives the same Baxter as the manufacturer's
+    names: same joints, same moving mass, the hand's mass left out the same way."""
+    from armlab.experiments.model import ModelConfig, describe_model
+
+    options = ModelOptions(urdf=hand_link_variant, tip=tip)
+    chain = load_arm(arm, options)
+    assert chain.preset == arm and chain.hands == (f"{arm}_hand_link",)
+    assert chain.end_effectors == (f"{arm}_gripper",)
+    reference = ArmDynamics(arm, ModelOptions(urdf=MANUFACTURER_URDF))
+    assert ArmDynamics(arm, options).total_mass() == pytest.approx(
+        reference.total_mass(), rel=0, abs=1e-12)
+    rec = describe_model(ModelConfig(arm, options)).to_json()
+    assert rec["links"][-1]["name"] == f"{arm}_hand_link"
+
+
+@pytest.mark.parametrize("urdf,label,dof", [(LAB6, "lab6", 6),
+                                            (DATA / "zero_effort_arm.urdf",
+                                             "zero_effort_arm", 2)])
+def test_another_arm_json_says_what_it_is_and_no_baxter_spring(urdf, label, dof):
+    from armlab.experiments.model import (
+        ModelConfig,
+        VerifyConfig,
+        describe_model,
+        verify_model,
+    )
+
+    options = ModelOptions(urdf=urdf)
+    described = describe_model(ModelConfig("right", options)).to_json()
+    verified = verify_model(VerifyConfig("right", options, samples=2)).to_json()
+    for rec in (described, verified):
+        assert rec["arm"] == label
+        assert rec["chain"]["urdf"] == str(urdf) and rec["chain"]["dof"] == dof
+        assert rec["chain"]["baxter"] is None and rec["chain"]["spring_joints"] == []
+        assert "spring" not in rec and "hand" not in rec
+    assert "spring" not in verified["model_options"]
+    assert "hand" not in verified["model_options"]
+
+
+def test_baxter_json_keeps_its_switches():
+    from armlab.experiments.model import ModelConfig, describe_model
+
+    rec = describe_model(ModelConfig("right")).to_json()
+    assert rec["arm"] == "right" and rec["spring"] is True and rec["hand"] is False
+    assert rec["chain"]["dof"] == 7 and rec["chain"]["spring_joints"] == ["right_s1"]
+    chain = load_arm("right")
+    assert chain.options_record(ModelOptions()) == ModelOptions().describe()

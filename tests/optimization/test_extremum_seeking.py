@@ -111,7 +111,7 @@ def test_diagram_is_named_and_the_leaf_system_has_named_ports():
     es = built["es"]
     assert isinstance(es, ExtremumSeeker) and es.get_name() == "es"
     assert {es.get_output_port(i).get_name() for i in range(es.num_output_ports())} == {
-        "B", "B_hat", "running_mean"}
+        "B", "B_hat", "running_mean", "iteration"}
     assert es.get_input_port(0).get_name() == "cost"
     assert built.diagram.GetSubsystemByName("cost") is built["cost"]
     assert set(built.loggers) == {"B", "B_hat", "cost", "running_mean"}
@@ -249,3 +249,46 @@ def test_averaged_es_on_the_energy_map_reaches_the_nlp_optimum():
     assert abs(fn(r.B_hat) - E_nlp) <= 5e-3
     assert np.allclose(r.B_hat[[0, 1, 3]], lo[[0, 1, 3]], rtol=1e-12)
     assert np.allclose(r.B_hat[[2, 4]], hi[[2, 4]], rtol=1e-12)
+
+
+NOISE_J = 0.02
+
+
+def _noisy_quadratic(seed):
+    calls = iter(range(1 << 40))
+
+    def fn(B):
+        # noise from (seed, evaluation index) only
+        return quadratic(B) + NOISE_J * np.random.default_rng([seed, next(calls)]).normal()
+    return fn
+
+
+def test_settling_phase_averages_the_iterates_of_a_noisy_map():
+    """Additive noise 0.02 on the quadratic (window-mean tolerance of the noisy
+    plant, 2 sigma sqrt(2/P)): without settling ES stops at the first pass of the
+    window test; with it, it averages at least SETTLE_MIN_WINDOWS windows of uhat
+    and ends nearer B* (summed over three noise seeds, by a quarter at least)."""
+    from armlab.optimization.es_design import SETTLE_MIN_WINDOWS
+
+    tol = 2 * NOISE_J * math.sqrt(2 / 32) / 3.0
+    err = {}
+    for settle in (False, True):
+        err[settle] = 0.0
+        for seed in range(3):
+            fn = _noisy_quadratic(seed)
+            r = run_es(averaged_design(fn, tol_E=tol, settle=settle), fn)
+            assert r.stopped == "stopping rule"
+            if settle:
+                assert r.settling["windows_averaged"] >= SETTLE_MIN_WINDOWS
+            else:
+                assert r.settling is None
+            err[settle] += float(np.abs(r.B_hat - B_STAR).max())
+    assert err[True] < 0.75 * err[False], err
+
+
+@pytest.mark.parametrize("kw, named", [({"settle_min_windows": 1}, "1"),
+                                       ({"settle_min_windows": 2}, "2")])
+def test_bad_settling_is_one_line(kw, named):
+    with pytest.raises(ArmlabInputError) as err:
+        design(settle=True, **kw)
+    assert named in str(err.value) and "\n" not in str(err.value)

@@ -1,6 +1,7 @@
 """The Euler-Lagrange oracle itself, against a two-link arm's closed form."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -86,3 +87,53 @@ def test_oracle_matches_slider_closed_form(q1, q2, v1, v2):
     np.testing.assert_allclose(oracle.mass_matrix(q), M, rtol=1e-13, atol=1e-13)
     np.testing.assert_allclose(oracle.coriolis_matrix(q, v), C, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(oracle.gravity(q), g, rtol=1e-13, atol=1e-12)
+
+
+LOCKED_HAND = Path(__file__).resolve().parents[1] / "data" / "many_locked_joints_arm.urdf"
+
+
+def test_welded_links_are_lumped_into_one_body_per_joint():
+    """A hand of 36 locked fingers rides on the last link: the oracle sums it into that
+    body once, so its per-state cost follows the chain's 2 joints, not 39 links."""
+    from armlab.models.arm import load_arm
+    from armlab.models.options import ModelOptions
+
+    chain = load_arm("right", ModelOptions(urdf=LOCKED_HAND, tip="fore"))
+    oracle = LagrangeArm(chain.text, chain.joint_names)
+    moving = {k: v for k, v in oracle._inertials.items() if oracle._upstream.get(k)}
+    assert sorted(moving) == ["fore", "upper"]
+    assert moving["fore"].mass == pytest.approx(0.8 + 0.4 + 36 * 0.01, abs=1e-12)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_lumped_oracle_matches_pinocchio_on_a_locked_hand(seed):
+    """Lumping by the parallel-axis theorem is exact: M, G, and C agree with
+    Pinocchio (which merges fixed joints by its own code) to round-off."""
+    from armlab.models.dynamics import ArmDynamics
+    from armlab.models.options import ModelOptions
+
+    dyn = ArmDynamics("right", ModelOptions(urdf=LOCKED_HAND, tip="fore"))
+    oracle = LagrangeArm(dyn.chain.text, dyn.joint_names)
+    rng = np.random.default_rng(seed)
+    q, v = rng.uniform(-2, 2, 2), rng.uniform(-2, 2, 2)
+    np.testing.assert_allclose(oracle.mass_matrix(q), dyn.mass_matrix(q), rtol=1e-12,
+                               atol=1e-14)
+    np.testing.assert_allclose(oracle.gravity(q), dyn.gravity(q), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(oracle.coriolis_matrix(q, v), dyn.coriolis_matrix(q, v),
+                               rtol=1e-10, atol=1e-13)
+
+
+def test_cached_mass_matrix_derivatives_follow_q():
+    """The kept dM/dq is the one of the q asked for, and callers cannot spoil it."""
+    from armlab.models.arm import load_arm
+    from armlab.models.options import ModelOptions
+
+    chain = load_arm("right", ModelOptions(urdf=LOCKED_HAND, tip="fore"))
+    oracle = LagrangeArm(chain.text, chain.joint_names)
+    a = oracle.mass_matrix_derivatives([0.3, -0.2])
+    a[:] = 0.0
+    b = oracle.mass_matrix_derivatives([0.3, -0.2])
+    c = oracle.mass_matrix_derivatives([0.1, 0.5])
+    assert np.abs(b).max() > 0
+    np.testing.assert_array_equal(b, oracle._terms([0.3, -0.2], True)[1])
+    np.testing.assert_array_equal(c, oracle._terms([0.1, 0.5], True)[1])

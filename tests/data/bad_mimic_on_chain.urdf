@@ -1,0 +1,9 @@
+<?xml version="1.0"?>
+<!-- Bad-input fixture: the elbow mimics the shoulder, on the chain. -->
+<robot name="bad_mimic_on_chain">
+  <link name="base"/>
+  <link name="upper"><inertial><origin xyz="0 0 0.1"/><mass value="1.2"/><inertia ixx="0.004" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.002"/></inertial></link>
+  <link name="fore"><inertial><origin xyz="0 0 0.1"/><mass value="0.8"/><inertia ixx="0.004" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.002"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="20" velocity="2"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="20" velocity="2"/><mimic joint="shoulder" multiplier="1"/></joint>
+</robot>
