@@ -226,7 +226,15 @@ def main(argv=None) -> int:
         argv = _join_negative_numbers(list(sys.argv[1:] if argv is None else argv))
         _Parser.argv = tuple(argv)
         args = parser.parse_args(argv)
-        return int(args.run(args) or 0)
+        from contextlib import nullcontext
+
+        from armlab.io import result_set
+
+        # one command, one result: an interrupt removes the files it created, except
+        # for commands that keep each finished part (sweeps, reproduce)
+        keeps = getattr(args, "keeps_finished", False)
+        with nullcontext() if keeps else result_set():
+            return int(args.run(args) or 0)
     except ArmlabInputError as exc:
         print(f"armlab: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -2,7 +2,10 @@
 
 Every writer goes to a temporary file in the destination folder and renames it into
 place with ``os.replace`` (atomic on POSIX), so an interrupted run (Ctrl-C, crash)
-never leaves a half-written file under ``--out``.
+never leaves a half-written file under ``--out``. A command's files form one result:
+inside :func:`result_set` every file a write creates is recorded, and an interrupt
+removes them again, so Ctrl-C between two files of one result leaves none of its new
+files (a file that existed before is replaced whole, never half-written).
 """
 
 from __future__ import annotations
@@ -11,7 +14,34 @@ import io
 import json
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
+
+#: files created inside the innermost :func:`result_set`, or None outside one
+_created: list[Path] | None = None
+
+
+@contextmanager
+def result_set():
+    """Group the files written inside into one result: on KeyboardInterrupt every file
+    the block created (that did not exist before) is removed, then the interrupt goes
+    on. Commands that keep what they finished (sweeps, reproduce) catch the interrupt
+    inside the block, so nothing of theirs is removed."""
+    global _created
+    outer, _created = _created, []
+    try:
+        yield
+    except KeyboardInterrupt:
+        for path in reversed(_created):
+            try:
+                path.unlink()
+            except FileNotFoundError:
+                pass
+        raise
+    finally:
+        created, _created = _created, outer
+        if outer is not None:
+            outer.extend(created)
 
 
 def _umask() -> int:
@@ -25,6 +55,7 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    new = not path.exists()
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; results are shared
         with os.fdopen(fd, "wb") as fh:
@@ -32,6 +63,8 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
+        if new and _created is not None:
+            _created.append(path)
     except BaseException:
         try:
             os.unlink(tmp)

@@ -16,7 +16,7 @@ def register(sub) -> None:
     p.add_argument("--only", default=None, metavar="STEP,...",
                    help="run only these steps (module names, e.g. foundation)")
     add_json_flag(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, keeps_finished=True)
 
 
 def run(args) -> int:

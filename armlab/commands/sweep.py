@@ -21,7 +21,7 @@ def register(sub) -> None:
                    help="result folder (default results/sweeps/<spec name>)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_json_flag(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, keeps_finished=True)
 
 
 def run(args) -> int:

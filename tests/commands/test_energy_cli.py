@@ -146,7 +146,7 @@ def test_ctrl_c_leaves_no_partial_output(tmp_path):
 
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "armlab.cli", "energy", "optimize",
-                             "--method", "ga", "--out", str(out)],
+                             "--method", "ga", "--tol-fun", "0", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(6.0)  # imports, then inside the generations
     proc.send_signal(signal.SIGINT)
