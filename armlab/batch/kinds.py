@@ -113,7 +113,7 @@ register_kind(Kind(
         "method": Param((str,), "", one_of("", "heun2", "heun", "midpoint", "rk4", "euler",
                                             "symplectic_euler"), "predictor integration"),
         "design": Param((str,), "seed", one_of("seed", "robust", "impedance"),
-                        "the loop's design (issue 11)"),
+                        "the loop's design"),
         "robot_model_error": Param((int, float), 0.0,
                                    lambda v: None if v > -1 else "must be > -1",
                                    "relative error of the robot-side model's link masses"),
@@ -125,7 +125,7 @@ register_kind(Kind(
         "quantize": Param((int, float), 0.0, at_least(0), "encoder resolution, rad"),
         "output_delay": Param((int, float), 0.0, at_least(0), "sensor delay D_o, s"),
         "adaptive": Param((str,), "none", one_of("none", "balsi", "exact"),
-                          "the remote model from BaLSI (issue 12)"),
+                          "the remote model from BaLSI"),
     },
 ))
 register_kind(Kind(

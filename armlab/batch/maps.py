@@ -159,7 +159,7 @@ AXIS_LABELS = {
 def design_map(store, sweep, path, x: str, y: str, title: str):
     """One panel per design: max |e| over [D + 3 s, end] (log colour, value printed; a
     '*' marks a "poor" run, above the ok bound) or 'x' (diverged) over the swept
-    parameters ``x`` and ``y`` (issue 11's maps)."""
+    parameters ``x`` and ``y`` (the robust design's maps)."""
     plt = _plt()
     recs = _records(store, sweep)
     def panel(s):

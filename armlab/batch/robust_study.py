@@ -1,4 +1,4 @@
-"""Issue 11's evidence, part by part, with its figures and tables
+"""The robust design's evidence, part by part, with its figures and tables
 (``armlab delay robust``; ``armlab reproduce``'s robust-delay section).
 
 Parts (:data:`PARTS`):
@@ -6,9 +6,9 @@ Parts (:data:`PARTS`):
 * ``growth``: the bare arm's unstable poles along the path (``growth_rates.png``);
 * ``seed``: the seed loop's spectral radius and offset along the path for small mass
   errors (``seed_fragility.png``);
-* ``claims``: the prototype claims the issue lists, each re-run;
+* ``claims``: the prototype's claims, each re-run;
 * ``check``: linear analysis against simulation, a 0.02 rad step at rest;
-* ``box``: the issue's box for each design and realism level, through the sweep
+* ``box``: the robust box for each design and realism level, through the sweep
   machinery (:mod:`armlab.batch`; resumable, parallel), summarized against the
   targets, with its (E, F) maps;
 * ``tolerance``: the largest mismatch each design's linear loop tolerates (slow: ~30
@@ -34,7 +34,7 @@ from armlab.validation import positive_int
 
 PARTS = ("growth", "seed", "claims", "check", "box", "tolerance")
 DEFAULT_PARTS = ("growth", "seed", "claims", "box")
-#: The box's realism levels: the issue's (friction 0.5, 0.3 + saturation) and none.
+#: The box's realism levels: the box's (friction 0.5, 0.3 + saturation) and none.
 REALISM = {"friction": dict(friction_viscous=rd.BOX_FRICTION[0],
                             friction_coulomb=rd.BOX_FRICTION[1], saturate=True),
            "no-friction": {}}

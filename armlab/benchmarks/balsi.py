@@ -7,7 +7,7 @@
 * ``realtime_factor``: simulated / wall seconds of a ``--duration`` s run with BaLSI,
   best of ``--repeat``, the smaller of the two cases.
 
-Targets (issue 5): update <= 5 ms, 20 s simulation >= 20x real time.
+Targets: update <= 5 ms, 20 s simulation >= 20x real time.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ back ``armlab bench balsi --arm baxter``.
 * ``realtime_factor``: simulated / wall seconds of the closed loop with BaLSI, best of
   ``repeat``, the smaller of the two paths.
 
-Targets (issue 12): update <= 20 ms, closed loop >= 5x real time. NumPy's OpenBLAS
+Targets: update <= 20 ms, closed loop >= 5x real time. NumPy's OpenBLAS
 starts threads even for 43 x 43 problems; on a shared machine a descheduled thread
 costs tens of ms at the tail, so measure with ``OPENBLAS_NUM_THREADS=1``.
 """

@@ -6,7 +6,7 @@ worth of states and inputs, with the default (compiled) backend; ``step_ms_pytho
 the same with the NumPy/Pinocchio reference backend. ``realtime_factor``: simulated
 over wall seconds of the 6 s delayed closed loop (plant, spring, controller,
 predictor, loggers, watches) with each predictor's default scheme, best of
-``--repeat``; ``robust`` is the robust design (issue 11: local loop, the robot's
+``--repeat``; ``robust`` is the robust design (local loop, the robot's
 observer, the observer-corrected roll-out with 4 sub-steps), ``robust_realistic`` the
 same on the box's plant (friction 0.5 N m s/rad + 0.3 N m, saturation, noise 1e-3
 rad: a stiff plant, velocity-implicit Euler), ``impedance`` the baseline,

@@ -4,7 +4,7 @@ The run replayed is the nominal S-curve (2.9) of Tables 2.5-2.6 on the right arm
 logged at 100 Hz for ``--duration`` s, with a ghost (the same family at half the
 rates B) unless ``--no-ghost``; the page is built ``--repeat`` times, best kept.
 
-Target (issue 13): a replay page <= 10 MB for a 6 s run.
+Target: a replay page <= 10 MB for a 6 s run.
 """
 
 from __future__ import annotations

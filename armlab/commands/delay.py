@@ -56,7 +56,7 @@ def _on_off(text: str) -> bool:
 
 def _add_design_options(p) -> None:
     g = p.add_argument_group(
-        "design (issue 11; every switch left unset takes the design's value)")
+        "design (every switch left unset takes the design's value)")
     g.add_argument("--design", default="seed", choices=DESIGN_CHOICES,
                    help="seed: everything through the delay (default); robust: local gravity "
                         "compensation + the robot's momentum observer + local damping, "
@@ -84,7 +84,7 @@ def _add_design_options(p) -> None:
     g.add_argument("--adaptive", nargs="?", const="balsi", default="none",
                    choices=ADAPTIVE_CHOICES,
                    help="the remote model (predictor and kappa) from BaLSI's estimate, "
-                        "updated at its events (issue 12); 'exact': the base-parameter "
+                        "updated at its events; 'exact': the base-parameter "
                         "model at the plant's true values (default none)")
     g.add_argument("--adaptive-period", type=_float, default=0.25, metavar="T",
                    help="T of the identifier's trigger (4.8), s (default 0.25)")

@@ -1,4 +1,4 @@
-"""``armlab delay robust``: issue 11's evidence, part by part
+"""``armlab delay robust``: the robust design's evidence, part by part
 (:mod:`armlab.batch.robust_study`): why the seed's predictor breaks, what the
 robust design holds over the box, against the local-impedance baseline."""
 

@@ -186,7 +186,7 @@ class FeedbackLinearizingController(LeafSystem):
         initial_torque: what the controller is taken to have sent before t = 0 (the
             contents of the delay line; default zeros).
         disturbance: declare the ``disturbance`` input.
-        law_of: ``beta -> law`` on the model of base parameters ``beta`` (adaptive, issue
+        law_of: ``beta -> law`` on the model of base parameters ``beta`` (adaptive,
             12); declares a ``theta_hat`` input (``parameters`` wide) whose estimate
             the law of each update is built on.
         parameters: the number of base parameters.

@@ -1,4 +1,4 @@
-"""The robot's own disturbance observer: the generalized-momentum residual (issue 11).
+"""The robot's own disturbance observer: the generalized-momentum residual.
 
 Torque-controlled arms run it in their firmware (De Luca and Mattone, ICRA 2005;
 Haddadin, De Luca, Albu-Schaeffer, IEEE T-RO 2017, "Robot collisions"): with the

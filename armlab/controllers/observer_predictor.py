@@ -1,4 +1,4 @@
-"""Predictor feedback that corrects itself from what the measurements reveal (issue 11).
+"""Predictor feedback that corrects itself from what the measurements reveal.
 
 The seed's predictor (3.7)-(3.8) rolls the model out from the measured X(t_k) over the
 torques in flight. Everything it does not know (a model error, a payload, friction,
@@ -28,7 +28,7 @@ exp(-w_o Ts) (:func:`observer_gains`). It uses the angles only, never the
 differenced velocities, so it also filters the measurement noise, and its
 disturbance estimate absorbs whatever constant torque the model lacks.
 
-``correction="integral"`` is the simpler alternative the issue names: the state is the
+``correction="integral"`` is the simpler alternative: the state is the
 measured X(t_k) as in the seed, and d^ integrates the prediction error, the measured q
 against the prediction made for that instant one horizon earlier
 (d^ += k_i Ts M(q) (y_k - P_q made for s_k)). ``"none"`` is the plain roll-out from the

@@ -18,7 +18,7 @@ reach the law one period late. The step is a cache entry, evaluated once per per
 t_k stores the stepped scheme state (the record of sent torques and, for (3.8), the
 increments).
 
-Adaptive (issue 12). Built with ``scheme_of`` (base parameters -> a scheme of the same
+Adaptive. Built with ``scheme_of`` (base parameters -> a scheme of the same
 kind and layout on that model), the block declares a ``theta_hat`` input and steps, at
 each t_k, the scheme of the estimate it reads there (schemes are cached by estimate:
 an identifier changes it only at its events).

@@ -4,7 +4,7 @@
 and what ``armlab delay run`` parses its flags into; every check happens in its
 constructor, before anything is built, and fails with one line naming the bad value.
 
-Designs (issue 11). A ``design`` is a preset of switches (:data:`PRESETS`); every
+Designs. A ``design`` is a preset of switches (:data:`PRESETS`); every
 switch left None takes the design's value (:meth:`DelayConfig.resolved`), so
 ``design="robust"`` with ``local_observer=0.0`` is the robust design without the
 robot's observer, and so on:

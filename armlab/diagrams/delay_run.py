@@ -46,9 +46,9 @@ JOINT_RANGE_MARGIN_RAD = 0.5
 VELOCITY_BOUND_RAD_S = 20.0
 #: The watch on the controller's output (a blow-up there is the controller's).
 COMMAND_WATCH = "commanded torque"
-#: The error window of the issue: [D + SETTLE_S, end].
+#: The tail error window: [D + SETTLE_S, end].
 SETTLE_S = 3.0
-#: The adaptive issue's window: the last 2 s.
+#: The adaptive study's window: the last 2 s.
 LAST_WINDOW_S = 2.0
 
 

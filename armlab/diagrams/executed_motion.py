@@ -1,6 +1,6 @@
 """Executed-motion energy: B -> the S-curve run on the robot -> the energy it measured.
 
-The map the robot gives extremum seeking (issue 13): for a rate vector B, the S-curve
+The map the robot gives extremum seeking: for a rate vector B, the S-curve
 (2.9) is executed on the realistic plant (:class:`~armlab.models.realistic_plant.PlantConfig`:
 URDF joint damping, viscous + smooth Coulomb friction, torque saturation, payload,
 velocity noise) under the tracking law of :mod:`armlab.controllers.computed_torque`

@@ -1,4 +1,4 @@
-"""Issue 12, part 3: adaptive delay compensation compared with fixed and exact models
+"""Adaptive delay compensation compared with fixed and exact models
 (``armlab delay adaptive``).
 
 For each delay D, design (the seed's and the robust one) and remote link-mass error E,

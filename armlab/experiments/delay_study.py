@@ -32,7 +32,7 @@ ROBUSTNESS = (
     ("noise 1e-4 rad", {"noise": 1e-4}),
     ("noise 1e-3 rad", {"noise": 1e-3}),
 )
-#: Delays of the roll-out's robustness cases: the issue's 1 s, and shorter ones to show
+#: Delays of the roll-out's robustness cases: 1 s, and shorter ones to show
 #: how the sensitivity to mismatch grows with D.
 ROBUSTNESS_DELAYS = (0.2, 0.5, 1.0)
 PARTS = ("margin", "sweep", "scenarios", "robustness", "prediction", "equivalence",
@@ -197,7 +197,7 @@ def _scenarios(res, runs):
 
 
 def _target(rows, runs, p: str, delay: float = 1.0) -> dict:
-    """The issue's target: D = 1 s, exact model, against the delay-free loop on the same
+    """The target: D = 1 s, exact model, against the delay-free loop on the same
     path over the SAME window [D + 3 s, end] (``ratio``), and the whole runs after the
     first torque arrival beside it (delayed loop over [D, end], delay-free over
     [0, end])."""

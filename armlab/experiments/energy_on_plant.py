@@ -1,4 +1,4 @@
-"""Energy on the robot (issue 13): optimize the energy the plant measures, not the model's.
+"""Energy on the robot: optimize the energy the plant measures, not the model's.
 
 Methods on the executed motion (:class:`armlab.diagrams.executed_motion.ExecutedMotion`,
 the realistic plant of :class:`armlab.models.realistic_plant.PlantConfig`):

@@ -1,4 +1,4 @@
-"""The table of issue 13, parts 2 and 3: five B's, each executed on the same plant.
+"""The on-plant table: five B's, each executed on the same plant.
 
 Rows (``name``):
 

@@ -281,12 +281,12 @@ def model_terms(config: TermsConfig) -> TermsResult:
 
 @dataclass(frozen=True)
 class RegressorConfig:
-    """The URDF's regressor (momentum form of the Adaptive issue, linear in the links'
+    """The URDF's regressor (momentum form, linear in the links'
     inertial parameters) checked against the model's own dynamics.
 
     Attributes:
         arm, options: the model (any serial arm the loader reads).
-        samples: random states of the check (>= 200 for the issue's figure).
+        samples: random states of the check (>= 200 for the documented figure).
         seed: random seed of the check's states.
         friction: also identify ``"viscous"`` and/or ``"coulomb"`` per joint.
     """

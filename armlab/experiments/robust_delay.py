@@ -1,11 +1,11 @@
-"""The evidence of issue 11 as experiments: what the robust design holds, and why the
+"""The robust design's evidence as experiments: what the robust design holds, and why the
 seed's breaks (``armlab delay robust PART``; figures in
 :mod:`armlab.diagrams.robust_figures`).
 
-* :func:`box_points`, :func:`run_box_point`, :func:`summarize_box`: the issue's box
+* :func:`box_points`, :func:`run_box_point`, :func:`summarize_box`: the robust box
   (remote mass error E x robot-side error F x D^ x payload, with noise, friction and
   saturation), grid corners/edges/centre plus seeded interior points.
-* :func:`claims_table`: the issue's prototype claims, each re-run.
+* :func:`claims_table`: the prototype's claims, each re-run.
 * :func:`static_check`: the linear analysis of
   :mod:`armlab.controllers.predictor_analysis` against simulation, a step at rest.
 * :func:`growth_table`, :func:`seed_table`, :func:`tolerance_table`: the linear
@@ -39,7 +39,7 @@ from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 from armlab.models.dynamics import ArmDynamics
 
-#: The issue's box at D = 1 s: remote link-mass error, robot-side model error, D^ / D,
+#: The robust box at D = 1 s: remote link-mass error, robot-side model error, D^ / D,
 #: payload (kg). The grid takes these values; interior points are drawn inside.
 GRID_E = (-0.2, -0.1, 0.0, 0.1, 0.2)
 GRID_F = (-0.1, 0.0, 0.1)
@@ -48,7 +48,7 @@ GRID_M = (0.0, 1.0)
 #: The realism of the box runs: joint noise, friction (viscous, Coulomb), saturation.
 BOX_NOISE_RAD = 1e-3
 BOX_FRICTION = (0.5, 0.3)
-#: The issue's bounds on max |e| over [D + 3 s, end]: without and with payload.
+#: The box's bounds on max |e| over [D + 3 s, end]: without and with payload.
 BOUND_NO_PAYLOAD_RAD = 0.05
 BOUND_PAYLOAD_RAD = 0.1
 
@@ -100,7 +100,7 @@ def box_scores(r: dict) -> dict:
 
 
 def summarize_box(rows) -> dict:
-    """Worst max |e| without and with payload against the issue's bounds, over the tail
+    """Worst max |e| without and with payload against the box's bounds, over the tail
     and (beside it) the whole run after the first torque arrival.
 
     A diverged point fails the bound (the worst is then None: JSON has no infinity); a
@@ -132,7 +132,7 @@ def summarize_box(rows) -> dict:
     return out
 
 
-#: The issue's prototype designs, as switches of the robust design (no observers).
+#: The prototype's designs, as switches of the robust design (no observers).
 LOCAL_ONLY = dict(design="robust", local_damping=0.0, local_observer=0.0, correction="none",
                   predictor_substeps=1)
 LOCAL_DAMPED = dict(LOCAL_ONLY, local_damping=10.0)
@@ -157,7 +157,7 @@ def uniform_damping_rollout(b: float = 1.0, delay: float = 1.0, period: float = 
 
 
 def claims_table() -> list[dict]:
-    """Each claim of the issue's prototype, re-run (max |e| over [D + 3 s, end] or the
+    """Each claim of the prototype, re-run (max |e| over [D + 3 s, end] or the
     divergence time), D = 1 s, no friction, no noise."""
     cases = [
         ("seed, E = +2 %", dict(design="seed", model_error=0.02)),

@@ -1,4 +1,4 @@
-"""A more realistic robot than (2.5): friction, torque limits and encoders (issue 11).
+"""A more realistic robot than (2.5): friction, torque limits and encoders.
 
 Each effect is a LeafSystem wired around the MultibodyPlant, unknown to every
 controller model, and off by default so that the seed's experiments stay as they are.

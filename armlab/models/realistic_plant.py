@@ -1,7 +1,7 @@
 """What the robot is, beyond the seed's model (2.5): its switches and its joint-space model.
 
-:class:`PlantConfig` holds the realistic plant's switches (issue 13, shared with the
-Robust issue's :mod:`armlab.models.plant_effects`): the URDF's joint damping, viscous
+:class:`PlantConfig` holds the realistic plant's switches (shared with the
+robust design's :mod:`armlab.models.plant_effects`): the URDF's joint damping, viscous
 + smooth Coulomb friction on every joint, torque saturation at the effort limits, a
 payload at the gripper, and noise on the measured joint velocities. Every controller
 and the energy model of the optimizers are ignorant of all of them.

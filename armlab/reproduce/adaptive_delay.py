@@ -1,4 +1,4 @@
-"""Report step: adaptive delay compensation (issue 12, part 3; beyond the seed: its
+"""Report step: adaptive delay compensation (beyond the seed: its
 future work "a nonlinear adaptive time-delay control scheme"): fixed wrong model vs the
 BaLSI-updated model vs the exact one, in the seed design and the robust one."""
 

@@ -1,5 +1,5 @@
-"""Report step: robust delay compensation (issue 11, beyond the seed): why the seed's
-predictor breaks at 2 % model error, what the robust design holds over the issue's box,
+"""Report step: robust delay compensation (beyond the seed): why the seed's
+predictor breaks at 2 % model error, what the robust design holds over its box,
 against the local-impedance baseline, with output delay, and the maps."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Report step: robustness maps from the shipped sweeps (issue "Sweeps")."""
+"""Report step: robustness maps from the shipped sweeps."""
 
 from __future__ import annotations
 
