@@ -125,7 +125,19 @@ def add_chain_options(p: argparse.ArgumentParser, scope: str = "") -> None:
 def add_html_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--html", default=None, metavar="PATH",
                    help="also write a self-contained HTML replay of the motion (Meshcat "
-                        "recording; opens offline in a browser)")
+                        "recording; opens offline in a browser; missing folders on the "
+                        "way are created)")
+
+
+def check_outputs(args) -> None:
+    """``--out`` and ``--html`` as given, checked before any work: one line naming the
+    flag and the value when nothing can be written there."""
+    from armlab.io import check_output_dir, check_output_file
+
+    if getattr(args, "out", None) is not None:
+        check_output_dir(args.out, "--out")
+    if getattr(args, "html", None) is not None:
+        check_output_file(args.html, "--html")
 
 
 def check_html(args):
@@ -232,6 +244,7 @@ def main(argv=None) -> int:
 
         # one command, one result: an interrupt removes the files it created, except
         # for commands that keep each finished part (sweeps, reproduce)
+        check_outputs(args)
         keeps = getattr(args, "keeps_finished", False)
         with nullcontext() if keeps else result_set():
             return int(args.run(args) or 0)

@@ -50,6 +50,60 @@ def _umask() -> int:
     return mask
 
 
+def _nearest_folder(path: Path) -> Path:
+    folder = path
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    return folder
+
+
+def _probe(flag: str, path: Path, folder: Path) -> None:
+    """Raise unless a file can be created in ``folder`` (probed with a temporary file:
+    permission bits do not bind root, and a read-only mount shows only on writing)."""
+    from armlab.errors import ArmlabInputError
+
+    if not folder.is_dir():
+        raise ArmlabInputError(f"cannot write {flag} {str(path)!r}: {str(folder)!r} is not a "
+                               "folder")
+    try:
+        with tempfile.TemporaryFile(dir=folder, prefix=".armlab.", suffix=".probe"):
+            pass
+    except OSError as exc:
+        raise ArmlabInputError(f"cannot write {flag} {str(path)!r}: folder {str(folder)!r} "
+                               f"is not writable ({exc.strerror})") from None
+
+
+def check_output_file(path: str | Path, flag: str) -> Path:
+    """``path`` as a Path if a result file can be written there, else ArmlabInputError
+    naming ``flag`` and the value. Call it before any heavy work, so that a bad path
+    fails in a second, not after the run. Nothing is created here; the writers create
+    missing folders on the way (:func:`atomic_write_bytes`), so the nearest existing
+    folder must be writable."""
+    from armlab.errors import ArmlabInputError
+
+    path = Path(path)
+    if str(path) in ("", "."):
+        raise ArmlabInputError(f"{flag} path {str(path)!r} is not a file name")
+    if path.is_dir():
+        raise ArmlabInputError(f"{flag} path {str(path)!r} is a directory")
+    _probe(flag, path, _nearest_folder(path.parent))
+    return path
+
+
+def check_output_dir(path: str | Path, flag: str = "--out") -> Path:
+    """``path`` as a Path if result files can be written under it (an existing
+    writable folder, or a missing one whose nearest existing parent is writable),
+    else ArmlabInputError naming ``flag`` and the value (a file there, a read-only
+    folder)."""
+    from armlab.errors import ArmlabInputError
+
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ArmlabInputError(f"{flag} {str(path)!r} is a file, not a folder")
+    _probe(flag, path, _nearest_folder(path))
+    return path
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically; returns the path."""
     path = Path(path)

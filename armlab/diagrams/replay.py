@@ -31,8 +31,6 @@ from __future__ import annotations
 
 import logging
 import math
-import os
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,6 +40,7 @@ import numpy as np
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_write_text
 from armlab.models.arm import load_arm
+from armlab.io import check_output_file
 from armlab.models.baxter_urdf import ARMS, PACKAGE_XML, arm_joint_names
 from armlab.models.options import ModelOptions
 from armlab.models.visual_urdf import make_visual_scene
@@ -53,36 +52,10 @@ MAX_FRAMES = 20_000
 
 
 def check_html_path(path: str | Path) -> Path:
-    """``path`` as a Path if an HTML page can be written there, else ArmlabInputError.
-
-    Call it before any heavy work (simulation, optimization), so that a bad
-    ``--html`` fails in a second, not after the run. Nothing is created: the nearest
-    existing folder on the way must be writable (probed with a temporary file when
-    it is the page's own folder, since permission bits do not bind root and a
-    read-only mount shows only on writing).
-    """
-    path = Path(path)
-    if str(path) in ("", "."):
-        raise ArmlabInputError(f"--html path {str(path)!r} is not a file name")
-    if path.is_dir():
-        raise ArmlabInputError(f"--html path {str(path)!r} is a directory")
-    folder = path.parent
-    while not folder.exists():
-        if folder == folder.parent:
-            break
-        folder = folder.parent
-    if not folder.is_dir():
-        raise ArmlabInputError(f"cannot write --html {str(path)!r}: {str(folder)!r} is not a folder")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise ArmlabInputError(f"cannot write --html {str(path)!r}: folder {str(folder)!r} "
-                               "is not writable")
-    if folder == path.parent:
-        try:
-            with tempfile.TemporaryFile(dir=folder, prefix=f".{path.name}.", suffix=".probe"):
-                pass
-        except OSError as exc:
-            raise ArmlabInputError(f"cannot write --html {str(path)!r}: {exc.strerror}") from None
-    return path
+    """``path`` as a Path if an HTML page can be written there, else ArmlabInputError
+    (:func:`armlab.io.check_output_file` for ``--html``: missing folders on the way are
+    created when the page is written)."""
+    return check_output_file(path, "--html")
 
 
 @dataclass(frozen=True)
