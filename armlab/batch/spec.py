@@ -80,13 +80,25 @@ def resolve_spec(spec: str | Path) -> Path:
     return path
 
 
+def _spec_hint(name: str) -> str:
+    """What a missing spec may have meant: the closest shipped names, else all of them."""
+    import difflib
+
+    names = builtin_specs()
+    close = difflib.get_close_matches(Path(name).stem, names, n=3, cutoff=0.6)
+    if close:
+        return "; did you mean " + " or ".join(repr(c) for c in close) + "?"
+    return "; shipped sweeps: " + ", ".join(names)
+
+
 def load_sweep(path: str | Path) -> Sweep:
     """Read and check a spec file (or a shipped spec by name); problems are one line."""
     path = resolve_spec(path)
     try:
         text = path.read_text()
     except OSError as exc:
-        raise ArmlabInputError(f"cannot read spec file {str(path)!r}: {exc.strerror}") from None
+        raise ArmlabInputError(f"cannot read spec file {str(path)!r}: {exc.strerror}"
+                               f"{_spec_hint(str(path))}") from None
     suffix = path.suffix.lower()
     try:
         if suffix == ".toml":

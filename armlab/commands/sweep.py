@@ -4,15 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from armlab.batch.spec import builtin_specs
 from armlab.cli import EXIT_INTERRUPTED, add_json_flag, emit, positive_int
 
 
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="run a sweep spec (TOML/YAML) on local workers or Dask")
+    full = [n for n in builtin_specs() if not n.endswith("-fast")]
     p.add_argument("spec", metavar="SPEC",
                    help="sweep spec file (.toml or .yaml), or the name of a shipped sweep: "
-                        "delay-stability, predictor-accuracy, ga-seeds, es-tuning (and their -fast "
-                        "versions)")
+                        + ", ".join(full) + " (each also as NAME-fast, a coarse version)")
     p.add_argument("--workers", type=positive_int, default=1,
                    help="local worker processes (default 1: in this process)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",

@@ -104,3 +104,32 @@ def test_delay_kind_rejects_bad_values():
         sweep_from_dict({"kind": "delay", "grid": {"model_error": [-1.0]}})
     with pytest.raises(ArmlabInputError, match="grid.predictor must be one of"):
         sweep_from_dict({"kind": "delay", "grid": {"predictor": ["smith"]}})
+
+
+@pytest.mark.parametrize("typo, suggestion", [("robust-nois", "'robust-noise'"),
+                                              ("delay-stabilty", "'delay-stability'"),
+                                              ("ga-seed", "'ga-seeds'")])
+def test_a_misspelt_shipped_spec_is_suggested(typo, suggestion):
+    with pytest.raises(ArmlabInputError, match="did you mean") as info:
+        load_sweep(typo)
+    assert suggestion in str(info.value)
+
+
+def test_an_unknown_spec_lists_every_shipped_one():
+    from armlab.batch.spec import builtin_specs
+
+    with pytest.raises(ArmlabInputError) as info:
+        load_sweep("zzzz")
+    assert all(name in str(info.value) for name in builtin_specs())
+
+
+def test_sweep_help_lists_every_shipped_spec(capsys):
+    from armlab.batch.spec import builtin_specs
+    from armlab.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    text = " ".join(capsys.readouterr().out.split()).replace("- ", "-")
+    for name in builtin_specs():
+        if not name.endswith("-fast"):
+            assert name in text, name
