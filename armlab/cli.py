@@ -30,17 +30,30 @@ class _Parser(argparse.ArgumentParser):
         message = self._misspelt(message)
         raise ArmlabInputError(f"{where}: {message}" if where else message)
 
+    def _leaf(self) -> argparse.ArgumentParser:
+        """The (sub)command parser the command line selects (the root parser reports
+        unrecognized arguments for every subcommand)."""
+        parser = self
+        for tok in _Parser.argv:
+            subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+            if subs and tok in subs[0].choices:
+                parser = subs[0].choices[tok]
+        return parser
+
     def _misspelt(self, message: str) -> str:
         """A flag this parser does not know, with the closest one it does, instead of
         what argparse says first (often "--delay is required" for ``--dealy 1``)."""
         import difflib
 
-        known = [o for o in self._option_string_actions if o.startswith("--")]
+        parser = self._leaf()
+        known = [o for o in parser._option_string_actions if o.startswith("--")]
         unknown = [tok.split("=", 1)[0] for tok in _Parser.argv
                    if tok.startswith("--") and tok.split("=", 1)[0] not in known]
-        if not unknown or not known or self._subparsers is not None:
+        if not unknown or not known or parser._subparsers is not None:
             return message
         close = difflib.get_close_matches(unknown[0], known, n=1)
+        if not close and "unrecognized arguments" in message:
+            return message
         hint = f" (did you mean {close[0]}?)" if close else ""
         return f"unrecognized argument {unknown[0]}{hint}"
 

@@ -30,7 +30,7 @@ def run(predictor: str, delay: float, duration: float):
     """Simulate one loop; returns (t, tracking error (K, 7)). A loop that blows up is
     stopped when its state leaves +-10 rad (the library's runner does this for you:
     armlab.diagrams.delay_run.simulate_delay)."""
-    built = make_delay_diagram(DelayConfig(delay, predictor))
+    built = make_delay_diagram(DelayConfig.of(delay, predictor))
     sim = Simulator(built.diagram, built.initial_context())
     sim.get_mutable_integrator().set_target_accuracy(1e-6)
     t = 0.0
@@ -41,7 +41,7 @@ def run(predictor: str, delay: float, duration: float):
             break
     log = built.log("state", sim.get_context())
     q = log.data()[:7].T
-    q_des = built.handles["path"].sample_many(log.sample_times())[0]
+    q_des = built.handles.path.sample_many(log.sample_times())[0]
     return log.sample_times(), q_des - q
 
 

@@ -46,11 +46,11 @@ def main(argv=None):
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for ax, (label, delay, predictor) in zip(axes, (("delay-free", 0.0, "none"),
                                                     ("predictor", args.delay, "rollout"))):
-        r = run_delay(DelayRunConfig(DelayConfig(delay, predictor, options=options),
+        r = run_delay(DelayRunConfig(DelayConfig.of(delay, predictor, options=options),
                                      args.duration))
         err = r.run.q_des - r.run.x[:, :r.run.q_des.shape[1]]
         ax.plot(r.run.t, err)
-        ax.set_title(f"{r.built.handles['chain'].label}, {label} (D = {delay:g} s): "
+        ax.set_title(f"{r.built.handles.chain.label}, {label} (D = {delay:g} s): "
                      f"{r.status}, max |e| {np.abs(err).max():.3g} rad")
         ax.set_ylabel("q_des - q (rad)")
     if args.html:

@@ -257,14 +257,14 @@ def _api_cases():
         (lambda: load_arm("right", ModelOptions(urdf="/no/such.urdf")), "/no/such.urdf"),
         (lambda: sample_workspace(0), "0"),
         (lambda: check_B([0.01] * 5), "got 5"),
-        (lambda: DelayConfig(0.015), "0.015"),
+        (lambda: DelayConfig.of(0.015), "0.015"),
         (lambda: make_delay_diagram(0.5), "takes a DelayConfig, got float"),
         (lambda: make_case("hover"), "'hover'"),
         (lambda: run_simulation(None, -1.0), "-1.0"),
         (lambda: sweep_from_dict({"kind": "delay", "grid": {"delay": [0.1]}, "x": 1}), "'x'"),
         (lambda: load_arm("right", ModelOptions(urdf=DUP_JOINT)), "joint 'elbow' twice"),
         (lambda: load_arm("right", ModelOptions(urdf=MIMIC_ON)), "mimics joint 'shoulder'"),
-        (lambda: DelayRunConfig(DelayConfig(0.5), duration=61.0), "61.0"),
+        (lambda: DelayRunConfig(DelayConfig.of(0.5), duration=61.0), "61.0"),
         (lambda: BalsiConfig("regulation", duration=201.0), "201.0"),
     ]
 

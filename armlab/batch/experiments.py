@@ -26,7 +26,7 @@ def delay_scenario(params: dict, seed: int) -> dict:
     if params["assumed_delay_factor"] != 1.0:
         # the assumed delay must also be whole periods: take the nearest, and say so
         assumed = round(params["assumed_delay_factor"] * delay / period) * period
-    case = DelayConfig(delay, params["predictor"], period=period,
+    case = DelayConfig.of(delay, params["predictor"], period=period,
                        model_error=float(params["model_error"]),
                        payload_kg=float(params["payload_kg"]), assumed_delay=assumed,
                        noise=float(params["noise"]), seed=seed,

@@ -170,7 +170,7 @@ def run_robust_study(config: RobustStudyConfig, out: str | Path) -> RobustStudyR
         res.record["claims"] = rd.claims_table()
     if "check" in config.parts:
         res.record["check"] = [dict(design=d, **kw, **rd.static_check(
-            3.0, DelayConfig(1.0, design=d, **kw))) for d, kw in CHECK_CASES]
+            3.0, DelayConfig.of(1.0, design=d, **kw))) for d, kw in CHECK_CASES]
     if "box" in config.parts:
         res.record["box"], files = run_box(config, out)
         res.files += files

@@ -121,14 +121,14 @@ def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
         result["step_ms_python"] = timings["python"]
     if not no_closed_loop:
         rtf, wall = {}, {}
-        cases = {"rollout": DelayConfig(delay, "rollout"),
-                 "integral": DelayConfig(delay, "integral"),
-                 "delay_free": DelayConfig(0.0, "none"),
-                 "robust": DelayConfig(delay, design="robust"),
-                 "robust_realistic": DelayConfig(delay, design="robust", friction=(0.5, 0.3),
+        cases = {"rollout": DelayConfig.of(delay, "rollout"),
+                 "integral": DelayConfig.of(delay, "integral"),
+                 "delay_free": DelayConfig.of(0.0, "none"),
+                 "robust": DelayConfig.of(delay, design="robust"),
+                 "robust_realistic": DelayConfig.of(delay, design="robust", friction=(0.5, 0.3),
                                                  saturate=True, noise=1e-3),
-                 "impedance": DelayConfig(delay, design="impedance"),
-                 "robust_adaptive": DelayConfig(delay, design="robust", adaptive="balsi",
+                 "impedance": DelayConfig.of(delay, design="impedance"),
+                 "robust_adaptive": DelayConfig.of(delay, design="robust", adaptive="balsi",
                                                 model_error=0.2, payload_kg=1.0)}
         for key, case in cases.items():
             best = np.inf

@@ -140,8 +140,12 @@ def register(sub) -> None:
     dsub = p.add_subparsers(dest="delay_command", metavar="SUBCOMMAND", parser_class=type(p))
     dsub.required = True
     r = dsub.add_parser("run", help="one delayed closed loop: status, errors, torques, figures")
-    r.add_argument("--delay", type=_float, required=True, metavar="D",
-                   help="input delay, s (a multiple of the 0.01 s control period)")
+    r.add_argument("--delay", type=_float, default=None, metavar="D",
+                   help="input delay, s (a multiple of the 0.01 s control period); "
+                        "required unless --scenario gives it")
+    r.add_argument("--scenario", default=None, metavar="FILE",
+                   help="a scenario file (YAML or JSON: the loop's parts, as every run "
+                        "writes beside its results); the flags given override it")
     _add_case_options(r)
     r.add_argument("--ok-bound", type=positive_float, default=0.1, metavar="RAD",
                    help="tail max |e| over [D + 3 s, end] above which a run that completes "
@@ -150,6 +154,9 @@ def register(sub) -> None:
     add_html_option(r)
     add_json_flag(r)
     r.set_defaults(run=run_one)
+    # every setting of the loop defaults to "not given": its value comes from the
+    # scenario, else from the design's preset or the part's default (one place)
+    r.set_defaults(**dict.fromkeys(list(FLAG_TO_FLAT) + list(MODEL_FLAGS), None))
     s = dsub.add_parser("study", help="uncompensated sweep, predictor scenarios, robustness")
     s.add_argument("--parts", default="all",
                    help="comma-separated: margin,sweep,scenarios,robustness,prediction,"
@@ -162,25 +169,58 @@ def register(sub) -> None:
     register_robust(dsub)
 
 
-def case_from_args(args):
-    """The DelayConfig of ``armlab delay run``'s flags (every check runs here)."""
-    from armlab.diagrams.delay_config import DelayConfig
+#: Each ``delay run`` flag's destination and the flat name it sets
+#: (:data:`armlab.diagrams.delay_presets.FLAT`).
+FLAG_TO_FLAT = {
+    "delay": "delay", "predictor": "predictor", "assumed_delay": "assumed_delay",
+    "alpha": "alpha", "beta": "beta", "model_error": "model_error", "payload": "payload_kg",
+    "noise": "noise", "seed": "seed", "initial_input": "initial_input", "arm": "arm",
+    "method": "predictor_method", "substeps": "predictor_substeps",
+    "resync": "predictor_resync", "predictor_backend": "predictor_backend",
+    "design": "design", "robot_model_error": "robot_model_error", "friction": "friction",
+    "damping": "plant_damping", "saturate": "saturate", "quantize": "quantize",
+    "output_delay": "output_delay", "local_gravity": "local_gravity",
+    "local_damping": "local_damping", "local_observer": "local_observer",
+    "correction": "correction", "observer_rate": "observer_rate",
+    "disturbance_rate": "disturbance_rate", "impedance_rate": "impedance_rate",
+    "adaptive": "adaptive", "adaptive_period": "adaptive_period",
+}
+#: The flags of the arm's model (:func:`armlab.cli.model_options_from`).
+MODEL_FLAGS = ("hand", "no_spring", "gravity", "urdf", "base", "tip")
 
-    return DelayConfig(
-        args.delay, args.predictor, assumed_delay=args.assumed_delay, alpha=args.alpha,
-        beta=args.beta, model_error=args.model_error, payload_kg=args.payload,
-        noise=args.noise, seed=args.seed, initial_input=args.initial_input, arm=args.arm,
-        # --damping is the plant's (the controller never models it)
-        options=model_options_from(args).with_(damping=False), predictor_method=args.method,
-        predictor_substeps=args.substeps, predictor_resync=args.resync,
-        predictor_backend=args.predictor_backend, design=args.design,
-        robot_model_error=args.robot_model_error, friction=args.friction,
-        plant_damping=args.damping, saturate=args.saturate, quantize=args.quantize,
-        output_delay=args.output_delay, local_gravity=args.local_gravity,
-        local_damping=args.local_damping, local_observer=args.local_observer,
-        correction=args.correction, observer_rate=args.observer_rate,
-        disturbance_rate=args.disturbance_rate, impedance_rate=args.impedance_rate,
-        adaptive=args.adaptive, adaptive_period=args.adaptive_period)
+
+def _given_options(args):
+    """The arm model of the flags, or None when none of them was given."""
+    if all(getattr(args, k) in (None, False) for k in MODEL_FLAGS):
+        return None
+    ns = argparse.Namespace(**vars(args))
+    for k in ("hand", "no_spring"):
+        setattr(ns, k, bool(getattr(ns, k)))
+    ns.damping = False  # --damping is the plant's (the controller never models it)
+    return model_options_from(ns)
+
+
+def case_from_args(args):
+    """The DelayConfig of ``armlab delay run``'s flags and ``--scenario`` (every check
+    runs here): the file's parts, then each flag given in its place."""
+    from armlab.diagrams.delay_config import DelayConfig
+    from armlab.diagrams.delay_scenario import read_scenario, scenario_config, with_overrides
+    from armlab.errors import ArmlabInputError
+
+    flat = {FLAG_TO_FLAT[k]: getattr(args, k) for k in FLAG_TO_FLAT
+            if getattr(args, k) is not None}
+    options = _given_options(args)
+    if args.scenario is not None:
+        data = with_overrides(read_scenario(args.scenario), flat, options)
+        return scenario_config(data, args.scenario)
+    if "delay" not in flat:
+        raise ArmlabInputError("--delay is required (or a --scenario file that gives "
+                               "timing.delay)")
+    if options is None:
+        options = model_options_from(argparse.Namespace(
+            hand=False, no_spring=False, gravity=None, urdf=None, base=None, tip=None,
+            damping=False))
+    return DelayConfig.of(**flat, options=options)
 
 
 def run_one(args) -> int:

@@ -9,7 +9,7 @@ snake_case names, so a script can also use the diagram as a block in a larger on
 
 Example::
 
-    built = make_delay_diagram(DelayConfig(delay=1.0))
+    built = make_delay_diagram(DelayConfig.of(delay=1.0))
     ctx = built.initial_context()
     sim = Simulator(built.diagram, ctx)
     sim.AdvanceTo(6.0)

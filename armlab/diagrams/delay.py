@@ -47,36 +47,10 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput
 
-from armlab.controllers.feedback_linearization import (
-    DesiredTrajectorySource,
-    FeedbackLinearizingController,
-    HeldKappaLaw,
-    KappaLaw,
-    TrackingGains,
-)
-from armlab.controllers.local_loop import (
-    LocalImpedance,
-    LocalJointLoop,
-    fastest_local_rate,
-    inertia_scaled_damping,
-    local_loop_model,
-    robot_model,
-    substeps_for,
-)
-from armlab.controllers.local_observer import LocalMomentumObserver
-from armlab.controllers.observer_predictor import ObserverPredictor
-from armlab.controllers.predictor import make_predictor
-from armlab.controllers.predictor_system import PredictorSystem
+from armlab.diagrams import delay_stages as stages
 from armlab.diagrams.built import BuiltDiagram
-from armlab.diagrams.delay_adaptive import adaptation, add_identifier
-from armlab.diagrams.delay_config import (
-    DEFAULT_PERIOD,
-    SWITCHES,
-    DelayConfig,
-    delay_steps,
-)
+from armlab.diagrams.delay_config import DEFAULT_PERIOD, DelayConfig, delay_steps
 from armlab.diagrams.delay_plant import (
     PAYLOAD_RADIUS,
     JointMeasurementNoise,
@@ -84,56 +58,21 @@ from armlab.diagrams.delay_plant import (
     add_plant,
     plant_holding_torque,
 )
-from armlab.diagrams.pick_place_path import default_path
+from armlab.diagrams.delay_prediction import add_prediction
+from armlab.diagrams.delay_record import build_record, delay_handles, finish
 from armlab.errors import ArmlabInputError
-from armlab.models.arm import load_arm
-from armlab.models.dynamics import ArmDynamics
-from armlab.models.perturb import scale_link_masses
-from armlab.models.plant_effects import EncoderSensor, TorqueSaturation
+from armlab.models.plant_effects import EncoderSensor
 
 __all__ = ["DEFAULT_PERIOD", "DelayConfig", "JointMeasurementNoise", "PAYLOAD_RADIUS",
            "add_payload", "delay_steps", "make_delay_diagram", "plant_holding_torque"]
 
 
-def _remote_model(cfg: DelayConfig, nominal: ArmDynamics) -> ArmDynamics:
-    model = nominal
-    if cfg.model_error != 0.0:
-        model = scale_link_masses(model, 1.0 + float(cfg.model_error))
-    return model
-
-
-def _stiff_substeps(cfg: DelayConfig, remote, b_loc, path) -> tuple:
-    """(roll-out substeps, observer-prior substeps): the configured ones, raised where
-    the local damping makes the arm stiffer than the explicit schemes can step.
-
-    The rate is the fastest mode of M^-1 B along the path on the remote model (the
-    remote side knows B and its own model; :func:`fastest_local_rate`). heun2 takes
-    Heun steps of two sub-periods, the observer's prior RK4 steps of one period; each
-    gets the fewest sub-steps that keep rate x step within half its stability limit
-    (:func:`substeps_for`). On Baxter (63 1/s) the configured numbers already do, so
-    nothing changes; an arm with a light distal link (several hundred 1/s) gets more.
-    Other roll-out methods keep what was asked for.
-    """
-    configured = cfg.predictor_substeps
-    if cfg.local_damping <= 0 or not np.any(b_loc > 0):
-        return configured, 1
-    rate = fastest_local_rate(remote, b_loc, path)
-    T = cfg.period
-    method = cfg.predictor_method or "heun2"
-    roll = configured  # None keeps the scheme's own default
-    if method == "heun2" and (cfg.correction != "seed" or cfg.predictor == "rollout"):
-        need = substeps_for(rate, 2.0 * T, "heun")
-        roll = need if need > (configured or 1) else configured
-    prior = substeps_for(rate, T, "rk4") if cfg.correction == "observer" else 1
-    return roll, prior
-
-
 def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
-    """Build the delayed closed loop of Chapter 3 (module docstring) with the switches
-    of the config's design.
+    """Build the delayed closed loop of Chapter 3 (module docstring) from the config's
+    parts, one named stage each (:mod:`armlab.diagrams.delay_stages`).
 
     Args:
-        config: the loop's parts and parameters (:class:`DelayConfig`).
+        config: the loop's parts (:class:`DelayConfig`).
         path: the desired path (``q``, ``sample``, ``start``, ``duration``; default
             :func:`armlab.diagrams.pick_place_path.default_path` for the arm).
 
@@ -144,227 +83,34 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         ``friction``, ``sensor``, ``output_delay``, ``s1_spring``; loggers ``state``,
         ``commanded_torque``, ``applied_torque``, ``prediction`` (and
         ``disturbance_estimate``); exported outputs ``state``, ``commanded_torque``,
-        ``applied_torque`` (and ``predicted_state``); handles ``path``, ``q0``,
-        ``holding_torque``, ``initial_input``, ``model`` (the remote model),
-        ``robot_model``, ``chain``, ``gains``, ``local_damping_Nms``.
+        ``applied_torque`` (and ``predicted_state``); handles
+        (:class:`~armlab.diagrams.delay_record.DelayHandles`).
     """
     if not isinstance(config, DelayConfig):
         raise ArmlabInputError(f"make_delay_diagram takes a DelayConfig, got "
                                f"{type(config).__name__}")
-    cfg = config.resolved()
-    T = cfg.period
-    chain = load_arm(cfg.arm, cfg.options)
-    # the remote never models the plant's own damping: the controller's model is the
-    # options' arm without it (the realism switches are unknown to the remote side)
-    nominal = ArmDynamics(cfg.arm, cfg.options)
-    path = path or default_path(nominal)
-    n = chain.n
-    q0 = np.array(path.start if cfg.q0 is None else cfg.q0, dtype=float)
-    if q0.shape != (n,):
-        raise ArmlabInputError(f"q0 must have {n} entries, got {q0.size}")
-    N, N_hat, N_o = cfg.steps, cfg.assumed_steps, cfg.output_steps
-    systems: dict = {}
-    builder = DiagramBuilder()
-    plant = add_plant(builder, cfg, chain, systems)
-    state = plant.get_state_output_port()
-    hold = plant_holding_torque(plant, q0, chain, cfg.options)
-
-    rmodel = robot_model(nominal, cfg.robot_model_error)
-    b_loc = inertia_scaled_damping(rmodel, q0, cfg.local_damping)
-    local = rmodel.gravity(q0) if cfg.local_gravity else np.zeros(n)
-    use_obs = bool(cfg.local_observer) and cfg.design != "impedance"
-    r0 = local - hold if use_obs else np.zeros(n)  # the observer converged at rest
-    local = local - r0
-    u_init = (hold - local) if cfg.initial_input == "hold" else np.zeros(n)
-
-    controller = predictor = line = ad = None
-    if cfg.design == "impedance":
-        w = float(cfg.impedance_rate)
-        m = np.diag(rmodel.mass_matrix(q0))
-        imp = builder.AddNamedSystem("impedance", LocalImpedance(rmodel, w * w * m, 2 * w * m))
-        desired = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, cfg.assumed))
-        line = builder.AddNamedSystem("delay", DiscreteTimeDelay(T, N, 3 * n))
-        builder.Connect(desired.get_output_port(), line.get_input_port())
-        builder.Connect(line.get_output_port(), imp.GetInputPort("reference"))
-        builder.Connect(state, imp.GetInputPort("state"))
-        actuator = commanded = imp.GetOutputPort("actuator_torque")
-        u_init = np.concatenate([q0, np.zeros(2 * n)])
-        systems.update(impedance=imp, delay=line, desired=desired)
+    cfg = config
+    arm = stages.resolve_arm(cfg, path)
+    w = stages.Wires(DiagramBuilder())
+    plant = add_plant(w.builder, cfg.arm, cfg.options, cfg.plant, arm.chain, w.systems)
+    w.state = plant.get_state_output_port()
+    hold = plant_holding_torque(plant, arm.q0, arm.chain, cfg.options)
+    robot = stages.robot_side(cfg, arm, hold)
+    if cfg.remote.kind == "impedance":
+        remote = stages.add_impedance(w, cfg, arm, robot)
     else:
-        looped = bool(cfg.local_gravity or cfg.local_damping > 0)
-
-        def to_remote(dyn):
-            return local_loop_model(dyn, b_loc, bool(cfg.local_gravity)) if looped else dyn
-
-        ad = None
-        if cfg.adaptive != "none":
-            ad = adaptation(cfg, chain, nominal, rmodel, to_remote, looped)
-            remote = ad.exact if cfg.adaptive == "exact" else to_remote(
-                _remote_model(cfg, nominal))
-        else:
-            remote = to_remote(_remote_model(cfg, nominal))
-        gains = TrackingGains.of(cfg.alpha, cfg.beta, n=n)
-
-        def law_on(model):
-            law = KappaLaw(model, gains)
-            return law if cfg.correction == "seed" else HeldKappaLaw(law, T)
-
-        record = u_init if cfg.initial_record == "line" else remote.gravity(q0)
-        balsi = cfg.adaptive == "balsi"
-        controller = builder.AddNamedSystem("controller", FeedbackLinearizingController(
-            law_on(remote), T, initial_torque=record, disturbance=cfg.correction != "seed",
-            law_of=(lambda beta: law_on(ad.remote_of(beta))) if balsi else None,
-            parameters=ad.model.p if balsi else 0))
-        commanded = controller.GetOutputPort("commanded_torque")
-        if N > 0:
-            line = builder.AddNamedSystem("delay", DiscreteTimeDelay(T, N - 1, n))
-            builder.Connect(commanded, line.get_input_port())
-            systems["delay"] = line
-            actuator = line.get_output_port()
-        else:
-            actuator = commanded
-        arriving = actuator  # the remote command as it reaches the robot
-        if cfg.local_gravity or cfg.local_damping > 0:
-            loop = builder.AddNamedSystem("local_loop", LocalJointLoop(
-                rmodel if cfg.local_gravity else None, b_loc, n, compensated=use_obs))
-            builder.Connect(actuator, loop.GetInputPort("torque"))
-            builder.Connect(state, loop.GetInputPort("state"))
-            actuator = loop.GetOutputPort("actuator_torque")
-            systems["local_loop"] = loop
-    if cfg.saturate:
-        sat = builder.AddNamedSystem("saturation", TorqueSaturation(nominal.effort_limits))
-        builder.Connect(actuator, sat.get_input_port())
-        actuator = sat.get_output_port()
-        systems["saturation"] = sat
-    builder.Connect(actuator, plant.get_actuation_input_port())
-    if use_obs:
-        obs = builder.AddNamedSystem("local_observer", LocalMomentumObserver(
-            rmodel, float(cfg.local_observer), r0, q0))
-        builder.Connect(state, obs.GetInputPort("state"))
-        builder.Connect(actuator, obs.GetInputPort("actuator_torque"))
-        builder.Connect(obs.GetOutputPort("residual"),
-                        systems["local_loop"].GetInputPort("compensation"))
-        systems["local_observer"] = obs
-
-    # the measurement, as the remote side gets it
-    measured = state
-    sensor = None
-    if cfg.quantize > 0:
-        sensor = EncoderSensor(n, T, cfg.quantize, cfg.noise, cfg.seed)
-    elif cfg.noise > 0:
-        sensor = JointMeasurementNoise(n, float(cfg.noise), T, cfg.seed)
-    if sensor is not None:
-        builder.AddNamedSystem("sensor", sensor)
-        builder.Connect(state, sensor.get_input_port())
-        measured = sensor.get_output_port()
-        systems["sensor"] = sensor
-    x0 = np.concatenate([q0, np.zeros(n)])
-    if N_o > 0:
-        # the controller reads the line's output before the line's own update at t_k,
-        # i.e. the sample of t_{k-1} delayed by the line's steps: N_o - 1 steps give
-        # x(t_k - D_o) at t_k (a test checks it)
-        odelay = builder.AddNamedSystem("output_delay", DiscreteTimeDelay(T, N_o - 1, 2 * n))
-        builder.Connect(measured, odelay.get_input_port())
-        measured = odelay.get_output_port()
-        systems["output_delay"] = odelay
-
-    acted_on = measured
-    preview = 0.0
-    if controller is not None:
-        horizon = N_hat + N_o
-        roll_sub, prior_sub = _stiff_substeps(cfg, remote, b_loc, path)
-
-        def scheme_on(model):
-            if cfg.correction == "seed":
-                return make_predictor(cfg.predictor, model, T, horizon,
-                                      method=cfg.predictor_method, substeps=roll_sub,
-                                      resync=cfg.predictor_resync,
-                                      backend=cfg.predictor_backend)
-            return ObserverPredictor(
-                model, T, horizon, correction=cfg.correction,
-                observer_rate=cfg.observer_rate, disturbance_rate=cfg.disturbance_rate,
-                disturbance_order=cfg.disturbance_order, integral_gain=cfg.integral_gain,
-                initial_disturbance=remote.gravity(q0) - record,
-                substeps=roll_sub or 1, prior_substeps=prior_sub)
-
-        scheme = None
-        if cfg.correction != "seed" or cfg.predictor != "none":
-            scheme = scheme_on(remote)
-        if scheme is not None:
-            predictor = builder.AddNamedSystem("predictor", PredictorSystem(
-                scheme, T, x0, record,
-                scheme_of=(lambda beta: scheme_on(ad.remote_of(beta))) if balsi else None,
-                parameters=ad.model.p if balsi else 0))
-            builder.Connect(measured, predictor.GetInputPort("measured_state"))
-            builder.Connect(commanded, predictor.GetInputPort("sent_torque"))
-            acted_on = predictor.GetOutputPort("predicted_state")
-            if cfg.correction != "seed":
-                builder.Connect(predictor.GetOutputPort("disturbance_estimate"),
-                                controller.GetInputPort("disturbance"))
-            systems["predictor"] = predictor
-        builder.Connect(acted_on, controller.GetInputPort("state"))
-        # the horizon runs from the measured instant t_k - D_o to the torque's arrival
-        # t_k + D^: kappa aims at the path D^ (not D_o + D^) ahead
-        preview = cfg.preview if cfg.preview is not None else (
-            cfg.assumed if scheme is not None else 0.0)
-        desired = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, preview))
-        builder.Connect(desired.get_output_port(), controller.GetInputPort("desired"))
-        if balsi:
-            ident = add_identifier(builder, cfg, chain, ad,
-                                   arriving if looped else actuator, measured, path, systems)
-            theta = ident.GetOutputPort("theta_hat")
-            builder.Connect(theta, controller.GetInputPort("theta_hat"))
-            if predictor is not None:
-                builder.Connect(theta, predictor.GetInputPort("theta_hat"))
-        systems.update(controller=controller, desired=desired)
-
-    loggers = {}
-    ports = [("state", state), ("commanded_torque", commanded), ("applied_torque", actuator)]
-    if controller is not None:
-        ports.append(("prediction", acted_on))
-    if predictor is not None and cfg.correction != "seed":
-        ports.append(("disturbance_estimate",
-                      predictor.GetOutputPort("disturbance_estimate")))
-    if "identifier" in systems:
-        ports.append(("theta_hat", systems["identifier"].GetOutputPort("theta_hat")))
-    for name, port in ports:
-        log = LogVectorOutput(port, builder, T)
-        log.set_name(f"{name}_log")
-        loggers[name] = log
-    builder.ExportOutput(state, "state")
-    builder.ExportOutput(commanded, "commanded_torque")
-    builder.ExportOutput(actuator, "applied_torque")
-    if predictor is not None:
-        builder.ExportOutput(predictor.GetOutputPort("predicted_state"), "predicted_state")
-    diagram = builder.Build()
-    diagram.set_name("delay_experiment")
-    handles = {"path": path, "q0": q0, "holding_torque": hold, "initial_input": u_init,
-               "model": remote if controller is not None else rmodel, "robot_model": rmodel,
-               "chain": chain, "gains": None if controller is None else gains,
-               "local_damping_Nms": b_loc, "measurement_initial": x0,
-               "adaptation": ad}
-    built = BuiltDiagram(diagram, systems, loggers, handles, set_initial=_set_initial)
-    built.config = {
-        "delay_s": float(cfg.delay), "delay_steps": N, "period_s": float(T),
-        "assumed_delay_s": float(cfg.assumed), "assumed_delay_steps": N_hat,
-        "output_delay_s": float(cfg.output_delay), "output_delay_steps": N_o,
-        "predictor": ("none" if controller is None
-                      else cfg.predictor if cfg.correction == "seed" else "rollout"),
-        "predictor_scheme": None if predictor is None else predictor.describe(),
-        "preview_s": float(preview), "gains": None if controller is None else gains.describe(),
-        "model_error": float(cfg.model_error), "payload_kg": float(cfg.payload_kg),
-        "noise_rad": float(cfg.noise), "seed": int(cfg.seed),
-        "initial_input": cfg.initial_input, "plant_time_step_s": float(cfg.plant_time_step),
-        "model_options": chain.options_record(cfg.options), "arm": chain.describe(),
-        "holding_torque_Nm": hold.tolist(), "initial_input_Nm": np.asarray(u_init).tolist(),
-        "design": cfg.design, "robot_model_error": float(cfg.robot_model_error),
-        "plant": cfg.plant_switches(),
-        "switches": {k: getattr(cfg, k) for k in SWITCHES},
-        "local_damping_Nms": b_loc.tolist(),
-        "adaptive": cfg.adaptive,
-        "adaptive_period_s": float(cfg.adaptive_period) if cfg.adaptive == "balsi" else None,
-        "base_parameters": ad.model.p if ad is not None else None,
-    }
+        remote = stages.add_kappa(w, cfg, arm, robot)
+        stages.add_input_line(w, cfg.timing, arm.n)
+        stages.add_local_loop(w, cfg.robot, robot, arm.n)
+    stages.add_actuators(w, cfg.plant, arm, plant)
+    stages.add_local_observer(w, cfg.robot, robot, arm)
+    x0 = stages.add_sensor(w, cfg.sensor, cfg.timing, arm)
+    if remote.controller is not None:
+        add_prediction(w, cfg, arm, robot, remote)
+    diagram = finish(w, cfg, remote)
+    handles = delay_handles(arm, hold, robot, remote, x0)
+    built = BuiltDiagram(diagram, w.systems, w.loggers, handles, set_initial=_set_initial)
+    built.config = build_record(cfg, arm, hold, robot, remote)
     return built
 
 
@@ -372,13 +118,13 @@ def _set_initial(built: BuiltDiagram, ctx) -> None:
     """The arm at rest at q0, the delay line full of its initial input (what was sent
     before t = 0), the output delay line full of the rest measurement, the robot's
     observer converged at rest, the encoder's last reading error at rest."""
-    q0 = built.handles["q0"]
+    q0 = built.handles.q0
     plant = built.plant
     pctx = plant.GetMyMutableContextFromRoot(ctx)
     plant.SetPositions(pctx, q0)
     plant.SetVelocities(pctx, np.zeros(q0.size))
-    for name, value in (("delay", built.handles["initial_input"]),
-                        ("output_delay", built.handles["measurement_initial"])):
+    for name, value in (("delay", built.handles.initial_input),
+                        ("output_delay", built.handles.measurement_initial)):
         line = built.systems.get(name)
         if line is not None:
             lctx = line.GetMyMutableContextFromRoot(ctx)

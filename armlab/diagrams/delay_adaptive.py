@@ -123,11 +123,13 @@ def presented_regressor(presented):
     return _MODELS[key]
 
 
-def adaptation(cfg, chain, nominal, rmodel, to_remote, looped: bool) -> Adaptation:
-    """The :class:`Adaptation` of a configuration: ``nominal`` the URDF arm, ``rmodel``
-    the robot's model, ``to_remote`` the design's transform of an arm into the model
-    the remote side uses (behind the local loop, or itself)."""
-    wrong = scale_link_masses(nominal, 1.0 + cfg.model_error)
+def adaptation(model_error: float, payload_kg: float, chain, nominal, rmodel, to_remote,
+               looped: bool) -> Adaptation:
+    """The :class:`Adaptation` of a configuration: the remote model's link-mass error,
+    the plant's payload, ``nominal`` the URDF arm, ``rmodel`` the robot's model,
+    ``to_remote`` the design's transform of an arm into the model the remote side uses
+    (behind the local loop, or itself)."""
+    wrong = scale_link_masses(nominal, 1.0 + model_error)
     model = presented_regressor(to_remote(wrong))
     beta0 = model.of_model(to_remote(wrong).model)
     if looped:
@@ -135,9 +137,9 @@ def adaptation(cfg, chain, nominal, rmodel, to_remote, looped: bool) -> Adaptati
         beta_true = model.of_model(exact.model)
     else:
         theta = model.full.parameters_of(nominal.model)
-        if cfg.payload_kg > 0:
+        if payload_kg > 0:
             j, pi = payload_parameters(model.full.model, chain.end_effectors[0],
-                                       Payload(float(cfg.payload_kg)))
+                                       Payload(float(payload_kg)))
             theta[10 * (j - 1):10 * j] += pi
         exact = to_remote(with_inertial_parameters(nominal, theta))
         beta_true = model.of_theta(theta)
@@ -162,7 +164,7 @@ def add_identifier(builder, cfg, chain, ad: Adaptation, torque, measured, path, 
     says; returns the identifier."""
     model, beta0 = ad.model, ad.beta0
     T, n = cfg.period, chain.n
-    N_o = cfg.output_steps
+    N_o = cfg.timing.output_steps
     report = builder.AddNamedSystem("torque_report", TorqueReport(n, T))
     builder.Connect(torque, report.get_input_port())
     reported = report.get_output_port()
@@ -179,11 +181,12 @@ def add_identifier(builder, cfg, chain, ad: Adaptation, torque, measured, path, 
         builder.Connect(lagged, dline.get_input_port())
         lagged = dline.get_output_port()
         systems.update(torque_report_delay=tline, identifier_desired_delay=dline)
-    case = ArmBalsiCase(alpha=float(np.mean(cfg.alpha)), beta=float(np.mean(cfg.beta)),
+    case = ArmBalsiCase(alpha=float(np.mean(cfg.remote.alpha)),
+                        beta=float(np.mean(cfg.remote.beta)),
                         floor_rad=TRIGGER_FLOOR_RAD, dof=n)
     lower, upper = parameter_box(model, chain.end_effectors[0])
     ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
-        model, np.clip(beta0, lower, upper), lower, upper, T, cfg.adaptive_period,
+        model, np.clip(beta0, lower, upper), lower, upper, T, cfg.adaptive.period,
         case.P_V, case.P_a, case.a_floor, case.gamma, case.law, RANK_RTOL,
         quadrature=QUAD, metric=METRIC))
     builder.Connect(measured, ident.GetInputPort("state"))
@@ -210,9 +213,9 @@ def adaptive_metrics(built, run, seed: int = 0) -> dict:
     model as the loop presents it (no payload: what the arm would behave as were the
     observer perfect) is reported with the suffix ``_presented``.
     """
-    ad = built.handles["adaptation"]
+    ad = built.handles.adaptation
     model, beta_true, beta0 = ad.model, ad.beta_true, ad.beta0
-    states, _ = held_out_states(built.handles["path"], model, seed)
+    states, _ = held_out_states(built.handles.path, model, seed)
     if built.config["adaptive"] == "exact":
         final, after = beta_true, []
     else:

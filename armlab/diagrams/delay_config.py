@@ -1,329 +1,218 @@
-"""What the delayed closed loop of Chapter 3 is made of, as one checked, frozen value.
+"""What the delayed closed loop of Chapter 3 is made of: one frozen value, nested by
+the loop's parts.
 
 :class:`DelayConfig` is what :func:`armlab.diagrams.delay.make_delay_diagram` builds
-and what ``armlab delay run`` parses its flags into; every check happens in its
-constructor, before anything is built, and fails with one line naming the bad value.
+and what ``armlab delay run`` parses its flags (or a scenario file) into. Its parts:
 
-Designs. A ``design`` is a preset of switches (:data:`PRESETS`); every
-switch left None takes the design's value (:meth:`DelayConfig.resolved`), so
-``design="robust"`` with ``local_observer=0.0`` is the robust design without the
-robot's observer, and so on:
+* ``timing`` (:class:`Timing`): the input delay D, the period Ts, the assumed delay D^,
+  the sensor's output delay D_o, the desired preview;
+* ``plant`` (:class:`~armlab.models.realistic_plant.PlantConfig`, the realistic plant
+  shared with the energy-on-plant work): friction, URDF damping, saturation, payload,
+  and the MultibodyPlant's time step;
+* ``sensor`` (:class:`Sensor`): what the remote side reads (joint-angle noise, encoder
+  resolution);
+* ``robot`` (:class:`RobotSide`): the robot-side loop (all off: none);
+* ``remote`` (a :data:`Remote`): the remote side, a tagged union of
+  :class:`PredictorRemote` (kappa (3.72) on a prediction, with its correction) and
+  :class:`ImpedanceRemote` (the path sent one delay ahead, no torque crossing);
+* ``adaptive`` (:class:`Adaptation` or None): BaLSI on the remote model;
+* ``start`` (:class:`Start`): the initial pose and what the line held before t = 0.
+
+Every check runs in the parts' constructors and in :class:`DelayConfig`'s (the
+checks across parts), before anything is built, and fails with one line naming the
+bad value.
+
+Designs are preset values of ``robot`` and ``remote`` (:data:`DESIGN_PARTS`):
 
 * ``"seed"``: everything through the delay, the remote model with gravity, the seed's
-  predictor (:data:`SEED`); what ``armlab reproduce``'s seed rows run.
-* ``"robust"``: the recommended combination (:data:`ROBUST`; README, "Robust delay
-  compensation"): at the robot side gravity compensation from the robot's own model,
-  its momentum observer subtracting what that model does not explain, and per-joint
-  damping on the inertia each joint feels; remotely the roll-out of that local loop
-  from an extended-state observer's corrected state, minus its disturbance estimate.
+  predictor; what ``armlab reproduce``'s seed rows run.
+* ``"robust"``: the recommended combination (README, "Robust delay compensation"): at
+  the robot side gravity compensation from the robot's own model, its momentum
+  observer subtracting what that model does not explain, and per-joint damping on the
+  inertia each joint feels; remotely the roll-out of that local loop from an
+  extended-state observer's corrected state, minus its disturbance estimate.
 * ``"impedance"``: the baseline a roboticist tries first: the known path sent one
   delay ahead, tracked by a local joint impedance; no torque crosses the delay.
+
+The flat spelling of the same value (the flags of ``armlab delay run``, the sweep
+parameters, :data:`FLAT`) is :meth:`DelayConfig.of`; a scenario file is
+:func:`armlab.diagrams.delay_scenario.load_scenario`.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 
+from armlab.diagrams.delay_parts import (
+    ADAPTIVE,
+    CORRECTIONS,
+    DEFAULT_PERIOD,
+    DESIGNS,
+    IDEAL_PLANT,
+    INITIAL_INPUTS,
+    INITIAL_RECORDS,
+    PREDICTOR_BACKENDS,
+    PREDICTOR_METHODS,
+    PREDICTORS,
+    Adaptation,
+    Correction,
+    ImpedanceRemote,
+    PredictorRemote,
+    Remote,
+    RobotSide,
+    Rollout,
+    Sensor,
+    Start,
+    Timing,
+    _choice,
+    delay_steps,
+)
+from armlab.diagrams.delay_presets import (
+    DESIGN_PARTS,
+    FLAT,
+    IMPEDANCE,
+    ROBUST,
+    SEED,
+    SWITCHES,
+    flat_view,
+    parts_from_flat,
+)
 from armlab.errors import ArmlabInputError
 from armlab.models.options import ModelOptions
 from armlab.models.payload import MAX_MASS_KG
+from armlab.models.realistic_plant import PlantConfig
 
-#: Baxter's control period (100 Hz), s.
-DEFAULT_PERIOD = 0.01
-PREDICTORS = ("none", "rollout", "integral")
-INITIAL_INPUTS = ("hold", "zero")
-#: Numerical schemes of the predictors (armlab.controllers.predictor.METHODS).
-PREDICTOR_METHODS = ("euler", "symplectic_euler", "heun", "midpoint", "rk4", "heun2")
-PREDICTOR_BACKENDS = ("compiled", "python")
-DESIGNS = ("seed", "robust", "impedance")
-CORRECTIONS = ("seed", "none", "observer", "integral")
-INITIAL_RECORDS = ("line", "model")
-ADAPTIVE = ("none", "balsi", "exact")
-
-#: The seed's design: everything through the delay, the seed's predictor.
-SEED = dict(local_gravity=False, local_damping=0.0, local_observer=0.0, correction="seed",
-            predictor_substeps=1,
-            alpha=5.0, beta=5.0, initial_record="line")
-#: The recommended design (the box study, README): local gravity compensation from
-#: the robot's model; the robot's momentum observer at K_I = 200 1/s subtracting what
-#: that model does not explain (payload, its own gravity error, friction); per-joint
-#: local damping at 20 1/s on the inertia each joint feels; remotely the roll-out of
-#: that local loop corrected by the extended-state observer (state poles 15 1/s, a slow
-#: disturbance pole 0.3 1/s: with the robot's observer in place the remote one mostly
-#: filters the noise, and a fast disturbance channel costs robustness to D^), kappa
-#: rates 3 1/s, 4 heun2 sub-steps a period (the damped wrist modes, up to 63 1/s, need
-#: them for the exact-model error to stay at the delay-free one).
-ROBUST = dict(local_gravity=True, local_damping=20.0, local_observer=200.0,
-              correction="observer", alpha=3.0, beta=3.0, observer_rate=15.0,
-              disturbance_rate=0.3, disturbance_order=1, predictor_substeps=4,
-              initial_record="line")
-#: The baseline: a joint impedance at rate 20 1/s (damping ratio 1), path feed-forward.
-IMPEDANCE = dict(local_gravity=True, local_damping=0.0, local_observer=0.0,
-                 correction="none", impedance_rate=20.0, initial_record="line")
-PRESETS = {"seed": SEED, "robust": ROBUST, "impedance": IMPEDANCE}
-#: Values of the switches no preset sets.
-COMMON = dict(observer_rate=15.0, disturbance_rate=2.0, disturbance_order=1,
-              integral_gain=0.5, impedance_rate=20.0, alpha=5.0, beta=5.0)
-
-
-def delay_steps(name: str, delay, period: float) -> int:
-    """``delay`` as a whole number of periods, or a one-line error naming it."""
-    if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not math.isfinite(delay):
-        raise ArmlabInputError(f"{name} must be a finite number of seconds, got {delay!r}")
-    if delay < 0:
-        raise ArmlabInputError(f"{name} must be >= 0 s, got {delay!r}")
-    steps = round(delay / period)
-    if abs(steps * period - delay) > 1e-9 * max(1.0, delay):
-        raise ArmlabInputError(
-            f"{name} = {delay!r} s is not a multiple of the control period {period!r} s "
-            f"(the sampled controller can only meet whole periods; try "
-            f"{steps * period:.10g} s)")
-    return int(steps)
-
-
-def _finite(name: str, value, lo=None, lo_open: bool = False, unit: str = ""):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-            not math.isfinite(value):
-        raise ArmlabInputError(f"{name} must be a finite number{unit}, got {value!r}")
-    if lo is not None and (value <= lo if lo_open else value < lo):
-        raise ArmlabInputError(f"{name} must be {'>' if lo_open else '>='} {lo:g}{unit}, "
-                               f"got {value!r}")
-    return float(value)
+__all__ = ["ADAPTIVE", "CORRECTIONS", "DEFAULT_PERIOD", "DESIGNS", "DESIGN_PARTS", "FLAT",
+           "IDEAL_PLANT", "IMPEDANCE", "INITIAL_INPUTS", "INITIAL_RECORDS",
+           "PREDICTOR_BACKENDS", "PREDICTOR_METHODS", "PREDICTORS", "ROBUST", "SEED",
+           "SWITCHES", "Adaptation", "Correction", "DelayConfig", "ImpedanceRemote",
+           "PredictorRemote", "Remote", "RobotSide", "Rollout", "Sensor", "Start", "Timing",
+           "delay_steps"]
 
 
 @dataclass(frozen=True)
 class DelayConfig:
-    """The delayed loop X -> [predictor] -> kappa -> DiscreteTimeDelay -> plant.
+    """The delayed loop X -> [predictor] -> kappa -> DiscreteTimeDelay -> plant, by parts
+    (module docstring).
 
     Attributes:
-        delay: the true input delay D, s (a multiple of ``period``).
-        predictor: ``"none"`` (kappa on the measured state, aimed at q_des(t)),
-            ``"rollout"`` or ``"integral"`` (:mod:`armlab.controllers.predictor`); the
-            seed design's scheme (the observer designs roll out).
-        period: Ts, s.
-        assumed_delay: the D^ the predictor (and the desired preview) assume;
-            default D.
-        alpha, beta: gains of (3.4) and (3.72), 1/s (default: the design's, 5 and 5
-            for the seed).
-        model_error: relative error of the remote model's link masses (0.1 for
-            +10 %); the plant keeps the URDF's.
-        payload_kg: a 3 cm sphere of this mass at the plant's end effector, unknown to
-            every model.
-        noise: std of joint-angle measurement noise, rad; seed: its seed.
-        initial_input: ``"hold"`` (the line holds what held the plant at rest before
-            t = D) or ``"zero"``.
+        timing, plant, sensor, robot, remote, adaptive, start: the parts.
         arm, options: the arm (Baxter preset or any serial arm by ``options.urdf``).
-        plant_time_step: 0 for a continuous plant (error-controlled integration), or
-            the step of a discrete MultibodyPlant.
-        predictor_method, predictor_substeps: the roll-out's numerical scheme (default
-            heun2 x 1 for the seed's roll-out, rk4 x 1 for the integral, heun2 x 4 for
-            the robust design).
-        predictor_resync: re-anchor the integral predictor every so many steps (0:
-            (3.8) as printed).
-        predictor_backend: ``"compiled"`` or ``"python"`` (the reference).
-        q0: initial configuration, rad (default: the path's start, at rest).
-        preview: how far ahead the desired source looks, s (default: D^ with a
-            predictor, 0 without).
-        design: one of :data:`DESIGNS`; the switches below left None take its preset.
-        robot_model_error: the robot-side (local) model's link-mass error.
-        friction: (viscous N m s/rad, Coulomb N m) on every joint of the plant.
-        plant_damping: the URDF's joint damping in the plant (unknown to the remote).
-        saturate: actuator torques clamped at the effort limits.
-        quantize: encoder resolution, rad (0: none).
-        output_delay: sensor delay D_o, s (the predictor spans D_o + D^).
-        local_gravity: robot-side gravity compensation from the robot's model.
-        local_damping: robot-side damping rate c, 1/s, per joint on the inertia it
-            feels (b_i = c / (M_r^-1(q0))_ii).
-        local_observer: K_I (1/s) of the robot's momentum observer whose residual the
-            local loop subtracts (0: none).
-        correction: ``"seed"`` (the seed's predictor) or ``"none"``, ``"observer"``,
-            ``"integral"`` (:mod:`armlab.controllers.observer_predictor`).
-        observer_rate, disturbance_rate, disturbance_order: the observer's poles, 1/s,
-            and its disturbance model (1: constant, 2: ramp).
-        integral_gain: k_i of ``"integral"``, 1/s^2.
-        impedance_rate: the baseline's joint-impedance rate, 1/s.
-        initial_record: what the controller believes was sent before t = 0:
-            ``"line"`` (what the line holds; the robot reports it) or ``"model"`` (what
-            holds its model at rest).
-        adaptive: ``"none"``, ``"balsi"`` (the remote model is the BaLSI estimate,
-            updated at its events) or ``"exact"`` (the base-parameter model at the
-            plant's true values) (:mod:`armlab.diagrams.delay_adaptive`).
-        adaptive_period: T of the identifier's trigger (4.8), s.
+        design: the name of the design whose presets ``robot`` and ``remote`` started
+            from (a label for records; the parts are what is built).
     """
 
-    delay: float
-    predictor: str = "rollout"
-    period: float = DEFAULT_PERIOD
-    assumed_delay: float | None = None
-    alpha: float | tuple | None = None
-    beta: float | tuple | None = None
-    model_error: float = 0.0
-    payload_kg: float = 0.0
-    noise: float = 0.0
-    seed: int = 0
-    initial_input: str = "hold"
+    timing: Timing
+    plant: PlantConfig = IDEAL_PLANT
+    sensor: Sensor = field(default_factory=Sensor)
+    robot: RobotSide = field(default_factory=RobotSide)
+    remote: Remote = field(default_factory=PredictorRemote)
+    adaptive: Adaptation | None = None
+    start: Start = field(default_factory=Start)
     arm: str = "right"
     options: ModelOptions = field(default_factory=ModelOptions)
-    plant_time_step: float = 0.0
-    predictor_method: str | None = None
-    predictor_substeps: int | None = None
-    predictor_resync: int = 0
-    predictor_backend: str = "compiled"
-    q0: tuple | None = None
-    preview: float | None = None
     design: str = "seed"
-    robot_model_error: float = 0.0
-    friction: tuple = (0.0, 0.0)
-    plant_damping: bool = False
-    saturate: bool = False
-    quantize: float = 0.0
-    output_delay: float = 0.0
-    local_gravity: bool | None = None
-    local_damping: float | None = None
-    local_observer: float | None = None
-    correction: str | None = None
-    observer_rate: float | None = None
-    disturbance_rate: float | None = None
-    disturbance_order: int | None = None
-    integral_gain: float | None = None
-    impedance_rate: float | None = None
-    initial_record: str | None = None
-    adaptive: str = "none"
-    adaptive_period: float = 0.25
 
     def __post_init__(self):
-        if self.design not in DESIGNS:
-            raise ArmlabInputError(f"unknown design {self.design!r}; choose from "
-                                   f"{', '.join(DESIGNS)}")
-        if self.predictor not in PREDICTORS:
-            raise ArmlabInputError(f"unknown predictor {self.predictor!r}; choose from "
-                                   f"{', '.join(PREDICTORS)}")
-        if self.initial_input not in INITIAL_INPUTS:
-            raise ArmlabInputError(f"initial input must be one of "
-                                   f"{', '.join(INITIAL_INPUTS)}, got {self.initial_input!r}")
-        _finite("period", self.period, 0.0, lo_open=True, unit=" s")
-        _finite("model error", self.model_error, -1.0, lo_open=True)
-        _finite("robot model error", self.robot_model_error, -1.0, lo_open=True)
-        _finite("payload", self.payload_kg, 0.0, unit=" kg")
-        if self.payload_kg > MAX_MASS_KG:
-            raise ArmlabInputError(f"payload {self.payload_kg!r} kg is beyond the physical "
-                                   f"range [0, {MAX_MASS_KG:g}] kg")
-        _finite("noise", self.noise, 0.0, unit=" rad")
-        _finite("encoder resolution", self.quantize, 0.0, unit=" rad")
-        _finite("plant time step", self.plant_time_step, 0.0, unit=" s")
-        fr = self.friction
-        if not isinstance(fr, (tuple, list)) or len(fr) != 2:
-            raise ArmlabInputError(f"friction must be (viscous, Coulomb), got {fr!r}")
-        _finite("viscous friction", fr[0], 0.0, unit=" N m s/rad")
-        _finite("Coulomb friction", fr[1], 0.0, unit=" N m")
-        if self.preview is not None:
-            _finite("preview", self.preview, 0.0, unit=" s")
-        # the delay first: a bad --delay also makes the default assumed delay bad
-        n_true = delay_steps("delay", self.delay, self.period)
-        n_hat = delay_steps("assumed delay", self.assumed, self.period)
-        if n_true == 0 and self.design == "impedance":
+        _choice("design", self.design, DESIGNS)
+        if self.plant.noise != 0.0:
+            raise ArmlabInputError("the delay loop's measurement noise is its sensor's "
+                                   f"(sensor.noise, rad), got plant velocity noise "
+                                   f"{self.plant.noise!r}")
+        if self.plant.payload_kg > MAX_MASS_KG:
+            raise ArmlabInputError(f"payload {self.plant.payload_kg!r} kg is beyond the "
+                                   f"physical range [0, {MAX_MASS_KG:g}] kg")
+        t = self.timing
+        impedance = self.remote.kind == "impedance"
+        if t.steps == 0 and impedance:
             raise ArmlabInputError("the impedance baseline needs a delay of at least one "
-                                   f"period, got {self.delay!r} s")
-        delay_steps("output delay", self.output_delay, self.period)
-        if self.predictor != "none" and n_hat == 0 and self.design != "impedance":
+                                   f"period, got {t.delay!r} s")
+        if not impedance:
+            self._check_predictor()
+        self._check_adaptive()
+
+    def _check_predictor(self) -> None:
+        r, t = self.remote, self.timing
+        scheme, kind = r.rollout.scheme, r.correction.kind
+        if scheme != "none" and t.assumed_steps == 0:
             raise ArmlabInputError("a predictor needs an assumed delay of at least one "
-                                   f"period, got {self.assumed!r} s")
-        if self.predictor_method is not None and \
-                self.predictor_method not in PREDICTOR_METHODS:
-            raise ArmlabInputError(f"unknown predictor method {self.predictor_method!r}; "
-                                   f"choose from {', '.join(PREDICTOR_METHODS)}")
-        if self.predictor_substeps is not None and (
-                isinstance(self.predictor_substeps, bool) or self.predictor_substeps < 1):
-            raise ArmlabInputError(f"--substeps must be >= 1, got {self.predictor_substeps!r}")
-        if isinstance(self.predictor_resync, bool) or self.predictor_resync < 0:
-            raise ArmlabInputError(f"resync must be an integer >= 0 steps, got "
-                                   f"{self.predictor_resync!r}")
-        if self.predictor_backend not in PREDICTOR_BACKENDS:
-            raise ArmlabInputError(f"unknown predictor backend {self.predictor_backend!r}; "
-                                   f"choose from {', '.join(PREDICTOR_BACKENDS)}")
-        r = self.resolved() if any(getattr(self, k) is None for k in SWITCHES) else self
-        if r.correction not in CORRECTIONS:
-            raise ArmlabInputError(f"unknown correction {r.correction!r}; choose from "
-                                   f"{', '.join(CORRECTIONS)}")
-        if r.initial_record not in INITIAL_RECORDS:
-            raise ArmlabInputError(f"initial record must be line or model, got "
-                                   f"{r.initial_record!r}")
-        _finite("local damping", r.local_damping, 0.0, unit=" 1/s")
-        _finite("local observer gain", r.local_observer, 0.0, unit=" 1/s")
-        for name in ("observer_rate", "disturbance_rate", "integral_gain", "impedance_rate"):
-            _finite(name.replace("_", " "), getattr(r, name), 0.0, lo_open=True)
-        if r.disturbance_order not in (1, 2):
-            raise ArmlabInputError(f"disturbance model order must be 1 or 2, got "
-                                   f"{r.disturbance_order!r}")
-        if r.local_observer and not r.local_gravity:
-            raise ArmlabInputError("the robot's momentum observer works with local gravity "
-                                   "compensation (--local-gravity)")
-        if r.correction != "seed" and self.predictor == "integral":
-            raise ArmlabInputError(f"the {r.correction!r} correction rolls out; it does not "
-                                   f"take predictor {self.predictor!r}")
-        if r.correction != "seed" and self.predictor == "none" and r.design != "impedance":
-            raise ArmlabInputError(f"the {r.correction!r} correction needs a predictor, got "
-                                   f"predictor {self.predictor!r}")
-        self._check_adaptive(r)
+                                   f"period, got {t.assumed!r} s")
+        if kind != "seed" and scheme == "integral":
+            raise ArmlabInputError(f"the {kind!r} correction rolls out; it does not "
+                                   f"take predictor {scheme!r}")
+        if kind != "seed" and scheme == "none":
+            raise ArmlabInputError(f"the {kind!r} correction needs a predictor, got "
+                                   f"predictor {scheme!r}")
 
-    def _check_adaptive(self, r) -> None:
-        if self.adaptive not in ADAPTIVE:
-            raise ArmlabInputError(f"unknown adaptation {self.adaptive!r}; choose from "
-                                   f"{', '.join(ADAPTIVE)}")
-        _finite("adaptive period", self.adaptive_period, 0.0, lo_open=True, unit=" s")
-        if self.adaptive == "none":
+    def _check_adaptive(self) -> None:
+        if self.adaptive is None:
             return
-        if r.design == "impedance":
+        if self.remote.kind == "impedance":
             raise ArmlabInputError("the impedance baseline has no remote model to adapt")
-        if self.predictor == "integral":
+        if self.remote.rollout.scheme == "integral":
             raise ArmlabInputError("adaptation runs with the roll-out predictor, got "
-                                   f"predictor {self.predictor!r}")
+                                   f"predictor {self.remote.rollout.scheme!r}")
 
-    def resolved(self) -> "DelayConfig":
-        """This config with every None switch filled from its design's preset."""
-        preset = dict(COMMON)
-        preset.update(PRESETS[self.design])
-        changes = {k: v for k, v in preset.items() if getattr(self, k) is None}
-        return replace(self, **changes) if changes else self
+    @classmethod
+    def of(cls, delay: float, predictor: str = "rollout", **flat) -> "DelayConfig":
+        """The config of the flat spelling (:data:`FLAT`: the flags of ``armlab delay
+        run`` and the sweep parameters): the ``design``'s preset parts (default
+        ``"seed"``) with every given value in its place; a value left None keeps the
+        preset's."""
+        return cls(**parts_from_flat(dict(flat, delay=delay, predictor=predictor)))
+
+    def with_(self, **flat) -> "DelayConfig":
+        """A copy with some values changed, in the flat spelling (checked again)."""
+        unknown = sorted(set(flat) - set(FLAT))
+        if unknown:
+            raise ArmlabInputError(f"unknown delay-loop setting {unknown[0]!r}")
+        return DelayConfig.of(**{**self.flat(), **flat})
+
+    def flat(self) -> dict:
+        """The flat spelling of this config (:meth:`of` of it gives it back)."""
+        return flat_view(self)
+
+    def replace(self, **parts) -> "DelayConfig":
+        """A copy with whole parts replaced (``timing=...``, ``robot=...``)."""
+        return replace(self, **parts)
+
+    # the readings every stage needs
+    @property
+    def delay(self) -> float:
+        return self.timing.delay
+
+    @property
+    def period(self) -> float:
+        return self.timing.period
 
     @property
     def assumed(self) -> float:
-        """D^, s."""
-        return self.delay if self.assumed_delay is None else self.assumed_delay
+        return self.timing.assumed
 
     @property
-    def steps(self) -> int:
-        """N = D / Ts."""
-        return delay_steps("delay", self.delay, self.period)
+    def predictor(self) -> str:
+        """The predictor scheme kappa acts on (``"none"`` for the impedance baseline)."""
+        return "none" if self.remote.kind == "impedance" else self.remote.rollout.scheme
 
     @property
-    def assumed_steps(self) -> int:
-        return delay_steps("assumed delay", self.assumed, self.period)
-
-    @property
-    def output_steps(self) -> int:
-        """N_o = D_o / Ts."""
-        return delay_steps("output delay", self.output_delay, self.period)
-
-    def with_(self, **changes) -> "DelayConfig":
-        """A copy with some fields changed (checked again)."""
-        return replace(self, **changes)
+    def seed(self) -> int:
+        return self.sensor.seed
 
     def plant_switches(self) -> dict:
         """The realism switches of the plant, JSON-ready (the ``plant`` key)."""
-        return {"damping": bool(self.plant_damping), "friction": list(self.friction),
-                "saturate": bool(self.saturate), "quantize_rad": float(self.quantize),
-                "payload_kg": float(self.payload_kg)}
+        p = self.plant
+        return {"damping": bool(p.damping), "friction": [p.viscous, p.coulomb],
+                "saturate": bool(p.saturate), "quantize_rad": float(self.sensor.quantize),
+                "payload_kg": float(p.payload_kg)}
+
+    def switches(self) -> dict:
+        """The design's switches as built (the ``switches`` key)."""
+        flat = self.flat()
+        return {k: flat[k] for k in SWITCHES}
 
     def describe(self) -> dict:
-        d = asdict(self)
-        d["options"] = self.options.describe()
-        d["friction"] = list(self.friction)
-        return d
+        """The parts as plain JSON-ready data (what a scenario file holds)."""
+        from armlab.diagrams.delay_scenario import config_to_dict
 
+        return config_to_dict(self)
 
-#: The switches a design's preset fills (fields left None).
-SWITCHES = ("local_gravity", "local_damping", "local_observer", "correction", "alpha",
-            "beta", "observer_rate", "disturbance_rate", "disturbance_order",
-            "integral_gain", "impedance_rate", "initial_record")

@@ -78,26 +78,29 @@ def plant_holding_torque(plant, q0, chain: ArmChain, options: ModelOptions) -> n
     return g
 
 
-def add_plant(builder, cfg, chain: ArmChain, systems: dict):
-    """The plant and everything the world adds to it: payload, S1 spring, friction (a
-    :class:`~armlab.diagrams.delay_config.DelayConfig`'s switches)."""
-    options = cfg.options.with_(damping=bool(cfg.options.damping or cfg.plant_damping))
-    plant = builder.AddNamedSystem("plant", MultibodyPlant(cfg.plant_time_step))
-    instance = add_arm(plant, cfg.arm, options, chain=chain)
-    if cfg.payload_kg > 0:
-        add_payload(plant, chain, float(cfg.payload_kg), instance)
+def add_plant(builder, arm: str, model_options: ModelOptions, part, chain: ArmChain,
+              systems: dict):
+    """The plant and everything the world adds to it: payload, S1 spring, friction
+    (``part``: a :class:`~armlab.models.realistic_plant.PlantConfig`; ``model_options``
+    the seed's model the plant starts from)."""
+    options = model_options.with_(damping=bool(model_options.damping or part.damping))
+    plant = builder.AddNamedSystem("plant", MultibodyPlant(part.time_step))
+    instance = add_arm(plant, arm, options, chain=chain)
+    if part.payload_kg > 0:
+        add_payload(plant, chain, float(part.payload_kg), instance)
     plant.Finalize()
     if not arm_indices(plant, chain).native_order:
         raise ArmlabInputError("the delay diagram takes one serial chain (not 'both')")
     systems["plant"] = plant
     state = plant.get_state_output_port()
     forces = []
-    spring = add_s1_springs(builder, plant, chain, cfg.options, connect=False)
+    spring = add_s1_springs(builder, plant, chain, model_options, connect=False)
     if spring is not None:
         systems["s1_spring"] = spring
         forces.append(spring.get_output_port())
-    if cfg.friction[0] > 0 or cfg.friction[1] > 0:
-        fric = builder.AddNamedSystem("friction", JointFriction(chain.n, *cfg.friction))
+    if part.has_friction:
+        fric = builder.AddNamedSystem("friction", JointFriction(
+            chain.n, part.viscous, part.coulomb, part.coulomb_velocity))
         builder.Connect(state, fric.get_input_port())
         forces.append(fric.get_output_port())
         systems["friction"] = fric

@@ -54,9 +54,9 @@ LAST_WINDOW_S = 2.0
 
 def _plant_checks(built: BuiltDiagram, error_bound: float):
     """(name, f(t, x) -> array, bound) of the plant's own bounds."""
-    plant, path = built.plant, built.handles["path"]
+    plant, path = built.plant, built.handles.path
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-    n = built.handles["q0"].size
+    n = built.handles.q0.size
 
     def outside(t, x):
         q = x[:n]
@@ -174,8 +174,8 @@ def simulate_delay(built: BuiltDiagram, duration: float, *,
     watches = delay_watches(built) if watches is None else watches
     outcome, simulator = run_simulation(built.diagram, duration, watches, simulator=simulator)
     t, x, t_hold, cmd, app, pred = collect(built, simulator)
-    n = built.handles["q0"].size
-    q_des = built.handles["path"].sample_many(t)[0] if t.size else np.zeros((0, n))
+    n = built.handles.q0.size
+    q_des = built.handles.path.sample_many(t)[0] if t.size else np.zeros((0, n))
     run = DelayRun(outcome, t, x, q_des, t_hold, cmd, app, pred, outcome.wall_s,
                    integrator=integrator if built.config["plant_time_step_s"] == 0.0
                    else "discrete plant",

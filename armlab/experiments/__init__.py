@@ -30,7 +30,7 @@ Example::
     from armlab.diagrams.delay_config import DelayConfig
     from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
-    r = run_delay(DelayRunConfig(DelayConfig(delay=1.0, predictor="rollout")))
+    r = run_delay(DelayRunConfig(DelayConfig.of(delay=1.0, predictor="rollout")))
     print(r.status, r.max_abs_error_rad)
     r.write("results/delay")
 """

@@ -103,14 +103,14 @@ def _delay(arm, opts, config) -> dict:
     from armlab.diagrams.delay_run import SETTLE_S, window_error
     from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
-    free = run_delay(DelayRunConfig(DelayConfig(0.0, "none", options=opts)))
+    free = run_delay(DelayRunConfig(DelayConfig.of(0.0, "none", options=opts)))
     out = {"delay_free": {k: free.record.get(k) for k in DELAY_KEYS}, "runs": []}
     for design in config.designs:
         for D in config.delays:
             # the delay-free loop over this delay's tail window: the ratio's reference
             ref = window_error(free.run, D + SETTLE_S)
             for E in config.model_errors:
-                rec = _refused(lambda: run_delay(DelayRunConfig(DelayConfig(
+                rec = _refused(lambda: run_delay(DelayRunConfig(DelayConfig.of(
                     D, design=design, model_error=E, options=opts))).record)
                 row = {"design": design, "delay_s": D, "model_error": E,
                        **{k: rec.get(k) for k in DELAY_KEYS + ("refused",) if k in rec}}

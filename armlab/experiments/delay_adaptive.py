@@ -48,7 +48,7 @@ def run_adaptive_study(config: AdaptiveStudyConfig) -> list[dict]:
         for design in config.designs:
             for E in config.model_errors:
                 for ad in config.adaptive:
-                    case = DelayConfig(D, design=design, model_error=E,
+                    case = DelayConfig.of(D, design=design, model_error=E,
                                        payload_kg=config.payload_kg, adaptive=ad)
                     r = run_delay(DelayRunConfig(case)).record
                     row = {"delay_s": D, "design": design, "model_error": E,

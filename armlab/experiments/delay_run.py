@@ -14,6 +14,7 @@ from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_adaptive import adaptive_metrics
 from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_scenario import dump_scenario
 from armlab.diagrams.delay_run import (
     DelayRun,
     default_integrator,
@@ -83,11 +84,14 @@ class DelayResult:
         run: the logs (:class:`~armlab.diagrams.delay_run.DelayRun`: t in s, states in
             rad and rad/s, torques in N m).
         built: the diagram (:class:`~armlab.diagrams.built.BuiltDiagram`).
+        case: the loop's config (written beside the results as ``<stem>.scenario.yaml``,
+            which ``armlab delay run --scenario`` reads back).
     """
 
     record: dict
     run: DelayRun
     built: BuiltDiagram
+    case: DelayConfig | None = None
 
     @property
     def status(self) -> str:
@@ -115,8 +119,8 @@ class DelayResult:
         run, n = self.run, self.run.q_des.shape[1]
         ok = np.all(np.isfinite(run.x[:, :n]), axis=1)
         k = int(np.argmin(ok)) if not ok.all() else ok.size
-        model = self.built.handles["model"]
-        label = f"D = {self.record['delay_s']:g} s, predictor {self.record['predictor']}"
+        model = self.built.handles.model
+        label = run_label(self.record)
         return write_replay_html(path, run.t[:k], run.x[:k, :n], q_des=run.q_des[:k],
                                  title=f"armlab delay run: {label}",
                                  **arm_replay_kwargs(model.arm, model.options))
@@ -131,7 +135,7 @@ class DelayResult:
 
         out = Path(out)
         r, run = self.record, self.run
-        label = f"D = {r['delay_s']:g} s, predictor {r['predictor']}"
+        label = run_label(r)
         files = [
             figs.joint_paths([(label, run)], out / "joint_paths.png", f"Joint paths, {label}"),
             figs.torques([(label, run)], out / "torques.png", f"Applied torques, {label}"),
@@ -147,9 +151,21 @@ class DelayResult:
                         **({} if run.disturbance is None
                            else {"disturbance_estimate": run.disturbance}))
         names = [Path(f).name for f in files] + [f"{stem}.npz", f"{stem}.json"]
+        if self.case is not None:
+            names.append(dump_scenario(self.case, out / f"{stem}.scenario.yaml").name)
         self.record["files"] = names
         write_result_json(out / f"{stem}.json", self.record)
         return names
+
+
+def run_label(r: dict) -> str:
+    """What ran, for titles: delay, design, predictor, remote model error, payload."""
+    label = f"D = {r['delay_s']:g} s, {r['design']} design, predictor {r['predictor']}"
+    if r.get("model_error"):
+        label += f", model {r['model_error']:+.0%}"
+    if r.get("payload_kg"):
+        label += f", payload {r['payload_kg']:g} kg"
+    return label
 
 
 def check_duration(config: DelayRunConfig, path) -> None:
@@ -199,4 +215,4 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
     record["plant_integrator"] = "discrete" if discrete else run.integrator
     record["plant_accuracy"] = config.accuracy or default_integrator(built)[1]
     record["plant_steps"] = run.steps
-    return DelayResult(record, run, built)
+    return DelayResult(record, run, built, config.case)

@@ -55,7 +55,7 @@ def run_case(delay: float, predictor: str = "none", duration: float = 6.0, *,
         path: the desired path (default: the arm's pick-and-place path).
         **case: further :class:`~armlab.diagrams.delay_config.DelayConfig` fields.
     """
-    r = run_delay(DelayRunConfig(DelayConfig(delay, predictor, **case), duration, integrator,
+    r = run_delay(DelayRunConfig(DelayConfig.of(delay, predictor, **case), duration, integrator,
                                  accuracy), path)
     return r.record, r.run, r.built
 
@@ -79,10 +79,10 @@ def prediction_error_study(run, built, schemes, delay: float) -> list[dict]:
 
     period = built.config["period_s"]
     N = int(round(delay / period))
-    chain = built.handles["chain"]
-    model = ArmDynamics(built.handles["model"].arm, built.handles["model"].options)
+    chain = built.handles.chain
+    model = ArmDynamics(built.handles.model.arm, built.handles.model.options)
     n = chain.n
-    u_init = np.asarray(built.handles["initial_input"])
+    u_init = np.asarray(built.handles.initial_input)
     tau = run.commanded
     K = min(tau.shape[0], run.x.shape[0] - N)
     rows = []
@@ -118,10 +118,10 @@ def equivalence_gap(delay: float, predictor: str, method: str, substeps: int,
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
 
-    built = make_delay_diagram(DelayConfig(delay, predictor, predictor_method=method,
+    built = make_delay_diagram(DelayConfig.of(delay, predictor, predictor_method=method,
                                            predictor_substeps=substeps))
     run = simulate_delay(built, duration, integrator=integrator, accuracy=accuracy)
-    free = make_delay_diagram(DelayConfig(0.0, "none"))
+    free = make_delay_diagram(DelayConfig.of(0.0, "none"))
     ctx = free.initial_context()
     k0 = int(np.argmin(np.abs(run.t - delay)))
     ctx.SetTime(float(run.t[k0]))
@@ -152,7 +152,7 @@ def integration_study(delay: float, predictor: str, cases, duration: float = 6.0
     ref = None
     rows = []
     for integrator, accuracy, max_step, time_step in cases:
-        built = make_delay_diagram(DelayConfig(delay, predictor, plant_time_step=time_step))
+        built = make_delay_diagram(DelayConfig.of(delay, predictor, plant_time_step=time_step))
         run = simulate_delay(built, duration, integrator=integrator or DEFAULT_INTEGRATOR,
                              accuracy=accuracy or DEFAULT_ACCURACY, max_step=max_step)
         if ref is None:

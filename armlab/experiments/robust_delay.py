@@ -73,7 +73,7 @@ def run_box_point(design: str, E: float, F: float, assumed: float, payload: floa
                   **overrides) -> dict:
     """One box point, scored: max |e| over all joints and over S0 ... W1, over the tail
     [D + 3 s, end] and the whole run after the first torque arrival [D, end]."""
-    case = DelayConfig(delay, design=design, model_error=E, robot_model_error=F,
+    case = DelayConfig.of(delay, design=design, model_error=E, robot_model_error=F,
                        assumed_delay=assumed, payload_kg=payload, noise=noise, seed=seed,
                        friction=tuple(friction), saturate=saturate, **overrides)
     r = run_delay(DelayRunConfig(case)).record
@@ -139,7 +139,7 @@ LOCAL_DAMPED = dict(LOCAL_ONLY, local_damping=10.0)
 
 
 def _run(duration: float = 6.0, path=None, **kw):
-    res = run_delay(DelayRunConfig(DelayConfig(kw.pop("delay", 1.0), **kw), duration), path)
+    res = run_delay(DelayRunConfig(DelayConfig.of(kw.pop("delay", 1.0), **kw), duration), path)
     return res.record, res.run, res.built
 
 
@@ -244,18 +244,19 @@ class StepPath:
 
 
 def spec_of(cfg: DelayConfig, built) -> LoopSpec:
-    """The LoopSpec of a resolved configuration and its built diagram."""
+    """The LoopSpec of a configuration (read in its flat spelling) and its built diagram."""
+    cfg = cfg.flat()
     return LoopSpec(
         delay_steps=built.config["delay_steps"],
         assumed_steps=built.config["assumed_delay_steps"],
-        output_steps=built.config["output_delay_steps"], model_error=cfg.model_error,
-        robot_model_error=cfg.robot_model_error, local_gravity=bool(cfg.local_gravity),
-        local_damping=built.handles["local_damping_Nms"],
-        local_observer=float(cfg.local_observer or 0.0),
-        correction="observer" if cfg.correction == "observer" else "none",
-        alpha=cfg.alpha, beta=cfg.beta, observer_rate=cfg.observer_rate,
-        disturbance_rate=cfg.disturbance_rate, disturbance_order=cfg.disturbance_order,
-        held_damping=cfg.correction != "seed")
+        output_steps=built.config["output_delay_steps"], model_error=cfg["model_error"],
+        robot_model_error=cfg["robot_model_error"], local_gravity=bool(cfg["local_gravity"]),
+        local_damping=built.handles.local_damping_Nms,
+        local_observer=float(cfg["local_observer"] or 0.0),
+        correction="observer" if cfg["correction"] == "observer" else "none",
+        alpha=cfg["alpha"], beta=cfg["beta"], observer_rate=cfg["observer_rate"],
+        disturbance_rate=cfg["disturbance_rate"], disturbance_order=cfg["disturbance_order"],
+        held_damping=cfg["correction"] != "seed")
 
 
 def static_check(t_path: float, cfg: DelayConfig, step: float = 0.02,
@@ -263,13 +264,12 @@ def static_check(t_path: float, cfg: DelayConfig, step: float = 0.02,
     """A step of ``step`` rad on every joint at rest at q_des(t_path): the simulated
     error envelope per second against the linear map z+ = F z + g iterated from the
     same start, and the spectral radius."""
-    cfg = cfg.resolved()
     q = PickPlacePath().q(t_path)
     res = run_delay(DelayRunConfig(cfg, duration), StepPath(q, step, duration))
     run, built = res.run, res.built
     e = np.abs(run.q_des - run.x[:, :q.size]).max(axis=1)
     sim = [float(e[(run.t >= s) & (run.t < s + 1)].max()) for s in range(int(run.t[-1]))]
-    lin = linearize(ArmDynamics("right"), q, cfg.payload_kg)
+    lin = linearize(ArmDynamics("right"), q, cfg.plant.payload_kg)
     spec = spec_of(cfg, built)
     F, g = loop_affine(lin, spec)
     # start at the loop's fixed point (torques in flight = the holding ones), then the
@@ -312,7 +312,7 @@ def tolerance_table(times=(0.0, 1.5, 3.0, 4.5, 6.0)) -> list[dict]:
     for name, kw in (("seed", dict(design="seed")), ("local gravity only", LOCAL_ONLY),
                      ("local gravity + damping 10", LOCAL_DAMPED),
                      ("robust", dict(design="robust"))):
-        cfg = DelayConfig(1.0, **kw).resolved()
+        cfg = DelayConfig.of(1.0, **kw)
         spec = spec_of(cfg, make_delay_diagram(cfg))
         row = {"design": name}
         for fld in ("model_error", "robot_model_error"):

@@ -56,6 +56,9 @@ class PlantConfig:
             (white, one draw per joint per servo period; the angles are read exactly:
             encoders resolve ~1e-4 rad, the velocity estimate is the noisy signal).
         seed: the noise's seed.
+        time_step: the step of a discrete MultibodyPlant where a diagram builds one
+            (0: continuous, error-controlled integration); the compiled kernels step
+            their own way.
     """
 
     viscous: float = 0.0
@@ -66,6 +69,7 @@ class PlantConfig:
     payload_kg: float = 0.0
     noise: float = 0.0
     seed: int = 0
+    time_step: float = 0.0
 
     def __post_init__(self):
         _finite_nonnegative("viscous friction", self.viscous, "N m s/rad")
@@ -75,6 +79,7 @@ class PlantConfig:
         _finite_nonnegative("payload", self.payload_kg, "kg")
         Payload(float(self.payload_kg))  # the physical range check
         _finite_nonnegative("velocity noise", self.noise, "rad/s")
+        _finite_nonnegative("plant time step", self.time_step, "s")
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
                 or self.seed < 0:
             raise ArmlabInputError(f"seed must be an integer >= 0, got {self.seed!r}")

@@ -40,7 +40,7 @@ def _e(r: dict) -> str:
 
 
 def _run(**kw):
-    return run_delay(DelayRunConfig(DelayConfig(kw.pop("delay", 1.0), **kw)))
+    return run_delay(DelayRunConfig(DelayConfig.of(kw.pop("delay", 1.0), **kw)))
 
 
 def _ratio_row(item: str, res, free, command: str, seed: str) -> Row:

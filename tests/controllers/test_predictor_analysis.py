@@ -75,6 +75,6 @@ def test_linear_analysis_matches_the_simulated_step_response_at_rest(kw):
     from armlab.diagrams.delay_config import DelayConfig
     from armlab.experiments.robust_delay import static_check
 
-    r = static_check(3.0, DelayConfig(1.0, design="robust", **kw))
+    r = static_check(3.0, DelayConfig.of(1.0, design="robust", **kw))
     np.testing.assert_allclose(r["sim_envelope_rad"], r["linear_envelope_rad"], rtol=0.1,
                                atol=2e-4)

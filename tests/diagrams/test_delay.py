@@ -22,26 +22,26 @@ def delay_free():
 
 @pytest.mark.parametrize("delay", [0.0, 0.01, 0.05])
 def test_applied_torque_is_the_command_exactly_n_periods_late(delay):
-    exp = make_delay_diagram(DelayConfig(delay, "none"))
+    exp = make_delay_diagram(DelayConfig.of(delay, "none"))
     run = simulate_delay(exp, 0.4)
     N = exp.config["delay_steps"]
     assert N == round(delay / 0.01)
     np.testing.assert_array_equal(run.applied[N:], run.commanded[:len(run.commanded) - N])
     np.testing.assert_array_equal(run.applied[:N],
-                                  np.tile(exp.handles["holding_torque"], (N, 1)))
+                                  np.tile(exp.handles.holding_torque, (N, 1)))
     # the command of hold interval j is kappa of the state sampled at its start
     law = exp["controller"].law
     for j in (3, 17, 30):
-        s = exp.handles["path"].sample(run.t[j])
+        s = exp.handles.path.sample(run.t[j])
         x = run.x[j]
         np.testing.assert_allclose(law(x[:7], x[7:], s.q, s.v, s.a), run.commanded[j],
                                    rtol=0, atol=1e-12)
 
 
 def test_holding_input_keeps_the_arm_still_until_the_first_torque_arrives():
-    exp = make_delay_diagram(DelayConfig(0.5, "rollout"))
+    exp = make_delay_diagram(DelayConfig.of(0.5, "rollout"))
     run = simulate_delay(exp, 0.7)
-    q0 = exp.handles["q0"]
+    q0 = exp.handles.q0
     before = run.t <= 0.5 + 1e-9
     assert np.abs(run.x[before, :7] - q0).max() < 1e-9
     assert np.abs(run.x[before, 7:]).max() < 1e-9
@@ -49,19 +49,19 @@ def test_holding_input_keeps_the_arm_still_until_the_first_torque_arrives():
 
 
 def test_zero_input_history_drops_the_arm():
-    exp = make_delay_diagram(DelayConfig(0.3, "rollout", initial_input="zero"))
+    exp = make_delay_diagram(DelayConfig.of(0.3, "rollout", initial_input="zero"))
     run = simulate_delay(exp, 0.3)
     np.testing.assert_array_equal(run.applied[:30], 0.0)
-    assert np.abs(run.x[-1, :7] - exp.handles["q0"]).max() > 0.05
+    assert np.abs(run.x[-1, :7] - exp.handles.q0).max() > 0.05
 
 
 def test_holding_torque_includes_spring_and_payload():
-    exp = make_delay_diagram(DelayConfig(0.0, "none"))
+    exp = make_delay_diagram(DelayConfig.of(0.0, "none"))
     dyn = ArmDynamics("right")
-    hold = exp.handles["holding_torque"]
-    np.testing.assert_allclose(hold, dyn.gravity(exp.handles["q0"]), rtol=0, atol=1e-9)
-    heavy = make_delay_diagram(DelayConfig(0.0, "none", payload_kg=0.5))
-    assert np.abs(heavy.handles["holding_torque"] - hold).max() > 1.0
+    hold = exp.handles.holding_torque
+    np.testing.assert_allclose(hold, dyn.gravity(exp.handles.q0), rtol=0, atol=1e-9)
+    heavy = make_delay_diagram(DelayConfig.of(0.0, "none", payload_kg=0.5))
+    assert np.abs(heavy.handles.holding_torque - hold).max() > 1.0
 
 
 def test_delay_free_loop_tracks(delay_free):
@@ -135,7 +135,7 @@ def test_compiled_and_reference_predictors_give_the_same_closed_loop(predictor, 
     the same run to the round-off of the ABA (observed: 1e-14 rad for the roll-out,
     2e-13 rad for the integral, whose recursion amplifies round-off; at D = 1 s over
     6 s, 6e-14 and 1e-10 rad)."""
-    runs = [simulate_delay(make_delay_diagram(DelayConfig(0.5, predictor, noise=noise,
+    runs = [simulate_delay(make_delay_diagram(DelayConfig.of(0.5, predictor, noise=noise,
                                                           predictor_backend=b)), 2.0)
             for b in ("compiled", "python")]
     assert all(r.outcome.status == "ok" for r in runs)
@@ -145,9 +145,9 @@ def test_compiled_and_reference_predictors_give_the_same_closed_loop(predictor, 
 
 
 def test_noise_is_seeded_and_sample_held():
-    a = make_delay_diagram(DelayConfig(0.2, "rollout", noise=1e-3, seed=4))
-    b = make_delay_diagram(DelayConfig(0.2, "rollout", noise=1e-3, seed=4))
-    c = make_delay_diagram(DelayConfig(0.2, "rollout", noise=1e-3, seed=5))
+    a = make_delay_diagram(DelayConfig.of(0.2, "rollout", noise=1e-3, seed=4))
+    b = make_delay_diagram(DelayConfig.of(0.2, "rollout", noise=1e-3, seed=4))
+    c = make_delay_diagram(DelayConfig.of(0.2, "rollout", noise=1e-3, seed=5))
     ra, rb, rc = (simulate_delay(e, 0.5) for e in (a, b, c))
     assert ra.x.tobytes() == rb.x.tobytes()
     assert ra.x.tobytes() != rc.x.tobytes()
@@ -166,9 +166,9 @@ def test_model_error_scales_the_controllers_model_only():
     np.testing.assert_allclose(heavy.gravity_links(q), 1.1 * dyn.gravity_links(q), rtol=1e-12,
                                atol=1e-12)
     np.testing.assert_allclose(heavy.spring_term(q), dyn.spring_term(q), rtol=0)
-    exp = make_delay_diagram(DelayConfig(0.0, "none", model_error=0.1))
+    exp = make_delay_diagram(DelayConfig.of(0.0, "none", model_error=0.1))
     assert exp["controller"].law.dyn.total_mass() == pytest.approx(1.1 * dyn.total_mass())
-    np.testing.assert_allclose(exp.handles["holding_torque"], dyn.gravity(exp.handles["q0"]),
+    np.testing.assert_allclose(exp.handles.holding_torque, dyn.gravity(exp.handles.q0),
                                atol=1e-9)  # the plant keeps the URDF's masses
 
 
@@ -192,7 +192,7 @@ def test_bad_input(kwargs, named):
     delay = kwargs.pop("delay")
     predictor = kwargs.pop("predictor", "none")
     with pytest.raises(ArmlabInputError, match=named.replace(".", r"\.").replace("-", r"\-")):
-        DelayConfig(delay, predictor, **kwargs)
+        DelayConfig.of(delay, predictor, **kwargs)
 
 
 def test_delay_longer_than_the_path_is_rejected():
@@ -200,9 +200,9 @@ def test_delay_longer_than_the_path_is_rejected():
         duration = 6.0
 
     with pytest.raises(ArmlabInputError, match="no computed torque"):
-        check_duration(DelayRunConfig(DelayConfig(6.0), 8.0), Path6)
+        check_duration(DelayRunConfig(DelayConfig.of(6.0), 8.0), Path6)
     with pytest.raises(ArmlabInputError, match="no computed torque"):
-        check_duration(DelayRunConfig(DelayConfig(2.0), 2.0), Path6)
+        check_duration(DelayRunConfig(DelayConfig.of(2.0), 2.0), Path6)
     assert delay_steps("delay", 0.3, 0.01) == 30
 
 
@@ -219,7 +219,7 @@ def test_metrics_of_a_short_run_have_no_window():
 
 
 def test_the_diagram_has_one_shape_named_systems_and_exported_ports():
-    built = make_delay_diagram(DelayConfig(0.2, "rollout", noise=1e-4))
+    built = make_delay_diagram(DelayConfig.of(0.2, "rollout", noise=1e-4))
     assert {"plant", "controller", "predictor", "delay", "sensor", "desired",
             "s1_spring"} <= set(built.systems)
     for name, system in built.systems.items():

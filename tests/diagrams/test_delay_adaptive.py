@@ -37,15 +37,15 @@ def test_torque_report_is_the_mean_over_the_period_that_ends_now():
 
 @pytest.fixture(scope="module")
 def adaptive_built():
-    return make_delay_diagram(DelayConfig(0.3, design="seed", adaptive="balsi",
+    return make_delay_diagram(DelayConfig.of(0.3, design="seed", adaptive="balsi",
                                           model_error=0.2, payload_kg=1.0))
 
 
 def test_predictor_steps_the_scheme_of_the_estimate_it_reads(adaptive_built):
     """Fed beta, the adaptive block's step is the fixed block's on the model of beta."""
-    ad = adaptive_built.handles["adaptation"]
+    ad = adaptive_built.handles.adaptation
     model = ad.remote_of(ad.beta_true)
-    x0 = np.concatenate([adaptive_built.handles["q0"], np.zeros(7)])
+    x0 = np.concatenate([adaptive_built.handles.q0, np.zeros(7)])
     u0 = model.gravity(x0[:7])
     fixed = PredictorSystem(make_predictor("rollout", model, T, 30), T, x0, u0)
     adapt = PredictorSystem(make_predictor("rollout", ad.remote_of(ad.beta0), T, 30), T, x0,
@@ -66,8 +66,8 @@ def test_predictor_steps_the_scheme_of_the_estimate_it_reads(adaptive_built):
 
 def test_exact_adaptive_model_is_the_plain_loop_without_unknowns():
     """No error, no payload: the base-parameter model at the true values is the URDF's."""
-    plain = run_delay(DelayRunConfig(DelayConfig(0.5))).record
-    exact = run_delay(DelayRunConfig(DelayConfig(0.5, adaptive="exact"))).record
+    plain = run_delay(DelayRunConfig(DelayConfig.of(0.5))).record
+    exact = run_delay(DelayRunConfig(DelayConfig.of(0.5, adaptive="exact"))).record
     np.testing.assert_allclose(exact["max_abs_error_rad"], plain["max_abs_error_rad"],
                                rtol=1e-6)
     assert exact["base_parameters"] == 43
@@ -81,11 +81,11 @@ def _drake_torques(cfg, payload_mass=None, gravity=True):
     from armlab.diagrams.torque_prediction import held_out_states
 
     built = make_delay_diagram(cfg)
-    plant, ad = built.plant, built.handles["adaptation"]
+    plant, ad = built.plant, built.handles.adaptation
     ctx = plant.CreateDefaultContext()
     if payload_mass is not None:
         plant.GetBodyByName("payload").SetMass(ctx, payload_mass)
-    states, _ = held_out_states(built.handles["path"], ad.model, cfg.seed)
+    states, _ = held_out_states(built.handles.path, ad.model, cfg.seed)
     out = []
     for q, v, a in zip(*states):
         plant.SetPositions(ctx, q)
@@ -104,7 +104,7 @@ def test_exact_model_against_the_plant_with_its_payload(design):
     Behind the loop its parameters are the robot's own (no payload: the observer takes
     the payload's weight), so against the plant it misses exactly the payload's
     inertial torque, computed here through Drake with the payload's mass set to 0."""
-    cfg = DelayConfig(0.3, design=design, adaptive="exact", model_error=0.2,
+    cfg = DelayConfig.of(0.3, design=design, adaptive="exact", model_error=0.2,
                       payload_kg=1.5)
     r = run_delay(DelayRunConfig(cfg, duration=0.5)).record
     looped = design == "robust"
@@ -125,7 +125,7 @@ def test_identifier_fed_the_delayed_torque_learns_the_payload():
     identified part of the torque, falls below 0.5 % and a hundredfold below the initial
     model's (4.5 %). A torque paired with the wrong state increment (the command sent
     now, not the one acting) could not do this."""
-    r = run_delay(DelayRunConfig(DelayConfig(1.0, adaptive="balsi", model_error=0.2,
+    r = run_delay(DelayRunConfig(DelayConfig.of(1.0, adaptive="balsi", model_error=0.2,
                                              payload_kg=1.0), duration=2.0)).record
     assert r["torque_prediction_rel"] < 0.01 * r["torque_prediction_rel_initial"]
     assert r["torque_prediction_rel"] < 0.005
@@ -149,7 +149,7 @@ def test_adaptive_predictor_runs_on_any_serial_arm(urdf):
     from armlab.models.options import ModelOptions
 
     opts = ModelOptions(urdf=Path(__file__).resolve().parents[2] / urdf)
-    r = run_delay(DelayRunConfig(DelayConfig(0.5, design="robust", adaptive="balsi",
+    r = run_delay(DelayRunConfig(DelayConfig.of(0.5, design="robust", adaptive="balsi",
                                              model_error=0.2, payload_kg=0.5,
                                              options=opts), duration=2.0)).record
     # 2 s ends before the tail window [D + 3 s, end]: the run completes, unscored
@@ -165,4 +165,4 @@ def test_adaptive_predictor_runs_on_any_serial_arm(urdf):
     (dict(adaptive="balsi", adaptive_period=0.0), "0.0")])
 def test_bad_adaptive_settings(bad, named):
     with pytest.raises(ArmlabInputError, match=named):
-        DelayConfig(1.0, **bad)
+        DelayConfig.of(1.0, **bad)

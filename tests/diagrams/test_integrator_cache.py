@@ -76,7 +76,7 @@ def test_drake_retries_a_rejected_step_on_stale_state_caches():
 @pytest.mark.parametrize("design", ["robust", "seed"])
 def test_robust_loop_agrees_with_a_tight_accuracy_reference(design):
     path = PickPlacePath()
-    case = DelayConfig(1.0, design=design)
+    case = DelayConfig.of(1.0, design=design)
     def tracking(run):
         m = run.t >= 4.0
         return np.abs(run.x[m, :7] - run.q_des[m]).max()

@@ -13,22 +13,22 @@ from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
 
 def _record(**kw):
-    return run_delay(DelayRunConfig(DelayConfig(kw.pop("delay", 1.0), **kw))).record
+    return run_delay(DelayRunConfig(DelayConfig.of(kw.pop("delay", 1.0), **kw))).record
 
 
 @pytest.fixture(scope="module")
 def delay_free_error():
     """max |e| of the loop without delay over a window [start, end] (the yardstick of
     targets (c) and (d), taken over the delayed run's own window)."""
-    run = run_delay(DelayRunConfig(DelayConfig(0.0, "none"))).run
+    run = run_delay(DelayRunConfig(DelayConfig.of(0.0, "none"))).run
     return lambda start: window_error(run, start)
 
 
 def test_a_design_is_only_its_switches():
     """The robust design with every switch set to the seed's is the seed design."""
     kw = dict(delay=0.5, model_error=0.05, noise=1e-4)
-    seed = simulate_delay(make_delay_diagram(DelayConfig(design="seed", **kw)), 1.5)
-    as_seed = simulate_delay(make_delay_diagram(DelayConfig(design="robust", **SEED, **kw)),
+    seed = simulate_delay(make_delay_diagram(DelayConfig.of(design="seed", **kw)), 1.5)
+    as_seed = simulate_delay(make_delay_diagram(DelayConfig.of(design="robust", **SEED, **kw)),
                              1.5)
     np.testing.assert_array_equal(as_seed.x, seed.x)
     np.testing.assert_array_equal(as_seed.applied, seed.applied)
@@ -36,7 +36,7 @@ def test_a_design_is_only_its_switches():
 
 @pytest.mark.parametrize("steps", [1, 10])
 def test_output_delay_feeds_the_predictor_the_state_of_d_o_earlier(steps):
-    built = make_delay_diagram(DelayConfig(0.2, design="robust", output_delay=0.01 * steps,
+    built = make_delay_diagram(DelayConfig.of(0.2, design="robust", output_delay=0.01 * steps,
                                            correction="none"))
     sim = Simulator(built.diagram, built.initial_context())
     pred = built["predictor"]
@@ -57,19 +57,19 @@ def test_output_delay_feeds_the_predictor_the_state_of_d_o_earlier(steps):
 def test_the_initial_state_explains_the_held_payload(local_observer):
     """The arm is held until t = D, and the remote observer (or the robot's) starts with
     the unexplained torque already attributed to the disturbance."""
-    built = make_delay_diagram(DelayConfig(1.0, design="robust", payload_kg=1.0,
+    built = make_delay_diagram(DelayConfig.of(1.0, design="robust", payload_kg=1.0,
                                            local_observer=local_observer))
     root = built.initial_context()
     pred = built["predictor"]
     dhat = pred.GetOutputPort("disturbance_estimate").Eval(pred.GetMyContextFromRoot(root))
-    line = built.handles["initial_input"]
+    line = built.handles.initial_input
     if local_observer:
         obs = built["local_observer"]
         r = obs.GetOutputPort("residual").Eval(obs.GetMyContextFromRoot(root))
-        q0 = built.handles["q0"]
+        q0 = built.handles.q0
         # the robot's observer explains the payload; the line and d^ hold nothing
-        np.testing.assert_allclose(r, built.handles["robot_model"].gravity(q0)
-                                   - built.handles["holding_torque"], atol=1e-12)
+        np.testing.assert_allclose(r, built.handles.robot_model.gravity(q0)
+                                   - built.handles.holding_torque, atol=1e-12)
         np.testing.assert_allclose(line, 0.0, atol=1e-12)
         np.testing.assert_allclose(dhat, 0.0, atol=1e-12)
         assert abs(r[1]) > 6.0
@@ -78,7 +78,7 @@ def test_the_initial_state_explains_the_held_payload(local_observer):
         np.testing.assert_allclose(dhat, -line, rtol=0, atol=1e-12)
         assert abs(dhat[1]) > 6.0  # 6.6 N m at S1 for 1 kg at the start pose
     run = simulate_delay(built, 0.9)
-    assert np.abs(run.x[:, :7] - built.handles["q0"]).max() < 1e-6  # held until t = D
+    assert np.abs(run.x[:, :7] - built.handles.q0).max() < 1e-6  # held until t = D
 
 
 @pytest.mark.parametrize("bad, names", [
@@ -94,7 +94,7 @@ def test_bad_configuration_is_one_clear_error(bad, names):
     kw = dict(delay=1.0)
     kw.update(bad)
     with pytest.raises(ArmlabInputError, match=names.replace("(", r"\(").replace(")", r"\)")):
-        DelayConfig(kw.pop("delay"), **kw)
+        DelayConfig.of(kw.pop("delay"), **kw)
 
 
 def test_robust_design_with_exact_models_matches_the_delay_free_loop(delay_free_error):

@@ -31,7 +31,7 @@ def test_the_fixture_is_stiff_where_its_shoulder_axes_align():
 
 def test_robust_loop_on_the_stiff_arm_tracks():
     """Before the rule this loop's commanded torque became non-finite at 1.27 s."""
-    cfg = DelayConfig(0.5, design="robust", options=ModelOptions(urdf=URDF))
+    cfg = DelayConfig.of(0.5, design="robust", options=ModelOptions(urdf=URDF))
     r = run_delay(DelayRunConfig(cfg, duration=2.5)).record
     # 2.5 s ends before the tail window [D + 3 s, end]: the run completes, unscored
     assert r["stop_reason"]["kind"] == "time_limit", r["divergence_reason"]
@@ -82,5 +82,5 @@ def test_generic_path_fits_the_effort_limits_and_the_weak_arm_tracks():
     lo, hi = dyn.sampling_bounds()
     Q = path.sample_many(np.linspace(0.0, path.duration, 61))[0]
     assert np.all(Q >= lo - 1e-12) and np.all(Q <= hi + 1e-12)
-    r = run_delay(DelayRunConfig(DelayConfig(0.0, "none", options=ModelOptions(urdf=WEAK)))).record
+    r = run_delay(DelayRunConfig(DelayConfig.of(0.0, "none", options=ModelOptions(urdf=WEAK)))).record
     assert r["status"] == "ok" and r["max_abs_error_whole_run_rad"] < 0.02

@@ -125,7 +125,7 @@ def test_stop_reason_kinds(outcome, kind):
 ])
 def test_stop_reason_tells_a_controller_blow_up_from_a_plant_excursion(case, kind):
     case = dict(case)
-    r = run_delay(DelayRunConfig(DelayConfig(case.pop("delay"), **case), 2.5)).record
+    r = run_delay(DelayRunConfig(DelayConfig.of(case.pop("delay"), **case), 2.5)).record
     s = r["stop_reason"]
     assert r["status"] == "diverged" and s["kind"] == kind
     assert s["t_s"] == pytest.approx(r["diverged_at_s"], abs=1e-12)

@@ -1,0 +1,254 @@
+"""The stages of :func:`armlab.diagrams.delay.make_delay_diagram`, one per part of the
+loop, each given only its part of the config and the signals it needs.
+
+The order is the loop's: the arm (resolved once), the plant, the robot side's
+values, the remote side (kappa with its input line and the robot's local loop, or
+the impedance baseline), the actuators, the robot's observer, the sensor and its
+output delay; then the prediction (:mod:`armlab.diagrams.delay_prediction`), the
+loggers and exported ports (:mod:`armlab.diagrams.delay`). A new part is one config class
+(:mod:`armlab.diagrams.delay_parts`) and one stage here (``docs/design.md``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import DiscreteTimeDelay
+
+from armlab.controllers.feedback_linearization import (
+    DesiredTrajectorySource,
+    FeedbackLinearizingController,
+    HeldKappaLaw,
+    KappaLaw,
+    TrackingGains,
+)
+from armlab.controllers.local_loop import (
+    LocalImpedance,
+    LocalJointLoop,
+    inertia_scaled_damping,
+    local_loop_model,
+    robot_model,
+)
+from armlab.controllers.local_observer import LocalMomentumObserver
+from armlab.diagrams.delay_adaptive import adaptation
+from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_plant import JointMeasurementNoise
+from armlab.diagrams.pick_place_path import default_path
+from armlab.errors import ArmlabInputError
+from armlab.models.arm import load_arm
+from armlab.models.dynamics import ArmDynamics
+from armlab.models.perturb import scale_link_masses
+from armlab.models.plant_effects import EncoderSensor, TorqueSaturation
+
+
+@dataclass
+class Arm:
+    """The arm, resolved once for every stage: its chain, the remote's nominal model
+    (the options' arm without the plant's damping: the realism switches are unknown
+    to the remote side), the path and the start pose."""
+
+    chain: object
+    nominal: ArmDynamics
+    path: object
+    q0: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.chain.n
+
+
+@dataclass
+class Robot:
+    """The robot side's values before anything is wired: its model, damping gains, the
+    torque it adds (gravity, less the observer's converged residual), whether its
+    observer runs, and what the line held before t = 0."""
+
+    model: ArmDynamics
+    b_loc: np.ndarray
+    local: np.ndarray
+    r0: np.ndarray
+    observer: bool
+    u_init: np.ndarray
+
+
+@dataclass
+class Remote:
+    """What the remote stage built: the controller (None for the impedance baseline),
+    its model, gains, adaptation, the record of sent torques before t = 0, and the
+    initial contents of the input line."""
+
+    controller: object = None
+    model: object = None
+    gains: object = None
+    adaptation: object = None
+    record: np.ndarray | None = None
+    u_init: np.ndarray | None = None
+    looped: bool = False
+    predictor: object = None
+    preview: float = 0.0
+
+
+@dataclass
+class Wires:
+    """The builder, the named systems so far, and the loop's signals between stages."""
+
+    builder: DiagramBuilder
+    systems: dict = field(default_factory=dict)
+    loggers: dict = field(default_factory=dict)
+    state: object = None
+    commanded: object = None
+    actuator: object = None
+    arriving: object = None
+    measured: object = None
+    acted_on: object = None
+
+    def add(self, name: str, system):
+        self.systems[name] = self.builder.AddNamedSystem(name, system)
+        return self.systems[name]
+
+    def connect(self, source, sink) -> None:
+        self.builder.Connect(source, sink)
+
+
+def resolve_arm(cfg: DelayConfig, path) -> Arm:
+    chain = load_arm(cfg.arm, cfg.options)
+    nominal = ArmDynamics(cfg.arm, cfg.options)
+    path = path or default_path(nominal)
+    q0 = np.array(path.start if cfg.start.q0 is None else cfg.start.q0, dtype=float)
+    if q0.shape != (chain.n,):
+        raise ArmlabInputError(f"q0 must have {chain.n} entries, got {q0.size}")
+    return Arm(chain, nominal, path, q0)
+
+
+def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
+    rs = cfg.robot
+    rmodel = robot_model(arm.nominal, rs.model_error)
+    b_loc = inertia_scaled_damping(rmodel, arm.q0, rs.damping)
+    local = rmodel.gravity(arm.q0) if rs.gravity else np.zeros(arm.n)
+    use_obs = bool(rs.observer) and cfg.remote.kind != "impedance"
+    r0 = local - hold if use_obs else np.zeros(arm.n)  # the observer converged at rest
+    local = local - r0
+    u_init = (hold - local) if cfg.start.input == "hold" else np.zeros(arm.n)
+    return Robot(rmodel, b_loc, local, r0, use_obs, u_init)
+
+
+def add_impedance(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
+    """The baseline: the path sent D^ ahead through the line, tracked by the robot's
+    joint impedance."""
+    n, rate = arm.n, float(cfg.remote.rate)
+    m = np.diag(robot.model.mass_matrix(arm.q0))
+    imp = w.add("impedance", LocalImpedance(robot.model, rate * rate * m, 2 * rate * m))
+    desired = w.add("desired", DesiredTrajectorySource(arm.path, cfg.assumed))
+    line = w.add("delay", DiscreteTimeDelay(cfg.period, cfg.timing.steps, 3 * n))
+    w.connect(desired.get_output_port(), line.get_input_port())
+    w.connect(line.get_output_port(), imp.GetInputPort("reference"))
+    w.connect(w.state, imp.GetInputPort("state"))
+    w.actuator = w.commanded = imp.GetOutputPort("actuator_torque")
+    return Remote(u_init=np.concatenate([arm.q0, np.zeros(2 * n)]))
+
+
+def _law_on(cfg: DelayConfig, gains):
+    def law_on(model):
+        law = KappaLaw(model, gains)
+        return law if cfg.remote.correction.kind == "seed" else HeldKappaLaw(law, cfg.period)
+    return law_on
+
+
+def add_kappa(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
+    """kappa (3.72) on the remote model (behind the robot's loop where there is one;
+    the BaLSI estimate where adaptation is on)."""
+    rm, n = cfg.remote, arm.n
+    looped = cfg.robot.looped
+
+    def to_remote(dyn):
+        return local_loop_model(dyn, robot.b_loc, bool(cfg.robot.gravity)) if looped else dyn
+
+    wrong = arm.nominal
+    if rm.model_error != 0.0:
+        wrong = scale_link_masses(wrong, 1.0 + float(rm.model_error))
+    ad = None
+    if cfg.adaptive is not None:
+        ad = adaptation(rm.model_error, cfg.plant.payload_kg, arm.chain, arm.nominal,
+                        robot.model, to_remote, looped)
+    model = ad.exact if (ad is not None and cfg.adaptive.kind == "exact") else to_remote(wrong)
+    gains = TrackingGains.of(rm.alpha, rm.beta, n=n)
+    law_on = _law_on(cfg, gains)
+    record = robot.u_init if rm.initial_record == "line" else model.gravity(arm.q0)
+    balsi = ad is not None and cfg.adaptive.kind == "balsi"
+    controller = w.add("controller", FeedbackLinearizingController(
+        law_on(model), cfg.period, initial_torque=record,
+        disturbance=rm.correction.kind != "seed",
+        law_of=(lambda beta: law_on(ad.remote_of(beta))) if balsi else None,
+        parameters=ad.model.p if balsi else 0))
+    w.commanded = controller.GetOutputPort("commanded_torque")
+    return Remote(controller, model, gains, ad, record, robot.u_init, looped)
+
+
+def add_input_line(w: Wires, timing, n: int) -> None:
+    """The input delay D = N Ts (N - 1 line updates: the module docstring of
+    :mod:`armlab.diagrams.delay`); D = 0 connects kappa straight to the robot."""
+    w.actuator = w.commanded
+    if timing.steps > 0:
+        line = w.add("delay", DiscreteTimeDelay(timing.period, timing.steps - 1, n))
+        w.connect(w.commanded, line.get_input_port())
+        w.actuator = line.get_output_port()
+    w.arriving = w.actuator  # the remote command as it reaches the robot
+
+
+def add_local_loop(w: Wires, part, robot: Robot, n: int) -> None:
+    """The robot's own loop: gravity from its model, damping, the observer's residual."""
+    if not part.looped:
+        return
+    loop = w.add("local_loop", LocalJointLoop(robot.model if part.gravity else None,
+                                              robot.b_loc, n, compensated=robot.observer))
+    w.connect(w.actuator, loop.GetInputPort("torque"))
+    w.connect(w.state, loop.GetInputPort("state"))
+    w.actuator = loop.GetOutputPort("actuator_torque")
+
+
+def add_actuators(w: Wires, plant_part, arm: Arm, plant) -> None:
+    """The actuators: clamped at the effort limits when the plant saturates."""
+    if plant_part.saturate:
+        sat = w.add("saturation", TorqueSaturation(arm.nominal.effort_limits))
+        w.connect(w.actuator, sat.get_input_port())
+        w.actuator = sat.get_output_port()
+    w.connect(w.actuator, plant.get_actuation_input_port())
+
+
+def add_local_observer(w: Wires, part, robot: Robot, arm: Arm) -> None:
+    """The robot's momentum observer, its residual subtracted by the local loop."""
+    if not robot.observer:
+        return
+    obs = w.add("local_observer", LocalMomentumObserver(robot.model, float(part.observer),
+                                                        robot.r0, arm.q0))
+    w.connect(w.state, obs.GetInputPort("state"))
+    w.connect(w.actuator, obs.GetInputPort("actuator_torque"))
+    w.connect(obs.GetOutputPort("residual"),
+              w.systems["local_loop"].GetInputPort("compensation"))
+
+
+def add_sensor(w: Wires, sensor, timing, arm: Arm) -> np.ndarray:
+    """The measurement as the remote side gets it: the encoder (or plain noise), then
+    the output delay D_o; returns the rest measurement the line starts full of."""
+    n, T = arm.n, timing.period
+    w.measured = w.state
+    block = None
+    if sensor.quantize > 0:
+        block = EncoderSensor(n, T, sensor.quantize, sensor.noise, sensor.seed)
+    elif sensor.noise > 0:
+        block = JointMeasurementNoise(n, float(sensor.noise), T, sensor.seed)
+    if block is not None:
+        w.add("sensor", block)
+        w.connect(w.state, block.get_input_port())
+        w.measured = block.get_output_port()
+    x0 = np.concatenate([arm.q0, np.zeros(n)])
+    if timing.output_steps > 0:
+        # the controller reads the line's output before the line's own update at t_k,
+        # i.e. the sample of t_{k-1} delayed by the line's steps: N_o - 1 steps give
+        # x(t_k - D_o) at t_k (a test checks it)
+        line = w.add("output_delay", DiscreteTimeDelay(T, timing.output_steps - 1, 2 * n))
+        w.connect(w.measured, line.get_input_port())
+        w.measured = line.get_output_port()
+    return x0
