@@ -1,5 +1,5 @@
 # Source from .ci/run before the tests: `. "$repo/.ci/ensure_chromium.sh"`.
-# tests/diagrams/test_replay_browser.py needs a headless Chromium; install Debian's
+# tests/figures/test_replay_browser.py needs a headless Chromium; install Debian's
 # `chromium` through apt-get when none is on the PATH. Never fails CI by itself: if
 # the install is impossible, the browser test skips and prints why.
 if ! command -v chromium >/dev/null 2>&1 && ! command -v chromium-browser >/dev/null 2>&1 \

@@ -3,6 +3,7 @@ importing it):
 
     cli + commands  >  batch, reproduce, benchmarks  >  experiments  >  diagrams
     >  controllers, optimization, verification  >  models  >  errors, validation, io
+    (figures rank with diagrams)
 
 * nothing imports upward (any import, also one inside a function);
 * nothing imports ``armlab.commands`` or ``armlab.cli`` but the command layer itself
@@ -22,7 +23,7 @@ RANKS = {
     "armlab": 0, "armlab.errors": 0, "armlab.validation": 0, "armlab.io": 0,
     "armlab.models": 1,
     "armlab.controllers": 2, "armlab.optimization": 2, "armlab.verification": 2,
-    "armlab.diagrams": 3,
+    "armlab.diagrams": 3, "armlab.figures": 3,
     "armlab.experiments": 4,
     "armlab.batch": 5, "armlab.reproduce": 5, "armlab.benchmarks": 5,
     "armlab.commands": 6, "armlab.cli": 6,
@@ -117,6 +118,14 @@ def test_only_the_command_layer_imports_the_cli(module):
         return
     bad = sorted(t for t in every if t == "armlab.cli" or t.startswith("armlab.commands"))
     assert not bad, f"{module} imports {bad}"
+
+
+@pytest.mark.parametrize("module", sorted(m for m in GRAPH if m.startswith("armlab.commands")))
+def test_commands_never_import_the_cli_module(module):
+    """``armlab.cli`` imports the commands; they take its shared pieces from
+    ``armlab.commands.options``, so the arrow between the two points one way."""
+    _, every = GRAPH[module]
+    assert "armlab.cli" not in every, f"{module} imports armlab.cli"
 
 
 def test_module_level_imports_have_no_cycle():

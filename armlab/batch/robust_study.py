@@ -25,7 +25,7 @@ import numpy as np
 from armlab.batch.runner import run_sweep
 from armlab.batch.spec import sweep_from_dict
 from armlab.batch.store import ResultStore
-from armlab.diagrams import robust_figures as figs
+from armlab.figures import robust as figs
 from armlab.diagrams.delay_config import DESIGNS, DelayConfig
 from armlab.errors import ArmlabInputError
 from armlab.experiments import robust_delay as rd

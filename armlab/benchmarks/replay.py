@@ -32,7 +32,7 @@ OPTIONS = (
 
 def run(duration: float = 6.0, fps: float | None = None, no_ghost: bool = False,
         repeat: int = 3) -> dict:
-    from armlab.diagrams.replay import DEFAULT_FPS, write_replay_html
+    from armlab.figures.replay import DEFAULT_FPS, write_replay_html
     from armlab.optimization.trajectory import seed_trajectory
 
     fps = DEFAULT_FPS if fps is None else fps

@@ -11,7 +11,7 @@ prints the table.
 
 from __future__ import annotations
 
-from armlab.cli import (
+from armlab.commands.options import (
     add_chain_options,
     add_html_option,
     add_json_flag,

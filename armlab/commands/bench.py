@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import platform
 
-from armlab.cli import (
+from armlab.commands.options import (
     add_json_flag,
     emit,
     nonnegative_int,

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from armlab.cli import (
+from armlab.commands.options import (
     add_html_option,
     add_json_flag,
     add_model_options,
@@ -185,7 +185,7 @@ FLAG_TO_FLAT = {
     "disturbance_rate": "disturbance_rate", "impedance_rate": "impedance_rate",
     "adaptive": "adaptive", "adaptive_period": "adaptive_period",
 }
-#: The flags of the arm's model (:func:`armlab.cli.model_options_from`).
+#: The flags of the arm's model (:func:`armlab.commands.options.model_options_from`).
 MODEL_FLAGS = ("hand", "no_spring", "gravity", "urdf", "base", "tip")
 
 

@@ -4,7 +4,7 @@ robust design holds over the box, against the local-impedance baseline."""
 
 from __future__ import annotations
 
-from armlab.cli import (
+from armlab.commands.options import (
     add_json_flag,
     add_out_option,
     emit,

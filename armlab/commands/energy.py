@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from armlab.cli import (
+from armlab.commands.options import (
     add_html_option,
     add_json_flag,
     add_model_options,

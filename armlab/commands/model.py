@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from armlab.cli import (
+from armlab.commands.options import (
     add_json_flag,
     add_model_options,
     emit,

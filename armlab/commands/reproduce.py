@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from armlab.cli import add_json_flag, emit
+from armlab.commands.options import add_json_flag, emit
 
 
 def register(sub) -> None:

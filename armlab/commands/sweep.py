@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from armlab.batch.spec import builtin_specs
-from armlab.cli import EXIT_INTERRUPTED, add_json_flag, emit, positive_int
+from armlab.commands.options import EXIT_INTERRUPTED, add_json_flag, emit, positive_int
 
 
 def register(sub) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from armlab.cli import (
+from armlab.commands.options import (
     add_json_flag,
     add_model_options,
     add_out_option,

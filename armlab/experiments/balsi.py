@@ -11,9 +11,9 @@ import numpy as np
 
 from armlab.diagrams.balsi import IDENTIFIERS, check_identifier
 from armlab.diagrams.balsi_cases import BalsiCase, lumped_from_seed, make_case
-from armlab.diagrams.balsi_figures import comparison_figures, run_figures
+from armlab.figures.balsi import comparison_figures, run_figures
 from armlab.diagrams.balsi_run import BalsiRun, run_case
-from armlab.diagrams.replay import write_replay_html
+from armlab.figures.replay import write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, finite_or_none, write_result_json
 from armlab.models.two_link import TWO_LINK_URDF

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from armlab.diagrams import delay_figures as figs
+from armlab.figures import delay as figs
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_adaptive import adaptive_metrics
@@ -23,7 +23,7 @@ from armlab.diagrams.delay_run import (
 )
 from armlab.diagrams.pick_place_path import DURATION, default_path
 from armlab.diagrams.tracking_score import DEFAULT_OK_BOUND_RAD
-from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
+from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, write_result_json
 from armlab.models.dynamics import ArmDynamics
@@ -113,7 +113,7 @@ class DelayResult:
         that diverged is replayed up to where its state was last finite.
 
         Returns:
-            The page's :class:`~armlab.diagrams.replay.ReplayInfo` (path, size, frames).
+            The page's :class:`~armlab.figures.replay.ReplayInfo` (path, size, frames).
         """
 
         run, n = self.run, self.run.q_des.shape[1]

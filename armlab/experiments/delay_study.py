@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from armlab.controllers.feedback_linearization import DEFAULT_ALPHA, DEFAULT_BETA
-from armlab.diagrams import delay_figures as figs
+from armlab.figures import delay as figs
 from armlab.diagrams.delay_run import SETTLE_S, window_error
 from armlab.errors import ArmlabInputError
 from armlab.experiments import delay_studies as st

@@ -300,7 +300,7 @@ class OnPlantResult:
 
     def write_replay(self, path):
         """HTML replay: the executed optimal motion, the executed nominal as a ghost."""
-        from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
+        from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 
         opt = self.motion.run(self.B, record=True, bounded=False).logs
         nom = self.motion.run(self.motion.trajectory.B, record=True).logs

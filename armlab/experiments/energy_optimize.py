@@ -11,7 +11,7 @@ from typing import Callable
 import numpy as np
 
 from armlab.diagrams.extremum_seeking import run_es
-from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
+from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.io import atomic_savefig, write_result_json
@@ -181,7 +181,7 @@ class OptimizeResult:
         """An HTML replay of the optimal motion, the nominal one as a ghost.
 
         Returns:
-            The page's :class:`~armlab.diagrams.replay.ReplayInfo`.
+            The page's :class:`~armlab.figures.replay.ReplayInfo`.
         """
 
         opt, nom = self.reports[next(k for k in self.reports if k != "nominal")], \

@@ -1,6 +1,6 @@
 """The robust design's evidence as experiments: what the robust design holds, and why the
 seed's breaks (``armlab delay robust PART``; figures in
-:mod:`armlab.diagrams.robust_figures`).
+:mod:`armlab.figures.robust`).
 
 * :func:`box_points`, :func:`run_box_point`, :func:`summarize_box`: the robust box
   (remote mass error E x robot-side error F x D^ x payload, with noise, friction and

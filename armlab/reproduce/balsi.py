@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from armlab.diagrams.balsi_cases import SEED_THETA0, lumped_from_seed
-from armlab.diagrams.balsi_figures import comparison_figures, run_figures
+from armlab.figures.balsi import comparison_figures, run_figures
 from armlab.experiments.balsi import BalsiConfig, run_balsi
 from armlab.models.two_link import lumped_parameters, make_two_link_plant
 from armlab.reproduce import Row, StepResult

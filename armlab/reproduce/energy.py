@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from armlab.diagrams.arm_poses import write_fig_2_13
+from armlab.figures.arm_poses import write_fig_2_13
 from armlab.experiments.energy_nominal import NominalConfig, run_nominal
 from armlab.experiments.energy_optimize import OptimizeConfig, run_optimize
 from armlab.experiments.energy_sensitivity import (

@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 import pytest
 
-from armlab.diagrams.replay import write_replay_html
+from armlab.figures.replay import write_replay_html
 from armlab.optimization.trajectory import seed_trajectory
 
 #: Flags that work headless in a container without GPU or network (Chromium 150):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from armlab.diagrams import arm_poses
+from armlab.figures import arm_poses
 from armlab.errors import ArmlabInputError
 from armlab.optimization.trajectory import B_MAX, B_MIN, seed_trajectory
 

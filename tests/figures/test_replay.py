@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from armlab.diagrams import replay
+from armlab.figures import replay
 from armlab.errors import ArmlabInputError
 from armlab.models.baxter_urdf import arm_joint_names
 from armlab.models.two_link import TWO_LINK_URDF
