@@ -10,7 +10,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from armlab.commands.options import EXIT_BAD_INPUT, EXIT_INTERRUPTED, _Parser, check_outputs
+from armlab.commands.options import (
+    EXIT_BAD_INPUT,
+    EXIT_INTERRUPTED,
+    _Parser,
+    check_outputs,
+)
 from armlab.errors import ArmlabInputError
 
 

@@ -7,7 +7,13 @@ Parse, call :mod:`armlab.experiments.arm_gallery`, emit.
 
 from __future__ import annotations
 
-from armlab.commands.options import add_json_flag, add_out_option, emit, float_list, positive_int
+from armlab.commands.options import (
+    add_json_flag,
+    add_out_option,
+    emit,
+    float_list,
+    positive_int,
+)
 
 
 def _names(text: str) -> tuple:

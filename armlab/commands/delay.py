@@ -204,7 +204,11 @@ def case_from_args(args):
     """The DelayConfig of ``armlab delay run``'s flags and ``--scenario`` (every check
     runs here): the file's parts, then each flag given in its place."""
     from armlab.diagrams.delay_config import DelayConfig
-    from armlab.diagrams.delay_scenario import read_scenario, scenario_config, with_overrides
+    from armlab.diagrams.delay_scenario import (
+        read_scenario,
+        scenario_config,
+        with_overrides,
+    )
     from armlab.errors import ArmlabInputError
 
     flat = {FLAG_TO_FLAT[k]: getattr(args, k) for k in FLAG_TO_FLAT

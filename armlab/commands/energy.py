@@ -367,7 +367,10 @@ def run_compare_on_plant(args) -> int:
 
 
 def _run_noise_seeds(args, compare) -> int:
-    from armlab.experiments.energy_on_plant_seeds import NoiseSeedsConfig, run_noise_seeds
+    from armlab.experiments.energy_on_plant_seeds import (
+        NoiseSeedsConfig,
+        run_noise_seeds,
+    )
 
     config = NoiseSeedsConfig(compare, args.noise_seeds, args.workers)
     bar, update = _progress(args.noise_seeds, "noise seeds")

@@ -9,26 +9,26 @@ from pathlib import Path
 
 import numpy as np
 
-from armlab.figures import delay as figs
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_adaptive import adaptive_metrics
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_scenario import dump_scenario
 from armlab.diagrams.delay_run import (
     DelayRun,
     default_integrator,
     metrics,
     simulate_delay,
 )
+from armlab.diagrams.delay_scenario import dump_scenario
 from armlab.diagrams.pick_place_path import DURATION, default_path
 from armlab.diagrams.tracking_score import DEFAULT_OK_BOUND_RAD
-from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.errors import ArmlabInputError
+from armlab.experiments.result import Result
+from armlab.figures import delay as figs
+from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.io import atomic_save_npz, write_result_json
 from armlab.models.dynamics import ArmDynamics
 from armlab.validation import positive_float
-
 
 #: Longest run, s: ten path lengths. Past the path's end the desired state is at rest,
 #: so a longer run only adds the hold of the last pose, while its wall time grows with
@@ -72,7 +72,7 @@ class DelayRunConfig:
 
 
 @dataclass
-class DelayResult:
+class DelayResult(Result):
     """A run's figures of merit, its logs and the diagram it ran.
 
     Attributes:
@@ -104,9 +104,6 @@ class DelayResult:
         """max |q_des - q| over [D + 3 s, end], rad (None if the run diverged)."""
         return self.record["max_abs_error_rad"]
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab delay run --json`` prints)."""
-        return dict(self.record)
 
     def write_replay(self, path: str | Path):
         """A self-contained HTML replay of the run (the desired pose as a ghost); a run

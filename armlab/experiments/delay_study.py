@@ -8,10 +8,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from armlab.controllers.feedback_linearization import DEFAULT_ALPHA, DEFAULT_BETA
-from armlab.figures import delay as figs
 from armlab.diagrams.delay_run import SETTLE_S, window_error
 from armlab.errors import ArmlabInputError
 from armlab.experiments import delay_studies as st
+from armlab.experiments.result import Result
+from armlab.figures import delay as figs
 from armlab.io import atomic_write_json
 
 SEED_FINDINGS = {
@@ -63,7 +64,7 @@ class DelayStudyConfig:
 
 
 @dataclass
-class DelayStudyResult:
+class DelayStudyResult(Result):
     """The study's tables and the runs behind its figures.
 
     Attributes:
@@ -75,9 +76,6 @@ class DelayStudyResult:
     record: dict
     runs: dict = field(default_factory=dict)
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab delay study --json`` prints)."""
-        return dict(self.record)
 
     def write(self, out: str | Path) -> None:
         """Every figure of the parts that ran and ``study.json`` (no wall times) into

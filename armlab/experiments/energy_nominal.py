@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from armlab.experiments.energy_setup import EnergySetup
+from armlab.experiments.result import Result
 from armlab.io import atomic_savefig, atomic_write_json
 from armlab.optimization.energy import EnergyReport
 from armlab.optimization.figures import plot_torques
@@ -32,7 +33,7 @@ class NominalConfig:
 
 
 @dataclass
-class NominalResult:
+class NominalResult(Result):
     """The motion's energy and its breakdown, with the sampled torques.
 
     Attributes:
@@ -47,9 +48,6 @@ class NominalResult:
     report: EnergyReport
     record: dict
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab energy nominal --json`` prints)."""
-        return dict(self.record)
 
     def write(self, out: str | Path) -> dict:
         """``nominal.json`` and ``torques.png`` into folder ``out``; returns the names."""

@@ -11,9 +11,10 @@ from typing import Callable
 import numpy as np
 
 from armlab.diagrams.extremum_seeking import run_es
-from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_setup import EnergySetup
+from armlab.experiments.result import Result
+from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.io import atomic_savefig, write_result_json
 from armlab.optimization import figures as figs
 from armlab.optimization import ga
@@ -126,7 +127,7 @@ class OptimizeConfig:
 
 
 @dataclass
-class OptimizeResult:
+class OptimizeResult(Result):
     """The optimum and how it was found.
 
     Attributes:
@@ -150,9 +151,6 @@ class OptimizeResult:
         """``"es"``, ``"ga"``, ``"ga-islands"`` or ``"nlp"``."""
         return self.record["method"]
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab energy optimize --json`` prints)."""
-        return dict(self.record)
 
     def figures(self) -> dict:
         """The method's convergence figures (Figs. 2.8-2.12) as matplotlib figures."""

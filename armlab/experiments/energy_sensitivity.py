@@ -9,6 +9,7 @@ from typing import Callable
 
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_setup import EnergySetup
+from armlab.experiments.result import Result
 from armlab.io import atomic_savefig, write_result_json
 from armlab.optimization.figures import plot_sensitivity
 from armlab.optimization.sensitivity import (
@@ -48,7 +49,7 @@ class SensitivityConfig:
 
 
 @dataclass
-class SensitivityResult:
+class SensitivityResult(Result):
     """Indices with confidence intervals and the verdict.
 
     Attributes:
@@ -65,9 +66,6 @@ class SensitivityResult:
         claim; ``record["B_dominates_C_every_joint"]`` asks it joint by joint)."""
         return self.record["B_dominates_C"]
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab energy sensitivity --json`` prints)."""
-        return dict(self.record)
 
     def write(self, out: str | Path) -> dict:
         """``sensitivity_<method>.json`` and ``sensitivity_<method>_indices.png`` into

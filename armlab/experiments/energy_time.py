@@ -14,6 +14,7 @@ from pydrake.solvers import MathematicalProgram
 from armlab.diagrams.extremum_seeking import run_es
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_setup import EnergySetup
+from armlab.experiments.result import Result
 from armlab.io import atomic_savefig, write_result_json
 from armlab.optimization.es_design import DEFAULT_AMPLITUDE
 from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales
@@ -164,7 +165,7 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
 
 
 @dataclass
-class TimeEnergyResult:
+class TimeEnergyResult(Result):
     """Per t_f model: nominal, ES and SNOPT optima, with the ES histories.
 
     Attributes:
@@ -180,9 +181,6 @@ class TimeEnergyResult:
     histories: dict
     reports: dict
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab energy time-energy --json`` prints)."""
-        return dict(self.record)
 
     def figures(self) -> dict:
         """Per t_f model: B_n and cost of the ES run, and the paths (Figs. 2.14-2.16),

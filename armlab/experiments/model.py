@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from armlab.experiments.result import Result
 from armlab.io import write_result_json
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
@@ -45,7 +46,7 @@ class ModelConfig:
 
 
 @dataclass
-class ModelDescription:
+class ModelDescription(Result):
     """Joints, limits, masses and switches of a model.
 
     Attributes:
@@ -69,9 +70,6 @@ class ModelDescription:
         """The moving links' total mass, kg."""
         return self.record["total_mass_kg"]
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab model --json`` prints)."""
-        return dict(self.record)
 
 
 def _finite_or_none(x: float):
@@ -156,7 +154,7 @@ class VerifyConfig:
 
 
 @dataclass
-class VerifyResult:
+class VerifyResult(Result):
     """Agreement figures; :attr:`passed` when the three agree to 1e-9.
 
     Attributes:
@@ -302,7 +300,7 @@ class RegressorConfig:
 
 
 @dataclass
-class RegressorReport:
+class RegressorReport(Result):
     """The regressor check's record.
 
     Attributes:
@@ -321,9 +319,6 @@ class RegressorReport:
         the form's units (N m for torques, kg m^2/s for momenta)."""
         return self.record["max_abs_residual"]
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab model regressor --json`` prints)."""
-        return dict(self.record)
 
 
 def regressor_report(config: RegressorConfig = RegressorConfig()) -> RegressorReport:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from armlab.experiments.result import Result
 from armlab.io import atomic_save_npz, atomic_savefig, atomic_write_json
 from armlab.models.options import ModelOptions
 from armlab.models.workspace import (
@@ -46,7 +47,7 @@ class WorkspaceConfig:
 
 
 @dataclass
-class WorkspaceResult:
+class WorkspaceResult(Result):
     """Point clouds, volumes and the JSON record.
 
     Attributes:
@@ -66,9 +67,6 @@ class WorkspaceResult:
         return {k[len("volume_"):-len("_m3")]: v for k, v in self.record.items()
                 if k.startswith("volume_") and k.endswith("_m3") and "half" not in k}
 
-    def to_json(self) -> dict:
-        """The record (what ``armlab workspace --json`` prints)."""
-        return dict(self.record)
 
     def write(self, out: str | Path) -> dict:
         """``workspace.png``, ``workspace_points.npz`` and ``workspace.json`` into

@@ -38,9 +38,8 @@ from pathlib import Path
 import numpy as np
 
 from armlab.errors import ArmlabInputError
-from armlab.io import atomic_write_text
+from armlab.io import atomic_write_text, check_output_file
 from armlab.models.arm import load_arm
-from armlab.io import check_output_file
 from armlab.models.baxter_urdf import ARMS, PACKAGE_XML, arm_joint_names
 from armlab.models.options import ModelOptions
 from armlab.models.visual_urdf import make_visual_scene
