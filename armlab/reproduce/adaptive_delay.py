@@ -5,12 +5,10 @@ BaLSI-updated model vs the exact one, in the seed design and the robust one."""
 from __future__ import annotations
 
 from armlab.batch.maps import design_map
-from armlab.batch.runner import run_sweep
-from armlab.batch.spec import load_sweep
 from armlab.batch.store import ResultStore
 from armlab.experiments.delay_adaptive import AdaptiveStudyConfig, run_adaptive_study
 from armlab.io import write_result_json
-from armlab.reproduce import Row, StepResult
+from armlab.reproduce import Row, StepResult, run_step_sweep
 
 ORDER = 37
 TITLE = "Adaptive delay compensation: BaLSI inside the predictor (beyond the seed)"
@@ -54,9 +52,8 @@ def run(out_dir, fast: bool) -> StepResult:
                         f"armlab delay run --delay {r['delay_s']:g} --design {r['design']} "
                         f"--model-error {r['model_error']:g} --payload 1"
                         + (" --adaptive" if r["adaptive"] == "balsi" else ""), ""))
-    sweep = load_sweep("adaptive-delay-error" + ("-fast" if fast else ""))
-    folder = out / "sweeps" / sweep.name
-    report = run_sweep(sweep, folder, workers=2, progress=False)
+    sweep, folder, report = run_step_sweep("adaptive-delay-error" + ("-fast" if fast else ""),
+                                           out / "sweeps")
     fig = design_map(ResultStore(folder), sweep, out / "adaptive-delay-error.png", "delay",
                      "model_error", "max |e| over (D, remote mass error), 1 kg payload, with "
                      "and without adaptation")

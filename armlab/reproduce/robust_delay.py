@@ -6,17 +6,16 @@ from __future__ import annotations
 
 from armlab.batch.maps import design_map
 from armlab.batch.robust_study import RobustStudyConfig, run_robust_study
-from armlab.batch.runner import run_sweep
-from armlab.batch.spec import load_sweep
 from armlab.batch.store import ResultStore
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_run import window_error
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
-from armlab.reproduce import Row, StepResult
+from armlab.reproduce import Row, StepResult, run_step_sweep
 
 ORDER = 35
 TITLE = "Robust delay compensation (beyond the seed: model error, payload, friction, " \
         "output delay)"
+ESTIMATE_S = (60.0, 600.0)
 
 #: (spec, x, y, title) of the maps.
 MAPS = (("robust-delay-error", "delay", "model_error", "max |e| over (D, remote mass error)"),
@@ -110,9 +109,7 @@ def run(out_dir, fast: bool) -> StepResult:
                            "future work"))
     data = {"study": res, "delay_free_max_abs_error_rad": free.record["max_abs_error_rad"]}
     for spec, x, y, title in MAPS:
-        sweep = load_sweep(spec + ("-fast" if fast else ""))
-        folder = out / "sweeps" / sweep.name
-        report = run_sweep(sweep, folder, workers=2, progress=False)
+        sweep, folder, report = run_step_sweep(spec + ("-fast" if fast else ""), out / "sweeps")
         fig = design_map(ResultStore(folder), sweep, out / f"{spec}.png", x, y, title)
         figures.append(f"robust_delay/{fig.name}")
         data[spec] = report.as_dict()

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 from armlab.batch.maps import accuracy_map, es_tuning_map, ga_seed_plot, stability_map
-from armlab.batch.runner import run_sweep
-from armlab.batch.spec import load_sweep
 from armlab.batch.store import ResultStore
-from armlab.reproduce import Row, StepResult
+from armlab.reproduce import Row, StepResult, run_step_sweep
 
 ORDER = 50
 TITLE = "Robustness maps and sweeps (beyond the seed)"
@@ -19,9 +17,7 @@ def run(out_dir, fast: bool) -> StepResult:
     plans = (("delay-stability", stability_map), ("predictor-accuracy", accuracy_map),
              ("ga-seeds", ga_seed_plot), ("es-tuning", es_tuning_map))
     for name, plot in plans:
-        sweep = load_sweep(name + suffix)
-        folder = out_dir / "sweeps" / sweep.name
-        report = run_sweep(sweep, folder, workers=2, progress=False)
+        sweep, folder, report = run_step_sweep(name + suffix, out_dir / "sweeps")
         store = ResultStore(folder)
         fig = plot(store, sweep, out_dir / f"{name}.png")
         figures.append(fig.name)
