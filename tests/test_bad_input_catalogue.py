@@ -143,6 +143,10 @@ CLI = [
     (["sweep", "{spec_ok}", "--scheduler", "tcp://127.0.0.1:9", "--out", OUT],
      "tcp://127.0.0.1:9"),
     (["reproduce", "--only", "everything", "--out", OUT], "'everything'"),
+    (["reproduce", "--budget", "-1", "--out", OUT], "--budget must be a positive finite "
+     "number, got -1.0"),
+    (["reproduce", "--budget", "nan", "--out", OUT], "--budget must be a positive finite "
+     "number, got nan"),
     (["nosuchcommand"], "'nosuchcommand'"),
     # URDFs of any arm (every command that takes a model)
     (["model", "--urdf", "/no/such/arm.urdf"], "/no/such/arm.urdf"),

@@ -1,22 +1,24 @@
 """``armlab reproduce``: every experiment of the seed and ours, and one report.
 
 A step is a module here defining ``ORDER`` (int, report order), ``TITLE``,
-``ESTIMATE_S`` (``(fast, full)`` wall seconds on the project's 2-core machine, for the
-budget and the progress bar's ETA) and ``run(out_dir, fast) -> StepResult``. Steps are
-discovered, so each feature adds its own file; :func:`discover_steps` finds them without
-importing them, so that a rerun that reuses every step stays quick
-(:mod:`armlab.reproduce.runner`). A step compares the seed's printed figures with ours row by row and says,
-in a sentence, why they differ. Steps call the experiment layer
-(:mod:`armlab.experiments`) with the configuration of the command each row names, so a
-reader can re-run that command and get the row's figure.
+``ESTIMATE_S`` (``(fast, full)`` wall seconds on the project's 2-core machine, None
+where not measured; for the budget and the progress bar's ETA) and
+``run(out_dir, fast) -> StepResult``. ``out_dir`` is the step's own folder,
+``<--out>/<module name>``, and the figures a step lists are relative to it. Steps are
+discovered, so each feature adds its own file; :func:`discover_steps` reads them with
+``ast`` without importing them, so that a rerun that reuses every step never loads
+Drake (:mod:`armlab.reproduce.runner`). A step compares the seed's printed figures with
+ours row by row and says, in a sentence, why they differ. Steps call the experiment
+layer (:mod:`armlab.experiments`) with the configuration of the command each row
+names, so a reader can re-run that command and get the row's figure.
 """
 
 from __future__ import annotations
 
 import ast
-import hashlib
 import importlib
 import pkgutil
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -49,27 +51,22 @@ def command_text(argv: list[str]) -> str:
     return "armlab " + " ".join(argv)
 
 
-def step_modules():
-    mods = []
-    for info in pkgutil.iter_modules(__path__):
-        mod = importlib.import_module(f"{__name__}.{info.name}")
-        if hasattr(mod, "run") and hasattr(mod, "ORDER"):
-            mods.append(mod)
-    return sorted(mods, key=lambda m: m.ORDER)
-
-
 @dataclass(frozen=True)
 class StepInfo:
-    """A step found in the source: its name, report order, cost estimate, source hash."""
+    """A step found in the source: module name, report order, title, cost estimate."""
 
     name: str
     order: int
-    estimate_s: tuple
-    source_sha256: str
+    title: str
+    estimate_s: tuple = (None, None)
 
-    def module(self):
-        """Import the step's module (only when the step is to run)."""
-        return importlib.import_module(f"{__name__}.{self.name}")
+    def estimate(self, fast: bool):
+        """The step's wall seconds on the project's 2-core machine, or None."""
+        return self.estimate_s[0 if fast else 1]
+
+    def run(self, out_dir: Path, fast: bool) -> StepResult:
+        """Import the step's module (only now: it loads Drake) and run it."""
+        return importlib.import_module(f"{__name__}.{self.name}").run(out_dir, fast)
 
 
 def _literal(tree: ast.Module, name: str):
@@ -83,29 +80,39 @@ def _literal(tree: ast.Module, name: str):
 def discover_steps() -> list[StepInfo]:
     """Every step module of this package, in report order, read with ``ast``.
 
-    A module is a step when it defines ``ORDER`` and a top-level ``run``; a step
-    without ``ESTIMATE_S`` counts as free for the budget.
+    A module is a step when it defines ``ORDER`` and a top-level ``run``.
     """
     steps = []
     for info in pkgutil.iter_modules(__path__):
-        source = (Path(__path__[0]) / f"{info.name}.py").read_bytes() if not info.ispkg else b""
-        tree = ast.parse(source)
+        if info.ispkg:
+            continue
+        tree = ast.parse((Path(__path__[0]) / f"{info.name}.py").read_bytes())
         order = _literal(tree, "ORDER")
         runs = any(isinstance(n, ast.FunctionDef) and n.name == "run" for n in tree.body)
         if order is None or not runs:
             continue
-        estimate = tuple(_literal(tree, "ESTIMATE_S") or (0.0, 0.0))
-        steps.append(StepInfo(info.name, order, estimate, hashlib.sha256(source).hexdigest()))
+        estimate = tuple(_literal(tree, "ESTIMATE_S") or (None, None))
+        steps.append(StepInfo(info.name, order, _literal(tree, "TITLE") or info.name, estimate))
     return sorted(steps, key=lambda s: s.order)
 
 
-#: whether the sweeps inside a step draw their own progress bar (set by the runner)
+#: whether the sweeps inside a step draw their own progress bar (see sweep_progress)
 _PROGRESS = {"sweeps": False}
+
+
+@contextmanager
+def sweep_progress(on: bool):
+    """Inside the block, every :func:`run_step_sweep` draws a bar (scenarios, ETA)."""
+    before, _PROGRESS["sweeps"] = _PROGRESS["sweeps"], on
+    try:
+        yield
+    finally:
+        _PROGRESS["sweeps"] = before
 
 
 def run_step_sweep(name: str, parent):
     """Run the shipped sweep ``name`` on 2 workers into ``parent / <sweep name>``, with
-    a progress bar of its own while the runner shows one (:mod:`armlab.reproduce.runner`).
+    a progress bar of its own inside :func:`sweep_progress`.
 
     Returns:
         (sweep, its folder, the runner's :class:`~armlab.batch.runner.SweepReport`).

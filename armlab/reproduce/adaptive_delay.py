@@ -25,7 +25,7 @@ def _e(r: dict) -> str:
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    out = out_dir / "adaptive_delay"
+    out = out_dir
     config = AdaptiveStudyConfig(delays=(1.0,) if fast else (0.5, 0.8, 1.0))
     rows_ = run_adaptive_study(config)
     write_result_json(out / "adaptive_study.json", {"rows": rows_})
@@ -57,5 +57,5 @@ def run(out_dir, fast: bool) -> StepResult:
     fig = design_map(ResultStore(folder), sweep, out / "adaptive-delay-error.png", "delay",
                      "model_error", "max |e| over (D, remote mass error), 1 kg payload, with "
                      "and without adaptation")
-    return StepResult(TITLE, rows, [f"adaptive_delay/{fig.name}"],
+    return StepResult(TITLE, rows, [fig.name],
                       data={"rows": rows_, "sweep": report.as_dict()})

@@ -27,9 +27,9 @@ def _status(r: dict) -> str:
 
 def run(out_dir, fast: bool) -> StepResult:
     parts = "margin,sweep,scenarios" if fast else "margin,sweep,scenarios,robustness"
-    argv = ["delay", "study", "--parts", parts, "--out", str(out_dir / "delay")]
+    argv = ["delay", "study", "--parts", parts, "--out", str(out_dir)]
     study = run_delay_study(DelayStudyConfig(tuple(parts.split(","))))
-    study.write(out_dir / "delay")
+    study.write(out_dir)
     res = study.to_json()
     cmd = command_text(argv)
     rows = []
@@ -49,7 +49,7 @@ def run(out_dir, fast: bool) -> StepResult:
                         "(0.01-0.02 s) corresponds to gains of about 30 1/s"
                         if unc[d]["status"] != "diverged" else ""))
     for d in (0.01, 0.02, 0.04):
-        folder = out_dir / "delay" / f"gains30_D{d:g}"
+        folder = out_dir / f"gains30_D{d:g}"
         argv30 = ["delay", "run", "--delay", f"{d:g}", "--predictor", "none", "--alpha", "30",
                   "--beta", "30", "--out", str(folder)]
         run30 = run_delay(DelayRunConfig(DelayConfig(d, "none", alpha=30.0, beta=30.0)))
@@ -92,7 +92,7 @@ def run(out_dir, fast: bool) -> StepResult:
                                 "the gains the delay margin allows leave little room; a "
                                 "linearized analysis shows 10 % delay mismatch unstable at "
                                 "D = 1 s"))
-    figures = [f"delay/{n}" for n in ("delay_margin.png", "uncompensated_joint_paths.png",
+    figures = [n for n in ("delay_margin.png", "uncompensated_joint_paths.png",
                                       "uncompensated_torques.png", "rollout_joint_paths.png",
                                       "rollout_torques.png", "rollout_errors_D1.png",
                                       "prediction_error.png")]

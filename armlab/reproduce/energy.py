@@ -45,7 +45,7 @@ def _setup(spring: bool) -> EnergySetup:
 
 
 def _opt_row(method: str, spring: bool, out_dir, fast: bool):
-    folder = out_dir / "energy" / ("spring_on" if spring else "spring_off")
+    folder = out_dir / ("spring_on" if spring else "spring_off")
     argv = ["energy", "optimize", "--method", method, "--seed", "0", "--out", str(folder)]
     settings = {}
     if method.startswith("ga"):
@@ -60,8 +60,8 @@ def _opt_row(method: str, spring: bool, out_dir, fast: bool):
     result.write(folder)
     if method == "nlp" and spring:
         # the arm itself: Fig. 2.13 and a replay page of the optimal vs nominal motion
-        write_fig_2_13(out_dir / "energy" / "fig_2_13.png", result.B)
-        result.write_replay(out_dir / "energy" / "replay_optimal_vs_nominal.html")
+        write_fig_2_13(out_dir / "fig_2_13.png", result.B)
+        result.write_replay(out_dir / "replay_optimal_vs_nominal.html")
     r = result.to_json()
     _walls[method, spring] = r["wall_s"]
     ours = (f"{r['energy_J']:.4f} J, {r['saving_pct']:.2f} %, {r['evaluations']} evaluations, "
@@ -101,9 +101,9 @@ def run(out_dir, fast: bool) -> StepResult:
                         "2 workers" + (", 100 generations (--fast)" if fast else "")))
     samples = 256 if fast else 1024
     argv = ["energy", "sensitivity", "--method", "sobol", "--samples", str(samples),
-            "--out", str(out_dir / "energy")]
+            "--out", str(out_dir)]
     sens = run_energy_sensitivity(SensitivityConfig("sobol", samples, 0))
-    sens.write(out_dir / "energy")
+    sens.write(out_dir)
     s = sens.to_json()
     rows.append(Row("global sensitivity (Figs. 2.5-2.6)", "B dominates C",
                     f"B dominates C: {s['B_dominates_C']} (every joint: "
@@ -111,9 +111,9 @@ def run(out_dir, fast: bool) -> StepResult:
                     "the verdict depends on the C range [2.5, 3.5], our choice; the seed "
                     "gives none"))
     data["sensitivity"] = {k: v for k, v in s.items() if k != "wall_s"}
-    argv = ["energy", "time-energy", "--gamma", "5", "--out", str(out_dir / "energy")]
+    argv = ["energy", "time-energy", "--gamma", "5", "--out", str(out_dir)]
     timed = run_time_energy(TimeEnergyConfig(5.0))
-    timed.write(out_dir / "energy")
+    timed.write(out_dir)
     te = timed.to_json()
     fit = te["models"]["fit"]
     rows.append(Row("time-energy, gamma = 5 (Table 2.9)",
@@ -132,10 +132,10 @@ def run(out_dir, fast: bool) -> StepResult:
                     "energy/replay_optimal_vs_nominal.html",
                     "the SNOPT optimum (spring on) drawn on the URDF's visual geometry, the "
                     "nominal motion as a grey shadow; the replay opens offline"))
-    figures = [f"energy/spring_on/optimize_{m}_{kind}.png"
+    figures = [f"spring_on/optimize_{m}_{kind}.png"
                for m, kind in (("es", "B"), ("es", "energy"), ("ga", "energy"), ("nlp", "paths"),
                                ("nlp", "torques"))]
-    figures += ["energy/sensitivity_sobol_indices.png", "energy/time_energy_fit_cost.png",
-                "energy/fig_2_13.png"]
+    figures += ["sensitivity_sobol_indices.png", "time_energy_fit_cost.png",
+                "fig_2_13.png"]
     figures = [f for f in figures if (out_dir / f).exists()]
     return StepResult(TITLE, rows, figures, data=data)

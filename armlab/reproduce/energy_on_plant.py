@@ -27,7 +27,7 @@ def run(out_dir, fast: bool) -> StepResult:
         r = run_compare_on_plant(CompareConfig(plant=plant))
         key = f"friction {viscous:g},{coulomb:g}, payload {payload:g} kg"
         data[key] = r.to_json()
-        write_result_json(out_dir / "energy_on_plant" /
+        write_result_json(out_dir /
                           f"compare_{viscous:g}_{coulomb:g}_{payload:g}.json", r.to_json())
         cmd = (f"armlab energy compare-on-plant --friction {viscous:g},{coulomb:g}"
                + (f" --payload {payload:g}" if payload else ""))

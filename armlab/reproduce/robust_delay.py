@@ -15,7 +15,6 @@ from armlab.reproduce import Row, StepResult, run_step_sweep
 ORDER = 35
 TITLE = "Robust delay compensation (beyond the seed: model error, payload, friction, " \
         "output delay)"
-ESTIMATE_S = (60.0, 600.0)
 
 #: (spec, x, y, title) of the maps.
 MAPS = (("robust-delay-error", "delay", "model_error", "max |e| over (D, remote mass error)"),
@@ -65,11 +64,11 @@ def _box_text(s: dict) -> str:
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    out = out_dir / "robust_delay"
+    out = out_dir
     study = run_robust_study(RobustStudyConfig(
         designs=("robust",) if fast else ("robust", "impedance", "seed"), fast=fast), out)
     res = study.to_json()
-    rows, figures = [], [f"robust_delay/{f}" for f in study.files if f.endswith(".png")]
+    rows, figures = [], [f for f in study.files if f.endswith(".png")]
     g = res["growth"]["summary"]
     cmd = "armlab delay robust" + (" --fast" if fast else "")
     rows.append(Row("why the seed breaks: the bare arm's growth rate along the path",
@@ -111,6 +110,6 @@ def run(out_dir, fast: bool) -> StepResult:
     for spec, x, y, title in MAPS:
         sweep, folder, report = run_step_sweep(spec + ("-fast" if fast else ""), out / "sweeps")
         fig = design_map(ResultStore(folder), sweep, out / f"{spec}.png", x, y, title)
-        figures.append(f"robust_delay/{fig.name}")
+        figures.append(fig.name)
         data[spec] = report.as_dict()
     return StepResult(TITLE, rows, figures, data=data)

@@ -17,7 +17,7 @@ def run(out_dir, fast: bool) -> StepResult:
     plans = (("delay-stability", stability_map), ("predictor-accuracy", accuracy_map),
              ("ga-seeds", ga_seed_plot), ("es-tuning", es_tuning_map))
     for name, plot in plans:
-        sweep, folder, report = run_step_sweep(name + suffix, out_dir / "sweeps")
+        sweep, folder, report = run_step_sweep(name + suffix, out_dir)
         store = ResultStore(folder)
         fig = plot(store, sweep, out_dir / f"{name}.png")
         figures.append(fig.name)
