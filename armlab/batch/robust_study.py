@@ -125,13 +125,14 @@ def box_rows(store, sweep) -> list[dict]:
     return rows
 
 
-def run_box(config: RobustStudyConfig, out: Path) -> tuple[dict, list]:
+def run_box(config: RobustStudyConfig, out: Path,
+            progress: bool = False) -> tuple[dict, list]:
     record, files = {}, []
     for design in config.designs:
         for realism in config.realism:
             sweep = box_sweep(design, realism, config.fast, config.interior, config.seed)
             folder = out / "sweeps" / sweep.name
-            report = run_sweep(sweep, folder, workers=config.workers, progress=False)
+            report = run_sweep(sweep, folder, workers=config.workers, progress=progress)
             rows = box_rows(ResultStore(folder), sweep)
             key = f"{design}, {realism}"
             record[key] = {"summary": rd.summarize_box(rows), "points": rows,
@@ -153,8 +154,10 @@ def run_box(config: RobustStudyConfig, out: Path) -> tuple[dict, list]:
     return record, files
 
 
-def run_robust_study(config: RobustStudyConfig, out: str | Path) -> RobustStudyResult:
-    """Run the configured parts; figures and ``robust_study.json`` under ``out``."""
+def run_robust_study(config: RobustStudyConfig, out: str | Path,
+                     progress: bool = False) -> RobustStudyResult:
+    """Run the configured parts; figures and ``robust_study.json`` under ``out``
+    (``progress``: a bar with an ETA for each box sweep, on stderr)."""
     out = Path(out)
     res = RobustStudyResult()
     if "growth" in config.parts:
@@ -172,7 +175,7 @@ def run_robust_study(config: RobustStudyConfig, out: str | Path) -> RobustStudyR
         res.record["check"] = [dict(design=d, **kw, **rd.static_check(
             3.0, DelayConfig(1.0, design=d, **kw))) for d, kw in CHECK_CASES]
     if "box" in config.parts:
-        res.record["box"], files = run_box(config, out)
+        res.record["box"], files = run_box(config, out, progress)
         res.files += files
     if "tolerance" in config.parts:
         res.record["tolerance"] = rd.tolerance_table()

@@ -110,6 +110,11 @@ def sweep_progress(on: bool):
         _PROGRESS["sweeps"] = before
 
 
+def sweeps_show_progress() -> bool:
+    """Whether a sweep a step runs should draw its bar (inside :func:`sweep_progress`)."""
+    return _PROGRESS["sweeps"]
+
+
 def run_step_sweep(name: str, parent):
     """Run the shipped sweep ``name`` on 2 workers into ``parent / <sweep name>``, with
     a progress bar of its own inside :func:`sweep_progress`.
@@ -122,4 +127,4 @@ def run_step_sweep(name: str, parent):
 
     sweep = load_sweep(name)
     folder = Path(parent) / sweep.name
-    return sweep, folder, run_sweep(sweep, folder, workers=2, progress=_PROGRESS["sweeps"])
+    return sweep, folder, run_sweep(sweep, folder, workers=2, progress=sweeps_show_progress())

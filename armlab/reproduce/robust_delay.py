@@ -10,7 +10,7 @@ from armlab.batch.store import ResultStore
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_run import window_error
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
-from armlab.reproduce import Row, StepResult, run_step_sweep
+from armlab.reproduce import Row, StepResult, run_step_sweep, sweeps_show_progress
 
 ORDER = 35
 TITLE = "Robust delay compensation (beyond the seed: model error, payload, friction, " \
@@ -66,7 +66,8 @@ def _box_text(s: dict) -> str:
 def run(out_dir, fast: bool) -> StepResult:
     out = out_dir
     study = run_robust_study(RobustStudyConfig(
-        designs=("robust",) if fast else ("robust", "impedance", "seed"), fast=fast), out)
+        designs=("robust",) if fast else ("robust", "impedance", "seed"), fast=fast), out,
+        progress=sweeps_show_progress())
     res = study.to_json()
     rows, figures = [], [f for f in study.files if f.endswith(".png")]
     g = res["growth"]["summary"]

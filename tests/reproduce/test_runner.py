@@ -227,3 +227,23 @@ def test_a_rerun_with_every_step_finished_loads_no_drake(tmp_path):
     summary = json.loads(proc.stdout)
     assert proc.stderr.split()[-2:] == ["0", "False"]
     assert summary["reused"] == len(discover_steps()) and summary["ran"] == 0
+
+
+@pytest.mark.parametrize("on", [True, False])
+def test_the_robust_step_passes_the_progress_switch_to_its_box_sweeps(tmp_path, monkeypatch,
+                                                                      on):
+    from armlab.reproduce import robust_delay, sweep_progress
+
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def study(config, out, progress=False):
+        seen.append(progress)
+        raise Stop
+
+    monkeypatch.setattr(robust_delay, "run_robust_study", study)
+    with sweep_progress(on), pytest.raises(Stop):
+        robust_delay.run(tmp_path, True)
+    assert seen == [on]
