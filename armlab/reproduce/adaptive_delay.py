@@ -12,6 +12,9 @@ from armlab.reproduce import Row, StepResult, run_step_sweep
 
 ORDER = 37
 TITLE = "Adaptive delay compensation: BaLSI inside the predictor (beyond the seed)"
+#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
+#: --fast measured in one run of the whole job; full not measured per step
+ESTIMATE_S = (98.0, None)
 
 
 def _e(r: dict) -> str:

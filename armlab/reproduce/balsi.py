@@ -11,6 +11,9 @@ from armlab.verification.seed_regressor import residuals
 
 ORDER = 40
 TITLE = "BaLSI adaptive control, two-link arm (Chapter 4)"
+#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
+#: --fast measured in one run of the whole job; full not measured per step
+ESTIMATE_S = (5.0, None)
 
 _SEED_SAYS = {
     ("regulation", "none"): "completely unstable (Figs. 4.2-4.3)",

@@ -14,6 +14,9 @@ from armlab.reproduce import Row, StepResult
 
 ORDER = 25
 TITLE = "Energy on the robot: ES on executed motions (beyond the seed)"
+#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
+#: --fast measured in one run of the whole job; full not measured per step
+ESTIMATE_S = (44.0, None)
 
 #: (viscous N m s/rad, Coulomb N m, payload kg): two friction levels, with and without
 #: a payload (--fast: the heavier friction only)

@@ -15,6 +15,9 @@ from armlab.reproduce import Row, StepResult, run_step_sweep, sweeps_show_progre
 ORDER = 35
 TITLE = "Robust delay compensation (beyond the seed: model error, payload, friction, " \
         "output delay)"
+#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
+#: --fast measured in one run of the whole job; full not measured per step
+ESTIMATE_S = (445.0, None)
 
 #: (spec, x, y, title) of the maps.
 MAPS = (("robust-delay-error", "delay", "model_error", "max |e| over (D, remote mass error)"),

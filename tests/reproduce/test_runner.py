@@ -209,6 +209,7 @@ def test_shipped_steps_are_found_without_importing_them():
                                          "robust_delay", "adaptive_delay"} <= set(names)
     assert [s.order for s in steps] == sorted(s.order for s in steps)
     assert all(len(s.estimate_s) == 2 and s.title for s in steps)
+    assert all(s.estimate(True) > 0 for s in steps)  # --fast measured for each
 
 
 def test_a_rerun_with_every_step_finished_loads_no_drake(tmp_path):
