@@ -11,7 +11,9 @@ commands that name the folder they write (``--out <out>/delay``). A previous fin
 run of the step is set aside as ``.<step>.old`` meanwhile: when the step fails or is
 interrupted, its folder is removed and the previous one put back, so an interrupt
 leaves only finished steps. After a hard kill the next run does the same clean-up
-(the unfinished folder is known by its ``"finished": false`` manifest).
+(the unfinished folder is known by its ``"finished": false`` manifest, with which it
+is created; hidden ``.<step>.new`` and ``.<step>.trash`` folders are the halves of a
+creation or removal cut short).
 
 The budget is checked before each step: a step starts only when its estimate (its
 last wall time in this ``--out``, else the module's ``ESTIMATE_S``) fits in what is
@@ -70,13 +72,25 @@ def check_out(out: Path, steps) -> None:
                 "(not written by this armlab reproduce); remove it or choose another --out")
 
 
+def _discard(folder: Path) -> None:
+    """Remove a step folder: first renamed to ``.<step>.trash`` (atomic), so that a
+    removal cut short leaves no step-named folder without a manifest."""
+    trash = folder.with_name(f".{folder.name}.trash")
+    shutil.rmtree(trash, ignore_errors=True)
+    if folder.exists():
+        folder.rename(trash)
+    shutil.rmtree(trash, ignore_errors=True)
+
+
 def recover(out: Path, name: str) -> None:
     """Undo what a hard-killed run left of step ``name``: an unfinished folder goes,
     the previous finished one comes back."""
     folder, aside = out / name, _aside(out, name)
     record = read_manifest(folder)
     if record is not None and record.get("finished") is not True:
-        shutil.rmtree(folder)
+        _discard(folder)
+    for leftover in (f".{name}.trash", f".{name}.new"):
+        shutil.rmtree(out / leftover, ignore_errors=True)
     if aside.exists():
         if folder.exists():
             shutil.rmtree(aside)
@@ -90,7 +104,7 @@ def _undo(folder: Path, aside: Path) -> None:
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
-        shutil.rmtree(folder, ignore_errors=True)
+        _discard(folder)
         if aside.exists():
             aside.rename(folder)
     finally:
@@ -105,8 +119,13 @@ def run_step(out: Path, step, fast: bool, progress: bool = False) -> tuple[dict,
         folder.rename(aside)
     start = time.perf_counter()
     try:
-        folder.mkdir(parents=True)
-        write_manifest(folder, manifest(step.name, fast, finished=False))
+        # the folder appears with its unfinished manifest (made aside, renamed in), so
+        # that even a hard kill never leaves a step-named folder without one
+        new = out / f".{step.name}.new"
+        shutil.rmtree(new, ignore_errors=True)
+        new.mkdir(parents=True)
+        write_manifest(new, manifest(step.name, fast, finished=False))
+        new.rename(folder)
         with sweep_progress(progress):
             result = step.run(folder, fast)
         record = result_record(step.name, result)

@@ -145,8 +145,10 @@ def test_leftovers_of_a_hard_kill_are_cleaned_up(tmp_path, finished_new):
     (tmp_path / "a").rename(tmp_path / ".a.old")
     (tmp_path / "a").mkdir()
     mf.write_manifest(tmp_path / "a", mf.manifest("a", True, finished=finished_new))
+    for half_done in (".a.new", ".a.trash"):   # killed while creating / removing a folder
+        (tmp_path / half_done / "sub").mkdir(parents=True)
     outcomes = run_reproduce(tmp_path, steps, True, progress=False)
-    assert not (tmp_path / ".a.old").exists()
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
     # a finished manifest without its result file is not reused
     assert _status(outcomes) == ["ran" if finished_new else "reused"]
 
