@@ -49,6 +49,7 @@ class Outcome:
     status: str
     wall_s: float | None = None
     record: dict | None = None
+    previous: tuple | None = None   # (wall_s, record) of a matching run --force redoes
 
     def as_dict(self) -> dict:
         return {"step": self.name, "title": self.title, "status": self.status,
@@ -150,8 +151,11 @@ def _load(out: Path, step, fast: bool, only, force: bool) -> Outcome:
             result = json.loads((folder / f"{step.name}.json").read_text())
         except (OSError, ValueError):
             result = None
-        if result is not None and not (force and (only is None or step.name in only)):
-            return Outcome(step.name, step.title, "reused", record.get("wall_s"), result)
+        if result is not None:
+            if not (force and (only is None or step.name in only)):
+                return Outcome(step.name, step.title, "reused", record.get("wall_s"), result)
+            return Outcome(step.name, step.title, "pending",
+                           previous=(record.get("wall_s"), result))
     status = "pending" if only is None or step.name in only else "not-selected"
     return Outcome(step.name, step.title, status)
 
@@ -237,7 +241,10 @@ def run_reproduce(out, steps, fast: bool, only=None, force: bool = False,
             left = math.inf if budget_s is None else budget_s - (clock() - start)
             est = estimates[step.name]
             if left <= 0 or (est is not None and est > left):
-                outcome.status = "over-budget"
+                # a matching run that --force would have redone stays as it is
+                outcome.status = "reused" if outcome.previous else "over-budget"
+                if outcome.previous:
+                    outcome.wall_s, outcome.record = outcome.previous
                 bar.say(f"{step.name} not started: estimate {est or 0:.0f} s, "
                         f"{max(left, 0):.0f} s of the budget left")
                 bar.advance(outcome)

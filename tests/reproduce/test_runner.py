@@ -183,6 +183,12 @@ def test_the_budget_starts_only_the_steps_that_fit(tmp_path):
     assert _status(outcomes) == ["reused", "over-budget", "reused", "reused"]
     outcomes = run_reproduce(tmp_path, steps, True, progress=False, clock=lambda: clock[0])
     assert _status(outcomes) == ["reused", "ran", "reused", "reused"]
+    # --force with too small a budget for any (their estimates are now their real wall
+    # times) keeps the matching runs and their sections
+    outcomes = run_reproduce(tmp_path, steps, True, force=True, budget_s=1e-9, progress=False,
+                             clock=lambda: clock[0])
+    assert _status(outcomes) == ["reused"] * 4 and [len(s.runs) for s in steps] == [1, 1, 1, 1]
+    assert (tmp_path / "report.md").read_text().count("| v1 | `armlab ") == 4
 
 
 def test_a_step_estimate_is_its_last_wall_time_here(tmp_path):
