@@ -5,15 +5,16 @@ BaLSI-updated model vs the exact one, in the seed design and the robust one."""
 from __future__ import annotations
 
 from armlab.batch.maps import design_map
-from armlab.batch.runner import run_sweep
-from armlab.batch.spec import load_sweep
 from armlab.batch.store import ResultStore
 from armlab.experiments.delay_adaptive import AdaptiveStudyConfig, run_adaptive_study
 from armlab.io import write_result_json
-from armlab.reproduce import Row, StepResult
+from armlab.reproduce import Row, StepResult, run_step_sweep
 
 ORDER = 37
 TITLE = "Adaptive delay compensation: BaLSI inside the predictor (beyond the seed)"
+#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
+#: --fast measured in one run of the whole job; full not measured per step
+ESTIMATE_S = (98.0, None)
 
 
 def _e(r: dict) -> str:
@@ -27,7 +28,7 @@ def _e(r: dict) -> str:
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    out = out_dir / "adaptive_delay"
+    out = out_dir
     config = AdaptiveStudyConfig(delays=(1.0,) if fast else (0.5, 0.8, 1.0))
     rows_ = run_adaptive_study(config)
     write_result_json(out / "adaptive_study.json", {"rows": rows_})
@@ -54,11 +55,10 @@ def run(out_dir, fast: bool) -> StepResult:
                         f"armlab delay run --delay {r['delay_s']:g} --design {r['design']} "
                         f"--model-error {r['model_error']:g} --payload 1"
                         + (" --adaptive" if r["adaptive"] == "balsi" else ""), ""))
-    sweep = load_sweep("adaptive-delay-error" + ("-fast" if fast else ""))
-    folder = out / "sweeps" / sweep.name
-    report = run_sweep(sweep, folder, workers=2, progress=False)
+    sweep, folder, report = run_step_sweep("adaptive-delay-error" + ("-fast" if fast else ""),
+                                           out / "sweeps")
     fig = design_map(ResultStore(folder), sweep, out / "adaptive-delay-error.png", "delay",
                      "model_error", "max |e| over (D, remote mass error), 1 kg payload, with "
                      "and without adaptation")
-    return StepResult(TITLE, rows, [f"adaptive_delay/{fig.name}"],
+    return StepResult(TITLE, rows, [fig.name],
                       data={"rows": rows_, "sweep": report.as_dict()})

@@ -14,6 +14,9 @@ from armlab.reproduce import Row, StepResult
 
 ORDER = 25
 TITLE = "Energy on the robot: ES on executed motions (beyond the seed)"
+#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
+#: --fast measured in one run of the whole job; full not measured per step
+ESTIMATE_S = (44.0, None)
 
 #: (viscous N m s/rad, Coulomb N m, payload kg): two friction levels, with and without
 #: a payload (--fast: the heavier friction only)
@@ -27,7 +30,7 @@ def run(out_dir, fast: bool) -> StepResult:
         r = run_compare_on_plant(CompareConfig(plant=plant))
         key = f"friction {viscous:g},{coulomb:g}, payload {payload:g} kg"
         data[key] = r.to_json()
-        write_result_json(out_dir / "energy_on_plant" /
+        write_result_json(out_dir /
                           f"compare_{viscous:g}_{coulomb:g}_{payload:g}.json", r.to_json())
         cmd = (f"armlab energy compare-on-plant --friction {viscous:g},{coulomb:g}"
                + (f" --payload {payload:g}" if payload else ""))

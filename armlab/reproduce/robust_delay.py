@@ -6,17 +6,18 @@ from __future__ import annotations
 
 from armlab.batch.maps import design_map
 from armlab.batch.robust_study import RobustStudyConfig, run_robust_study
-from armlab.batch.runner import run_sweep
-from armlab.batch.spec import load_sweep
 from armlab.batch.store import ResultStore
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_run import window_error
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
-from armlab.reproduce import Row, StepResult
+from armlab.reproduce import Row, StepResult, run_step_sweep, sweeps_show_progress
 
 ORDER = 35
 TITLE = "Robust delay compensation (beyond the seed: model error, payload, friction, " \
         "output delay)"
+#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
+#: --fast measured in one run of the whole job; full not measured per step
+ESTIMATE_S = (445.0, None)
 
 #: (spec, x, y, title) of the maps.
 MAPS = (("robust-delay-error", "delay", "model_error", "max |e| over (D, remote mass error)"),
@@ -66,11 +67,12 @@ def _box_text(s: dict) -> str:
 
 
 def run(out_dir, fast: bool) -> StepResult:
-    out = out_dir / "robust_delay"
+    out = out_dir
     study = run_robust_study(RobustStudyConfig(
-        designs=("robust",) if fast else ("robust", "impedance", "seed"), fast=fast), out)
+        designs=("robust",) if fast else ("robust", "impedance", "seed"), fast=fast), out,
+        progress=sweeps_show_progress())
     res = study.to_json()
-    rows, figures = [], [f"robust_delay/{f}" for f in study.files if f.endswith(".png")]
+    rows, figures = [], [f for f in study.files if f.endswith(".png")]
     g = res["growth"]["summary"]
     cmd = "armlab delay robust" + (" --fast" if fast else "")
     rows.append(Row("why the seed breaks: the bare arm's growth rate along the path",
@@ -110,10 +112,8 @@ def run(out_dir, fast: bool) -> StepResult:
                            "future work"))
     data = {"study": res, "delay_free_max_abs_error_rad": free.record["max_abs_error_rad"]}
     for spec, x, y, title in MAPS:
-        sweep = load_sweep(spec + ("-fast" if fast else ""))
-        folder = out / "sweeps" / sweep.name
-        report = run_sweep(sweep, folder, workers=2, progress=False)
+        sweep, folder, report = run_step_sweep(spec + ("-fast" if fast else ""), out / "sweeps")
         fig = design_map(ResultStore(folder), sweep, out / f"{spec}.png", x, y, title)
-        figures.append(f"robust_delay/{fig.name}")
+        figures.append(fig.name)
         data[spec] = report.as_dict()
     return StepResult(TITLE, rows, figures, data=data)
