@@ -206,6 +206,45 @@ def write_result_json(path: str | Path, result: dict) -> Path:
     return atomic_write_json(path, kept)
 
 
+#: The formats :func:`read_data_file` reads, by suffix.
+DATA_SUFFIXES = {".toml": "toml", ".yaml": "yaml", ".yml": "yaml", ".json": "json"}
+
+
+def read_data_file(path: str | Path, what: str, hint: str = "",
+                   suffixes=(".toml", ".yaml", ".yml", ".json")):
+    """The data of a TOML, YAML or JSON file (by suffix), or one ArmlabInputError line
+    naming ``what`` (e.g. "spec file") and the path: unreadable (``hint`` appended),
+    a suffix not in ``suffixes``, or malformed."""
+    import json as json_
+    import tomllib
+
+    from armlab.errors import ArmlabInputError
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ArmlabInputError(f"cannot read {what} {str(path)!r}: {exc.strerror}"
+                               f"{hint}") from None
+    suffix = path.suffix.lower()
+    if suffix not in suffixes:
+        raise ArmlabInputError(f"{what} {str(path)!r} must end in {', '.join(suffixes)}")
+    try:
+        kind = DATA_SUFFIXES[suffix]
+        if kind == "toml":
+            return tomllib.loads(text)
+        if kind == "json":
+            return json_.loads(text)
+        import yaml
+
+        return yaml.safe_load(text)
+    except Exception as exc:  # TOMLDecodeError, JSONDecodeError, yaml.YAMLError
+        if isinstance(exc, ArmlabInputError):
+            raise
+        msg = str(exc).replace("\n", " ")
+        raise ArmlabInputError(f"malformed {what} {str(path)!r}: {msg}") from None
+
+
 def finite_or_none(obj):
     """``obj`` with every NaN or infinite float replaced by None, so that the JSON is
     strict (nested dicts, lists and tuples; NumPy floats included)."""

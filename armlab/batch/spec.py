@@ -22,12 +22,12 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from armlab.batch.kinds import check_params, get_kind
 from armlab.errors import ArmlabInputError
+from armlab.io import read_data_file
 
 TOP_KEYS = {"name", "kind", "seed", "params", "grid", "scenarios"}
 SCENARIO_KEYS = {"kind", "seed", "params"}
@@ -94,29 +94,8 @@ def _spec_hint(name: str) -> str:
 def load_sweep(path: str | Path) -> Sweep:
     """Read and check a spec file (or a shipped spec by name); problems are one line."""
     path = resolve_spec(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ArmlabInputError(f"cannot read spec file {str(path)!r}: {exc.strerror}"
-                               f"{_spec_hint(str(path))}") from None
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".toml":
-            data = tomllib.loads(text)
-        elif suffix in (".yaml", ".yml"):
-            import yaml
-
-            data = yaml.safe_load(text)
-        else:
-            raise ArmlabInputError(
-                f"spec file {str(path)!r} must end in .toml, .yaml or .yml")
-    except (tomllib.TOMLDecodeError, ValueError) as exc:
-        raise ArmlabInputError(f"malformed spec file {str(path)!r}: {exc}") from None
-    except Exception as exc:  # yaml.YAMLError, without importing yaml at module level
-        if type(exc).__module__.startswith("yaml"):
-            msg = str(exc).replace("\n", " ")
-            raise ArmlabInputError(f"malformed spec file {str(path)!r}: {msg}") from None
-        raise
+    data = read_data_file(path, "spec file", _spec_hint(str(path)),
+                          suffixes=(".toml", ".yaml", ".yml"))
     return sweep_from_dict(data, default_name=path.stem)
 
 

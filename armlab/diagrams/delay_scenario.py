@@ -26,6 +26,7 @@ from pathlib import Path
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_parts import Adaptation, ImpedanceRemote, PredictorRemote
 from armlab.errors import ArmlabInputError
+from armlab.io import read_data_file
 from armlab.models.options import ModelOptions
 
 _REMOTES = {"predictor": PredictorRemote, "impedance": ImpedanceRemote}
@@ -187,21 +188,7 @@ def with_overrides(data: dict, flat: dict, options=None) -> dict:
 
 def read_scenario(path: str | Path) -> dict:
     """The plain data of a scenario file (``.yaml``, ``.yml`` or ``.json``)."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ArmlabInputError(f"cannot read scenario file {str(path)!r}: "
-                               f"{exc.strerror}") from None
-    try:
-        if path.suffix.lower() == ".json":
-            return json.loads(text)
-        import yaml
-
-        return yaml.safe_load(text)
-    except Exception as exc:  # json.JSONDecodeError, yaml.YAMLError
-        msg = str(exc).replace("\n", " ")
-        raise ArmlabInputError(f"malformed scenario file {str(path)!r}: {msg}") from None
+    return read_data_file(path, "scenario file", suffixes=(".yaml", ".yml", ".json"))
 
 
 def scenario_config(data: dict, where: str) -> DelayConfig:
