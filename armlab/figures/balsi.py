@@ -61,9 +61,9 @@ def run_figures(run, out: Path, stem: str) -> list[Path]:
     for k in range(2):
         axes[0].plot(t, E[:, k], label=f"joint {k + 1}")
         axes[1].plot(t, E[:, 2 + k], label=f"joint {k + 1}")
-    axes[0].set_ylabel("(a) $e_1 = q - q_{des}$ [rad]")
-    axes[1].set_ylabel("(b) $e_2 = \\dot q - \\dot q_{des}$ [rad/s]")
-    axes[1].set_xlabel("t [s]")
+    axes[0].set_ylabel("(a) $e_1 = q - q_{des}$ (rad)")
+    axes[1].set_ylabel("(b) $e_2 = \\dot q - \\dot q_{des}$ (rad/s)")
+    axes[1].set_xlabel("t (s)")
     for ax in axes:
         _events(ax, run)
         ax.grid(True, alpha=0.3)
@@ -75,8 +75,8 @@ def run_figures(run, out: Path, stem: str) -> list[Path]:
     for k in range(2):
         ax.plot(t, run.torque[:, k], label=f"$\\tau_{k + 1}$")
     _events(ax, run)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("torque [N m]")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("torque (N m)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right")
     ax.set_title(_title(case, ident, "torques", "Joint torques"), fontsize=9)
@@ -90,9 +90,9 @@ def run_figures(run, out: Path, stem: str) -> list[Path]:
         line, = axes[1].plot(t, run.state[:, 2 + k], label=f"$\\dot q_{k + 1}$")
         axes[1].plot(t, run.desired[:, 2 + k], color=line.get_color(), ls="--", lw=0.9,
                      label=f"$\\dot q_{{{k + 1},des}}$")
-    axes[0].set_ylabel("angle [rad]")
-    axes[1].set_ylabel("rate [rad/s]")
-    axes[1].set_xlabel("t [s]")
+    axes[0].set_ylabel("angle (rad)")
+    axes[1].set_ylabel("rate (rad/s)")
+    axes[1].set_xlabel("t (s)")
     for ax in axes:
         _events(ax, run)
         ax.grid(True, alpha=0.3)
@@ -103,12 +103,12 @@ def run_figures(run, out: Path, stem: str) -> list[Path]:
     if ident != "none":
         fig, ax = plt.subplots(figsize=(7, 4))
         for k in range(run.theta_hat.shape[1]):
-            line, = ax.plot(t, run.theta_hat[:, k], label=f"$\\hat{{{PARAM_LABELS[k][1:-1]}}}$",
+            line, = ax.plot(t, run.theta_hat[:, k], label=f"$\\hat{{a}}_{k + 1}$",
                             drawstyle="steps-post" if ident == "balsi" else "default")
             ax.axhline(s["theta_true"][k], color=line.get_color(), ls="--", lw=0.9)
         _events(ax, run)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("estimate [kg m$^2$]")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("estimate (kg m$^2$)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="center right", fontsize=8, ncol=2)
         ax.set_title(_title(case, ident, "estimates", "Parameter estimates (dashed: true)"),
@@ -127,8 +127,8 @@ def comparison_figures(runs: dict, out: Path, stem: str) -> list[Path]:
             E = run.state - run.desired[:, :4]
             ax.plot(E[:, k], E[:, 2 + k], lw=1.0, label=LABEL[ident], **STYLE[ident])
         ax.plot([0], [0], "k+", ms=10)
-        ax.set_xlabel(f"$e_{{1,{k + 1}}}$ (joint {k + 1} angle error) [rad]")
-        ax.set_ylabel(f"$\\dot e_{{1,{k + 1}}}$ [rad/s]")
+        ax.set_xlabel(f"$e_{{1,{k + 1}}}$ (joint {k + 1} angle error, rad)")
+        ax.set_ylabel(f"$\\dot e_{{1,{k + 1}}}$ (rad/s)")
         ax.grid(True, alpha=0.3)
         ax.legend()
         ax.set_title(f"Phase portrait, joint {k + 1} ({case}) - cf. seed Fig. "
@@ -140,7 +140,7 @@ def comparison_figures(runs: dict, out: Path, stem: str) -> list[Path]:
         if ident == "balsi":
             for ev in run.events:
                 ax.plot(ev.time, ev.V, "o", color="tab:blue", ms=4)
-    ax.set_xlabel("t [s]")
+    ax.set_xlabel("t (s)")
     ax.set_ylabel("V(x(t)) of the trigger")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()

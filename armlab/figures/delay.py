@@ -24,6 +24,10 @@ def _plt():
     return plt
 
 
+#: Line styles cycled over runs drawn on one axis.
+LINE_STYLES = ("-", "--", "-.", ":")
+
+
 def joint_labels(n: int) -> tuple[str, ...]:
     """Baxter's joint names for 7 joints, q1 ... qn otherwise."""
     return JOINTS if n == 7 else tuple(f"q{i + 1}" for i in range(n))
@@ -44,14 +48,37 @@ def _grid(plt, title: str, n: int = 7):
     return fig, axes
 
 
+def _diverged_at(run):
+    """The time a watch stopped ``run``, or None if it ran to the end."""
+    outcome = getattr(run, "outcome", None)
+    if outcome is None or getattr(outcome, "status", "ok") != "diverged" or not run.t.size:
+        return None
+    return float(run.t[-1])
+
+
+def mark_divergence(ax, t, y, run, label: bool = True) -> None:
+    """A cross at the last point of a curve whose run diverged, and its time: a curve
+    that stops is a run that was stopped, not a plot cut short."""
+    at = _diverged_at(run)
+    if at is None or not len(t):
+        return
+    ok = np.isfinite(y)
+    if not ok.any():
+        return
+    k = int(np.flatnonzero(ok)[-1])
+    ax.plot([t[k]], [y[k]], "x", color="tab:red", ms=8, mew=2,
+            label=f"diverged at {at:.2f} s" if label else None)
+
+
 def _finish(fig, axes, path: Path, ylabel: str, n: int = 7):
 
     for i, ax in enumerate(axes[:n]):
         ax.set_title(joint_labels(n)[i], loc="left", fontsize=10)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-    axes[n - 2].set_xlabel("t (s)")
-    axes[n - 1].set_xlabel("t (s)")
+        if i + 2 >= n:  # no joint panel below: this one carries the time axis
+            ax.xaxis.set_tick_params(labelbottom=True)
+            ax.set_xlabel("t (s)")
     handles, labels = axes[0].get_legend_handles_labels()
     if handles:
         axes[n].legend(handles, labels, loc="center", frameon=False)
@@ -68,11 +95,12 @@ def joint_paths(runs, path: Path, title: str) -> Path:
     for label, r in runs:
         for i in range(n):
             axes[i].plot(r.t, r.x[:, i], lw=1.2, label=label)
+            mark_divergence(axes[i], r.t, r.x[:, i], r, label=i == 0)
     if runs:
         r = max((r for _, r in runs), key=lambda r: r.t.size)
         for i in range(n):
             axes[i].plot(r.t, r.q_des[:, i], "k--", lw=1.0, label="q_des" if i == 0 else None)
-    return _finish(fig, axes, path, "rad", n)
+    return _finish(fig, axes, path, "q (rad)", n)
 
 
 def torques(runs, path: Path, title: str) -> Path:
@@ -83,7 +111,8 @@ def torques(runs, path: Path, title: str) -> Path:
     for label, r in runs:
         for i in range(n):
             axes[i].step(r.t_hold, r.applied[:, i], where="post", lw=1.0, label=label)
-    return _finish(fig, axes, path, "N m", n)
+            mark_divergence(axes[i], r.t_hold, r.applied[:, i], r, label=i == 0)
+    return _finish(fig, axes, path, "torque (N m)", n)
 
 
 def tracking_errors(run, path: Path, title: str) -> Path:
@@ -96,6 +125,7 @@ def tracking_errors(run, path: Path, title: str) -> Path:
     for i in range(n):
         a1.plot(run.t, e[:, i], lw=1.1, label=joint_labels(n)[i])
         a2.semilogy(run.t, np.maximum(np.abs(e[:, i]), 1e-8), lw=1.0)
+        mark_divergence(a1, run.t, e[:, i], run, label=i == 0)
     a1.set_ylabel("e1 (rad)")
     a2.set_ylabel("|e1| (rad)")
     a2.set_xlabel("t (s)")
@@ -114,7 +144,9 @@ def prediction_errors(runs, path: Path, title: str) -> Path:
 
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
-    for label, r, delay in runs:
+    # curves that coincide stay visible: each run its own line style over the colours
+    for j, (label, r, delay) in enumerate(runs):
+        ls = LINE_STYLES[j % len(LINE_STYLES)]
         N = int(round(delay / np.median(np.diff(r.t)))) if r.t.size > 1 else 0
         k = np.arange(r.prediction.shape[0])
         k = k[k + N < r.x.shape[0]]
@@ -122,9 +154,12 @@ def prediction_errors(runs, path: Path, title: str) -> Path:
             continue
         d = r.prediction[k] - r.x[k + N]
         n = r.q_des.shape[1]
-        a1.semilogy(r.t[k + N], np.maximum(np.abs(d[:, :n]).max(axis=1), 1e-12), lw=1.0,
-                    label=label)
-        a2.semilogy(r.t[k + N], np.maximum(np.abs(d[:, n:]).max(axis=1), 1e-12), lw=1.0)
+        eq = np.maximum(np.abs(d[:, :n]).max(axis=1), 1e-12)
+        ev = np.maximum(np.abs(d[:, n:]).max(axis=1), 1e-12)
+        a1.semilogy(r.t[k + N], eq, lw=1.0, ls=ls, label=label)
+        a2.semilogy(r.t[k + N], ev, lw=1.0, ls=ls)
+        mark_divergence(a1, r.t[k + N], eq, r)
+        mark_divergence(a2, r.t[k + N], ev, r, label=False)
     a1.set_ylabel("max |P_q - q| (rad)")
     a2.set_ylabel("max |P_v - qd| (rad/s)")
     a2.set_xlabel("t_k + D (s)")

@@ -32,12 +32,13 @@ def plot_torques(reports: dict):
             axes[i].plot(rep.t, rep.tau[:, i], label=label)
     for i in range(7):
         axes[i].set_title(JOINT_LABELS[i])
-        axes[i].set_ylabel("N m")
+        axes[i].set_ylabel("torque (N m)")
         axes[i].grid(alpha=0.3)
     axes[7].axis("off")
     axes[0].legend(fontsize=8)
     for ax in axes[3:7]:
         ax.set_xlabel("t (s)")
+    axes[3].xaxis.set_tick_params(labelbottom=True)  # the panel below it is empty
     fig.tight_layout()
     return fig
 
@@ -51,10 +52,13 @@ def plot_paths(reports: dict, title="Nominal vs optimal joint paths (Fig. 2.12)"
             axes[i].plot(rep.t, np.degrees(rep.q[:, i]), label=label)
     for i in range(7):
         axes[i].set_title(JOINT_LABELS[i])
-        axes[i].set_ylabel("deg")
+        axes[i].set_ylabel("q (deg)")
         axes[i].grid(alpha=0.3)
     axes[7].axis("off")
     axes[0].legend(fontsize=8)
+    for ax in axes[3:7]:
+        ax.set_xlabel("t (s)")
+    axes[3].xaxis.set_tick_params(labelbottom=True)  # the panel below it is empty
     fig.tight_layout()
     return fig
 
@@ -73,6 +77,7 @@ def plot_B_history(x, history, bounds=None, title="B convergence", xlabel="itera
         axes[i].grid(alpha=0.3)
     for ax in axes[3:7]:
         ax.set_xlabel(xlabel)
+    axes[3].xaxis.set_tick_params(labelbottom=True)  # the panel below it is empty
     axes[7].axis("off")
     fig.tight_layout()
     return fig
