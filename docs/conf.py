@@ -95,8 +95,19 @@ def _drop_object_base(app, name, obj, options, bases):
         bases.clear()
 
 
+def _drop_empty_bases(app, doctree):
+    """Sphinx writes the "Bases:" line even when no base is left to show (every class
+    of ``object``): remove such empty lines from the page."""
+    from docutils import nodes
+
+    for para in list(doctree.findall(nodes.paragraph)):
+        if para.astext().strip() == "Bases:":
+            para.parent.remove(para)
+
+
 def setup(app):
     app.connect("autodoc-process-bases", _drop_object_base)
+    app.connect("doctree-read", _drop_empty_bases)
 
 
 # -- HTML -------------------------------------------------------------------------

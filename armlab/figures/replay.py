@@ -283,9 +283,30 @@ def replay_html(times, q, *, q_des=None, urdf_text: str | None = None,
     html = meshcat.StaticHtml()
     del visualizer, scene, holder, meshcat  # frees the localhost port now
     html = html.replace("<title>Drake MeshCat</title>", f"<title>{_escape(title)}</title>", 1)
+    html = _with_caption(html, title, q_des is not None)
     info = ReplayInfo(None, len(html.encode()), len(frame_t), float(fps), duration,
                       q_des is not None, time.perf_counter() - start)
     return html, info
+
+
+def _caption(title: str, ghost: bool) -> str:
+    """The page's own title and legend, fixed over the viewer's top-left corner."""
+    legend = ("solid: the arm as it ran; translucent ghost: the desired motion"
+              if ghost else "the arm as it ran")
+    return ('<div id="armlab-caption" style="position:fixed;top:8px;left:8px;z-index:10;'
+            'font:13px sans-serif;background:rgba(255,255,255,0.85);padding:6px 9px;'
+            'border-radius:4px;pointer-events:none">'
+            f'<div style="font-weight:bold">{_escape(title)}</div>'
+            f'<div>{legend}; play, pause and scrub in the Animations panel</div></div>')
+
+
+def _with_caption(html: str, title: str, ghost: bool) -> str:
+    """``html`` with :func:`_caption` as the first element of its body."""
+    at = html.find("<body")
+    if at < 0:
+        return html
+    end = html.find(">", at) + 1
+    return html[:end] + _caption(title, ghost) + html[end:]
 
 
 def _escape(text: str) -> str:

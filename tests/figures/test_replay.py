@@ -39,6 +39,14 @@ def test_page_loads_nothing_from_outside(baxter_page):
     assert "<title>armlab replay</title>" in html
 
 
+def test_page_shows_its_title_and_legend_on_the_page(baxter_page):
+    html, _ = baxter_page
+    body = html[html.find("<body"):]
+    caption = body[:body.find("</div></div>")]
+    assert 'id="armlab-caption"' in caption and "armlab replay" in caption
+    assert "translucent ghost: the desired motion" in caption
+
+
 def test_page_is_deterministic_and_depends_on_the_motion(baxter_page):
     html, _ = baxter_page
     t, q, q_des = _six_seconds_at_100_hz()
