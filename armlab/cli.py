@@ -16,6 +16,7 @@ from armlab.commands.options import (
     _Parser,
     check_outputs,
 )
+from armlab.commands.out_folder import add_overwrite_flags, claim, record_run
 from armlab.errors import ArmlabInputError
 
 
@@ -30,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for module in command_modules():
         module.register(sub)
+    add_overwrite_flags(parser)
     return parser
 
 
@@ -79,9 +81,12 @@ def main(argv=None) -> int:
         # one command, one result: an interrupt removes the files it created, except
         # for commands that keep each finished part (sweeps, reproduce)
         check_outputs(args)
+        claimed = claim(parser, args, argv)
         keeps = getattr(args, "keeps_finished", False)
         with nullcontext() if keeps else result_set():
-            return int(args.run(args) or 0)
+            code = int(args.run(args) or 0)
+            record_run(claimed)
+            return code
     except ArmlabInputError as exc:
         print(f"armlab: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -63,7 +63,8 @@ def test_workspace_writes_figure_and_volumes(capsys, tmp_path):
         assert key in r
     assert (out_dir / "workspace.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert json.loads((out_dir / "workspace.json").read_text())["volume_common_m3"] == r["volume_common_m3"]
-    assert not [p for p in out_dir.iterdir() if p.name.startswith(".")]  # no temp files left
+    # no temp files left (.armlab holds the record of which run the folder holds)
+    assert not [p for p in out_dir.iterdir() if p.name.startswith(".") and p.name != ".armlab"]
 
 
 def test_workspace_is_deterministic(capsys, tmp_path):

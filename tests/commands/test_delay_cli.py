@@ -31,7 +31,7 @@ def test_run_json_and_files(capsys, tmp_path):
         assert (tmp_path / name).read_bytes()[:4] in (b"\x89PNG", b"PK\x03\x04")
     saved = json.loads((tmp_path / "run.json").read_text())
     assert saved["max_abs_error_rad"] == r["max_abs_error_rad"]
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".") and p.name != ".armlab"]
 
 
 def test_diverged_run_is_a_result(capsys, tmp_path):

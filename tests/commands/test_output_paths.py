@@ -49,3 +49,30 @@ def test_html_that_cannot_be_written_fails_before_the_run(tmp_path, capsys, page
     _one_line_error(capsys, ["delay", "run", "--delay", "1.0", "--duration", "60",
                              "--out", str(tmp_path / "o"), "--html", page], "--html", page)
     assert not (tmp_path / "o").exists()
+
+
+def _verify(capsys, out, *extra):
+    code = main(["model", "verify", "--out", str(out), *extra])
+    _, err = capsys.readouterr()
+    return code, err
+
+
+def test_a_different_run_does_not_overwrite_another_without_asking(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert _verify(capsys, out, "--samples", "3")[0] == 0
+    first = (out / "verify.json").read_bytes()
+    # the same run again (flags in another order) replaces its own files
+    assert _verify(capsys, out, "--seed", "0", "--samples", "3")[0] == 0
+    code, err = _verify(capsys, out, "--samples", "4")
+    assert code == 2 and "--overwrite" in err and "samples 3" in err
+    assert (out / "verify.json").read_bytes() == first
+    assert _verify(capsys, out, "--samples", "4", "--overwrite")[0] == 0
+    assert (out / "verify.json").read_bytes() != first
+
+
+def test_other_commands_share_a_folder(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert _verify(capsys, out, "--samples", "3")[0] == 0
+    assert main(["workspace", "--samples", "2000", "--resolution", "0.2", "--out", str(out)]) == 0
+    assert sorted(p.name for p in (out / ".armlab").iterdir()) == ["model-verify.json",
+                                                                    "workspace.json"]
