@@ -24,8 +24,15 @@ Coordinates. The identifier works on ``th = L beta``. ``metric="diagonal"`` (def
 (4.20)/(4.22) and the relative rank test weigh parameters by their effect on the
 torque rather than by their units. ``metric="torque"``: ``L^T L`` the full torque
 metric, so that ``|th - th_i|`` is the RMS change of the predicted joint torques over
-the joint box (no better on the Baxter pick-and-place and S-curve runs). Both laws are
-solved as least-distance programs with the box Theta on ``beta``
+the joint box (no better on the Baxter pick-and-place and S-curve runs).
+``metric="joint"``: each joint's torque relative to its own
+(armlab.models.physical.joint_metric). ``metric="prior"``: ``L = C^-1`` with
+``P0 = C C^T`` a prior covariance of ``beta`` (the ``prior`` argument), so that the
+least increment is the prior's Mahalanobis distance and (4.20) returns the
+minimum-variance estimate given the resolved directions: the directions the data
+leave open move by what the resolved ones imply through the prior's correlations
+and keep the prior otherwise (armlab.diagrams.balsi_prior gives why and ``P0``).
+Both laws are solved as least-distance programs with the box Theta on ``beta``
 (armlab.controllers.balsi_ldp).
 
 The trigger (4.8)-(4.10), checked at the ends of hold intervals: event ``i + 1`` at
@@ -127,6 +134,22 @@ class TriggerSettings:
     a_floor: float
 
 
+def prior_metric(prior, p: int) -> np.ndarray:
+    """``L = C^-1`` of a prior covariance ``P0 = C C^T`` (p x p): in ``th = L beta``
+    the prior is isotropic."""
+    if prior is None:
+        raise ArmlabInputError("metric 'prior' needs the prior covariance (prior=...)")
+    P0 = np.asarray(prior, float)
+    if P0.shape != (p, p) or not np.all(np.isfinite(P0)):
+        raise ArmlabInputError(f"the prior covariance must be a finite {p}x{p} matrix, "
+                               f"got shape {P0.shape}")
+    try:
+        C = np.linalg.cholesky(0.5 * (P0 + P0.T))
+    except np.linalg.LinAlgError:
+        raise ArmlabInputError("the prior covariance must be positive definite") from None
+    return np.linalg.inv(C)
+
+
 def determined(event) -> int | None:
     """How many directions a gated update used (the batch determined them), from the
     event's status; 0 when the batch was too short to judge; None when ungated."""
@@ -156,7 +179,8 @@ class ChainBalsiIdentifier(LeafSystem):
         gamma, law, rank_rtol, excitation_floor: of
             :class:`armlab.controllers.balsi_update.LeastIncrementUpdater`.
         quadrature: ``"simpson"`` (samples at ``h/2``) or ``"trapezoid"`` (at ``h``).
-        metric: ``"diagonal"`` or ``"torque"`` (module docstring).
+        metric: ``"diagonal"``, ``"torque"``, ``"joint"`` or ``"prior"`` (module
+            docstring).
         gate: ``"residual"`` (default): an update moves the estimate only along the
             directions of G the batch determines so well that the error along them
             cannot grow (bounded by the batch's own residual of the identity), and
@@ -166,13 +190,15 @@ class ChainBalsiIdentifier(LeafSystem):
         path_samples: ``(Q, V, A)`` desired-path states for the completeness bound
             (module docstring); None: no bound.
         complete_rel: the relative bound at or below which an event is complete.
+        prior: the prior covariance ``P0`` (p x p, positive definite) of
+            ``metric="prior"``.
     """
 
     def __init__(self, model, theta0, lower, upper, hold_period: float, period: float,
                  V=(1.0, 0.1), a=(1.0, 0.1), a_floor: float = 0.0, gamma: float = 1e6,
                  law: str = "auto", rank_rtol: float = 1e-7, excitation_floor: float = 1e-9,
                  quadrature: str = "simpson", metric: str = "diagonal", gate: str = "residual",
-                 path_samples=None, complete_rel: float = 0.01):
+                 path_samples=None, complete_rel: float = 0.01, prior=None):
         super().__init__()
         self.model = model
         n, p = model.n, model.p
@@ -194,9 +220,11 @@ class ChainBalsiIdentifier(LeafSystem):
             from armlab.models.physical import joint_metric
 
             self.L = np.linalg.cholesky(joint_metric(model)).T
+        elif metric == "prior":
+            self.L = prior_metric(prior, p)
         else:
             raise ArmlabInputError(f"unknown metric {metric!r}; choose from torque, diagonal, "
-                                   "joint")
+                                   "joint, prior")
         self.metric = metric
         self.Linv = np.linalg.inv(self.L)
         self.updater = LdpUpdater(self.lower, self.upper, gamma, law, rank_rtol,

@@ -37,7 +37,8 @@ from armlab.controllers.chain_adaptive import (
     SlotineLiChainController,
 )
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
-from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box
+from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box, rank_rtol
+from armlab.diagrams.balsi_prior import prior_covariance
 from armlab.diagrams.balsi_run import (
     SETTLE_TOL,
     SWITCH_RTOL,
@@ -143,9 +144,11 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
         if identifier == "balsi":
             ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
                 model, beta0, lower, upper, case.period, case.T, case.P_V, case.P_a,
-                case.a_floor, case.gamma, case.law, case.rank_rtol,
+                case.a_floor, case.gamma, case.law, rank_rtol(case, model.p),
                 quadrature=case.quadrature, metric=case.metric,
-                path_samples=path_grid(path)))
+                path_samples=path_grid(path),
+                prior=prior_covariance(model, lower, upper, frame)
+                if case.metric == "prior" else None))
             builder.Connect(plant.get_state_output_port(), ident.GetInputPort("state"))
             builder.Connect(controller.GetOutputPort("torque"),
                             ident.GetInputPort("applied_torque"))

@@ -22,18 +22,18 @@ grounds and documented here:
   the seed's two-link weights were ad hoc), ``a = V`` (an event when V has doubled),
   no floor (``floor_rad`` > 0 adds the V of that angle error on one joint to the
   threshold; armlab.controllers.balsi_chain);
-* Simpson quadrature on the hold intervals and ``rank_rtol`` = :data:`DEFAULT_RANK_RTOL`;
-  the identifier's coordinates ``metric="joint"``: each base parameter weighed by its
-  effect on every joint's torque relative to that joint's own
-  (armlab.models.physical.joint_metric), as in the adaptive delay loop. The
-  controller's law is ``M_hat(q) a_ref + ...``: the loop needs ``M^-1 M_hat`` near the
-  identity joint by joint, and the least increment, in the coordinates where it is
-  least, decides what the first estimates do to the directions the data leave open.
-  In ``scale * beta`` (``"diagonal"``, N m per unit parameter over the joint box) a
-  wrist inertia is cheap to move: the first estimate from one hold interval (-35 %
-  links, 0.5 kg, S-curve) made ``M_hat(q0)`` indefinite (generalized eigenvalue -15.8
-  against the plant's) and the loop left the 1 rad bound at 0.11 s; in the joint
-  metric it holds (``armlab balsi region``);
+* Simpson quadrature on the hold intervals and the numerical rank of G
+  (:data:`DEFAULT_RANK_RTOL`, :func:`rank_rtol`); the identifier's coordinates
+  ``metric="prior"``: the least increment in the metric of the prior covariance of
+  Theta (armlab.diagrams.balsi_prior), so that the directions a batch leaves open keep
+  the prior *given* what it resolved. The earlier ``"joint"`` (each base parameter
+  weighed by its effect on every joint's torque relative to that joint's own,
+  armlab.models.physical.joint_metric) kept the torque-orthogonal complement at the
+  prior, which breaks the correlations of the initial model's errors: first
+  estimates of 0.7-30 % of the identified torque where every resolved direction was
+  right to 1e-5. (In ``scale * beta``, ``"diagonal"``, a wrist inertia was cheap to
+  move: a first estimate from one hold interval made ``M_hat(q0)`` indefinite and the
+  loop left the 1 rad bound at 0.11 s, -35 % links, 0.5 kg, S-curve);
 * Theta: every base parameter of any arm whose link masses are within
   :data:`LINK_FACTOR_RANGE` of the URDF's carrying a payload of at most
   :data:`BOX_PAYLOAD_KG` with its centre of mass within :data:`BOX_PAYLOAD_COM_M` of the
@@ -89,15 +89,17 @@ DEFAULT_T = 0.5
 #: a_floor is V of an angle error of this size on one joint (zero rate error), rad;
 #: 0 is (4.10) as printed.
 DEFAULT_FLOOR_RAD = 0.0
-#: (4.20) resolves eigen-directions of G with lambda > this x lambda_max. With Simpson
-#: quadrature at the default accuracy, Z - G beta is ~5e-9 of |Z| and the error it
-#: causes along every direction kept is <= 1e-6 of |beta_s|; the trapezoid's is ~1e-3
-#: there. In the joint coordinates it leaves 9-10 of 43 directions unresolved. The
-#: numerical rank (1e-14, p machine epsilons) with the gate judging the rest was
-#: tried: it tracked as the exact model at pick-and-place -30 % (this threshold: 4-6x
-#: worse over the last 2 s) but one of the 65 region runs (seed 0: S-curve +3.7 %,
-#: 1.19 kg) diverged at 0.19 s; with this threshold none did.
-DEFAULT_RANK_RTOL = 1e-9
+#: (4.20) resolves eigen-directions of G with lambda > this x lambda_max; None: the
+#: numerical rank of G, ``p`` machine epsilons (:func:`rank_rtol`). The data are
+#: noise-free up to the quadrature, so every direction above the numerical rank is
+#: determined by them and the identifier's gate, which bounds the error along each from
+#: the batch's own residual (armlab.controllers.balsi_ldp), judges which are
+#: determined well enough. A coarser relative threshold (1e-9 was used) declares
+#: directions the batch does determine unresolved: on the first hold interval it
+#: resolved 7-11 of the 14 directions its 14 equations fix, and that batch, which has
+#: no residual left to judge it by once all 14 are counted, gave an estimate the gate
+#: could not refuse (0.2-16 % of the identified torque at seeded random points).
+DEFAULT_RANK_RTOL = None
 DEFAULT_SL_GAMMA = 1.0
 DEFAULT_ACCURACY = 1e-6
 DEFAULT_INTEGRATOR = "runge_kutta3"
@@ -150,7 +152,7 @@ class ArmBalsiCase:
     duration: float | None = None
     period: float = DEFAULT_PERIOD
     quadrature: str = "simpson"
-    metric: str = "joint"
+    metric: str = "prior"
     alpha: float = 5.0
     beta: float = 5.0
     T: float = DEFAULT_T
@@ -159,7 +161,7 @@ class ArmBalsiCase:
     floor_rad: float = DEFAULT_FLOOR_RAD
     gamma: float = 1e6
     law: str = "auto"
-    rank_rtol: float = DEFAULT_RANK_RTOL
+    rank_rtol: float | None = DEFAULT_RANK_RTOL
     sl_gamma: float = DEFAULT_SL_GAMMA
     B: tuple | None = None
     accuracy: float = DEFAULT_ACCURACY
@@ -232,8 +234,10 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
         raise ArmlabInputError(
             f"payload {case.payload.mass:g} kg at {list(case.payload.com)} m is outside the "
             f"identifier's box Theta (<= {BOX_PAYLOAD_KG:g} kg within {BOX_PAYLOAD_COM_M:g} m)")
-    for name in ("period", "alpha", "beta", "T", "gamma", "rank_rtol", "sl_gamma", "accuracy"):
+    for name in ("period", "alpha", "beta", "T", "gamma", "sl_gamma", "accuracy"):
         positive_float(name, getattr(case, name))
+    if case.rank_rtol is not None:
+        positive_float("rank_rtol", case.rank_rtol)
     positive_int("dof", case.dof)
 
     if case.quadrature not in QUADRATURES:
@@ -254,6 +258,12 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
     return case
 
 
+def rank_rtol(case: ArmBalsiCase, p: int) -> float:
+    """The case's relative rank threshold for ``p`` base parameters: its own, or the
+    numerical rank's ``p`` machine epsilons (:data:`DEFAULT_RANK_RTOL`)."""
+    return case.rank_rtol if case.rank_rtol is not None else p * float(np.finfo(float).eps)
+
+
 def make_arm_case(name: str = "pick-place", payload_kg: float | None = None,
                   payload_com=None, model_error: float | None = None,
                   **overrides) -> ArmBalsiCase:
@@ -268,27 +278,15 @@ def make_arm_case(name: str = "pick-place", payload_kg: float | None = None,
     return validate_case(replace(base, **{k: v for k, v in overrides.items() if v is not None}))
 
 
-def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.ndarray]:
-    """``(lower, upper)`` of Theta for a BaseRegressor ``model`` of the URDF arm.
-
-    ``beta = K (sum_i f_i theta_i + pi)``: the link factors ``f_i`` enter linearly, so
-    their extremes are exact; the payload ``pi`` (carried to the last joint's frame, a
-    linear map) is bounded entry by entry, ``|m| <= m_max``, ``|m c_k| <= m_max c_max``,
-    inertia entries about the gripper origin ``<= m_max (r^2 + 2 c_max^2)``.
-    """
+def payload_map(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.ndarray]:
+    """``(Kj, bound)``: the linear map from a payload's 10 inertial parameters about
+    ``frame`` (Pinocchio order) to the base parameters, and the box's bound on each of
+    them: ``|m| <= m_max``, ``|m c_k| <= m_max c_max``, inertia entries about the
+    frame's origin ``<= m_max (r^2 + 2 c_max^2)`` (diagonal), ``m_max c_max^2``
+    (off-diagonal)."""
     import pinocchio as pin
 
     pmodel = model.full.model
-    K = model.base.K
-    lo_f, hi_f = LINK_FACTOR_RANGE
-    lower = np.zeros(model.p)
-    upper = np.zeros(model.p)
-    for j in range(1, pmodel.njoints):
-        theta_j = np.zeros(model.full.n_params)
-        theta_j[10 * (j - 1):10 * j] = pmodel.inertias[j].toDynamicParameters()
-        c = K @ theta_j
-        lower += np.minimum(lo_f * c, hi_f * c)
-        upper += np.maximum(lo_f * c, hi_f * c)
     f = pmodel.frames[pmodel.getFrameId(frame, pin.FrameType.BODY)]
     j = int(f.parentJoint)
     m, cm, r = BOX_PAYLOAD_KG, BOX_PAYLOAD_COM_M, BOX_PAYLOAD_GYRATION_M
@@ -303,7 +301,41 @@ def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.n
         return f.placement.act(pin.Inertia.FromDynamicParameters(pi)).toDynamicParameters()
 
     T = np.column_stack([act(ref + e) - act(ref) for e in np.eye(10)])
-    Kj = K[:, 10 * (j - 1):10 * j] @ T
+    return model.base.K[:, 10 * (j - 1):10 * j] @ T, bound
+
+
+def link_spread(pi: np.ndarray) -> np.ndarray:
+    """A link's own spread beyond its mass factor, per inertial parameter (Pinocchio
+    order): its centre of mass within :data:`LINK_COM_SPREAD_M` and its inertia entries
+    within :data:`LINK_INERTIA_SPREAD` of its largest principal one, at the largest mass
+    factor."""
+    m = LINK_FACTOR_RANGE[1] * pi[0]
+    d_i = LINK_INERTIA_SPREAD * LINK_FACTOR_RANGE[1] * max(pi[4], pi[6], pi[9]) \
+        + m * LINK_COM_SPREAD_M ** 2
+    return np.array([0.0] + [m * LINK_COM_SPREAD_M] * 3 + [d_i] * 6)
+
+
+def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.ndarray]:
+    """``(lower, upper)`` of Theta for a BaseRegressor ``model`` of the URDF arm.
+
+    ``beta = K (sum_i f_i theta_i + pi)``: the link factors ``f_i`` enter linearly, so
+    their extremes are exact; the payload ``pi`` (carried to the last joint's frame, a
+    linear map) is bounded entry by entry, ``|m| <= m_max``, ``|m c_k| <= m_max c_max``,
+    inertia entries about the gripper origin ``<= m_max (r^2 + 2 c_max^2)``
+    (:func:`payload_map`).
+    """
+    pmodel = model.full.model
+    K = model.base.K
+    lo_f, hi_f = LINK_FACTOR_RANGE
+    lower = np.zeros(model.p)
+    upper = np.zeros(model.p)
+    for j in range(1, pmodel.njoints):
+        theta_j = np.zeros(model.full.n_params)
+        theta_j[10 * (j - 1):10 * j] = pmodel.inertias[j].toDynamicParameters()
+        c = K @ theta_j
+        lower += np.minimum(lo_f * c, hi_f * c)
+        upper += np.maximum(lo_f * c, hi_f * c)
+    Kj, bound = payload_map(model, frame)
     spread = np.abs(Kj) @ bound
     lower, upper = lower - spread, upper + spread
     flat = upper - lower <= 1e-9 * np.max(upper - lower)
@@ -315,11 +347,7 @@ def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.n
         # largest (the Baxter's box has no such direction and stays as it was).
         margin = np.zeros(model.p)
         for jj in range(1, pmodel.njoints):
-            pi = pmodel.inertias[jj].toDynamicParameters()
-            m = hi_f * pi[0]
-            d_i = LINK_INERTIA_SPREAD * hi_f * max(pi[4], pi[6], pi[9]) \
-                + m * LINK_COM_SPREAD_M ** 2
-            b = np.array([0.0] + [m * LINK_COM_SPREAD_M] * 3 + [d_i] * 6)
+            b = link_spread(pmodel.inertias[jj].toDynamicParameters())
             margin += np.abs(K[:, 10 * (jj - 1):10 * jj]) @ b
         # a direction only massless (virtual) links reach stays exactly 0 on the
         # plant too: a box of 1e-6 of the widest keeps the solver's interior non-empty

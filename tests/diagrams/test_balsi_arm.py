@@ -12,7 +12,7 @@ from armlab.diagrams.balsi_arm import (
     run_arm_case,
     true_and_initial,
 )
-from armlab.diagrams.balsi_arm_cases import make_arm_case, parameter_box
+from armlab.diagrams.balsi_arm_cases import make_arm_case, parameter_box, rank_rtol
 from armlab.diagrams.simulate import run_simulation
 from armlab.errors import ArmlabInputError
 
@@ -72,7 +72,7 @@ def test_quadrature_makes_the_identity_hold_to_the_integrators_accuracy():
     r = Z - G @ beta_s
     assert np.linalg.norm(r) <= 5e-8 * np.linalg.norm(Z)
     lam, U = np.linalg.eigh(G)
-    kept = lam > case.rank_rtol * lam[-1]
+    kept = lam > rank_rtol(case, G.shape[0]) * lam[-1]
     # the gate's bound on the error each resolved direction carries, from the batch's
     # own residual (armlab.controllers.balsi_ldp), holds against the true parameters
     S, m = ident.acc.residual(ident.accumulator(ident.GetMyContextFromRoot(sim.get_context())))
@@ -180,38 +180,27 @@ def test_targets_plus_30_percent_and_1_kg(name):
 @pytest.mark.slow
 def test_seeded_region_sample_never_diverges_and_learns_the_torque():
     """Seeded random points of +-35 % link masses x 0-2 kg x centres of mass within
-    0.1 m, both paths, plus the points where the ungated first estimates failed
-    (armlab.experiments.balsi_region): no run diverges, the torque prediction,
-    relative to the identified part, falls to <= 1 %, every S-curve run's identifier
-    declares an estimate complete (its own bound along the path <= 1 %), and after
-    the first complete event of any run the truth-based prediction is <= 1 % and
-    within the bound (the bound is sound there). Not asserted: completeness on
-    pick-and-place, where the bound stays at 1.1-4.9 % in 20 of the 31 seed-0 runs
-    (4 of 8 here) with the truth near 1e-6 (docs/balsi.md)."""
+    0.1 m, both paths, plus the points where earlier first estimates failed
+    (armlab.experiments.balsi_region): no run diverges; the first estimate the gate
+    lets through predicts the plant's torque, relative to the identified part, within
+    1 %; every run's identifier declares an estimate complete (its own bound along the
+    path <= 1 %), and there the truth-based prediction is <= 1 % and within the bound
+    (the bound is sound there)."""
     from armlab.experiments.balsi_region import TARGET_REL, region_table, run_region
 
     res = run_region(points=7, seed=11)
     print(region_table(res))
     assert res["diverged"] == 0
-    assert res["never_within_target"] == 0
     rows = res["rows"]
-    assert all(r["first_complete_event"] is not None for r in rows
-               if r["case"] == "energy-optimal")
     for r in rows:
-        if r["first_complete_event"] is None:
-            continue
+        assert r["first_estimate_rel"] is not None and r["first_estimate_rel"] <= TARGET_REL, r
+        assert r["first_complete_event"] is not None, r
         assert r["rel_after_first_complete"] <= TARGET_REL, r
         k = r["first_complete_event"] - 1
         assert r["rel_after_event"][k] <= r["predicted_bound_rel"][k], r
 
 
-_SLOW_TRACKING = pytest.mark.xfail(
-    strict=True, reason="joint coordinates with rank_rtol 1e-9 leave 9-10 of 43 directions "
-                        "unresolved: 6.3x (0.5 kg) and 4.0x (1 kg) the exact model's "
-                        "tracking over the last 2 s (docs/balsi.md)")
-_REGION_POINTS = [pytest.param(name, payload, error, com,
-                               marks=_SLOW_TRACKING if (name, error) == ("pick-place", -0.3)
-                               and payload < 2 else ())
+_REGION_POINTS = [(name, payload, error, com)
                   for payload, error, com in [(0.5, -0.3, None), (1.0, -0.3, None),
                                               (2.0, -0.3, (0.1, 0.1, 0.1)),
                                               (2.0, 0.3, (0.05, 0.05, 0.1))]
