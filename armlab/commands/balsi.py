@@ -49,7 +49,8 @@ def register(sub) -> None:
                    help="balsi (default), none (theta_hat = theta_hat_0), slotine-li, exact "
                         "(baxter: the true model), or all")
     r.add_argument("--payload", type=float, default=None, metavar="KG",
-                   help="baxter: unknown payload at the gripper, kg (default 1)")
+                   help="baxter: unknown payload at the chain's end, kg (default 1 on "
+                        "Baxter; on another arm the same fraction of the arm's mass)")
     r.add_argument("--payload-com", type=float_list, default=None, metavar="X,Y,Z",
                    help="baxter: the payload's centre of mass in the gripper frame, m")
     r.add_argument("--model-error", type=float, default=None, metavar="F",

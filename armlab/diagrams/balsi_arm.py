@@ -39,6 +39,7 @@ from armlab.controllers.chain_adaptive import (
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
 from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box, rank_rtol
 from armlab.diagrams.balsi_prior import prior_covariance
+from armlab.diagrams.balsi_scale import arm_scale
 from armlab.diagrams.balsi_run import (
     SETTLE_TOL,
     SWITCH_RTOL,
@@ -116,9 +117,9 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
     options = options or ModelOptions()
     model, dyn = arm_model(options)
     n, frame = dyn.n, payload_frame(dyn)
-    case = case.with_(dof=n)
+    case = case.with_(dof=n, scale=arm_scale(model))
     beta_true, beta0 = true_and_initial(case, model, frame)
-    lower, upper = parameter_box(model, frame)
+    lower, upper = parameter_box(model, frame, case.scale)
     path = case.path(dyn)
     q0 = np.array(path.start, float)
 
@@ -147,7 +148,7 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
                 case.a_floor, case.gamma, case.law, rank_rtol(case, model.p),
                 quadrature=case.quadrature, metric=case.metric,
                 path_samples=path_grid(path),
-                prior=prior_covariance(model, lower, upper, frame)
+                prior=prior_covariance(model, lower, upper, frame, case.scale)
                 if case.metric == "prior" else None))
             builder.Connect(plant.get_state_output_port(), ident.GetInputPort("state"))
             builder.Connect(controller.GetOutputPort("torque"),

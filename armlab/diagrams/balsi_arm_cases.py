@@ -58,7 +58,8 @@ from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
 from armlab.controllers.momentum_gram import QUADRATURES
 from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath, default_path
 from armlab.errors import ArmlabInputError
-from armlab.models.payload import Payload
+from armlab.diagrams.balsi_scale import ArmScale
+from armlab.models.payload import DEFAULT_RADIUS_M, Payload
 from armlab.optimization.energy import EnergyCost
 from armlab.optimization.nlp import solve_nlp
 from armlab.optimization.trajectory import (
@@ -70,6 +71,11 @@ from armlab.optimization.trajectory import (
 from armlab.validation import positive_float, positive_int
 
 CASES = ("pick-place", "energy-optimal")
+#: The unknown payload of a case that names none, kg, on Baxter; on another arm it is
+#: this times the arm's mass ratio (armlab.diagrams.balsi_scale), a solid sphere of
+#: the payload module's radius times its length ratio. The lengths and masses below
+#: scale the same way.
+DEFAULT_PAYLOAD_KG = 1.0
 LINK_FACTOR_RANGE = (0.5, 1.5)
 BOX_PAYLOAD_KG = 2.5
 BOX_PAYLOAD_COM_M = 0.15
@@ -147,7 +153,10 @@ class ArmBalsiCase:
     """One 7-DOF experiment (see the module docstring for the defaults)."""
 
     name: str = "pick-place"
-    payload: Payload = field(default_factory=lambda: Payload(1.0))
+    #: the payload's mass, kg (None: :data:`DEFAULT_PAYLOAD_KG` times the arm's mass
+    #: ratio) and centre of mass in the end effector's frame, m
+    payload_kg: float | None = None
+    payload_com: tuple = (0.0, 0.0, 0.0)
     model_error: float = 0.3
     duration: float | None = None
     period: float = DEFAULT_PERIOD
@@ -170,6 +179,23 @@ class ArmBalsiCase:
     #: joints of the arm: V's and a's forms are (2 dof) x (2 dof); the diagram sets it
     #: from the model it loads
     dof: int = 7
+    #: the arm's size against Baxter's (armlab.diagrams.balsi_scale); the diagram
+    #: sets it from the model it loads
+    scale: ArmScale = field(default_factory=ArmScale)
+
+    @property
+    def payload(self) -> Payload:
+        """The plant's payload: the given one, or the arm's default (module docstring)."""
+        s = self.scale
+        m = DEFAULT_PAYLOAD_KG * s.mass if self.payload_kg is None else self.payload_kg
+        inertia = None if s.length == 1.0 \
+            else (0.4 * m * (DEFAULT_RADIUS_M * s.length) ** 2 * np.eye(3)).tolist()
+        return Payload(m, tuple(self.payload_com), inertia)
+
+    @property
+    def payload_box(self) -> tuple[float, float, float]:
+        """Theta's payload on this arm (:func:`payload_box`)."""
+        return payload_box(self.scale)
 
     def path(self, dyn=None):
         """The desired path on the arm ``dyn`` (default Baxter's right arm): pick-place
@@ -214,6 +240,7 @@ class ArmBalsiCase:
     def describe(self) -> dict:
         d = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
         d["payload"] = self.payload.describe()
+        d["scale"] = self.scale.describe()
         return d
 
 
@@ -221,19 +248,20 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
     """One-line errors naming the bad value; returns ``case``."""
     if case.name not in CASES:
         raise ArmlabInputError(f"unknown case {case.name!r}; choose from {', '.join(CASES)}")
-    if not isinstance(case.payload, Payload):
-        raise ArmlabInputError(f"payload must be a Payload, got {case.payload!r}")
+    if not isinstance(case.scale, ArmScale):
+        raise ArmlabInputError(f"scale must be an ArmScale, got {case.scale!r}")
+    payload = case.payload
+    kg, com, _ = case.payload_box
     me = case.model_error
     if isinstance(me, bool) or not isinstance(me, (int, float)) or not math.isfinite(me) \
             or not LINK_FACTOR_RANGE[0] <= 1 + me <= LINK_FACTOR_RANGE[1]:
         raise ArmlabInputError(
             f"model error must be a fraction in [{LINK_FACTOR_RANGE[0] - 1:g}, "
             f"{LINK_FACTOR_RANGE[1] - 1:g}] (the box Theta), got {me!r}")
-    if case.payload.mass > BOX_PAYLOAD_KG or max(abs(c) for c in case.payload.com) \
-            > BOX_PAYLOAD_COM_M:
+    if payload.mass > kg or max(abs(c) for c in payload.com) > com:
         raise ArmlabInputError(
-            f"payload {case.payload.mass:g} kg at {list(case.payload.com)} m is outside the "
-            f"identifier's box Theta (<= {BOX_PAYLOAD_KG:g} kg within {BOX_PAYLOAD_COM_M:g} m)")
+            f"payload {payload.mass:g} kg at {list(payload.com)} m is outside the "
+            f"identifier's box Theta (<= {kg:.3g} kg within {com:.3g} m for this arm)")
     for name in ("period", "alpha", "beta", "T", "gamma", "sl_gamma", "accuracy"):
         positive_float(name, getattr(case, name))
     if case.rank_rtol is not None:
@@ -269,16 +297,24 @@ def make_arm_case(name: str = "pick-place", payload_kg: float | None = None,
                   **overrides) -> ArmBalsiCase:
     """A case with the defaults above and the given changes."""
     base = ArmBalsiCase(name=name)
-    if payload_kg is not None or payload_com is not None:
-        base = replace(base, payload=Payload(
-            base.payload.mass if payload_kg is None else payload_kg,
-            base.payload.com if payload_com is None else tuple(payload_com)))
+    if payload_kg is not None:
+        base = replace(base, payload_kg=payload_kg)
+    if payload_com is not None:
+        base = replace(base, payload_com=tuple(payload_com))
     if model_error is not None:
         base = replace(base, model_error=model_error)
     return validate_case(replace(base, **{k: v for k, v in overrides.items() if v is not None}))
 
 
-def payload_map(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.ndarray]:
+def payload_box(scale: ArmScale = ArmScale()) -> tuple[float, float, float]:
+    """Theta's payload: largest mass (kg), centre-of-mass offset and radius of gyration
+    (m), Baxter's (:data:`BOX_PAYLOAD_KG`, ...) scaled to the arm."""
+    return (BOX_PAYLOAD_KG * scale.mass, BOX_PAYLOAD_COM_M * scale.length,
+            BOX_PAYLOAD_GYRATION_M * scale.length)
+
+
+def payload_map(model, frame: str = "right_gripper", scale: ArmScale = ArmScale()
+                ) -> tuple[np.ndarray, np.ndarray]:
     """``(Kj, bound)``: the linear map from a payload's 10 inertial parameters about
     ``frame`` (Pinocchio order) to the base parameters, and the box's bound on each of
     them: ``|m| <= m_max``, ``|m c_k| <= m_max c_max``, inertia entries about the
@@ -289,7 +325,7 @@ def payload_map(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.nda
     pmodel = model.full.model
     f = pmodel.frames[pmodel.getFrameId(frame, pin.FrameType.BODY)]
     j = int(f.parentJoint)
-    m, cm, r = BOX_PAYLOAD_KG, BOX_PAYLOAD_COM_M, BOX_PAYLOAD_GYRATION_M
+    m, cm, r = payload_box(scale)
     i_diag = m * (r * r + 2 * cm * cm)
     i_off = m * cm * cm
     bound = np.array([m, m * cm, m * cm, m * cm, i_diag, i_off, i_diag, i_off, i_off, i_diag])
@@ -304,18 +340,19 @@ def payload_map(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.nda
     return model.base.K[:, 10 * (j - 1):10 * j] @ T, bound
 
 
-def link_spread(pi: np.ndarray) -> np.ndarray:
+def link_spread(pi: np.ndarray, scale: ArmScale = ArmScale()) -> np.ndarray:
     """A link's own spread beyond its mass factor, per inertial parameter (Pinocchio
     order): its centre of mass within :data:`LINK_COM_SPREAD_M` and its inertia entries
     within :data:`LINK_INERTIA_SPREAD` of its largest principal one, at the largest mass
     factor."""
     m = LINK_FACTOR_RANGE[1] * pi[0]
-    d_i = LINK_INERTIA_SPREAD * LINK_FACTOR_RANGE[1] * max(pi[4], pi[6], pi[9]) \
-        + m * LINK_COM_SPREAD_M ** 2
-    return np.array([0.0] + [m * LINK_COM_SPREAD_M] * 3 + [d_i] * 6)
+    c = LINK_COM_SPREAD_M * scale.length
+    d_i = LINK_INERTIA_SPREAD * LINK_FACTOR_RANGE[1] * max(pi[4], pi[6], pi[9]) + m * c ** 2
+    return np.array([0.0] + [m * c] * 3 + [d_i] * 6)
 
 
-def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.ndarray]:
+def parameter_box(model, frame: str = "right_gripper", scale: ArmScale = ArmScale()
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """``(lower, upper)`` of Theta for a BaseRegressor ``model`` of the URDF arm.
 
     ``beta = K (sum_i f_i theta_i + pi)``: the link factors ``f_i`` enter linearly, so
@@ -335,7 +372,7 @@ def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.n
         c = K @ theta_j
         lower += np.minimum(lo_f * c, hi_f * c)
         upper += np.maximum(lo_f * c, hi_f * c)
-    Kj, bound = payload_map(model, frame)
+    Kj, bound = payload_map(model, frame, scale)
     spread = np.abs(Kj) @ bound
     lower, upper = lower - spread, upper + spread
     flat = upper - lower <= 1e-9 * np.max(upper - lower)
@@ -347,7 +384,7 @@ def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.n
         # largest (the Baxter's box has no such direction and stays as it was).
         margin = np.zeros(model.p)
         for jj in range(1, pmodel.njoints):
-            b = link_spread(pmodel.inertias[jj].toDynamicParameters())
+            b = link_spread(pmodel.inertias[jj].toDynamicParameters(), scale)
             margin += np.abs(K[:, 10 * (jj - 1):10 * jj]) @ b
         # a direction only massless (virtual) links reach stays exactly 0 on the
         # plant too: a box of 1e-6 of the widest keeps the solver's interior non-empty

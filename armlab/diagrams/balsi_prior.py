@@ -47,6 +47,7 @@ from __future__ import annotations
 import numpy as np
 
 from armlab.diagrams.balsi_arm_cases import LINK_FACTOR_RANGE, link_spread, payload_map
+from armlab.diagrams.balsi_scale import ArmScale
 
 #: Each base parameter's independent part of the prior, as a fraction of its
 #: half-width in Theta: far below every physical generator, it only makes P0
@@ -54,9 +55,11 @@ from armlab.diagrams.balsi_arm_cases import LINK_FACTOR_RANGE, link_spread, payl
 FLOOR_FRACTION = 1e-3
 
 
-def prior_covariance(model, lower, upper, frame: str = "right_gripper") -> np.ndarray:
+def prior_covariance(model, lower, upper, frame: str = "right_gripper",
+                     scale: ArmScale = ArmScale()) -> np.ndarray:
     """``P0`` (p x p) of the base parameters of ``model`` (module docstring); ``lower``,
-    ``upper``: the box Theta of the same model and frame."""
+    ``upper``: the box Theta of the same model, frame and arm ``scale``
+    (armlab.diagrams.balsi_scale)."""
     pmodel = model.full.model
     K = model.base.K
     half = 0.5 * (LINK_FACTOR_RANGE[1] - LINK_FACTOR_RANGE[0])
@@ -65,8 +68,8 @@ def prior_covariance(model, lower, upper, frame: str = "right_gripper") -> np.nd
         pi = pmodel.inertias[j].toDynamicParameters()
         Kl = K[:, 10 * (j - 1):10 * j]
         cols.append((half * (Kl @ pi))[:, None])
-        cols.append(Kl * link_spread(pi)[None, :])
-    Kj, bound = payload_map(model, frame)
+        cols.append(Kl * link_spread(pi, scale)[None, :])
+    Kj, bound = payload_map(model, frame, scale)
     cols.append(Kj * bound[None, :])
     cols.append(np.diag(FLOOR_FRACTION * 0.5 * (np.asarray(upper) - np.asarray(lower))))
     Gm = np.hstack(cols)

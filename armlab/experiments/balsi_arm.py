@@ -8,8 +8,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from armlab.diagrams.balsi_arm import IDENTIFIERS, check_identifier, run_arm_case
+from armlab.diagrams.balsi_arm import (
+    IDENTIFIERS,
+    arm_model,
+    check_identifier,
+    run_arm_case,
+)
 from armlab.diagrams.balsi_arm_cases import CASES, make_arm_case
+from armlab.diagrams.balsi_scale import arm_scale
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, finite_or_none, write_result_json
 from armlab.models.options import ModelOptions
@@ -24,7 +30,8 @@ class BalsiArmConfig:
         case: ``"pick-place"`` or ``"energy-optimal"``.
         identifiers: a subset of ``"balsi"``, ``"none"``, ``"slotine-li"``,
             ``"exact"``.
-        payload_kg: the unknown payload's mass, kg (default the case's, 1 kg).
+        payload_kg: the unknown payload's mass, kg (default 1 kg on Baxter, the same
+            fraction of the arm's mass on another arm: armlab.diagrams.balsi_scale).
         payload_com: its centre of mass in the gripper frame, m (3 values).
         model_error: relative error of the model's link masses (default +0.3, +30 %).
         B: the energy-optimal rates of (2.9), 1/s^C_i (default: SNOPT on the model,
@@ -57,10 +64,15 @@ class BalsiArmConfig:
         self.arm_case()
 
     def arm_case(self):
-        """The validated case (:func:`armlab.diagrams.balsi_arm_cases.make_arm_case`)."""
+        """The validated case (:func:`armlab.diagrams.balsi_arm_cases.make_arm_case`),
+        sized to the arm of ``options`` (armlab.diagrams.balsi_scale: its default
+        payload and Theta's payload follow the arm's mass and length)."""
+        scale = None
+        if self.options is not None:
+            scale = arm_scale(arm_model(self.options)[0])
         return make_arm_case(self.case, payload_kg=self.payload_kg,
                              payload_com=self.payload_com, model_error=self.model_error,
-                             B=None if self.B is None else tuple(self.B))
+                             B=None if self.B is None else tuple(self.B), scale=scale)
 
 
 @dataclass

@@ -13,6 +13,7 @@ from armlab.diagrams.balsi_arm import (
     true_and_initial,
 )
 from armlab.diagrams.balsi_arm_cases import make_arm_case, parameter_box, rank_rtol
+from armlab.diagrams.balsi_scale import arm_scale
 from armlab.diagrams.simulate import run_simulation
 from armlab.errors import ArmlabInputError
 
@@ -232,17 +233,18 @@ OTHER_ARMS = {
 
 @pytest.mark.parametrize("arm", sorted(OTHER_ARMS))
 def test_any_serial_arm_identifies_its_payload_and_tracks_like_the_exact_model(arm):
-    """Pick-place on the generic joint-space path, payload at the chain's end effector;
-    idealized URDFs (diagonal inertias) get a non-empty Theta (parameter_box)."""
+    """Pick-place on the generic joint-space path, the arm's default payload (sized to
+    the arm, armlab.diagrams.balsi_scale) at the chain's end effector; idealized URDFs
+    (diagonal inertias) get a non-empty Theta (parameter_box)."""
     from pathlib import Path
 
     from armlab.models.options import ModelOptions
 
     root = Path(__file__).resolve().parents[2]
     opts = ModelOptions(urdf=root / OTHER_ARMS[arm]["urdf"])
-    case = make_arm_case("pick-place", payload_kg=0.5, model_error=0.2)
+    case = make_arm_case("pick-place", model_error=0.2)
     model, dyn = arm_model(opts)
-    lo, hi = parameter_box(model, dyn.chain.end_effectors[0])
+    lo, hi = parameter_box(model, dyn.chain.end_effectors[0], arm_scale(model))
     assert np.all(hi - lo > 0)
     runs = {ident: run_arm_case(case, ident, opts).summary for ident in ("balsi", "exact")}
     s, exact = runs["balsi"], runs["exact"]
