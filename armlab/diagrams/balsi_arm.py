@@ -39,7 +39,6 @@ from armlab.controllers.chain_adaptive import (
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
 from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box, rank_rtol
 from armlab.diagrams.balsi_prior import prior_covariance
-from armlab.diagrams.balsi_scale import arm_scale
 from armlab.diagrams.balsi_run import (
     SETTLE_TOL,
     SWITCH_RTOL,
@@ -47,6 +46,7 @@ from armlab.diagrams.balsi_run import (
     settle_time,
     tracking_summary,
 )
+from armlab.diagrams.balsi_scale import arm_scale
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.simulate import Watch, run_simulation
 from armlab.diagrams.torque_prediction import (
@@ -55,7 +55,6 @@ from armlab.diagrams.torque_prediction import (
     held_out_states,
     path_grid,
     prediction_metrics,
-    prediction_rms,
 )
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm

@@ -56,9 +56,9 @@ import numpy as np
 
 from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
 from armlab.controllers.momentum_gram import QUADRATURES
+from armlab.diagrams.balsi_scale import ArmScale
 from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath, default_path
 from armlab.errors import ArmlabInputError
-from armlab.diagrams.balsi_scale import ArmScale
 from armlab.models.payload import DEFAULT_RADIUS_M, Payload
 from armlab.optimization.energy import EnergyCost
 from armlab.optimization.nlp import solve_nlp
@@ -306,14 +306,15 @@ def make_arm_case(name: str = "pick-place", payload_kg: float | None = None,
     return validate_case(replace(base, **{k: v for k, v in overrides.items() if v is not None}))
 
 
-def payload_box(scale: ArmScale = ArmScale()) -> tuple[float, float, float]:
+def payload_box(scale: ArmScale | None = None) -> tuple[float, float, float]:
     """Theta's payload: largest mass (kg), centre-of-mass offset and radius of gyration
-    (m), Baxter's (:data:`BOX_PAYLOAD_KG`, ...) scaled to the arm."""
+    (m), Baxter's (:data:`BOX_PAYLOAD_KG`, ...) scaled to the arm (None: Baxter)."""
+    scale = scale or ArmScale()
     return (BOX_PAYLOAD_KG * scale.mass, BOX_PAYLOAD_COM_M * scale.length,
             BOX_PAYLOAD_GYRATION_M * scale.length)
 
 
-def payload_map(model, frame: str = "right_gripper", scale: ArmScale = ArmScale()
+def payload_map(model, frame: str = "right_gripper", scale: ArmScale | None = None
                 ) -> tuple[np.ndarray, np.ndarray]:
     """``(Kj, bound)``: the linear map from a payload's 10 inertial parameters about
     ``frame`` (Pinocchio order) to the base parameters, and the box's bound on each of
@@ -340,18 +341,18 @@ def payload_map(model, frame: str = "right_gripper", scale: ArmScale = ArmScale(
     return model.base.K[:, 10 * (j - 1):10 * j] @ T, bound
 
 
-def link_spread(pi: np.ndarray, scale: ArmScale = ArmScale()) -> np.ndarray:
+def link_spread(pi: np.ndarray, scale: ArmScale | None = None) -> np.ndarray:
     """A link's own spread beyond its mass factor, per inertial parameter (Pinocchio
     order): its centre of mass within :data:`LINK_COM_SPREAD_M` and its inertia entries
     within :data:`LINK_INERTIA_SPREAD` of its largest principal one, at the largest mass
     factor."""
     m = LINK_FACTOR_RANGE[1] * pi[0]
-    c = LINK_COM_SPREAD_M * scale.length
+    c = LINK_COM_SPREAD_M * (scale or ArmScale()).length
     d_i = LINK_INERTIA_SPREAD * LINK_FACTOR_RANGE[1] * max(pi[4], pi[6], pi[9]) + m * c ** 2
     return np.array([0.0] + [m * c] * 3 + [d_i] * 6)
 
 
-def parameter_box(model, frame: str = "right_gripper", scale: ArmScale = ArmScale()
+def parameter_box(model, frame: str = "right_gripper", scale: ArmScale | None = None
                   ) -> tuple[np.ndarray, np.ndarray]:
     """``(lower, upper)`` of Theta for a BaseRegressor ``model`` of the URDF arm.
 

@@ -56,7 +56,7 @@ FLOOR_FRACTION = 1e-3
 
 
 def prior_covariance(model, lower, upper, frame: str = "right_gripper",
-                     scale: ArmScale = ArmScale()) -> np.ndarray:
+                     scale: ArmScale | None = None) -> np.ndarray:
     """``P0`` (p x p) of the base parameters of ``model`` (module docstring); ``lower``,
     ``upper``: the box Theta of the same model, frame and arm ``scale``
     (armlab.diagrams.balsi_scale)."""
