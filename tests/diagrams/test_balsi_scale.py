@@ -63,13 +63,20 @@ def test_payload_beyond_the_arms_box_is_one_line():
     assert "\n" not in str(info.value)
 
 
+def _gallery_names():
+    from armlab.models.gallery import ARMS
+
+    return [a.name for a in ARMS]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["so100", "so101", "icub_left", "romeo_left", "ur3", "panda"])
+@pytest.mark.parametrize("name", _gallery_names())
 def test_gallery_arm_never_diverges_and_its_first_gated_estimate_predicts_the_torque(name):
-    """``balsi run --urdf`` on the generic path of a gallery arm, its default payload:
-    no divergence, and the first estimate the gate lets through predicts the plant's
-    torque within 1 % of the identified part (the small arms diverged with Baxter's
-    1 kg)."""
+    """``balsi run --urdf`` on the generic path of every gallery arm, its default
+    payload: no divergence, and the first estimate the gate lets through predicts the
+    plant's torque within 1 % of the identified part (the SO-100/101, iCub and Romeo
+    arms diverged with Baxter's 1 kg). Tracking is not asserted: the iCub's ends
+    'poor' with the exact model too (docs/balsi.md)."""
     from armlab.models.gallery import gallery_arm, gallery_root
 
     opts = gallery_arm(name).options(gallery_root())
