@@ -51,8 +51,10 @@ the unresolved directions). (Using a direction only when its change ``c_k`` exce
 directions the estimate already has nearly right, and the partial models it left
 made the adaptive delay loop diverge.) A batch with no more equations than the
 directions it resolves (``m <= r``) has no residual to judge it by and gives no
-estimate at all (one Simpson hold interval of a 7-joint arm gives 14 equations; the
-first events of the 7-DOF runs resolved 9-12 directions, so they were judged). Without
+estimate at all (one Simpson hold interval of a 7-joint arm gives 14 equations; at the
+numerical rank the 7-DOF runs' first events resolve all 14 and give none, while a
+coarser threshold, 1e-9 relative, resolved 7-12 and let through estimates the residual
+of the remaining 2-7 equations could not refute). Without
 ``S`` (a caller that does not pass it) the gate is off.
 
 Uncertainty left (:class:`Uncertainty`, :func:`torque_bound`). The same Cauchy-Schwarz
