@@ -1,11 +1,14 @@
 """``armlab balsi``: keys, files, and one-line errors with exit status 2 for bad input."""
 
 import json
+from pathlib import Path
 
 import pytest
 
 from armlab.cli import main
 from armlab.commands import balsi as cmd
+
+SIX_DOF = Path(__file__).resolve().parents[2] / "tests" / "data" / "six_dof_arm.urdf"
 
 REQUIRED = ("case", "identifier", "status", "trigger_times_s", "switches", "theta_true",
             "theta_hat_final", "final_error_norm", "wall_s")
@@ -94,6 +97,9 @@ def test_seed_regressor_is_reported_inexact(capsys):
     (["--case", "regulation", "--alpha", "0"], "alpha"),
     (["--case", "regulation", "--duration", "0"], "duration"),
     (["--case", "regulation", "--law", "magic"], "magic"),
+    # Baxter's 3 kg is beyond a smaller arm's Theta, whose payload follows its mass
+    (["--case", "pick-place", "--urdf", str(SIX_DOF), "--payload", "3"],
+     "payload 3 kg"),
 ])
 def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, argv, names):
     out = tmp_path / "out"
