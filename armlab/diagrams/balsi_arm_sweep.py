@@ -1,4 +1,4 @@
-"""BaLSI on the 7-DOF arm over the unknowns of issue 12: link-mass errors up to +-30 %,
+"""BaLSI on the 7-DOF arm over a grid of unknowns: link-mass errors up to +-30 %,
 payloads of 0.5-2 kg with the centre of mass on or off the gripper axis.
 
 ``python -m armlab.diagrams.balsi_arm_sweep [pick-place|energy-optimal]`` prints one
