@@ -3,7 +3,7 @@ payloads of 0.5-2 kg with the centre of mass on or off the gripper axis.
 
 ``python -m armlab.diagrams.balsi_arm_sweep [pick-place|energy-optimal]`` prints one
 row per scenario: BaLSI's status and events, the torque prediction after the second
-and third events (percent of the rms torque, held-out path states) and the tracking
+and third events (percent of the identified part of the torque, held-out path states) and the tracking
 error over the last 2 s against the exact model's.
 """
 
@@ -30,14 +30,15 @@ def sweep(name: str = "pick-place", scenarios=SCENARIOS) -> list[dict]:
         case = make_arm_case(name, payload_kg=kg, payload_com=com, model_error=err)
         b = run_arm_case(case, "balsi").summary
         ex = run_arm_case(case, "exact").summary
-        after = b["torque_prediction_rms_after_event_Nm"]
-        pct = [100 * x / b["torque_rms_Nm"] for x in after]
+        # relative to the part of the torque the identifier estimates
+        # (armlab.diagrams.torque_prediction), not to the whole torque
+        pct = [100 * x for x in b["torque_prediction_rel_after_event"]]
         rows.append({
             "model_error": err, "payload_kg": kg, "payload_com_m": list(com),
             "status": b["status"], "trigger_times_s": b["trigger_times_s"],
             "prediction_pct_after_event_2": pct[1] if len(pct) > 1 else None,
             "prediction_pct_after_event_3": pct[2] if len(pct) > 2 else None,
-            "prediction_pct_final": 100 * b["torque_prediction_rms_Nm"] / b["torque_rms_Nm"],
+            "prediction_pct_final": 100 * b["torque_prediction_rel"],
             "tracking_last_2s_rad": b["tracking_error_last_2s_rad"],
             "tracking_ratio_to_exact": b["tracking_error_last_2s_rad"]
             / ex["tracking_error_last_2s_rad"],
