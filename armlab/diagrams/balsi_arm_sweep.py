@@ -3,8 +3,8 @@ payloads of 0.5-2 kg with the centre of mass on or off the gripper axis.
 
 ``python -m armlab.diagrams.balsi_arm_sweep [pick-place|energy-optimal]`` prints one
 row per scenario: BaLSI's status and events, the torque prediction after the second
-and third events (percent of the identified part of the torque, held-out path states) and the tracking
-error over the last 2 s against the exact model's.
+and third events (percent of the identified part of the torque, held-out path
+states) and the tracking error over the last 2 s against the exact model's.
 """
 
 from __future__ import annotations
