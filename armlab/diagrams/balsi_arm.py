@@ -37,7 +37,8 @@ from armlab.controllers.chain_adaptive import (
     SlotineLiChainController,
 )
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
-from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box
+from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box, rank_rtol
+from armlab.diagrams.balsi_prior import prior_covariance
 from armlab.diagrams.balsi_run import (
     SETTLE_TOL,
     SWITCH_RTOL,
@@ -45,6 +46,7 @@ from armlab.diagrams.balsi_run import (
     settle_time,
     tracking_summary,
 )
+from armlab.diagrams.balsi_scale import arm_scale
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.simulate import Watch, run_simulation
 from armlab.diagrams.torque_prediction import (
@@ -53,7 +55,6 @@ from armlab.diagrams.torque_prediction import (
     held_out_states,
     path_grid,
     prediction_metrics,
-    prediction_rms,
 )
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
@@ -115,9 +116,9 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
     options = options or ModelOptions()
     model, dyn = arm_model(options)
     n, frame = dyn.n, payload_frame(dyn)
-    case = case.with_(dof=n)
+    case = case.with_(dof=n, scale=arm_scale(model))
     beta_true, beta0 = true_and_initial(case, model, frame)
-    lower, upper = parameter_box(model, frame)
+    lower, upper = parameter_box(model, frame, case.scale)
     path = case.path(dyn)
     q0 = np.array(path.start, float)
 
@@ -143,9 +144,11 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
         if identifier == "balsi":
             ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
                 model, beta0, lower, upper, case.period, case.T, case.P_V, case.P_a,
-                case.a_floor, case.gamma, case.law, case.rank_rtol,
+                case.a_floor, case.gamma, case.law, rank_rtol(case, model.p),
                 quadrature=case.quadrature, metric=case.metric,
-                path_samples=path_grid(path)))
+                path_samples=path_grid(path),
+                prior=prior_covariance(model, lower, upper, frame, case.scale)
+                if case.metric == "prior" else None))
             builder.Connect(plant.get_state_output_port(), ident.GetInputPort("state"))
             builder.Connect(controller.GetOutputPort("torque"),
                             ident.GetInputPort("applied_torque"))

@@ -22,18 +22,18 @@ grounds and documented here:
   the seed's two-link weights were ad hoc), ``a = V`` (an event when V has doubled),
   no floor (``floor_rad`` > 0 adds the V of that angle error on one joint to the
   threshold; armlab.controllers.balsi_chain);
-* Simpson quadrature on the hold intervals and ``rank_rtol`` = :data:`DEFAULT_RANK_RTOL`;
-  the identifier's coordinates ``metric="joint"``: each base parameter weighed by its
-  effect on every joint's torque relative to that joint's own
-  (armlab.models.physical.joint_metric), as in the adaptive delay loop. The
-  controller's law is ``M_hat(q) a_ref + ...``: the loop needs ``M^-1 M_hat`` near the
-  identity joint by joint, and the least increment, in the coordinates where it is
-  least, decides what the first estimates do to the directions the data leave open.
-  In ``scale * beta`` (``"diagonal"``, N m per unit parameter over the joint box) a
-  wrist inertia is cheap to move: the first estimate from one hold interval (-35 %
-  links, 0.5 kg, S-curve) made ``M_hat(q0)`` indefinite (generalized eigenvalue -15.8
-  against the plant's) and the loop left the 1 rad bound at 0.11 s; in the joint
-  metric it holds (``armlab balsi region``);
+* Simpson quadrature on the hold intervals and the numerical rank of G
+  (:data:`DEFAULT_RANK_RTOL`, :func:`rank_rtol`); the identifier's coordinates
+  ``metric="prior"``: the least increment in the metric of the prior covariance of
+  Theta (armlab.diagrams.balsi_prior), so that the directions a batch leaves open keep
+  the prior *given* what it resolved. The earlier ``"joint"`` (each base parameter
+  weighed by its effect on every joint's torque relative to that joint's own,
+  armlab.models.physical.joint_metric) kept the torque-orthogonal complement at the
+  prior, which breaks the correlations of the initial model's errors: first
+  estimates of 0.7-30 % of the identified torque where every resolved direction was
+  right to 1e-5. (In ``scale * beta``, ``"diagonal"``, a wrist inertia was cheap to
+  move: a first estimate from one hold interval made ``M_hat(q0)`` indefinite and the
+  loop left the 1 rad bound at 0.11 s, -35 % links, 0.5 kg, S-curve);
 * Theta: every base parameter of any arm whose link masses are within
   :data:`LINK_FACTOR_RANGE` of the URDF's carrying a payload of at most
   :data:`BOX_PAYLOAD_KG` with its centre of mass within :data:`BOX_PAYLOAD_COM_M` of the
@@ -56,9 +56,10 @@ import numpy as np
 
 from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
 from armlab.controllers.momentum_gram import QUADRATURES
+from armlab.diagrams.balsi_scale import ArmScale
 from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath, default_path
 from armlab.errors import ArmlabInputError
-from armlab.models.payload import Payload
+from armlab.models.payload import DEFAULT_RADIUS_M, Payload
 from armlab.optimization.energy import EnergyCost
 from armlab.optimization.nlp import solve_nlp
 from armlab.optimization.trajectory import (
@@ -70,6 +71,11 @@ from armlab.optimization.trajectory import (
 from armlab.validation import positive_float, positive_int
 
 CASES = ("pick-place", "energy-optimal")
+#: The unknown payload of a case that names none, kg, on Baxter; on another arm it is
+#: this times the arm's mass ratio (armlab.diagrams.balsi_scale), a solid sphere of
+#: the payload module's radius times its length ratio. The lengths and masses below
+#: scale the same way.
+DEFAULT_PAYLOAD_KG = 1.0
 LINK_FACTOR_RANGE = (0.5, 1.5)
 BOX_PAYLOAD_KG = 2.5
 BOX_PAYLOAD_COM_M = 0.15
@@ -89,15 +95,17 @@ DEFAULT_T = 0.5
 #: a_floor is V of an angle error of this size on one joint (zero rate error), rad;
 #: 0 is (4.10) as printed.
 DEFAULT_FLOOR_RAD = 0.0
-#: (4.20) resolves eigen-directions of G with lambda > this x lambda_max. With Simpson
-#: quadrature at the default accuracy, Z - G beta is ~5e-9 of |Z| and the error it
-#: causes along every direction kept is <= 1e-6 of |beta_s|; the trapezoid's is ~1e-3
-#: there. In the joint coordinates it leaves 9-10 of 43 directions unresolved. The
-#: numerical rank (1e-14, p machine epsilons) with the gate judging the rest was
-#: tried: it tracked as the exact model at pick-and-place -30 % (this threshold: 4-6x
-#: worse over the last 2 s) but one of the 65 region runs (seed 0: S-curve +3.7 %,
-#: 1.19 kg) diverged at 0.19 s; with this threshold none did.
-DEFAULT_RANK_RTOL = 1e-9
+#: (4.20) resolves eigen-directions of G with lambda > this x lambda_max; None: the
+#: numerical rank of G, ``p`` machine epsilons (:func:`rank_rtol`). The data are
+#: noise-free up to the quadrature, so every direction above the numerical rank is
+#: determined by them and the identifier's gate, which bounds the error along each from
+#: the batch's own residual (armlab.controllers.balsi_ldp), judges which are
+#: determined well enough. A coarser relative threshold (1e-9 was used) declares
+#: directions the batch does determine unresolved: on the first hold interval it
+#: resolved 7-11 of the 14 directions its 14 equations fix, and that batch, which has
+#: no residual left to judge it by once all 14 are counted, gave an estimate the gate
+#: could not refuse (0.2-16 % of the identified torque at seeded random points).
+DEFAULT_RANK_RTOL = None
 DEFAULT_SL_GAMMA = 1.0
 DEFAULT_ACCURACY = 1e-6
 DEFAULT_INTEGRATOR = "runge_kutta3"
@@ -145,12 +153,15 @@ class ArmBalsiCase:
     """One 7-DOF experiment (see the module docstring for the defaults)."""
 
     name: str = "pick-place"
-    payload: Payload = field(default_factory=lambda: Payload(1.0))
+    #: the payload's mass, kg (None: :data:`DEFAULT_PAYLOAD_KG` times the arm's mass
+    #: ratio) and centre of mass in the end effector's frame, m
+    payload_kg: float | None = None
+    payload_com: tuple = (0.0, 0.0, 0.0)
     model_error: float = 0.3
     duration: float | None = None
     period: float = DEFAULT_PERIOD
     quadrature: str = "simpson"
-    metric: str = "joint"
+    metric: str = "prior"
     alpha: float = 5.0
     beta: float = 5.0
     T: float = DEFAULT_T
@@ -159,7 +170,7 @@ class ArmBalsiCase:
     floor_rad: float = DEFAULT_FLOOR_RAD
     gamma: float = 1e6
     law: str = "auto"
-    rank_rtol: float = DEFAULT_RANK_RTOL
+    rank_rtol: float | None = DEFAULT_RANK_RTOL
     sl_gamma: float = DEFAULT_SL_GAMMA
     B: tuple | None = None
     accuracy: float = DEFAULT_ACCURACY
@@ -168,6 +179,23 @@ class ArmBalsiCase:
     #: joints of the arm: V's and a's forms are (2 dof) x (2 dof); the diagram sets it
     #: from the model it loads
     dof: int = 7
+    #: the arm's size against Baxter's (armlab.diagrams.balsi_scale); the diagram
+    #: sets it from the model it loads
+    scale: ArmScale = field(default_factory=ArmScale)
+
+    @property
+    def payload(self) -> Payload:
+        """The plant's payload: the given one, or the arm's default (module docstring)."""
+        s = self.scale
+        m = DEFAULT_PAYLOAD_KG * s.mass if self.payload_kg is None else self.payload_kg
+        inertia = None if s.length == 1.0 \
+            else (0.4 * m * (DEFAULT_RADIUS_M * s.length) ** 2 * np.eye(3)).tolist()
+        return Payload(m, tuple(self.payload_com), inertia)
+
+    @property
+    def payload_box(self) -> tuple[float, float, float]:
+        """Theta's payload on this arm (:func:`payload_box`)."""
+        return payload_box(self.scale)
 
     def path(self, dyn=None):
         """The desired path on the arm ``dyn`` (default Baxter's right arm): pick-place
@@ -212,6 +240,7 @@ class ArmBalsiCase:
     def describe(self) -> dict:
         d = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
         d["payload"] = self.payload.describe()
+        d["scale"] = self.scale.describe()
         return d
 
 
@@ -219,21 +248,24 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
     """One-line errors naming the bad value; returns ``case``."""
     if case.name not in CASES:
         raise ArmlabInputError(f"unknown case {case.name!r}; choose from {', '.join(CASES)}")
-    if not isinstance(case.payload, Payload):
-        raise ArmlabInputError(f"payload must be a Payload, got {case.payload!r}")
+    if not isinstance(case.scale, ArmScale):
+        raise ArmlabInputError(f"scale must be an ArmScale, got {case.scale!r}")
+    payload = case.payload
+    kg, com, _ = case.payload_box
     me = case.model_error
     if isinstance(me, bool) or not isinstance(me, (int, float)) or not math.isfinite(me) \
             or not LINK_FACTOR_RANGE[0] <= 1 + me <= LINK_FACTOR_RANGE[1]:
         raise ArmlabInputError(
             f"model error must be a fraction in [{LINK_FACTOR_RANGE[0] - 1:g}, "
             f"{LINK_FACTOR_RANGE[1] - 1:g}] (the box Theta), got {me!r}")
-    if case.payload.mass > BOX_PAYLOAD_KG or max(abs(c) for c in case.payload.com) \
-            > BOX_PAYLOAD_COM_M:
+    if payload.mass > kg or max(abs(c) for c in payload.com) > com:
         raise ArmlabInputError(
-            f"payload {case.payload.mass:g} kg at {list(case.payload.com)} m is outside the "
-            f"identifier's box Theta (<= {BOX_PAYLOAD_KG:g} kg within {BOX_PAYLOAD_COM_M:g} m)")
-    for name in ("period", "alpha", "beta", "T", "gamma", "rank_rtol", "sl_gamma", "accuracy"):
+            f"payload {payload.mass:g} kg at {list(payload.com)} m is outside the "
+            f"identifier's box Theta (<= {kg:.3g} kg within {com:.3g} m for this arm)")
+    for name in ("period", "alpha", "beta", "T", "gamma", "sl_gamma", "accuracy"):
         positive_float(name, getattr(case, name))
+    if case.rank_rtol is not None:
+        positive_float("rank_rtol", case.rank_rtol)
     positive_int("dof", case.dof)
 
     if case.quadrature not in QUADRATURES:
@@ -254,44 +286,47 @@ def validate_case(case: ArmBalsiCase) -> ArmBalsiCase:
     return case
 
 
+def rank_rtol(case: ArmBalsiCase, p: int) -> float:
+    """The case's relative rank threshold for ``p`` base parameters: its own, or the
+    numerical rank's ``p`` machine epsilons (:data:`DEFAULT_RANK_RTOL`)."""
+    return case.rank_rtol if case.rank_rtol is not None else p * float(np.finfo(float).eps)
+
+
 def make_arm_case(name: str = "pick-place", payload_kg: float | None = None,
                   payload_com=None, model_error: float | None = None,
                   **overrides) -> ArmBalsiCase:
     """A case with the defaults above and the given changes."""
     base = ArmBalsiCase(name=name)
-    if payload_kg is not None or payload_com is not None:
-        base = replace(base, payload=Payload(
-            base.payload.mass if payload_kg is None else payload_kg,
-            base.payload.com if payload_com is None else tuple(payload_com)))
+    if payload_kg is not None:
+        base = replace(base, payload_kg=payload_kg)
+    if payload_com is not None:
+        base = replace(base, payload_com=tuple(payload_com))
     if model_error is not None:
         base = replace(base, model_error=model_error)
     return validate_case(replace(base, **{k: v for k, v in overrides.items() if v is not None}))
 
 
-def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.ndarray]:
-    """``(lower, upper)`` of Theta for a BaseRegressor ``model`` of the URDF arm.
+def payload_box(scale: ArmScale | None = None) -> tuple[float, float, float]:
+    """Theta's payload: largest mass (kg), centre-of-mass offset and radius of gyration
+    (m), Baxter's (:data:`BOX_PAYLOAD_KG`, ...) scaled to the arm (None: Baxter)."""
+    scale = scale or ArmScale()
+    return (BOX_PAYLOAD_KG * scale.mass, BOX_PAYLOAD_COM_M * scale.length,
+            BOX_PAYLOAD_GYRATION_M * scale.length)
 
-    ``beta = K (sum_i f_i theta_i + pi)``: the link factors ``f_i`` enter linearly, so
-    their extremes are exact; the payload ``pi`` (carried to the last joint's frame, a
-    linear map) is bounded entry by entry, ``|m| <= m_max``, ``|m c_k| <= m_max c_max``,
-    inertia entries about the gripper origin ``<= m_max (r^2 + 2 c_max^2)``.
-    """
+
+def payload_map(model, frame: str = "right_gripper", scale: ArmScale | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """``(Kj, bound)``: the linear map from a payload's 10 inertial parameters about
+    ``frame`` (Pinocchio order) to the base parameters, and the box's bound on each of
+    them: ``|m| <= m_max``, ``|m c_k| <= m_max c_max``, inertia entries about the
+    frame's origin ``<= m_max (r^2 + 2 c_max^2)`` (diagonal), ``m_max c_max^2``
+    (off-diagonal)."""
     import pinocchio as pin
 
     pmodel = model.full.model
-    K = model.base.K
-    lo_f, hi_f = LINK_FACTOR_RANGE
-    lower = np.zeros(model.p)
-    upper = np.zeros(model.p)
-    for j in range(1, pmodel.njoints):
-        theta_j = np.zeros(model.full.n_params)
-        theta_j[10 * (j - 1):10 * j] = pmodel.inertias[j].toDynamicParameters()
-        c = K @ theta_j
-        lower += np.minimum(lo_f * c, hi_f * c)
-        upper += np.maximum(lo_f * c, hi_f * c)
     f = pmodel.frames[pmodel.getFrameId(frame, pin.FrameType.BODY)]
     j = int(f.parentJoint)
-    m, cm, r = BOX_PAYLOAD_KG, BOX_PAYLOAD_COM_M, BOX_PAYLOAD_GYRATION_M
+    m, cm, r = payload_box(scale)
     i_diag = m * (r * r + 2 * cm * cm)
     i_off = m * cm * cm
     bound = np.array([m, m * cm, m * cm, m * cm, i_diag, i_off, i_diag, i_off, i_off, i_diag])
@@ -303,7 +338,42 @@ def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.n
         return f.placement.act(pin.Inertia.FromDynamicParameters(pi)).toDynamicParameters()
 
     T = np.column_stack([act(ref + e) - act(ref) for e in np.eye(10)])
-    Kj = K[:, 10 * (j - 1):10 * j] @ T
+    return model.base.K[:, 10 * (j - 1):10 * j] @ T, bound
+
+
+def link_spread(pi: np.ndarray, scale: ArmScale | None = None) -> np.ndarray:
+    """A link's own spread beyond its mass factor, per inertial parameter (Pinocchio
+    order): its centre of mass within :data:`LINK_COM_SPREAD_M` and its inertia entries
+    within :data:`LINK_INERTIA_SPREAD` of its largest principal one, at the largest mass
+    factor."""
+    m = LINK_FACTOR_RANGE[1] * pi[0]
+    c = LINK_COM_SPREAD_M * (scale or ArmScale()).length
+    d_i = LINK_INERTIA_SPREAD * LINK_FACTOR_RANGE[1] * max(pi[4], pi[6], pi[9]) + m * c ** 2
+    return np.array([0.0] + [m * c] * 3 + [d_i] * 6)
+
+
+def parameter_box(model, frame: str = "right_gripper", scale: ArmScale | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """``(lower, upper)`` of Theta for a BaseRegressor ``model`` of the URDF arm.
+
+    ``beta = K (sum_i f_i theta_i + pi)``: the link factors ``f_i`` enter linearly, so
+    their extremes are exact; the payload ``pi`` (carried to the last joint's frame, a
+    linear map) is bounded entry by entry, ``|m| <= m_max``, ``|m c_k| <= m_max c_max``,
+    inertia entries about the gripper origin ``<= m_max (r^2 + 2 c_max^2)``
+    (:func:`payload_map`).
+    """
+    pmodel = model.full.model
+    K = model.base.K
+    lo_f, hi_f = LINK_FACTOR_RANGE
+    lower = np.zeros(model.p)
+    upper = np.zeros(model.p)
+    for j in range(1, pmodel.njoints):
+        theta_j = np.zeros(model.full.n_params)
+        theta_j[10 * (j - 1):10 * j] = pmodel.inertias[j].toDynamicParameters()
+        c = K @ theta_j
+        lower += np.minimum(lo_f * c, hi_f * c)
+        upper += np.maximum(lo_f * c, hi_f * c)
+    Kj, bound = payload_map(model, frame, scale)
     spread = np.abs(Kj) @ bound
     lower, upper = lower - spread, upper + spread
     flat = upper - lower <= 1e-9 * np.max(upper - lower)
@@ -315,11 +385,7 @@ def parameter_box(model, frame: str = "right_gripper") -> tuple[np.ndarray, np.n
         # largest (the Baxter's box has no such direction and stays as it was).
         margin = np.zeros(model.p)
         for jj in range(1, pmodel.njoints):
-            pi = pmodel.inertias[jj].toDynamicParameters()
-            m = hi_f * pi[0]
-            d_i = LINK_INERTIA_SPREAD * hi_f * max(pi[4], pi[6], pi[9]) \
-                + m * LINK_COM_SPREAD_M ** 2
-            b = np.array([0.0] + [m * LINK_COM_SPREAD_M] * 3 + [d_i] * 6)
+            b = link_spread(pmodel.inertias[jj].toDynamicParameters(), scale)
             margin += np.abs(K[:, 10 * (jj - 1):10 * jj]) @ b
         # a direction only massless (virtual) links reach stays exactly 0 on the
         # plant too: a box of 1e-6 of the widest keeps the solver's interior non-empty
