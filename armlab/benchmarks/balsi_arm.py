@@ -85,9 +85,3 @@ def bench_arm(repeat: int = 3, duration: float | None = None, cases=("pick-place
         "target_realtime_factor": 5.0,
     })
     return result
-
-
-if __name__ == "__main__":  # python -m armlab.benchmarks.balsi_arm
-    import json
-
-    print(json.dumps(bench_arm(), indent=2, sort_keys=True))

@@ -370,24 +370,3 @@ def events_table(summary: dict) -> str:
         lines.append(f"| {k + 1} | {t:.2f} | {why} | {law} | {rank} / {summary['p']} | "
                      f"{'-' if det is None else det} | {pred:.3g} | {100 * rel:.3g} |")
     return "\n".join(lines)
-
-
-if __name__ == "__main__":  # python -m armlab.diagrams.balsi_arm [case] [payload kg] [model error]
-    import sys
-
-    from armlab.diagrams.balsi_arm_cases import make_arm_case
-
-    args = sys.argv[1:]
-    case = make_arm_case(args[0] if args else "pick-place",
-                         payload_kg=float(args[1]) if len(args) > 1 else None,
-                         model_error=float(args[2]) if len(args) > 2 else None)
-    results = compare_arm(case)
-    print(comparison_table(results))
-    print()
-    print(events_table(results["balsi"]))
-    ratio = results["balsi"]["tracking_error_last_2s_rad"] / \
-        results["exact"]["tracking_error_last_2s_rad"]
-    print(f"\ntracking error over the last 2 s, BaLSI / exact model: {ratio:.3g}; "
-          f"held-out random states: prediction rms "
-          f"{results['balsi']['torque_prediction_rms_random_Nm']:.3g} N m of "
-          f"{results['balsi']['torque_rms_random_Nm']:.3g} N m")

@@ -192,15 +192,3 @@ def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, t
     }
     summary.update(track)
     return summary
-
-
-if __name__ == "__main__":  # python -m armlab.diagrams.balsi_run [regulation|tracking] [ident]
-    import json
-    import sys
-
-    from armlab.diagrams.balsi_cases import make_case
-
-    args = sys.argv[1:]
-    result = run_case(make_case(args[0] if args else "regulation"),
-                      args[1] if len(args) > 1 else "balsi")
-    print(json.dumps(result.summary, indent=2, sort_keys=True))

@@ -70,7 +70,7 @@ _HEADER = """
   Joint origins, axes, limits, damping and inertials are copied verbatim.
   Visuals (display only) are the manufacturer's primitive shapes: collision
   cylinders in place of the undistributed meshes.
-  Do not edit by hand: run `python -m armlab.models.baxter_urdf` to regenerate.
+  Do not edit by hand: run `python tools/regenerate_baxter_urdf.py` to regenerate.
 """
 
 
@@ -265,12 +265,3 @@ def derive_urdf(manufacturer_text: str) -> str:
             robot.append(_transmission(f"{arm}_{suffix}", i, arm))
     ET.indent(robot, space="  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"
-
-
-def _main() -> None:
-    URDF_PATH.write_text(derive_urdf(MANUFACTURER_URDF.read_text()))
-    print(f"wrote {URDF_PATH}")
-
-
-if __name__ == "__main__":
-    _main()

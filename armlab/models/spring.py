@@ -83,7 +83,7 @@ class S1SpringParams:
 
 
 #: Default S1 spring, see the module docstring; regenerate with
-#: ``python -m armlab.models.spring_fit``.
+#: ``python tools/fit_s1_spring.py``.
 DEFAULT_S1_SPRING = S1SpringParams(
     k_eq=4.5027380404e03,
     x0=0.2722,

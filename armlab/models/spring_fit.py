@@ -11,7 +11,7 @@ but k_eq and x0 free, the spring's share is linear in (k_eq, k_eq x0): that
 unconstrained fit (:func:`unconstrained_offset_spring`) shows which sign of psi
 admits a physical (k_eq > 0) balancing spring.
 
-Run ``python -m armlab.models.spring_fit`` to print the constants and the residual.
+Run ``python tools/fit_s1_spring.py`` to print the constants and the residual.
 """
 
 from __future__ import annotations
@@ -91,12 +91,3 @@ def unconstrained_offset_spring(psi_sign: int, a: float = DEFAULT_LEVER_A,
     (k_x0, k_eq), *_ = np.linalg.lstsq(np.column_stack([u, w]), -gravity, rcond=None)
     rms = float(np.sqrt(np.mean((gravity + k_x0 * u + k_eq * w) ** 2)))
     return float(k_eq), float(k_x0 / k_eq), rms
-
-
-if __name__ == "__main__":
-    params, info = fit_s1_spring()
-    print(f"k_eq={params.k_eq:.10e}, x0={params.x0}, a={params.a}, b={params.b}")
-    print(info)
-    for sign in (-1, 1):
-        print(f"psi_sign={sign:+d}: unconstrained k_eq, x0, rms =",
-              unconstrained_offset_spring(sign))

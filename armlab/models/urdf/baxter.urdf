@@ -7,7 +7,7 @@
   Joint origins, axes, limits, damping and inertials are copied verbatim.
   Visuals (display only) are the manufacturer's primitive shapes: collision
   cylinders in place of the undistributed meshes.
-  Do not edit by hand: run `python -m armlab.models.baxter_urdf` to regenerate.
+  Do not edit by hand: run `python tools/regenerate_baxter_urdf.py` to regenerate.
 -->
   <link name="base" />
   <link name="torso">
