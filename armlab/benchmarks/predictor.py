@@ -11,7 +11,9 @@ observer, the observer-corrected roll-out with 4 sub-steps), ``robust_realistic`
 same on the box's plant (friction 0.5 N m s/rad + 0.3 N m, saturation, noise 1e-3
 rad: a stiff plant, velocity-implicit Euler), ``impedance`` the baseline,
 ``robust_adaptive`` the robust design with BaLSI inside (+20 % links, 1 kg payload;
-identifier, physical projections at its events). ``compiled_first_use_s``: building the first compiled predictor in this
+identifier, physical projections at its events), ``robust_network`` the realistic
+plant over a packet network (0.3 s + uniform 0.2 s jitter, 5 % loss with bursts, an
+unknown clock offset, playout buffers, a 1 kHz robot clock). ``compiled_first_use_s``: building the first compiled predictor in this
 process (Numba's start-up and loading the cached kernel; the first run after an
 install also compiles it).
 """
@@ -60,6 +62,23 @@ def time_steps(predictor, x0, u0, steps: int, repeat: int, seed: int = 0) -> flo
             predictor.step(s, xs[k], us[k])
         best = min(best, (time.perf_counter() - start) / steps)
     return best
+
+
+def _network_case(delay: float):
+    """The robust design over a realistic network (jitter, loss with bursts, an unknown
+    clock offset, a 1 kHz robot clock) with friction, saturation and a quantized
+    encoder."""
+    from dataclasses import replace
+
+    from armlab.diagrams.delay_config import DelayConfig
+    from armlab.diagrams.delay_parts import Network
+    from armlab.models.network import Link
+
+    link = Link(0.3, "uniform", 0.2, loss=0.05, burst_enter=0.01, burst_leave=0.5)
+    base = DelayConfig.of(delay, design="robust", friction=(0.5, 0.3), saturate=True,
+                          quantize=3.8e-4, noise=1e-4, output_delay=0.5)
+    return base.replace(timing=replace(base.timing, network=Network(
+        link, link, clock_offset=2.5, plan=5)))
 
 
 def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
@@ -129,7 +148,8 @@ def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
                                                  saturate=True, noise=1e-3),
                  "impedance": DelayConfig.of(delay, design="impedance"),
                  "robust_adaptive": DelayConfig.of(delay, design="robust", adaptive="balsi",
-                                                model_error=0.2, payload_kg=1.0)}
+                                                model_error=0.2, payload_kg=1.0),
+                 "robust_network": _network_case(delay)}
         for key, case in cases.items():
             best = np.inf
             for _ in range(repeat):

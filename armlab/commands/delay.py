@@ -100,6 +100,74 @@ def _add_design_options(p) -> None:
                         "D_O + the assumed delay")
 
 
+def _add_network_options(p) -> None:
+    g = p.add_argument_group(
+        "network (packets between the sides, both directions alike; off unless a flag "
+        "is given): --delay is then the robot's playout delay, --output-delay the "
+        "remote's")
+    g.add_argument("--network-latency", type=_float, default=None, metavar="S",
+                   help="the network's base one-way delay, s (default 0)")
+    g.add_argument("--jitter", default=None, choices=("none", "uniform", "gamma"),
+                   help="jitter on top of the latency: uniform on [0, W] or gamma with "
+                        "mean W (default none)")
+    g.add_argument("--jitter-width", type=_float, default=None, metavar="W",
+                   help="the jitter's width (uniform) or mean (gamma), s")
+    g.add_argument("--loss", type=_float, default=None, metavar="P",
+                   help="Bernoulli packet loss probability, in [0, 1)")
+    g.add_argument("--burst", type=_pair_any, default=None, metavar="P_GB,P_BG",
+                   help="Gilbert-Elliott bursts: per-packet probabilities of entering "
+                        "and leaving the lossy state")
+    g.add_argument("--no-reorder", action="store_true", default=None,
+                   help="packets never overtake each other (default: they may)")
+    g.add_argument("--clock-offset", type=_float, default=None, metavar="S",
+                   help="the robot clock's offset from the remote's, s (unknown to the "
+                        "remote, estimated from timestamped echoes)")
+    g.add_argument("--known-clock", action="store_true", default=None,
+                   help="the remote knows the clock offset (no estimation)")
+    g.add_argument("--plan", type=nonnegative_int, default=None, metavar="K",
+                   help="slots each command packet covers (default 1)")
+    g.add_argument("--underrun", default=None, choices=("hold", "ramp"),
+                   help="when the playout buffer runs dry: hold the last command "
+                        "(default) or ramp it down")
+    g.add_argument("--robot-tick", type=_float, default=None, metavar="S",
+                   help="the robot clock's tick, s (default 0.001: a 1 kHz loop)")
+    g.add_argument("--network-seed", type=nonnegative_int, default=None, metavar="N",
+                   help="seed of the network's packets (default 0)")
+
+
+def _pair_any(text: str) -> tuple:
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"must be two numbers A,B, got {text!r}")
+    return tuple(_float(x) for x in parts)
+
+
+#: ``delay run`` network flags and the field of the network part each sets (link
+#: fields set both directions).
+NETWORK_FLAGS = {"network_latency": "latency", "jitter": "jitter",
+                 "jitter_width": "jitter_s", "loss": "loss", "no_reorder": "reorder",
+                 "clock_offset": "clock_offset", "known_clock": "estimate", "plan": "plan",
+                 "underrun": "underrun", "robot_tick": "tick", "network_seed": "seed"}
+LINK_FIELDS = ("latency", "jitter", "jitter_s", "loss", "reorder")
+
+
+def _network_changes(args) -> dict | None:
+    """The network part's fields from the flags given (None: no network flag)."""
+    given = {NETWORK_FLAGS[k]: getattr(args, k) for k in NETWORK_FLAGS
+             if getattr(args, k) is not None}
+    if args.burst is not None:
+        given["burst_enter"], given["burst_leave"] = args.burst
+    if not given:
+        return None
+    if "reorder" in given:
+        given["reorder"] = False
+    if "estimate" in given:
+        given["estimate"] = False
+    link = {k: given.pop(k) for k in list(given)
+            if k in LINK_FIELDS or k.startswith("burst_")}
+    return {**given, "up": dict(link), "down": dict(link)}
+
+
 def _add_case_options(p) -> None:
     p.add_argument("--predictor", default="rollout", choices=PREDICTOR_CHOICES,
                    help="predictor scheme (default rollout)")
@@ -133,6 +201,7 @@ def _add_case_options(p) -> None:
                       damping_help="the URDF's joint damping in the plant, unknown to the "
                                    "controller")
     _add_design_options(p)
+    _add_network_options(p)
 
 
 def register(sub) -> None:
@@ -156,7 +225,8 @@ def register(sub) -> None:
     r.set_defaults(run=run_one)
     # every setting of the loop defaults to "not given": its value comes from the
     # scenario, else from the design's preset or the part's default (one place)
-    r.set_defaults(**dict.fromkeys(list(FLAG_TO_FLAT) + list(MODEL_FLAGS), None))
+    r.set_defaults(**dict.fromkeys(list(FLAG_TO_FLAT) + list(MODEL_FLAGS)
+                                   + list(NETWORK_FLAGS) + ["burst"], None))
     s = dsub.add_parser("study", help="uncompensated sweep, predictor scenarios, robustness")
     s.add_argument("--parts", default="all",
                    help="comma-separated: margin,sweep,scenarios,robustness,prediction,"
@@ -214,8 +284,15 @@ def case_from_args(args):
     flat = {FLAG_TO_FLAT[k]: getattr(args, k) for k in FLAG_TO_FLAT
             if getattr(args, k) is not None}
     options = _given_options(args)
+    network = _network_changes(args)
     if args.scenario is not None:
         data = with_overrides(read_scenario(args.scenario), flat, options)
+        if network is not None:
+            timing = data.setdefault("timing", {})
+            held = timing.get("network") or {}
+            for side in ("up", "down"):
+                network[side] = {**(held.get(side) or {}), **network[side]}
+            timing["network"] = {**held, **network}
         return scenario_config(data, args.scenario)
     if "delay" not in flat:
         raise ArmlabInputError("--delay is required (or a --scenario file that gives "
@@ -224,7 +301,14 @@ def case_from_args(args):
         options = model_options_from(argparse.Namespace(
             hand=False, no_spring=False, gravity=None, urdf=None, base=None, tip=None,
             damping=False))
-    return DelayConfig.of(**flat, options=options)
+    cfg = DelayConfig.of(**flat, options=options)
+    if network is not None:
+        from armlab.diagrams.delay_scenario import config_from_dict, config_to_dict
+
+        data = config_to_dict(cfg)
+        data["timing"]["network"] = network
+        cfg = config_from_dict(data)
+    return cfg
 
 
 def run_one(args) -> int:

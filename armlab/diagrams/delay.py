@@ -48,6 +48,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
+from armlab.controllers.network_line import ScheduledLine
 from armlab.diagrams import delay_stages as stages
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay_config import DEFAULT_PERIOD, DelayConfig, delay_steps
@@ -58,6 +59,7 @@ from armlab.diagrams.delay_plant import (
     add_plant,
     plant_holding_torque,
 )
+from armlab.diagrams.delay_network import network_record, network_tables
 from armlab.diagrams.delay_prediction import add_prediction
 from armlab.diagrams.delay_record import build_record, delay_handles, finish
 from armlab.errors import ArmlabInputError
@@ -96,21 +98,23 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     w.state = plant.get_state_output_port()
     hold = plant_holding_torque(plant, arm.q0, arm.chain, cfg.options)
     robot = stages.robot_side(cfg, arm, hold)
+    tables = network_tables(cfg.timing)
     if cfg.remote.kind == "impedance":
         remote = stages.add_impedance(w, cfg, arm, robot)
     else:
         remote = stages.add_kappa(w, cfg, arm, robot)
-        stages.add_input_line(w, cfg.timing, arm.n)
+        stages.add_input_line(w, cfg.timing, arm.n, tables, remote.u_init)
         stages.add_local_loop(w, cfg.robot, robot, arm.n)
     stages.add_actuators(w, cfg.plant, arm, plant)
     stages.add_local_observer(w, cfg.robot, robot, arm)
-    x0 = stages.add_sensor(w, cfg.sensor, cfg.timing, arm)
+    x0 = stages.add_sensor(w, cfg.sensor, cfg.timing, arm, tables)
     if remote.controller is not None:
         add_prediction(w, cfg, arm, robot, remote)
     diagram = finish(w, cfg, remote)
     handles = delay_handles(arm, hold, robot, remote, x0)
     built = BuiltDiagram(diagram, w.systems, w.loggers, handles, set_initial=_set_initial)
     built.config = build_record(cfg, arm, hold, robot, remote)
+    built.config["network"] = network_record(cfg.timing, tables)
     return built
 
 
@@ -126,7 +130,9 @@ def _set_initial(built: BuiltDiagram, ctx) -> None:
     for name, value in (("delay", built.handles.initial_input),
                         ("output_delay", built.handles.measurement_initial)):
         line = built.systems.get(name)
-        if line is not None:
+        if isinstance(line, ScheduledLine):
+            line.GetMyMutableContextFromRoot(ctx).SetDiscreteState(line.initial_state())
+        elif line is not None:
             lctx = line.GetMyMutableContextFromRoot(ctx)
             blocks = lctx.get_discrete_state_vector().size() // value.size
             lctx.SetDiscreteState(np.tile(value, blocks))

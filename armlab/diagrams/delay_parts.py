@@ -57,6 +57,59 @@ def _choice(what: str, value, choices) -> None:
 
 
 @dataclass(frozen=True)
+class Network:
+    """The packet network between the two sides, both directions
+    (:mod:`armlab.controllers.network_schedule`): with it the input delay D is the
+    robot's playout delay (each command acts at its stamped time), and D_o the
+    remote's.
+
+    Attributes:
+        up, down: the command and measurement directions
+            (:class:`armlab.models.network.Link`).
+        clock_offset: the robot clock's true offset from the remote's, s.
+        estimate: the remote estimates the offset from timestamped echoes (NTP); False:
+            it knows it.
+        sync: how long the echoes run before the motion starts, s.
+        plan: slots each command packet covers (1: its own; more: the next ones held).
+        underrun: what the robot does when no packet covers a slot: ``"hold"`` its
+            last command, or ``"ramp"`` it down with time constant ``ramp_s``.
+        tick: the robot's clock tick, s (its loop rate's period).
+        seed: the network's seed (packets drawn from it and their indices only).
+        horizon: how long the tabulated network lasts, s (a longer run is refused).
+    """
+
+    up: object = None
+    down: object = None
+    clock_offset: float = 0.0
+    estimate: bool = True
+    sync: float = 1.0
+    plan: int = 1
+    underrun: str = "hold"
+    ramp_s: float = 0.1
+    tick: float = 0.001
+    seed: int = 0
+    horizon: float = 120.0
+
+    def __post_init__(self):
+        from armlab.models.network import Link
+
+        for name in ("up", "down"):
+            value = getattr(self, name)
+            if value is None:
+                object.__setattr__(self, name, Link())
+            elif not isinstance(value, Link):
+                raise ArmlabInputError(f"network.{name} must be a Link, got {value!r}")
+        _finite("clock offset", self.clock_offset, unit=" s")
+        _finite("sync time", self.sync, 0.0, unit=" s")
+        if isinstance(self.plan, bool) or not isinstance(self.plan, int) or self.plan < 1:
+            raise ArmlabInputError(f"--plan must be an integer >= 1, got {self.plan!r}")
+        _choice("underrun behaviour", self.underrun, ("hold", "ramp"))
+        _finite("ramp time constant", self.ramp_s, 0.0, lo_open=True, unit=" s")
+        _finite("robot clock tick", self.tick, 0.0, lo_open=True, unit=" s")
+        _finite("network horizon", self.horizon, 0.0, lo_open=True, unit=" s")
+
+
+@dataclass(frozen=True)
 class Timing:
     """When things happen.
 
@@ -67,6 +120,8 @@ class Timing:
         output_delay: the sensor's delay D_o, s (the predictor spans D_o + D^).
         preview: how far ahead the desired source looks, s (None: D^ with a
             predictor, 0 without).
+        network: the packet network that carries the delays (:class:`Network`), or
+            None: fixed delay lines.
     """
 
     delay: float
@@ -74,6 +129,7 @@ class Timing:
     assumed_delay: float | None = None
     output_delay: float = 0.0
     preview: float | None = None
+    network: Network | None = None
 
     def __post_init__(self):
         _finite("period", self.period, 0.0, lo_open=True, unit=" s")
@@ -83,6 +139,22 @@ class Timing:
         delay_steps("delay", self.delay, self.period)
         delay_steps("assumed delay", self.assumed, self.period)
         delay_steps("output delay", self.output_delay, self.period)
+        if self.network is not None:
+            self._check_network()
+
+    def _check_network(self) -> None:
+        from armlab.controllers.network_schedule import check_playout
+
+        net = self.network
+        check_playout(net.up, self.delay, self.period)
+        ratio = self.period / net.tick
+        if abs(ratio - round(ratio)) > 1e-9:
+            raise ArmlabInputError(f"the robot clock tick {net.tick!r} s must divide the "
+                                   f"control period {self.period!r} s")
+        if self.output_delay > 0 and self.output_delay < net.down.latency:
+            raise ArmlabInputError(f"output delay {self.output_delay!r} s is shorter than "
+                                   f"the network's minimum delay {net.down.latency!r} s")
+        delay_steps("sync time", net.sync, self.period)
 
     @property
     def assumed(self) -> float:

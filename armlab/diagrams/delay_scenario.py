@@ -24,12 +24,19 @@ from dataclasses import fields, is_dataclass, replace
 from pathlib import Path
 
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_parts import Adaptation, ImpedanceRemote, PredictorRemote
+from armlab.diagrams.delay_parts import (
+    Adaptation,
+    ImpedanceRemote,
+    Network,
+    PredictorRemote,
+)
 from armlab.errors import ArmlabInputError
 from armlab.io import read_data_file
 from armlab.models.options import ModelOptions
 
 _REMOTES = {"predictor": PredictorRemote, "impedance": ImpedanceRemote}
+#: Parts that are None by default: a mapping in the file switches them on.
+_OPTIONAL = {"network": Network}
 
 
 def _plain(value):
@@ -66,6 +73,8 @@ def _merge(where: str, base, data):
         if key == "kind" and tag:
             continue
         current = getattr(base, key)
+        if current is None and key in _OPTIONAL and isinstance(value, dict):
+            current = _OPTIONAL[key]()
         if is_dataclass(current) and isinstance(value, dict):
             changes[key] = _merge(f"{where}.{key}", current, value)
         elif isinstance(value, list):

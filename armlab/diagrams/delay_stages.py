@@ -34,6 +34,7 @@ from armlab.controllers.local_loop import (
 from armlab.controllers.local_observer import LocalMomentumObserver
 from armlab.diagrams.delay_adaptive import adaptation
 from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_network import add_network_input, add_network_output
 from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.diagrams.pick_place_path import default_path
 from armlab.errors import ArmlabInputError
@@ -186,9 +187,13 @@ def add_kappa(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
     return Remote(controller, model, gains, ad, record, robot.u_init, looped)
 
 
-def add_input_line(w: Wires, timing, n: int) -> None:
+def add_input_line(w: Wires, timing, n: int, tables=None, u_init=None) -> None:
     """The input delay D = N Ts (N - 1 line updates: the module docstring of
-    :mod:`armlab.diagrams.delay`); D = 0 connects kappa straight to the robot."""
+    :mod:`armlab.diagrams.delay`); D = 0 connects kappa straight to the robot; with a
+    network, the robot's playout buffer (:mod:`armlab.diagrams.delay_network`)."""
+    if tables is not None:
+        add_network_input(w, timing, tables, n, u_init)
+        return
     w.actuator = w.commanded
     if timing.steps > 0:
         line = w.add("delay", DiscreteTimeDelay(timing.period, timing.steps - 1, n))
@@ -229,7 +234,7 @@ def add_local_observer(w: Wires, part, robot: Robot, arm: Arm) -> None:
               w.systems["local_loop"].GetInputPort("compensation"))
 
 
-def add_sensor(w: Wires, sensor, timing, arm: Arm) -> np.ndarray:
+def add_sensor(w: Wires, sensor, timing, arm: Arm, tables=None) -> np.ndarray:
     """The measurement as the remote side gets it: the encoder (or plain noise), then
     the output delay D_o; returns the rest measurement the line starts full of."""
     n, T = arm.n, timing.period
@@ -244,7 +249,9 @@ def add_sensor(w: Wires, sensor, timing, arm: Arm) -> np.ndarray:
         w.connect(w.state, block.get_input_port())
         w.measured = block.get_output_port()
     x0 = np.concatenate([arm.q0, np.zeros(n)])
-    if timing.output_steps > 0:
+    if tables is not None and timing.output_steps > 0:
+        add_network_output(w, timing, tables, n, x0)
+    elif timing.output_steps > 0:
         # the controller reads the line's output before the line's own update at t_k,
         # i.e. the sample of t_{k-1} delayed by the line's steps: N_o - 1 steps give
         # x(t_k - D_o) at t_k (a test checks it)

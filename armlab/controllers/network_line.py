@@ -1,0 +1,92 @@
+"""A line whose delay follows a tabulated packet schedule: the playout buffer of the
+delayed loop's network (:mod:`armlab.models.network`).
+
+:class:`ScheduledLine` records its input every ``record_period`` (slot k is the value
+the input held on [t_k, t_{k+1}); Drake hands it to the update at t_{k+1}) and, at
+every tick of ``tick_period``, outputs the slot the table names for that tick:
+``source[j] >= 0`` a recorded slot, ``-1`` the initial value (what the line held
+before the run), ``-2`` the value it already outputs (a buffer underrun: hold), each
+scaled by ``gain[j]`` (1, or a ramp down while the buffer stays dry). One periodic
+update does both, recording first, so a slot due at the tick it is recorded is
+delivered then. The output is a discrete state: it changes only at ticks.
+
+Because the network is a function of seeds and indices only, the table is computed
+before the run (:func:`command_schedule`, :func:`measurement_schedule`); the line
+itself does no arithmetic on times.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from armlab.errors import ArmlabInputError
+
+
+class ScheduledLine(LeafSystem):
+    """Input ``value`` (n), output ``delayed`` (n): the module docstring's line.
+
+    Args:
+        n: signal size.
+        record_period: T, the period of the input's slots, s.
+        tick_period: the output's tick, s (T / tick_period a whole number).
+        source, gain: per tick j (j = 0 at t = 0): the slot to output (or -1, -2) and
+            its scale; beyond the table the line holds.
+        initial: the value before the run (n,).
+        ring: slots kept (>= the largest age of a slot the table names, in slots, + 2).
+        shift: 1 when the input is held between record instants (a controller's
+            output: at t_{k+1} it still shows slot k), 0 when it is a sampled signal
+            (the state: slot k is its value at t_k).
+    """
+
+    def __init__(self, n: int, record_period: float, tick_period: float, source, gain,
+                 initial, ring: int, shift: int = 1):
+        super().__init__()
+        ratio = record_period / tick_period
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ArmlabInputError(f"the record period {record_period!r} s must be a whole "
+                                   f"number of ticks of {tick_period!r} s")
+        self._n, self._every, self._ring = int(n), int(round(ratio)), int(ring)
+        self._shift = int(shift)
+        self._source = np.asarray(source, dtype=np.int64)
+        self._gain = np.asarray(gain, dtype=float)
+        self._initial = np.asarray(initial, dtype=float).reshape(self._n)
+        # state: [ring (ring x n), output (n), tick counter (1)]
+        size = self._ring * self._n + self._n + 1
+        self._x0 = np.concatenate([np.tile(self._initial, self._ring), self._initial, [0.0]])
+        self._state = self.DeclareDiscreteState(size)
+        self.DeclareVectorInputPort("value", self._n)
+        self.DeclareVectorOutputPort(
+            "delayed", BasicVector(self._n), self._output,
+            prerequisites_of_calc={self.xd_ticket()})  # no feedthrough: no loop to break
+        self.DeclarePeriodicDiscreteUpdateEvent(tick_period, 0.0, self._update)
+
+    def _output(self, context, output):
+        x = context.get_discrete_state(self._state).get_value()
+        R, n = self._ring, self._n
+        output.SetFromVector(x[R * n:R * n + n])
+
+    def initial_state(self) -> np.ndarray:
+        """The state at rest: every slot and the output at the initial value."""
+        return self._x0.copy()
+
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(self._state).get_value().copy()
+        n, R = self._n, self._ring
+        j = int(round(x[-1]))
+        slot = j // self._every - self._shift
+        if j % self._every == 0 and slot >= 0:
+            x[(slot % R) * n:(slot % R + 1) * n] = self.get_input_port(0).Eval(context)
+        out = x[R * n:R * n + n]
+        src = self._source[j] if j < self._source.size else -2
+        g = self._gain[j] if j < self._gain.size else 1.0
+        if src >= 0:
+            out = x[(src % R) * n:(src % R + 1) * n] * g
+        elif src == -1:
+            out = self._initial * g
+        else:
+            out = out * g
+        x[R * n:R * n + n] = out
+        x[-1] = j + 1
+        discrete_state.get_mutable_vector(self._state).SetFromVector(x)
+

@@ -1,0 +1,82 @@
+"""The network stage of the delayed loop: the robot's playout buffer on the command
+path and the remote's on the measurement path, both played from tables drawn before
+the run (:mod:`armlab.controllers.network_schedule`), in place of the fixed delay
+lines when the timing part has a network."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from armlab.controllers.network_line import ScheduledLine
+from armlab.controllers.network_schedule import (
+    ClockSync,
+    clock_sync,
+    command_schedule,
+    measurement_schedule,
+)
+from armlab.diagrams.delay_parts import Timing
+
+
+@dataclass
+class NetworkTables:
+    """The clock synchronization and the record of what the network did."""
+
+    sync: ClockSync
+    stats: dict
+
+
+def network_tables(timing: Timing) -> NetworkTables | None:
+    """The clock synchronization of a timing part with a network (None without)."""
+    net = timing.network
+    if net is None:
+        return None
+    theta = float(net.clock_offset)
+    sync = clock_sync(net.up, net.down, timing.period, theta, net.sync, net.horizon, net.seed)
+    if not net.estimate:
+        sync = ClockSync(np.full_like(sync.offset, theta), sync.round_trip, theta,
+                         sync.true_round_trip)
+    return NetworkTables(sync, {})
+
+
+def add_network_input(w, timing: Timing, tables: NetworkTables, n: int, u_init) -> None:
+    """The command path: kappa's commands in packets, played out at their stamped
+    times by the robot (:func:`~armlab.controllers.network_schedule.command_schedule`)."""
+    net = timing.network
+    table = command_schedule(net.up, timing.period, net.tick, timing.delay, tables.sync,
+                             net.plan, net.underrun, net.ramp_s, net.horizon, net.seed,
+                             net.sync)
+    tables.stats.update(table.stats)
+    line = w.add("delay", ScheduledLine(n, timing.period, net.tick, table.source, table.gain,
+                                        u_init, table.ring, shift=1))
+    w.connect(w.commanded, line.get_input_port())
+    w.actuator = w.arriving = line.get_output_port()
+
+
+def add_network_output(w, timing: Timing, tables: NetworkTables, n: int, x0) -> None:
+    """The measurement path: samples in packets, read by the remote at its playout
+    delay D_o (:func:`~armlab.controllers.network_schedule.measurement_schedule`)."""
+    net = timing.network
+    table = measurement_schedule(net.down, timing.period, timing.output_delay, tables.sync,
+                                 net.horizon, net.seed, net.sync)
+    tables.stats.update(table.stats)
+    line = w.add("output_delay", ScheduledLine(2 * n, timing.period, timing.period,
+                                               table.source, table.gain, x0, table.ring,
+                                               shift=0))
+    w.connect(w.measured, line.get_input_port())
+    w.measured = line.get_output_port()
+
+
+def network_record(timing: Timing, tables: NetworkTables | None) -> dict | None:
+    """What the JSON says about the network: its settings and what it did."""
+    if tables is None:
+        return None
+    from dataclasses import asdict
+
+    net = timing.network
+    return {"up": asdict(net.up), "down": asdict(net.down),
+            "clock_offset_s": net.clock_offset, "estimate": net.estimate,
+            "sync_s": net.sync, "plan": net.plan, "underrun": net.underrun,
+            "tick_s": net.tick, "seed": net.seed, "playout_s": timing.delay,
+            "output_playout_s": timing.output_delay, **tables.stats}

@@ -1,0 +1,94 @@
+"""The network part of the delayed loop: the robot's playout buffer turns a jittered
+link into the constant, known delay the predictor compensates; lost packets are
+covered by plans or held; the clock offset is estimated; bad settings are refused."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from armlab.cli import main
+from armlab.diagrams.delay import make_delay_diagram
+from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_parts import Network
+from armlab.diagrams.delay_run import simulate_delay
+from armlab.diagrams.delay_scenario import dump_scenario, load_scenario
+from armlab.models.network import Link
+
+
+def _with(cfg: DelayConfig, **net) -> DelayConfig:
+    return cfg.replace(timing=replace(cfg.timing, network=Network(**net)))
+
+
+@pytest.mark.parametrize("output_delay", [0.0, 0.1])
+def test_an_ideal_network_on_the_control_clock_is_the_fixed_delay_line(output_delay):
+    base = DelayConfig.of(0.5, design="robust", output_delay=output_delay)
+    fixed = simulate_delay(make_delay_diagram(base), 1.2)
+    cfg = _with(base, up=Link(0.05), down=Link(0.05), estimate=False, tick=0.01)
+    net = simulate_delay(make_delay_diagram(cfg), 1.2)
+    np.testing.assert_array_equal(net.x, fixed.x)
+
+
+def _applied_vs_sent(cfg, duration=1.5):
+    """(applied, sent D earlier): the seed design, whose actuators take the line's
+    output as it is (no robot-side loop)."""
+    built = make_delay_diagram(cfg)
+    run = simulate_delay(built, duration)
+    N = cfg.timing.steps
+    return run.applied[N:], run.commanded[:run.commanded.shape[0] - N], built.config["network"]
+
+
+def test_the_playout_buffer_makes_a_jittered_link_a_constant_delay():
+    """Jitter up to 0.35 s under a 0.5 s playout: every command acts exactly D later."""
+    cfg = _with(DelayConfig.of(0.5), up=Link(0.05, "uniform", 0.3),
+                down=Link(0.05, "uniform", 0.3), estimate=False, tick=0.01, seed=3)
+    applied, sent, record = _applied_vs_sent(cfg)
+    np.testing.assert_array_equal(applied, sent)
+    assert record["late_packets"] == record["lost_packets"] == record["underrun_slots"] == 0
+
+
+@pytest.mark.parametrize("plan", [1, 5])
+def test_lost_packets_are_covered_by_the_plan_or_held(plan):
+    cfg = _with(DelayConfig.of(0.5), up=Link(0.05, loss=0.3),
+                estimate=False, tick=0.01, seed=1, plan=plan)
+    applied, sent, record = _applied_vs_sent(cfg)
+    differs = np.any(applied != sent, axis=1)
+    assert record["lost_packets"] > 0
+    assert differs.any()
+    # a slot is served by an earlier packet (its hold plan) or held: never by a later one
+    if plan == 1:
+        assert record["underrun_slots"] == record["lost_packets"]
+    else:
+        assert record["underrun_slots"] < record["lost_packets"] / 10
+
+
+def test_an_unknown_clock_offset_is_estimated_before_the_motion():
+    cfg = _with(DelayConfig.of(0.5, design="robust"), up=Link(0.05, "uniform", 0.1),
+                down=Link(0.05, "uniform", 0.1), clock_offset=1234.5, seed=2)
+    record = make_delay_diagram(cfg).config["network"]
+    # symmetric links: the error is at most half the jitter width (0.1 s)
+    assert record["offset_error_at_start_s"] <= 0.05
+    assert record["offset_error_s"] <= 0.05
+
+
+def test_a_scenario_with_a_network_loads_back(tmp_path):
+    cfg = _with(DelayConfig.of(1.0, design="robust"), up=Link(0.2, "gamma", 0.05, loss=0.05),
+                down=Link(0.1), clock_offset=3.0, plan=4)
+    back = load_scenario(dump_scenario(cfg, tmp_path / "s.yaml"))
+    assert back.timing.network == cfg.timing.network
+
+
+@pytest.mark.parametrize("flags, needle", [
+    (["--network-latency", "0.2", "--delay", "0.1"], "minimum delay 0.2"),
+    (["--delay", "1", "--loss", "1"], "--loss"),
+    (["--delay", "1", "--jitter", "uniform", "--jitter-width", "-0.1"], "-0.1"),
+    (["--delay", "1", "--burst", "0.1,0"], "burst exit"),
+    (["--delay", "1", "--robot-tick", "0.003"], "0.003"),
+    (["--delay", "1", "--network-latency", "0.1", "--design", "impedance"], "impedance"),
+])
+def test_bad_network_settings_are_one_line_exit_2(tmp_path, capsys, flags, needle):
+    code = main(["delay", "run", *flags, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and needle in err[0], err
