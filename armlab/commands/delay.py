@@ -48,6 +48,14 @@ def _pair(text: str) -> tuple:
     return tuple(_float(x) for x in parts)
 
 
+def _rotor(text: str):
+    """``auto``, one number or one per joint (checked, by name, in the plant part)."""
+    if text == "auto":
+        return text
+    values = tuple(_float(x) for x in text.split(","))
+    return values[0] if len(values) == 1 else values
+
+
 def _on_off(text: str) -> bool:
     if text not in ("on", "off"):
         raise argparse.ArgumentTypeError(f"must be on or off, got {text!r}")
@@ -95,6 +103,10 @@ def _add_design_options(p) -> None:
                    help="clamp actuator torques at the URDF's effort limits")
     r.add_argument("--quantize", type=_float, default=0.0, metavar="RAD",
                    help="encoder resolution, rad")
+    r.add_argument("--rotor-inertia", type=_rotor, default=None, metavar="auto|J|J1,...,Jn",
+                   help="the actuators' reflected rotor inertia, kg m^2 (one value, one per "
+                        "joint, or auto: effort limit / 500 rad/s^2; default 0, the "
+                        "URDF-only plant)")
     r.add_argument("--output-delay", type=_float, default=0.0, metavar="D_O",
                    help="sensor delay, s (a multiple of the period): the predictor spans "
                         "D_O + the assumed delay")
@@ -249,7 +261,8 @@ FLAG_TO_FLAT = {
     "resync": "predictor_resync", "predictor_backend": "predictor_backend",
     "design": "design", "robot_model_error": "robot_model_error", "friction": "friction",
     "damping": "plant_damping", "saturate": "saturate", "quantize": "quantize",
-    "output_delay": "output_delay", "local_gravity": "local_gravity",
+    "output_delay": "output_delay", "rotor_inertia": "rotor_inertia",
+    "local_gravity": "local_gravity",
     "local_damping": "local_damping", "local_observer": "local_observer",
     "correction": "correction", "observer_rate": "observer_rate",
     "disturbance_rate": "disturbance_rate", "impedance_rate": "impedance_rate",

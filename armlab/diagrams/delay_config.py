@@ -204,9 +204,13 @@ class DelayConfig:
     def plant_switches(self) -> dict:
         """The realism switches of the plant, JSON-ready (the ``plant`` key)."""
         p = self.plant
-        return {"damping": bool(p.damping), "friction": [p.viscous, p.coulomb],
-                "saturate": bool(p.saturate), "quantize_rad": float(self.sensor.quantize),
-                "payload_kg": float(p.payload_kg)}
+        out = {"damping": bool(p.damping), "friction": [p.viscous, p.coulomb],
+               "saturate": bool(p.saturate), "quantize_rad": float(self.sensor.quantize),
+               "payload_kg": float(p.payload_kg)}
+        if p.rotor_inertia != 0.0:
+            r = p.rotor_inertia
+            out["rotor_inertia_kg_m2"] = list(r) if isinstance(r, tuple) else r
+        return out
 
     def switches(self) -> dict:
         """The design's switches as built (the ``switches`` key)."""

@@ -17,6 +17,7 @@ from armlab.models.options import ModelOptions
 from armlab.models.payload import DEFAULT_RADIUS_M, Payload, add_payload_body
 from armlab.models.plant import add_arm, add_s1_springs, arm_indices
 from armlab.models.plant_effects import JointFriction
+from armlab.models.realistic_plant import rotor_inertias
 from armlab.models.spring import spring_gravity_term
 
 
@@ -78,6 +79,18 @@ def plant_holding_torque(plant, q0, chain: ArmChain, options: ModelOptions) -> n
     return g
 
 
+def _add_rotor_inertia(plant: MultibodyPlant, part) -> None:
+    """The actuators' reflected rotor inertia (gear ratio 1 with the reflected value:
+    Drake adds rho^2 J to the mass matrix's diagonal either way)."""
+    if part.rotor_inertia == 0.0:
+        return
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
+    inertia = rotor_inertias(part, [a.effort_limit() for a in actuators])
+    for actuator, value in zip(actuators, inertia):
+        actuator.set_default_gear_ratio(1.0)
+        actuator.set_default_rotor_inertia(float(value))
+
+
 def add_plant(builder, arm: str, model_options: ModelOptions, part, chain: ArmChain,
               systems: dict):
     """The plant and everything the world adds to it: payload, S1 spring, friction
@@ -88,6 +101,7 @@ def add_plant(builder, arm: str, model_options: ModelOptions, part, chain: ArmCh
     instance = add_arm(plant, arm, options, chain=chain)
     if part.payload_kg > 0:
         add_payload(plant, chain, float(part.payload_kg), instance)
+    _add_rotor_inertia(plant, part)
     plant.Finalize()
     if not arm_indices(plant, chain).native_order:
         raise ArmlabInputError("the delay diagram takes one serial chain (not 'both')")

@@ -64,7 +64,7 @@ FLAT = {
     "preview": (None, "timing"),
     "friction": ((0.0, 0.0), "plant"), "plant_damping": (False, "plant"),
     "saturate": (False, "plant"), "payload_kg": (0.0, "plant"),
-    "plant_time_step": (0.0, "plant"),
+    "plant_time_step": (0.0, "plant"), "rotor_inertia": (0.0, "plant"),
     "noise": (0.0, "sensor"), "quantize": (0.0, "sensor"), "seed": (0, "sensor"),
     "robot_model_error": (0.0, "robot"), "local_gravity": (None, "robot"),
     "local_damping": (None, "robot"), "local_observer": (None, "robot"),
@@ -106,7 +106,7 @@ def _plant(v: dict) -> PlantConfig:
     _finite("plant time step", v["plant_time_step"], 0.0, unit=" s")
     return PlantConfig(viscous=fr[0], coulomb=fr[1], damping=bool(v["plant_damping"]),
                        saturate=bool(v["saturate"]), payload_kg=v["payload_kg"],
-                       time_step=v["plant_time_step"])
+                       time_step=v["plant_time_step"], rotor_inertia=v["rotor_inertia"])
 
 
 def _remote(v: dict):
@@ -168,6 +168,7 @@ def flat_view(cfg) -> dict:
         "output_delay": t.output_delay, "preview": t.preview,
         "friction": (p.viscous, p.coulomb), "plant_damping": p.damping,
         "saturate": p.saturate, "payload_kg": p.payload_kg, "plant_time_step": p.time_step,
+        "rotor_inertia": p.rotor_inertia,
         "noise": s.noise, "quantize": s.quantize, "seed": s.seed,
         "robot_model_error": rb.model_error, "local_gravity": rb.gravity,
         "local_damping": rb.damping, "local_observer": rb.observer,

@@ -59,6 +59,12 @@ class PlantConfig:
         time_step: the step of a discrete MultibodyPlant where a diagram builds one
             (0: continuous, error-controlled integration); the compiled kernels step
             their own way.
+        rotor_inertia: the actuators' reflected rotor inertia rho^2 J_m, kg m^2: 0 (the
+            URDF-only plant), one value for every joint, a tuple per joint, or
+            ``"auto"`` (:func:`reflected_inertia_rule`). Unknown to every model. The
+            delayed loop's MultibodyPlant carries it (JointActuator rotor inertia, gear
+            ratio 1: the same reflected inertia); the executed-motion kernels do not
+            yet, and refuse it.
     """
 
     viscous: float = 0.0
@@ -70,6 +76,7 @@ class PlantConfig:
     noise: float = 0.0
     seed: int = 0
     time_step: float = 0.0
+    rotor_inertia: float | tuple | str = 0.0
 
     def __post_init__(self):
         _finite_nonnegative("viscous friction", self.viscous, "N m s/rad")
@@ -80,6 +87,14 @@ class PlantConfig:
         Payload(float(self.payload_kg))  # the physical range check
         _finite_nonnegative("velocity noise", self.noise, "rad/s")
         _finite_nonnegative("plant time step", self.time_step, "s")
+        r = self.rotor_inertia
+        if isinstance(r, str):
+            if r != "auto":
+                raise ArmlabInputError(f"rotor inertia must be a number, one per joint or "
+                                       f"'auto', got {r!r}")
+        else:
+            for x in (r if isinstance(r, (tuple, list)) else (r,)):
+                _finite_nonnegative("--rotor-inertia", x, "kg m^2")
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
                 or self.seed < 0:
             raise ArmlabInputError(f"seed must be an integer >= 0, got {self.seed!r}")
@@ -98,6 +113,41 @@ class PlantConfig:
                 "urdf_damping": bool(self.damping), "saturate": bool(self.saturate),
                 "payload_kg": float(self.payload_kg), "velocity_noise_rad_s": float(self.noise),
                 "seed": int(self.seed)}
+
+
+#: The peak acceleration a geared joint actuator gives its own rotor (reflected), rad/s^2:
+#: the ``"auto"`` rule's constant (:func:`reflected_inertia_rule`).
+ROTOR_PEAK_ACCELERATION = 500.0
+
+
+def reflected_inertia_rule(effort_limits) -> "np.ndarray":
+    """Reflected rotor inertia per joint when the URDF gives none: J_r = tau_max / a_r.
+
+    A geared servo is sized for its peak torque tau_max; its motor's rotor, seen
+    through the gear (rho^2 J_m), is what that torque accelerates at the actuator's
+    free peak acceleration a_r. Harmonic-drive arm joints sit near a_r ~ 200-1000
+    rad/s^2 (e.g. a 100:1 drive on a 1e-5 kg m^2 rotor with 0.5 N m: 0.1 kg m^2,
+    50 N m, 500 rad/s^2); :data:`ROTOR_PEAK_ACCELERATION` = 500 rad/s^2 is the middle.
+    Baxter (effort 50 N m shoulders and elbow, 15 N m wrist): 0.1 and 0.03 kg m^2,
+    against link inertias about the wrist's own axis of 3e-4 kg m^2: a real joint is
+    its actuator's inertia first. A documented assumption, not a measured value: pass
+    the arm's figures when they are known.
+    """
+    return np.asarray(effort_limits, dtype=float) / ROTOR_PEAK_ACCELERATION
+
+
+def rotor_inertias(config: PlantConfig, effort_limits) -> "np.ndarray":
+    """The reflected rotor inertia of every joint, kg m^2, for ``config``."""
+    n = len(effort_limits)
+    r = config.rotor_inertia
+    if isinstance(r, str):
+        return reflected_inertia_rule(effort_limits)
+    out = np.broadcast_to(np.asarray(r, dtype=float), (n,)) if np.ndim(r) == 0 \
+        else np.asarray(r, dtype=float)
+    if out.shape != (n,):
+        raise ArmlabInputError(f"--rotor-inertia takes one value or {n} (one per joint), "
+                               f"got {out.size}")
+    return out.copy()
 
 
 class PlantModel:
@@ -120,6 +170,9 @@ class PlantModel:
                  config: PlantConfig | None = None):
         options = (options or ModelOptions()).with_(damping=bool((config or PlantConfig()).damping))
         self.config = config = config or PlantConfig()
+        if config.rotor_inertia != 0.0:
+            raise ArmlabInputError("the executed-motion kernels do not model rotor inertia "
+                                   "yet; it is a switch of the delayed loop's plant")
         dyn = ArmDynamics(arm, options)
         if not dyn.native_order:
             raise ArmlabInputError("the executed motion needs a one-arm model")
