@@ -41,6 +41,16 @@ def _float(text: str) -> float:
     return value
 
 
+def _hold(text: str):
+    """``auto`` (None) or a time >= 0 s."""
+    if text == "auto":
+        return None
+    value = _float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be auto or a time >= 0 s, got {text!r}")
+    return value
+
+
 def _pair(text: str) -> tuple:
     parts = text.split(",")
     if len(parts) != 2:
@@ -69,6 +79,11 @@ def _add_design_options(p) -> None:
                    help="robot-side gravity compensation from the robot's model")
     g.add_argument("--local-damping", type=_float, default=None, metavar="RATE",
                    help="robot-side joint damping, 1/s on the inertia each joint feels")
+    g.add_argument("--local-reference", default=None, choices=("auto", "on", "off"),
+                   help="the predicted state sent with the torque and the local loop "
+                        "holding the arm on it, stiffness b c / 4 (critically damped with "
+                        "the local damping); robust design: auto (on, except on Baxter's "
+                        "pick-and-place path)")
     g.add_argument("--local-observer", type=_float, default=None, metavar="K_I",
                    help="gain of the robot's momentum observer, 1/s (0: off)")
     g.add_argument("--correction", default=None, choices=CORRECTION_CHOICES,
@@ -103,8 +118,14 @@ def _add_design_options(p) -> None:
 def _add_case_options(p) -> None:
     p.add_argument("--predictor", default="rollout", choices=PREDICTOR_CHOICES,
                    help="predictor scheme (default rollout)")
-    p.add_argument("--duration", type=positive_float, default=6.0, metavar="S",
-                   help="simulated seconds (default 6, the path's length)")
+    p.add_argument("--duration", type=positive_float, default=None, metavar="S",
+                   help="simulated seconds (default: the path's length with its start "
+                        "hold: 6 on Baxter's path, hold + 6 on the generic path)")
+    p.add_argument("--start-hold", type=_hold, default=None, metavar="auto|0|SECONDS",
+                   help="the path holds its start pose this long before it moves, s "
+                        "(default auto: the assumed delay on the generic path of any arm "
+                        "but Baxter's right, so the motion begins when the first command "
+                        "can act; 0 on Baxter's pick-and-place path)")
     p.add_argument("--model-error", type=_float, default=0.0, metavar="F",
                    help="relative error of the controller's/predictor's link masses, e.g. "
                         "0.1 for +10 %% (must be > -1)")
@@ -180,7 +201,8 @@ def case_from_args(args):
         local_damping=args.local_damping, local_observer=args.local_observer,
         correction=args.correction, observer_rate=args.observer_rate,
         disturbance_rate=args.disturbance_rate, impedance_rate=args.impedance_rate,
-        adaptive=args.adaptive, adaptive_period=args.adaptive_period)
+        adaptive=args.adaptive, adaptive_period=args.adaptive_period,
+        start_hold=args.start_hold, local_reference=args.local_reference)
 
 
 def run_one(args) -> int:
@@ -202,18 +224,26 @@ def _fmt(x, spec=".3e"):
     return "n/a" if x is None else format(x, spec)
 
 
+def _window(w) -> str:
+    return "[n/a]" if w is None else f"[{w[0]:.2f}, {w[1]:.2f}] s"
+
+
 def _run_text(r: dict) -> str:
+    tail = "[D + 3 s, end]" if not r["start_hold_s"] else "[hold + D + 3 s, end]"
     lines = [f"D = {r['delay_s']:g} s, design {r['design']}, predictor {r['predictor']}: "
              f"{r['status']}"
              + (f" at t = {r['diverged_at_s']:.3f} s ({r['divergence_reason']}; "
                 f"{r['stop_reason']['kind']})" if r["status"] == "diverged" else "")
              + (f" ({r['status_reason']})" if r["status"] == "poor" else ""),
-             f"  max |e| over [D + 3 s, end] = {_fmt(r['max_abs_error_rad'])} rad, "
+             f"  max |e| over {tail} = {_fmt(r['max_abs_error_rad'])} rad, "
              f"rms {_fmt(r['rms_error_rad'])} rad" if r["error_window_reached"] else
-             "  the error window [D + 3 s, end] was never reached",
+             f"  the error window {tail} was never reached",
              f"  max |e| over [D, end] = {_fmt(r['max_abs_error_since_arrival_rad'])} rad; "
              f"last above {r['settling_threshold_rad']:g} rad at "
              f"{_fmt(r['settling_time_s'], '.2f')} s",
+             f"  start hold {r['start_hold_s']:g} s; max |e| after the hold "
+             f"{_window(r['after_hold_window_s'])} = "
+             f"{_fmt(r['max_abs_error_after_hold_rad'])} rad",
              "  peak torque (N m): " + ", ".join(f"{x:.1f}" for x in r["peak_torque_Nm"] or []),
              f"  wall {r['wall_s']:.2f} s; files under {r['out']}"]
     return "\n".join(lines)

@@ -131,8 +131,38 @@ def local_loop_model(dyn, damping, gravity_compensated: bool = True) -> object:
     return out
 
 
+def critical_stiffness(damping, rate: float) -> np.ndarray:
+    """k_i = b_i c / 4, N m/rad: the stiffness that makes each joint's local loop
+    critically damped with the damping it already has.
+
+    A joint of felt inertia m_i = 1 / (M^-1)_ii damped at rate c (b_i = c m_i,
+    :func:`inertia_scaled_damping`) and held by k_i has the poles of
+    m_i s^2 + b_i s + k_i; damping ratio 1 puts both at c / 2, i.e. k_i = m_i c^2 / 4 =
+    b_i c / 4. No new rate: the stiffness follows the arm's inertia and the loop's
+    damping. Why a stiffness at all (:class:`LocalJointLoop`, ``reference``): b alone
+    damps the coupled directions of motion far slower than c (the slowest mode of
+    M^-1 B along the generic path is 0.5-2.7 1/s on the gallery's arms against c =
+    20 1/s), so along them the arm answers a torque error like a free inertia over the
+    path's time scale; a stiffness turns that drift into a bounded offset (the torque
+    error over k)."""
+    b = np.asarray(damping, dtype=float)
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not math.isfinite(rate) \
+            or rate < 0:
+        raise ArmlabInputError(f"local damping rate must be a finite number >= 0 1/s, got "
+                               f"{rate!r}")
+    return b * float(rate) / 4.0
+
+
 class LocalJointLoop(LeafSystem):
-    """tau = u + G_r(q) - b qd [- r]: local gravity compensation and damping.
+    """tau = u + G_r(q) - b qd [+ k (q_ref - q)] [- r]: local gravity compensation,
+    damping and (optionally) a stiffness to the remote side's predicted motion.
+
+    The remote side computes u for the state it predicts the arm will be in when u
+    arrives, P(t - D); with ``stiffness`` that prediction travels with u (``reference``)
+    and the loop holds the arm on it at the robot's own rate, with no delay in the
+    way. In the remote model's world the arm is where it predicts (q = q_ref), so the
+    term is zero there and the remote's roll-out of this loop is unchanged; it acts
+    only on what the remote model got wrong (its inertia, the loads it does not know).
 
     Ports:
         state (input, 2n): the arm's true [q; qd].
@@ -148,9 +178,15 @@ class LocalJointLoop(LeafSystem):
         damping: per-joint b, N m s/rad (zeros: none).
         n: number of joints (when ``dyn`` is None).
         compensated: declare the ``compensation`` input.
+        stiffness: per-joint k, N m/rad (None: no ``reference`` input;
+            :func:`critical_stiffness`). ``reference`` (input, 2n): the predicted
+            [q; qd] as it arrives with the torque, held over the period from t_k
+            (:meth:`reference_q`).
+        period: Ts, s: the reference's hold period.
     """
 
-    def __init__(self, dyn, damping, n: int = 7, compensated: bool = False):
+    def __init__(self, dyn, damping, n: int = 7, compensated: bool = False,
+                 stiffness=None, period: float = 0.01):
         super().__init__()
         self._dyn = dyn
         self._n = n if dyn is None else dyn.n
@@ -163,12 +199,34 @@ class LocalJointLoop(LeafSystem):
         self._torque = self.DeclareVectorInputPort("torque", self._n)
         self._comp = (self.DeclareVectorInputPort("compensation", self._n) if compensated
                       else None)
+        self._k = None
+        self._ref = None
+        if stiffness is not None:
+            k = np.asarray(stiffness, dtype=float)
+            if k.shape != (self._n,) or not np.all(np.isfinite(k)) or np.any(k < 0):
+                raise ArmlabInputError(f"local stiffness must be {self._n} finite values "
+                                       f">= 0, got {stiffness!r}")
+            self._k = k
+            self._period = float(period)
+            self._ref = self.DeclareVectorInputPort("reference", 2 * self._n)
         self.DeclareVectorOutputPort("actuator_torque", BasicVector(self._n), self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket()})
 
     @property
     def damping(self) -> np.ndarray:
         return self._b.copy()
+
+    def reference_q(self, context) -> np.ndarray:
+        """q_ref(t) = q_P + qd_P (t - t_k): the predicted state P is the arm's at the
+        start t_k of the period its torque is held over; carried forward with its own
+        velocity, so the reference does not lag the motion by up to a period (by
+        qd Ts / 2 on average: 3e-3 rad at 0.6 rad/s, Ts = 10 ms, the exact-model
+        loop's whole error)."""
+        r = self._ref.Eval(context)
+        n = self._n
+        t = context.get_time()
+        since = t - math.floor(t / self._period + 1e-9) * self._period
+        return r[:n] + r[n:2 * n] * since
 
     def local_torque(self, x) -> np.ndarray:
         """G_r(q) - b qd for the state x."""
@@ -181,6 +239,8 @@ class LocalJointLoop(LeafSystem):
     def _calc(self, context, output):
         x = self._state.Eval(context)
         tau = self._torque.Eval(context) + self.local_torque(x)
+        if self._ref is not None:
+            tau = tau + self._k * (self.reference_q(context) - x[:self._n])
         if self._comp is not None:
             tau = tau - self._comp.Eval(context)
         output.SetFromVector(tau)

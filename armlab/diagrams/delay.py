@@ -59,11 +59,10 @@ from armlab.controllers.feedback_linearization import (
 from armlab.controllers.local_loop import (
     LocalImpedance,
     LocalJointLoop,
-    fastest_local_rate,
+    critical_stiffness,
     inertia_scaled_damping,
     local_loop_model,
     robot_model,
-    substeps_for,
 )
 from armlab.controllers.local_observer import LocalMomentumObserver
 from armlab.controllers.observer_predictor import ObserverPredictor
@@ -75,16 +74,19 @@ from armlab.diagrams.delay_config import (
     DEFAULT_PERIOD,
     SWITCHES,
     DelayConfig,
+    delay_path,
     delay_steps,
 )
 from armlab.diagrams.delay_plant import (
+    add_reference_line,
+    stiff_substeps,
     PAYLOAD_RADIUS,
     JointMeasurementNoise,
     add_payload,
     add_plant,
     plant_holding_torque,
 )
-from armlab.diagrams.pick_place_path import default_path
+from armlab.diagrams.pick_place_path import is_seed_path, start_hold_of
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
@@ -92,7 +94,8 @@ from armlab.models.perturb import scale_link_masses
 from armlab.models.plant_effects import EncoderSensor, TorqueSaturation
 
 __all__ = ["DEFAULT_PERIOD", "DelayConfig", "JointMeasurementNoise", "PAYLOAD_RADIUS",
-           "add_payload", "delay_steps", "make_delay_diagram", "plant_holding_torque"]
+           "add_payload", "delay_path", "delay_steps", "make_delay_diagram",
+           "plant_holding_torque"]
 
 
 def _remote_model(cfg: DelayConfig, nominal: ArmDynamics) -> ArmDynamics:
@@ -102,32 +105,6 @@ def _remote_model(cfg: DelayConfig, nominal: ArmDynamics) -> ArmDynamics:
     return model
 
 
-def _stiff_substeps(cfg: DelayConfig, remote, b_loc, path) -> tuple:
-    """(roll-out substeps, observer-prior substeps): the configured ones, raised where
-    the local damping makes the arm stiffer than the explicit schemes can step.
-
-    The rate is the fastest mode of M^-1 B along the path on the remote model (the
-    remote side knows B and its own model; :func:`fastest_local_rate`). heun2 takes
-    Heun steps of two sub-periods, the observer's prior RK4 steps of one period; each
-    gets the fewest sub-steps that keep rate x step within half its stability limit
-    (:func:`substeps_for`). On Baxter (63 1/s) the configured numbers already do, so
-    nothing changes; an arm with a light distal link (several hundred 1/s) gets more.
-    Other roll-out methods keep what was asked for.
-    """
-    configured = cfg.predictor_substeps
-    if cfg.local_damping <= 0 or not np.any(b_loc > 0):
-        return configured, 1
-    rate = fastest_local_rate(remote, b_loc, path)
-    T = cfg.period
-    method = cfg.predictor_method or "heun2"
-    roll = configured  # None keeps the scheme's own default
-    if method == "heun2" and (cfg.correction != "seed" or cfg.predictor == "rollout"):
-        need = substeps_for(rate, 2.0 * T, "heun")
-        roll = need if need > (configured or 1) else configured
-    prior = substeps_for(rate, T, "rk4") if cfg.correction == "observer" else 1
-    return roll, prior
-
-
 def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     """Build the delayed closed loop of Chapter 3 (module docstring) with the switches
     of the config's design.
@@ -135,7 +112,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     Args:
         config: the loop's parts and parameters (:class:`DelayConfig`).
         path: the desired path (``q``, ``sample``, ``start``, ``duration``; default
-            :func:`armlab.diagrams.pick_place_path.default_path` for the arm).
+            :func:`armlab.diagrams.delay_config.delay_path` for the arm).
 
     Returns:
         A :class:`~armlab.diagrams.built.BuiltDiagram` with systems ``plant``,
@@ -144,7 +121,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         ``friction``, ``sensor``, ``output_delay``, ``s1_spring``; loggers ``state``,
         ``commanded_torque``, ``applied_torque``, ``prediction`` (and
         ``disturbance_estimate``); exported outputs ``state``, ``commanded_torque``,
-        ``applied_torque`` (and ``predicted_state``); handles ``path``, ``q0``,
+        ``applied_torque`` (and ``predicted_state``); handles ``path`` (with its start hold), ``q0``,
         ``holding_torque``, ``initial_input``, ``model`` (the remote model),
         ``robot_model``, ``chain``, ``gains``, ``local_damping_Nms``.
     """
@@ -157,7 +134,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     # the remote never models the plant's own damping: the controller's model is the
     # options' arm without it (the realism switches are unknown to the remote side)
     nominal = ArmDynamics(cfg.arm, cfg.options)
-    path = path or default_path(nominal)
+    path = path or delay_path(cfg, nominal)
     n = chain.n
     q0 = np.array(path.start if cfg.q0 is None else cfg.q0, dtype=float)
     if q0.shape != (n,):
@@ -177,6 +154,12 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     local = local - r0
     u_init = (hold - local) if cfg.initial_input == "hold" else np.zeros(n)
 
+    # the local loop's hold on the predicted state: with a remote predictor to send it
+    stiff = None
+    if cfg.design != "impedance" and cfg.local_damping > 0 and \
+            (cfg.correction != "seed" or cfg.predictor != "none") and \
+            cfg.local_reference_on(is_seed_path(nominal)):
+        stiff = critical_stiffness(b_loc, cfg.local_damping)
     controller = predictor = line = ad = None
     if cfg.design == "impedance":
         w = float(cfg.impedance_rate)
@@ -226,7 +209,8 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         arriving = actuator  # the remote command as it reaches the robot
         if cfg.local_gravity or cfg.local_damping > 0:
             loop = builder.AddNamedSystem("local_loop", LocalJointLoop(
-                rmodel if cfg.local_gravity else None, b_loc, n, compensated=use_obs))
+                rmodel if cfg.local_gravity else None, b_loc, n, compensated=use_obs,
+                stiffness=stiff, period=T))
             builder.Connect(actuator, loop.GetInputPort("torque"))
             builder.Connect(state, loop.GetInputPort("state"))
             actuator = loop.GetOutputPort("actuator_torque")
@@ -272,7 +256,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     preview = 0.0
     if controller is not None:
         horizon = N_hat + N_o
-        roll_sub, prior_sub = _stiff_substeps(cfg, remote, b_loc, path)
+        roll_sub, prior_sub = stiff_substeps(cfg, remote, b_loc, path)
 
         def scheme_on(model):
             if cfg.correction == "seed":
@@ -302,6 +286,8 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
                 builder.Connect(predictor.GetOutputPort("disturbance_estimate"),
                                 controller.GetInputPort("disturbance"))
             systems["predictor"] = predictor
+            if stiff is not None:
+                add_reference_line(builder, predictor, systems["local_loop"], N, T, systems)
         builder.Connect(acted_on, controller.GetInputPort("state"))
         # the horizon runs from the measured instant t_k - D_o to the torque's arrival
         # t_k + D^: kappa aims at the path D^ (not D_o + D^) ahead
@@ -346,6 +332,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     built = BuiltDiagram(diagram, systems, loggers, handles, set_initial=_set_initial)
     built.config = {
         "delay_s": float(cfg.delay), "delay_steps": N, "period_s": float(T),
+        "start_hold_s": start_hold_of(path),
         "assumed_delay_s": float(cfg.assumed), "assumed_delay_steps": N_hat,
         "output_delay_s": float(cfg.output_delay), "output_delay_steps": N_o,
         "predictor": ("none" if controller is None
@@ -361,6 +348,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         "plant": cfg.plant_switches(),
         "switches": {k: getattr(cfg, k) for k in SWITCHES},
         "local_damping_Nms": b_loc.tolist(),
+        "local_stiffness_Nm_rad": None if stiff is None else stiff.tolist(),
         "adaptive": cfg.adaptive,
         "adaptive_period_s": float(cfg.adaptive_period) if cfg.adaptive == "balsi" else None,
         "base_parameters": ad.model.p if ad is not None else None,
@@ -377,8 +365,10 @@ def _set_initial(built: BuiltDiagram, ctx) -> None:
     pctx = plant.GetMyMutableContextFromRoot(ctx)
     plant.SetPositions(pctx, q0)
     plant.SetVelocities(pctx, np.zeros(q0.size))
+    x0 = np.concatenate([q0, np.zeros(q0.size)])
     for name, value in (("delay", built.handles["initial_input"]),
-                        ("output_delay", built.handles["measurement_initial"])):
+                        ("output_delay", built.handles["measurement_initial"]),
+                        ("reference_delay", x0)):
         line = built.systems.get(name)
         if line is not None:
             lctx = line.GetMyMutableContextFromRoot(ctx)

@@ -40,10 +40,11 @@ DESIGNS = ("seed", "robust", "impedance")
 CORRECTIONS = ("seed", "none", "observer", "integral")
 INITIAL_RECORDS = ("line", "model")
 ADAPTIVE = ("none", "balsi", "exact")
+LOCAL_REFERENCES = ("auto", "on", "off")
 
 #: The seed's design: everything through the delay, the seed's predictor.
 SEED = dict(local_gravity=False, local_damping=0.0, local_observer=0.0, correction="seed",
-            predictor_substeps=1,
+            predictor_substeps=1, local_reference="off",
             alpha=5.0, beta=5.0, initial_record="line")
 #: The recommended design (the box study, README): local gravity compensation from
 #: the robot's model; the robot's momentum observer at K_I = 200 1/s subtracting what
@@ -57,10 +58,11 @@ SEED = dict(local_gravity=False, local_damping=0.0, local_observer=0.0, correcti
 ROBUST = dict(local_gravity=True, local_damping=20.0, local_observer=200.0,
               correction="observer", alpha=3.0, beta=3.0, observer_rate=15.0,
               disturbance_rate=0.3, disturbance_order=1, predictor_substeps=4,
-              initial_record="line")
+              initial_record="line", local_reference="auto")
 #: The baseline: a joint impedance at rate 20 1/s (damping ratio 1), path feed-forward.
 IMPEDANCE = dict(local_gravity=True, local_damping=0.0, local_observer=0.0,
-                 correction="none", impedance_rate=20.0, initial_record="line")
+                 correction="none", impedance_rate=20.0, initial_record="line",
+                 local_reference="off")
 PRESETS = {"seed": SEED, "robust": ROBUST, "impedance": IMPEDANCE}
 #: Values of the switches no preset sets.
 COMMON = dict(observer_rate=15.0, disturbance_rate=2.0, disturbance_order=1,
@@ -150,6 +152,15 @@ class DelayConfig:
             updated at its events) or ``"exact"`` (the base-parameter model at the
             plant's true values) (:mod:`armlab.diagrams.delay_adaptive`).
         adaptive_period: T of the identifier's trigger (4.8), s.
+        local_reference: ``"on"``: the predicted state travels with the torque and the
+            local loop holds the arm on it with the critically damped stiffness of its
+            damping (:func:`~armlab.controllers.local_loop.critical_stiffness`);
+            ``"off"``; ``"auto"`` (the robust design's): on, except on the seed's
+            pick-and-place path and with ``adaptive`` (:meth:`local_reference_on`).
+        start_hold: how long the default path holds its start pose before it moves,
+            s (:class:`~armlab.diagrams.pick_place_path.HeldPath`); None (``auto``):
+            D^ on the generic joint-space path of any arm but Baxter's right, none on
+            the seed's pick-and-place path (:meth:`start_hold_s`).
     """
 
     delay: float
@@ -191,6 +202,8 @@ class DelayConfig:
     initial_record: str | None = None
     adaptive: str = "none"
     adaptive_period: float = 0.25
+    start_hold: float | None = None
+    local_reference: str | None = None
 
     def __post_init__(self):
         if self.design not in DESIGNS:
@@ -219,6 +232,8 @@ class DelayConfig:
         _finite("Coulomb friction", fr[1], 0.0, unit=" N m")
         if self.preview is not None:
             _finite("preview", self.preview, 0.0, unit=" s")
+        if self.start_hold is not None:
+            _finite("--start-hold", self.start_hold, 0.0, unit=" s")
         # the delay first: a bad --delay also makes the default assumed delay bad
         n_true = delay_steps("delay", self.delay, self.period)
         n_hat = delay_steps("assumed delay", self.assumed, self.period)
@@ -265,6 +280,9 @@ class DelayConfig:
         if r.correction != "seed" and self.predictor == "none" and r.design != "impedance":
             raise ArmlabInputError(f"the {r.correction!r} correction needs a predictor, got "
                                    f"predictor {self.predictor!r}")
+        if r.local_reference not in LOCAL_REFERENCES:
+            raise ArmlabInputError(f"local reference must be one of "
+                                   f"{', '.join(LOCAL_REFERENCES)}, got {r.local_reference!r}")
         self._check_adaptive(r)
 
     def _check_adaptive(self, r) -> None:
@@ -286,6 +304,29 @@ class DelayConfig:
         preset.update(PRESETS[self.design])
         changes = {k: v for k, v in preset.items() if getattr(self, k) is None}
         return replace(self, **changes) if changes else self
+
+    def start_hold_s(self, seed_path: bool) -> float:
+        """The start hold, s: the one asked for, or (``auto``) D^ on the generic path
+        without an adaptive remote model,
+        so that the motion begins when the first command can act, and 0 on the seed's
+        path (Baxter's figures stay those of the seed's timing, the path moving from
+        t = 0)."""
+        if self.start_hold is not None:
+            return float(self.start_hold)
+        # adaptive: the identifier, as it stands, learns the arm poorly from a run that
+        # begins at rest (lab6, D = 0.5 s: 20 % torque error against 0.5 % unheld), so
+        # the adaptive loop keeps the path moving from t = 0 unless asked
+        return 0.0 if seed_path or self.adaptive != "none" else float(self.assumed)
+
+    def local_reference_on(self, seed_path: bool) -> bool:
+        """Whether the local loop holds the arm on the predicted state: ``on``, or
+        ``auto`` anywhere but on the seed's path (Baxter's seed-path figures stay those
+        of the design without it, bit for bit). Needs the local damping (the stiffness
+        is its critically damped partner) and a remote predictor."""
+        mode = self.resolved().local_reference
+        # adaptive: the identifier learns the arm from the remote torque as it arrives
+        # (the arm the local loop presents); the stiffness adds a torque it never sees
+        return mode == "on" or (mode == "auto" and not seed_path and self.adaptive == "none")
 
     @property
     def assumed(self) -> float:
@@ -326,4 +367,17 @@ class DelayConfig:
 #: The switches a design's preset fills (fields left None).
 SWITCHES = ("local_gravity", "local_damping", "local_observer", "correction", "alpha",
             "beta", "observer_rate", "disturbance_rate", "disturbance_order",
-            "integral_gain", "impedance_rate", "initial_record")
+            "integral_gain", "impedance_rate", "initial_record", "local_reference")
+
+
+def delay_path(config: DelayConfig, dyn):
+    """The default desired path of the delayed loop on the arm of ``dyn`` (an
+    :class:`~armlab.models.dynamics.ArmDynamics`): its
+    :func:`~armlab.diagrams.pick_place_path.default_path`, holding the start pose for
+    the config's start hold (:meth:`DelayConfig.start_hold_s`: D^ on the generic path,
+    so the motion begins when the first command can act; none on the seed's path)."""
+    from armlab.diagrams.pick_place_path import HeldPath, default_path, is_seed_path
+
+    path = default_path(dyn)
+    hold = config.start_hold_s(is_seed_path(dyn))
+    return HeldPath(path, hold) if hold > 0 else path

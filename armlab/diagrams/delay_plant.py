@@ -9,8 +9,10 @@ import math
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
-from pydrake.systems.primitives import Adder
+from pydrake.systems.primitives import Adder, DiscreteTimeDelay
 
+from armlab.controllers.local_loop import fastest_local_rate, substeps_for
+from armlab.diagrams.pick_place_path import motion_of
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import ArmChain
 from armlab.models.options import ModelOptions
@@ -109,3 +111,49 @@ def add_plant(builder, cfg, chain: ArmChain, systems: dict):
             builder.Connect(f, add.get_input_port(i))
         builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
     return plant
+
+
+def add_reference_line(builder, predictor, loop, steps: int, period: float,
+                       systems: dict) -> None:
+    """The predicted state P(t_k) sent with the torque computed from it: a line of
+    ``steps`` (N) updates from the predictor's output to the local loop's
+    ``reference``, so that P(t_k) reaches the robot on [t_k + D, t_k + D + Ts), with
+    tau_k (the torque line takes N - 1 updates of the controller's held output, one
+    period behind the predictor's direct output; :mod:`armlab.diagrams.delay`).
+    Before the first arrival the line holds the rest state at q0 (set at
+    initialisation, like the torque line)."""
+    out = predictor.GetOutputPort("predicted_state")
+    if steps > 0:
+        line = builder.AddNamedSystem("reference_delay", DiscreteTimeDelay(
+            period, steps, out.size()))
+        builder.Connect(out, line.get_input_port())
+        out = line.get_output_port()
+        systems["reference_delay"] = line
+    builder.Connect(out, loop.GetInputPort("reference"))
+
+
+def stiff_substeps(cfg, remote, b_loc, path) -> tuple:
+    """(roll-out substeps, observer-prior substeps): the configured ones, raised where
+    the local damping makes the arm stiffer than the explicit schemes can step.
+
+    The rate is the fastest mode of M^-1 B along the path on the remote model (the
+    remote side knows B and its own model; :func:`fastest_local_rate`). heun2 takes
+    Heun steps of two sub-periods, the observer's prior RK4 steps of one period; each
+    gets the fewest sub-steps that keep rate x step within half its stability limit
+    (:func:`substeps_for`). On Baxter (63 1/s) the configured numbers already do, so
+    nothing changes; an arm with a light distal link (several hundred 1/s) gets more.
+    Other roll-out methods keep what was asked for.
+    """
+    configured = cfg.predictor_substeps
+    if cfg.local_damping <= 0 or not np.any(b_loc > 0):
+        return configured, 1
+    # the moving part only: the hold adds no pose, and the samples stay the path's
+    rate = fastest_local_rate(remote, b_loc, motion_of(path))
+    T = cfg.period
+    method = cfg.predictor_method or "heun2"
+    roll = configured  # None keeps the scheme's own default
+    if method == "heun2" and (cfg.correction != "seed" or cfg.predictor == "rollout"):
+        need = substeps_for(rate, 2.0 * T, "heun")
+        roll = need if need > (configured or 1) else configured
+    prior = substeps_for(rate, T, "rk4") if cfg.correction == "observer" else 1
+    return roll, prior

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.pick_place_path import motion_of
 from armlab.diagrams.simulate import Watch, run_simulation, watch_port
 from armlab.diagrams.tracking_score import (
     DEFAULT_OK_BOUND_RAD,
@@ -230,21 +231,28 @@ def metrics(run: DelayRun, built: BuiltDiagram,
     """Figures of merit of one run, scored by
     :func:`~armlab.diagrams.tracking_score.score_tracking`.
 
-    The tail window is [D + :data:`SETTLE_S`, end] (``max_abs_error_rad``, rms, per
-    joint); the whole run after the hold is [D, end], from the first torque arrival
-    (``max_abs_error_since_arrival_rad``, per joint, and the settling time); a run that
-    diverged before the tail reports ``error_window_reached = False`` and no tail
-    errors. ``status`` is ``"ok"`` only if the tail max |e| is within ``ok_bound`` rad
+    With a start hold h (the path at rest at its start until h,
+    :class:`~armlab.diagrams.pick_place_path.HeldPath`; h = 0 without one) the tail
+    window is [h + D + :data:`SETTLE_S`, end], the same part of the motion as without a
+    hold (``max_abs_error_rad``, rms, per joint); the whole run since the first torque
+    arrival is [D, end] (``max_abs_error_since_arrival_rad``, per joint, and the
+    settling time); the whole run after the hold is [max(h, D), end], once the motion
+    has begun and a command can act (``max_abs_error_after_hold_rad``; with h = D^ = D
+    the same window); a run that diverged before the tail reports
+    ``error_window_reached = False`` and no tail errors. Every figure's window is in
+    the record (``*_window_s``). ``status`` is ``"ok"`` only if the tail max |e| is within ``ok_bound`` rad
     (else ``"poor"``; ``"diverged"`` when a watch stopped it); ``stop_reason`` says what
     ended the run.
     """
     delay = built.config["delay_s"]
+    hold = float(built.config.get("start_hold_s", 0.0))
     n = run.q_des.shape[1]
     err = run.q_des - run.x[:, :n]
     t = run.t
-    start = delay + SETTLE_S
+    start = hold + delay + SETTLE_S
     ok = run.outcome.status == "ok"
     whole = score_tracking(t, err, tail_start=start, whole_start=delay)
+    after = score_tracking(t, err, tail_start=start, whole_start=max(hold, delay))
     # a stopped run has no tail figures, even if it stopped inside the tail window
     score = whole if ok else dict.fromkeys(whole)
     reached = bool(ok and score["tail_max_abs_rad"] is not None)
@@ -267,6 +275,12 @@ def metrics(run: DelayRun, built: BuiltDiagram,
         "max_abs_error_rad": score["tail_max_abs_rad"], "rms_error_rad": score["tail_rms_rad"],
         "max_abs_error_per_joint_rad": score["tail_max_abs_per_joint_rad"],
         "max_abs_error_whole_run_rad": float(np.abs(err).max()) if err.size else None,
+        "whole_run_window_s": [float(t[0]), float(t[-1])] if t.size else None,
+        "start_hold_s": hold,
+        "motion_window_s": [hold, hold + float(motion_of(built.handles["path"]).duration)],
+        "after_hold_window_s": after["whole_window_s"],
+        "max_abs_error_after_hold_rad": after["whole_max_abs_rad"],
+        "max_abs_error_after_hold_per_joint_rad": after["whole_max_abs_per_joint_rad"],
         "since_arrival_window_s": whole["whole_window_s"],
         "max_abs_error_since_arrival_rad": whole["whole_max_abs_rad"],
         "max_abs_error_since_arrival_per_joint_rad": whole["whole_max_abs_per_joint_rad"],
@@ -282,6 +296,8 @@ def metrics(run: DelayRun, built: BuiltDiagram,
     last = t >= t[-1] - LAST_WINDOW_S - 1e-9 if t.size else t
     out["max_abs_error_last_2s_rad"] = (float(np.abs(err[last]).max())
                                         if ok and t.size else None)
+    out["last_2s_window_s"] = ([float(t[last][0]), float(t[-1])] if ok and t.size
+                               else None)
     if run.applied.size:
         effort = np.array([built.plant.get_joint_actuator(i).effort_limit()
                            for i in built.plant.GetJointActuatorIndices()])

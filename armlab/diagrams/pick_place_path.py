@@ -302,12 +302,67 @@ def joint_space_path(dyn, duration: float = DURATION) -> PickPlacePath:
     return path_of(centre, max(low, 1.0 / 4096))
 
 
+class HeldPath:
+    """A path that holds its start pose for ``hold`` s, then runs ``motion``.
+
+    A remote operator does not start a motion before the first command can reach the
+    arm: with an input delay D^ nothing sent at t = 0 acts before t = D^, so a path
+    that moves from t = 0 builds an error no controller can prevent (0.12-0.27 rad on
+    the arm gallery at D = 1 s). Holding the start pose until ``hold`` >= D^ removes
+    that causal transient; the motion itself is unchanged, shifted by ``hold``
+    (``sample(t) = motion.sample(t - hold)``, at rest before ``hold`` and after
+    ``hold + motion.duration``).
+
+    Attributes:
+        motion: the path that moves (``q``, ``sample``, ``start``, ``end``,
+            ``duration``).
+        hold: the start hold, s (>= 0).
+        duration: ``hold + motion.duration``, s: when the motion ends.
+    """
+
+    def __init__(self, motion, hold: float):
+        if isinstance(hold, bool) or not isinstance(hold, (int, float)) \
+                or not math.isfinite(hold) or hold < 0:
+            raise ArmlabInputError(f"--start-hold must be a finite time >= 0 s, got {hold!r}")
+        self.motion = motion
+        self.hold = float(hold)
+        self.duration = self.hold + float(motion.duration)
+        self.start = np.array(motion.start, float)
+        self.end = np.array(getattr(motion, "end", motion.q(motion.duration)), float)
+
+    def q(self, t: float) -> np.ndarray:
+        return self.motion.q(float(t) - self.hold)
+
+    def sample(self, t: float) -> DesiredSample:
+        return self.motion.sample(float(t) - self.hold)
+
+    def sample_many(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(N, n) arrays of q_des, qd_des, qdd_des at ``times``."""
+        return self.motion.sample_many(np.asarray(times, float) - self.hold)
+
+
+def start_hold_of(path) -> float:
+    """The start hold of ``path``, s (0 for a path without one)."""
+    return float(getattr(path, "hold", 0.0))
+
+
+def motion_of(path):
+    """The moving part of ``path`` (itself for a path without a start hold)."""
+    return getattr(path, "motion", path)
+
+
+def is_seed_path(dyn) -> bool:
+    """Whether :func:`default_path` gives ``dyn`` the seed's pick-and-place path
+    (Baxter's right arm) rather than the generic joint-space path."""
+    return dyn.chain.preset == "right"
+
+
 def default_path(dyn, duration: float = DURATION) -> PickPlacePath:
     """The pick-and-place path on Baxter's right arm, :func:`joint_space_path` on any
     other arm (the stored waypoints are the right arm's inverse kinematics)."""
-    if dyn.chain.preset == "right" and duration == DURATION:
+    if is_seed_path(dyn) and duration == DURATION:
         return PickPlacePath()
-    if dyn.chain.preset == "right":
+    if is_seed_path(dyn):
         return PickPlacePath(duration=duration)
     return joint_space_path(dyn, duration)
 

@@ -13,14 +13,14 @@ from armlab.diagrams import delay_figures as figs
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_adaptive import adaptive_metrics
-from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_config import DelayConfig, delay_path
 from armlab.diagrams.delay_run import (
     DelayRun,
     default_integrator,
     metrics,
     simulate_delay,
 )
-from armlab.diagrams.pick_place_path import DURATION, default_path
+from armlab.diagrams.pick_place_path import DURATION
 from armlab.diagrams.tracking_score import DEFAULT_OK_BOUND_RAD
 from armlab.diagrams.replay import arm_replay_kwargs, write_replay_html
 from armlab.errors import ArmlabInputError
@@ -42,8 +42,9 @@ class DelayRunConfig:
     Attributes:
         case: the loop (:class:`~armlab.diagrams.delay_config.DelayConfig`: the input
             delay D in s, the predictor, the gains, model errors, noise).
-        duration: simulated time, s (default 6, the path's length; at most
-            :data:`MAX_DURATION_S`).
+        duration: simulated time, s (default None: the path's length with its start
+            hold, 6 s on Baxter's path, hold + 6 s on the generic path, so the motion
+            completes; at most :data:`MAX_DURATION_S`).
         integrator: the continuous plant's Drake integrator (default
             :func:`~armlab.diagrams.delay_run.default_integrator`: ``"runge_kutta5"``,
             error-controlled, steps capped at Ts; velocity-implicit Euler for a stiff
@@ -55,19 +56,21 @@ class DelayRunConfig:
     """
 
     case: DelayConfig
-    duration: float = 6.0
+    duration: float | None = None
     integrator: str | None = None
     accuracy: float | None = None
     ok_bound: float = DEFAULT_OK_BOUND_RAD
 
     def __post_init__(self):
+        positive_float("ok bound", self.ok_bound)
+        if self.duration is None:  # the path's own length (run_duration)
+            return
         positive_float("duration", self.duration)
         if self.duration > MAX_DURATION_S:
             raise ArmlabInputError(
                 f"duration {self.duration!r} s is longer than {MAX_DURATION_S:g} s, ten "
                 f"times the {DURATION:g} s pick-and-place path: after the path the arm only "
                 "holds its last pose")
-        positive_float("ok bound", self.ok_bound)
 
 
 @dataclass
@@ -160,11 +163,28 @@ def check_duration(config: DelayRunConfig, path) -> None:
         ArmlabInputError: D (s) is not shorter than the run and the path (s).
     """
     delay = config.case.delay
-    if delay >= min(config.duration, path.duration):
+    duration = run_duration(config, path)
+    if delay >= min(duration, path.duration):
         raise ArmlabInputError(
-            f"delay {delay!r} s is not shorter than the run ({config.duration!r} s) and the "
+            f"delay {delay!r} s is not shorter than the run ({duration!r} s) and the "
             f"path ({path.duration!r} s): no computed torque would reach the arm while it "
             "moves")
+
+
+def run_duration(config: DelayRunConfig, path) -> float:
+    """The simulated time, s: the one asked for, or the path's own length (its start
+    hold included, so the motion completes).
+
+    Raises:
+        ArmlabInputError: the default would be longer than :data:`MAX_DURATION_S`.
+    """
+    if config.duration is not None:
+        return float(config.duration)
+    duration = float(path.duration)
+    if duration > MAX_DURATION_S:
+        raise ArmlabInputError(f"the path with its start hold lasts {duration:g} s, longer "
+                               f"than {MAX_DURATION_S:g} s (--start-hold too long)")
+    return duration
 
 
 def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
@@ -175,21 +195,22 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
 
     Args:
         config: the case and how to simulate it.
-        path: the desired path (default: the arm's, see
-            :func:`armlab.diagrams.pick_place_path.default_path`).
+        path: the desired path (default: the arm's with the case's start hold, see
+            :func:`armlab.diagrams.delay_config.delay_path`).
 
     Returns:
         The scored run; a run that diverged is a result too (``status "diverged"``).
     """
     start = time.perf_counter()
     if path is None:
-        path = default_path(ArmDynamics(config.case.arm, config.case.options))
+        path = delay_path(config.case, ArmDynamics(config.case.arm, config.case.options))
     check_duration(config, path)
+    duration = run_duration(config, path)
     built = make_delay_diagram(config.case, path)
-    run = simulate_delay(built, config.duration, integrator=config.integrator,
+    run = simulate_delay(built, duration, integrator=config.integrator,
                          accuracy=config.accuracy)
     record = {"delay_s": float(config.case.delay), "predictor": config.case.predictor,
-              "duration_s": float(config.duration)}
+              "duration_s": duration}
     record.update(built.config)
     record.update(metrics(run, built, config.ok_bound))
     if built.config["adaptive"] != "none":

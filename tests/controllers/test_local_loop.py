@@ -7,6 +7,7 @@ import pytest
 from armlab.controllers.local_loop import (
     LocalImpedance,
     LocalJointLoop,
+    critical_stiffness,
     inertia_scaled_damping,
     local_loop_model,
     robot_model,
@@ -103,3 +104,37 @@ def test_substeps_keep_the_fastest_damped_mode_contracting(scheme, rate, step):
     assert 0.0 < R < 1.0
     if m > 1:
         assert rate * step / (m - 1) > 0.5 * STABILITY_LIMIT[scheme]
+
+
+@pytest.mark.parametrize("c", [0.0, 20.0, 7.5])
+def test_critical_stiffness_makes_each_felt_inertia_critically_damped(dyn, c):
+    """k = b c / 4: m s^2 + b s + k with b = c m has a double pole at c / 2."""
+    q = PickPlacePath().q(1.0)
+    b = inertia_scaled_damping(dyn, q, c)
+    k = critical_stiffness(b, c)
+    m = 1.0 / np.diag(np.linalg.inv(dyn.mass_matrix(q)))
+    np.testing.assert_allclose(b * b - 4 * m * k, 0.0, atol=1e-9 * max(1.0, c) ** 2)
+    np.testing.assert_allclose(k, m * c * c / 4, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("t,since", [(0.0, 0.0), (0.013, 0.003), (0.52, 0.0), (0.5249, 0.0049)])
+def test_local_loop_holds_the_arm_on_the_reference_carried_forward(dyn, t, since):
+    """tau = u + G - b qd + k (q_P + qd_P (t - t_k) - q): zero stiffness torque where
+    the arm is on the carried-forward reference."""
+    b = np.linspace(0.1, 0.7, 7)
+    k = np.linspace(2.0, 5.0, 7)
+    loop = LocalJointLoop(dyn, b, 7, stiffness=k, period=0.01)
+    ctx = loop.CreateDefaultContext()
+    ctx.SetTime(t)
+    q = PickPlacePath().q(2.0)
+    v = np.linspace(-0.4, 0.4, 7)
+    u = np.linspace(1.0, -1.0, 7)
+    ref = np.concatenate([q + 0.01, v])
+    loop.GetInputPort("state").FixValue(ctx, np.concatenate([q, v]))
+    loop.GetInputPort("torque").FixValue(ctx, u)
+    loop.GetInputPort("reference").FixValue(ctx, ref)
+    out = loop.GetOutputPort("actuator_torque").Eval(ctx)
+    expect = u + dyn.gravity(q) - b * v + k * (0.01 + v * since)
+    np.testing.assert_allclose(out, expect, rtol=0, atol=1e-9)
+    with pytest.raises(ArmlabInputError, match="local stiffness"):
+        LocalJointLoop(dyn, b, 7, stiffness=-k)

@@ -1,6 +1,6 @@
 """An arm whose local damping is stiff where its path crosses a coaxial pose: the
 robust loop raises its predictor's sub-steps there instead of blowing up
-(armlab.diagrams.delay._stiff_substeps)."""
+(armlab.diagrams.delay_plant.stiff_substeps)."""
 
 from pathlib import Path
 
