@@ -14,11 +14,26 @@ def _names(text: str) -> tuple:
     return tuple(t.strip() for t in text.split(",") if t.strip())
 
 
+def _count(text: str) -> int:
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return value
+
+
 def register(sub) -> None:
     p = sub.add_parser("arms", help="the arm gallery: every example-robot-data arm through "
                                     "verify, regressor, delay loop and BaLSI")
     p.add_argument("--arm-names", type=_names, default=(), metavar="NAMES",
                    help="comma-separated gallery names (default: all; `armlab arms --list`)")
+    p.add_argument("--generated", type=_count, default=0, metavar="N",
+                   help="also run generated arms random_0 .. random_<N-1> (random, "
+                        "physically valid 5-7-DOF arms; default 0)")
     p.add_argument("--list", action="store_true", help="list the gallery and exit")
     p.add_argument("--checks", type=_names, default=("verify", "regressor", "delay", "balsi"),
                    metavar="CHECKS", help="verify,regressor,delay,balsi (default: all)")
@@ -41,17 +56,17 @@ def _fmt(v, spec=".3g"):
 
 def _text(rows) -> str:
     lines = ["| arm | base -> tip | DOF | verify | base params | delay runs (design, D, E: "
-             "status tail / since arrival, ratio) | BaLSI |", "|" + " --- |" * 7]
+             "status, tail max |e| / max |e| over [D, end], ratio to delay-free) | BaLSI |", "|" + " --- |" * 7]
     for r in rows:
         a = r["arm"]
         runs = r.get("delay", {}).get("runs", []) if isinstance(r.get("delay"), dict) else []
         delay = "; ".join(
-            f"{x['design']} {x['delay_s']:g} {x['model_error']:+g}: {x.get('status', 'refused')}"
+            f"{x['design']} {x['delay_s']:g} {x['model_error']:+g}: {x.get('status', 'refused')},"
             f" {_fmt(x.get('max_abs_error_rad'))} / "
             f"{_fmt(x.get('max_abs_error_since_arrival_rad'))}, "
             f"{_fmt(x.get('ratio_to_delay_free'), '.2f')}x" for x in runs)
         b = r.get("balsi", {})
-        lines.append(f"| {a['name']} | {a['base']} -> {a['tip']} | {r.get('dof', '-')} | "
+        lines.append(f"| {a['name']} | {a['base'] or '(root)'} -> {a['tip'] or '(end)'} | {r.get('dof', '-')} | "
                      f"{_fmt(r.get('verify', {}).get('max_rel_err'))} | "
                      f"{r.get('regressor', {}).get('base_parameters', '-')} | {delay or '-'} | "
                      f"{b.get('status', b.get('refused', '-'))} |")
@@ -69,7 +84,7 @@ def run(args) -> int:
         return 0
     config = GalleryConfig(arms=args.arm_names, checks=args.checks, designs=args.designs,
                            delays=tuple(args.delays), model_errors=tuple(args.model_errors),
-                           workers=args.workers)
+                           workers=args.workers, generated=args.generated)
     result = run_gallery(config).to_json()
     from pathlib import Path
 

@@ -8,7 +8,11 @@ Per arm (:func:`run_gallery`):
 * ``regressor``: the base-parameter count and the regressor's residual;
 * ``delay``: ``armlab delay run`` for each design, delay and link-mass error asked
   for, plus the delay-free exact-model loop (predictor none, D = 0) whose max |e| over
-  *the same* tail window [D + 3 s, end] is the reference of the ratio;
+  *the same* part of the motion (the tail window [D + 3 s, end] of the path without
+  its start hold) is the reference of the ratio. Every arm runs one design rule: the
+  path holds its start for D (``--start-hold D``) and the robust design's local loop
+  holds the arm on the predicted state (``--local-reference on``), Baxter's right arm
+  too (whose ``armlab delay run`` default keeps the seed's timing and design);
 * ``balsi``: ``armlab balsi run --case pick-place`` on the arm's generic path (+30 %
   links, 1 kg payload at the chain's end effector).
 
@@ -25,12 +29,15 @@ from dataclasses import dataclass, field
 
 from armlab.errors import ArmlabInputError
 from armlab.models.gallery import ARMS, gallery_arm, gallery_root
+from armlab.models.random_arm import RandomArm, random_arm
 from armlab.validation import positive_int
 
 CHECKS = ("verify", "regressor", "delay", "balsi")
 #: Delay-run keys a gallery row keeps (the JSON of ``armlab delay run``).
 DELAY_KEYS = ("status", "t_end_s", "divergence_reason", "stop_reason", "max_abs_error_rad",
-              "max_abs_error_since_arrival_rad", "settling_time_s", "peak_over_effort_limit")
+              "max_abs_error_per_joint_rad", "max_abs_error_since_arrival_rad",
+              "max_abs_error_whole_run_rad", "start_hold_s", "settling_time_s",
+              "peak_over_effort_limit")
 #: BaLSI keys a gallery row keeps (the JSON of ``armlab balsi run``).
 BALSI_KEYS = ("status", "t_end_s", "divergence_reason", "stop_reason", "trigger_times_s",
               "torque_prediction_rms_Nm", "identified_torque_rms_Nm",
@@ -43,13 +50,16 @@ class GalleryConfig:
     """Which arms, checks and delay runs.
 
     Attributes:
-        arms: gallery names (default: all of ``armlab.models.gallery.ARMS``).
+        arms: gallery names, or ``random_<index>`` for a generated arm (default: all
+            of ``armlab.models.gallery.ARMS``).
         checks: a subset of :data:`CHECKS`.
         designs: delay-loop designs (``seed``, ``robust``, ``impedance``).
         delays: input delays D, s.
         model_errors: remote link-mass errors (0.1 for +10 %).
         verify_samples: random states of the model check.
         workers: processes.
+        generated: how many generated arms follow the named ones
+            (:class:`~armlab.models.random_arm.RandomArm` 0 .. generated - 1).
     """
 
     arms: tuple = ()
@@ -59,10 +69,15 @@ class GalleryConfig:
     model_errors: tuple = (0.0, 0.1)
     verify_samples: int = 50
     workers: int = 1
+    generated: int = 0
 
     def __post_init__(self):
         for name in self.arms:
-            gallery_arm(name)
+            entry(name)
+        if isinstance(self.generated, bool) or not isinstance(self.generated, int) \
+                or self.generated < 0:
+            raise ArmlabInputError(f"generated arms must be an integer >= 0, "
+                                   f"got {self.generated!r}")
         for c in self.checks:
             if c not in CHECKS:
                 raise ArmlabInputError(f"unknown check {c!r}; choose from {', '.join(CHECKS)}")
@@ -70,7 +85,13 @@ class GalleryConfig:
         positive_int("workers", self.workers)
 
     def selected(self) -> tuple:
-        return tuple(gallery_arm(a) for a in self.arms) if self.arms else ARMS
+        named = tuple(entry(a) for a in self.arms) if self.arms else ARMS
+        return named + tuple(RandomArm(k) for k in range(self.generated))
+
+
+def entry(name: str):
+    """The gallery arm or the generated arm (``random_<index>``) called ``name``."""
+    return random_arm(name) or gallery_arm(name)
 
 
 def _refused(fn):
@@ -111,7 +132,8 @@ def _delay(arm, opts, config) -> dict:
             ref = window_error(free.run, D + SETTLE_S)
             for E in config.model_errors:
                 rec = _refused(lambda: run_delay(DelayRunConfig(DelayConfig(
-                    D, design=design, model_error=E, options=opts))).record)
+                    D, design=design, model_error=E, options=opts, start_hold=D,
+                    local_reference="on"))).record)
                 row = {"design": design, "delay_s": D, "model_error": E,
                        **{k: rec.get(k) for k in DELAY_KEYS + ("refused",) if k in rec}}
                 tail = rec.get("max_abs_error_rad")
@@ -134,11 +156,11 @@ _RUNNERS = {"verify": _verify, "regressor": _regressor, "delay": _delay, "balsi"
 
 def run_arm(name: str, config: GalleryConfig) -> dict:
     """One gallery row: the arm and each check's figures (or its refusal)."""
-    arm = gallery_arm(name)
+    arm = entry(name)
     start = time.perf_counter()
     row = {"arm": arm.describe()}
     try:
-        opts = arm.options(gallery_root())
+        opts = arm.options() if isinstance(arm, RandomArm) else arm.options(gallery_root())
         from armlab.models.dynamics import ArmDynamics
 
         row["dof"] = ArmDynamics("right", opts).n

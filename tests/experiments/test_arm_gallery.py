@@ -45,16 +45,60 @@ def test_arms_command_lists_and_refuses_an_unknown_arm(capsys):
     assert len(err) == 1 and "nosuch" in err[0]
 
 
-@pytest.mark.slow
-def test_robust_delay_loop_tracks_on_every_gallery_arm():
-    """D = 1 s, robust design, exact model: ok on every arm, and its tail error within
-    2x the delay-free exact-model loop's over the same window; +10 % link masses: ok
-    (the tail figures of that case are the gallery table's, not asserted here)."""
-    rows = run_gallery(GalleryConfig(checks=("delay",), workers=2)).rows
+def test_generated_arms_follow_the_named_ones_and_resolve_by_name():
+    config = GalleryConfig(arms=("ur5", "random_4"), generated=2)
+    assert [a.name for a in config.selected()] == ["ur5", "random_4", "random_0", "random_1"]
+    assert len(GalleryConfig(generated=10).selected()) == len(ARMS) + 10
+    with pytest.raises(ArmlabInputError, match="generated"):
+        GalleryConfig(generated=-1)
+
+
+#: The targets of the delay loop on every arm (gallery and generated), robust design,
+#: D = 1 s: exact model ok, tail within 2x the delay-free loop's over the same part of
+#: the motion, max |e| over [D, end] within 0.1 rad; +10 % link masses ok, tail within
+#: 0.05 rad.
+RATIO, WHOLE_RAD, WRONG_TAIL_RAD, GENERATED = 2.0, 0.1, 0.05, 10
+
+
+@pytest.fixture(scope="module")
+def delay_rows():
+    rows = run_gallery(GalleryConfig(checks=("delay",), generated=GENERATED,
+                                     workers=1)).rows
+    assert len(rows) == len(ARMS) + GENERATED
     for row in rows:
-        name = row["arm"]["name"]
-        assert "refused" not in row["delay"], (name, row["delay"])
-        exact, wrong = row["delay"]["runs"]
-        assert exact["status"] == "ok", (name, exact)
-        assert exact["ratio_to_delay_free"] <= 2.0, (name, exact)
-        assert wrong["status"] == "ok", (name, wrong)
+        assert "refused" not in row and "refused" not in row["delay"], row
+    return {row["arm"]["name"]: row["delay"]["runs"] for row in rows}
+
+
+def _exact_misses(runs):
+    exact = runs[0]
+    return not (exact["status"] == "ok" and exact["ratio_to_delay_free"] <= RATIO
+                and exact["max_abs_error_since_arrival_rad"] <= WHOLE_RAD)
+
+
+def _wrong_misses(runs):
+    wrong = runs[1]
+    return not (wrong["status"] == "ok" and wrong["max_abs_error_rad"] <= WRONG_TAIL_RAD)
+
+
+@pytest.mark.slow
+def test_robust_delay_loop_meets_its_targets_on_every_gallery_arm(delay_rows):
+    misses = [(a.name, delay_rows[a.name]) for a in ARMS
+              if _exact_misses(delay_rows[a.name]) or _wrong_misses(delay_rows[a.name])]
+    assert not misses, misses
+
+
+@pytest.mark.slow
+def test_robust_delay_loop_meets_its_exact_model_targets_on_the_generated_arms(delay_rows):
+    misses = [(f"random_{k}", delay_rows[f"random_{k}"][0]) for k in range(GENERATED)
+              if _exact_misses(delay_rows[f"random_{k}"])]
+    assert not misses, misses
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="open: +10 % tail above 0.05 rad on 6 of the 10 "
+                                       "generated arms (docs/design.md, the arm gallery)")
+def test_robust_delay_loop_meets_its_model_error_target_on_the_generated_arms(delay_rows):
+    misses = [(f"random_{k}", delay_rows[f"random_{k}"][1]) for k in range(GENERATED)
+              if _wrong_misses(delay_rows[f"random_{k}"])]
+    assert not misses, misses
