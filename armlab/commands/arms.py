@@ -54,21 +54,31 @@ def _fmt(v, spec=".3g"):
     return "-" if v is None else format(v, spec)
 
 
+def _run_text(x) -> str:
+    head = f"{x['design']} {x['delay_s']:g} {x['model_error']:+g}: "
+    if x.get("status") == "diverged":
+        return head + f"diverged at {x['t_end_s']:.2f} s"
+    return (head + f"{x.get('status', 'refused')}, {_fmt(x.get('max_abs_error_rad'))} / "
+            f"{_fmt(x.get('max_abs_error_since_arrival_rad'))}, "
+            f"{_fmt(x.get('ratio_to_delay_free'), '.2f')}x")
+
+
 def _text(rows) -> str:
-    lines = ["| arm | base -> tip | DOF | verify | base params | delay runs (design, D, E: "
-             "status, tail max |e| / max |e| over [D, end], ratio to delay-free) | BaLSI |", "|" + " --- |" * 7]
+    lines = ["| arm | base -> tip | DOF | verify | base params | delay-free tail | delay runs "
+             "(design, D, E: status, tail max |e| / max |e| over [D, end], ratio to "
+             "delay-free) | BaLSI |", "|" + " --- |" * 8]
     for r in rows:
         a = r["arm"]
         runs = r.get("delay", {}).get("runs", []) if isinstance(r.get("delay"), dict) else []
-        delay = "; ".join(
-            f"{x['design']} {x['delay_s']:g} {x['model_error']:+g}: {x.get('status', 'refused')},"
-            f" {_fmt(x.get('max_abs_error_rad'))} / "
-            f"{_fmt(x.get('max_abs_error_since_arrival_rad'))}, "
-            f"{_fmt(x.get('ratio_to_delay_free'), '.2f')}x" for x in runs)
+        delay = "; ".join(_run_text(x) for x in runs)
+        free = r.get("delay", {}).get("delay_free", {}) if isinstance(r.get("delay"), dict) \
+            else {}
         b = r.get("balsi", {})
-        lines.append(f"| {a['name']} | {a['base'] or '(root)'} -> {a['tip'] or '(end)'} | {r.get('dof', '-')} | "
+        lines.append(f"| {a['name']} | {a['base'] or '(root)'} -> {a['tip'] or '(end)'} | "
+                     f"{r.get('dof', '-')} | "
                      f"{_fmt(r.get('verify', {}).get('max_rel_err'))} | "
-                     f"{r.get('regressor', {}).get('base_parameters', '-')} | {delay or '-'} | "
+                     f"{r.get('regressor', {}).get('base_parameters', '-')} | "
+                     f"{_fmt(free.get('max_abs_error_rad'))} | {delay or '-'} | "
                      f"{b.get('status', b.get('refused', '-'))} |")
     return "\n".join(lines)
 
