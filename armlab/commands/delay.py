@@ -125,7 +125,7 @@ def _add_case_options(p) -> None:
                    help="the path holds its start pose this long before it moves, s "
                         "(default auto: the assumed delay on the generic path of any arm "
                         "but Baxter's right, so the motion begins when the first command "
-                        "can act; 0 on Baxter's pick-and-place path)")
+                        "can act; 0 on Baxter's pick-and-place path and with --adaptive)")
     p.add_argument("--model-error", type=_float, default=0.0, metavar="F",
                    help="relative error of the controller's/predictor's link masses, e.g. "
                         "0.1 for +10 %% (must be > -1)")

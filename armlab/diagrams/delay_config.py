@@ -160,7 +160,7 @@ class DelayConfig:
         start_hold: how long the default path holds its start pose before it moves,
             s (:class:`~armlab.diagrams.pick_place_path.HeldPath`); None (``auto``):
             D^ on the generic joint-space path of any arm but Baxter's right, none on
-            the seed's pick-and-place path (:meth:`start_hold_s`).
+            the seed's pick-and-place path or with ``adaptive`` (:meth:`start_hold_s`).
     """
 
     delay: float
