@@ -104,12 +104,12 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     else:
         remote = stages.add_kappa(w, cfg, arm, robot)
         stages.add_input_line(w, cfg.timing, arm.n, tables, remote.u_init)
-        stages.add_local_loop(w, cfg.robot, robot, arm.n)
+        stages.add_local_loop(w, cfg.robot, robot, arm.n, cfg.period)
     stages.add_actuators(w, cfg.plant, arm, plant)
     stages.add_local_observer(w, cfg.robot, robot, arm)
     x0 = stages.add_sensor(w, cfg.sensor, cfg.timing, arm, tables)
     if remote.controller is not None:
-        add_prediction(w, cfg, arm, robot, remote)
+        add_prediction(w, cfg, arm, robot, remote, tables)
     diagram = finish(w, cfg, remote)
     handles = delay_handles(arm, hold, robot, remote, x0)
     built = BuiltDiagram(diagram, w.systems, w.loggers, handles, set_initial=_set_initial)
@@ -128,7 +128,8 @@ def _set_initial(built: BuiltDiagram, ctx) -> None:
     plant.SetPositions(pctx, q0)
     plant.SetVelocities(pctx, np.zeros(q0.size))
     for name, value in (("delay", built.handles.initial_input),
-                        ("output_delay", built.handles.measurement_initial)):
+                        ("output_delay", built.handles.measurement_initial),
+                        ("reference_delay", built.handles.measurement_initial)):
         line = built.systems.get(name)
         if isinstance(line, ScheduledLine):
             line.GetMyMutableContextFromRoot(ctx).SetDiscreteState(line.initial_state())

@@ -201,6 +201,39 @@ class DelayConfig:
     def seed(self) -> int:
         return self.sensor.seed
 
+    def start_hold_s(self, seed_path: bool) -> float:
+        """The start hold, s: the one asked for, or (``auto``) D^ on the generic path
+        without adaptation, so that the motion begins when the first command can act,
+        and 0 on the seed's path (Baxter's figures stay those of the seed's timing, the
+        path moving from t = 0)."""
+        if self.timing.start_hold is not None:
+            return float(self.timing.start_hold)
+        # adaptive: the identifier, as it stands, learns the arm poorly from a run that
+        # begins at rest (lab6, D = 0.5 s: 20 % torque error against 0.5 % unheld), so
+        # the adaptive loop keeps the path moving from t = 0 unless asked
+        return 0.0 if seed_path or self.adaptive is not None else float(self.assumed)
+
+    def local_reference_on(self, seed_path: bool) -> bool:
+        """Whether the local loop holds the arm on the predicted state: ``on``, or
+        ``auto`` anywhere but on the seed's path (Baxter's seed-path figures stay those
+        of the design without it, bit for bit) and without adaptation (the identifier
+        learns the arm from the remote torque as it arrives; the stiffness adds a
+        torque it never sees)."""
+        mode = self.robot.reference
+        return mode == "on" or (mode == "auto" and not seed_path and self.adaptive is None)
+
+    def path(self, dyn):
+        """The default desired path of the loop on the arm of ``dyn`` (an
+        :class:`~armlab.models.dynamics.ArmDynamics`): its
+        :func:`~armlab.diagrams.pick_place_path.default_path`, holding the start pose
+        for :meth:`start_hold_s` (D^ on the generic path, so the motion begins when the
+        first command can act; none on the seed's path)."""
+        from armlab.diagrams.pick_place_path import HeldPath, default_path, is_seed_path
+
+        base = default_path(dyn)
+        hold = self.start_hold_s(is_seed_path(dyn))
+        return HeldPath(base, hold) if hold > 0 else base
+
     def plant_switches(self) -> dict:
         """The realism switches of the plant, JSON-ready (the ``plant`` key)."""
         p = self.plant
@@ -223,3 +256,8 @@ class DelayConfig:
 
         return config_to_dict(self)
 
+
+
+def delay_path(config: DelayConfig, dyn):
+    """:meth:`DelayConfig.path` (the default path with the config's start hold)."""
+    return config.path(dyn)

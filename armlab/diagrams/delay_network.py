@@ -25,6 +25,7 @@ class NetworkTables:
 
     sync: ClockSync
     stats: dict
+    command: object = None  # the command path's Schedule, once built
 
 
 def network_tables(timing: Timing) -> NetworkTables | None:
@@ -48,6 +49,7 @@ def add_network_input(w, timing: Timing, tables: NetworkTables, n: int, u_init) 
                              net.plan, net.underrun, net.ramp_s, net.horizon, net.seed,
                              net.sync)
     tables.stats.update(table.stats)
+    tables.command = table
     line = w.add("delay", ScheduledLine(n, timing.period, net.tick, table.source, table.gain,
                                         u_init, table.ring, shift=1))
     w.connect(w.commanded, line.get_input_port())

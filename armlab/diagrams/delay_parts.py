@@ -24,6 +24,7 @@ DESIGNS = ("seed", "robust", "impedance")
 CORRECTIONS = ("seed", "none", "observer", "integral")
 INITIAL_RECORDS = ("line", "model")
 ADAPTIVE = ("none", "balsi", "exact")
+LOCAL_REFERENCES = ("auto", "on", "off")
 
 
 def delay_steps(name: str, delay, period: float) -> int:
@@ -122,6 +123,11 @@ class Timing:
             predictor, 0 without).
         network: the packet network that carries the delays (:class:`Network`), or
             None: fixed delay lines.
+        start_hold: how long the default path holds its start pose before it moves,
+            s (:class:`~armlab.diagrams.pick_place_path.HeldPath`); None (``auto``):
+            D^ on the generic joint-space path of any arm but Baxter's right, none on
+            the seed's pick-and-place path or with adaptation
+            (:meth:`~armlab.diagrams.delay_config.DelayConfig.start_hold_s`).
     """
 
     delay: float
@@ -130,9 +136,12 @@ class Timing:
     output_delay: float = 0.0
     preview: float | None = None
     network: Network | None = None
+    start_hold: float | None = None
 
     def __post_init__(self):
         _finite("period", self.period, 0.0, lo_open=True, unit=" s")
+        if self.start_hold is not None:
+            _finite("--start-hold", self.start_hold, 0.0, unit=" s")
         if self.preview is not None:
             _finite("preview", self.preview, 0.0, unit=" s")
         # the delay first: a bad --delay also makes the default assumed delay bad
@@ -202,12 +211,19 @@ class RobotSide:
             (b_i = c / (M_r^-1(q0))_ii).
         observer: K_I (1/s) of the robot's momentum observer whose residual the
             local loop subtracts (0: none; needs ``gravity``).
+        reference: ``"on"``: the predicted state travels with the torque and the local
+            loop holds the arm on it with the critically damped stiffness of its
+            damping (:func:`~armlab.controllers.local_loop.critical_stiffness`);
+            ``"off"``; ``"auto"`` (the robust design's): on, except on the seed's
+            pick-and-place path and with adaptation
+            (:meth:`~armlab.diagrams.delay_config.DelayConfig.local_reference_on`).
     """
 
     model_error: float = 0.0
     gravity: bool = False
     damping: float = 0.0
     observer: float = 0.0
+    reference: str = "off"
 
     def __post_init__(self):
         _finite("robot model error", self.model_error, -1.0, lo_open=True)
@@ -216,6 +232,9 @@ class RobotSide:
         if self.observer and not self.gravity:
             raise ArmlabInputError("the robot's momentum observer works with local gravity "
                                    "compensation (--local-gravity)")
+        if self.reference not in LOCAL_REFERENCES:
+            raise ArmlabInputError(f"local reference must be one of "
+                                   f"{', '.join(LOCAL_REFERENCES)}, got {self.reference!r}")
 
     @property
     def looped(self) -> bool:

@@ -5,15 +5,18 @@ aims at, and the identifier where BaLSI adapts the remote model."""
 from __future__ import annotations
 
 import numpy as np
+from pydrake.systems.primitives import DiscreteTimeDelay
 
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
 from armlab.controllers.local_loop import fastest_local_rate, substeps_for
+from armlab.controllers.network_line import ScheduledLine
 from armlab.controllers.observer_predictor import ObserverPredictor
 from armlab.controllers.predictor import make_predictor
 from armlab.controllers.predictor_system import PredictorSystem
 from armlab.diagrams.delay_adaptive import add_identifier
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_stages import Arm, Remote, Robot, Wires
+from armlab.diagrams.pick_place_path import motion_of
 
 
 def stiff_substeps(cfg: DelayConfig, remote, b_loc, path) -> tuple:
@@ -32,7 +35,8 @@ def stiff_substeps(cfg: DelayConfig, remote, b_loc, path) -> tuple:
     configured = ro.substeps
     if cfg.robot.damping <= 0 or not np.any(b_loc > 0):
         return configured, 1
-    rate = fastest_local_rate(remote, b_loc, path)
+    # the moving part only: the hold adds no pose, and the samples stay the path's
+    rate = fastest_local_rate(remote, b_loc, motion_of(path))
     T = cfg.period
     roll = configured  # None keeps the scheme's own default
     if (ro.method or "heun2") == "heun2" and (corr != "seed" or ro.scheme == "rollout"):
@@ -62,9 +66,35 @@ def _scheme_of(cfg: DelayConfig, arm: Arm, robot: Robot, remote: Remote):
     return scheme_on
 
 
-def add_prediction(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot, remote: Remote) -> None:
+def add_reference_line(w: Wires, timing, predictor, tables, x0) -> None:
+    """The predicted state P(t_k) sent with the torque computed from it, to the local
+    loop's ``reference``: a line of N updates of the predictor's own output (the
+    torque line takes N - 1 updates of kappa's held output, one period behind), so
+    that P(t_k) reaches the robot on [t_k + D, t_k + D + Ts) with tau_k; over a
+    network, the same packets (the command path's table, the output sampled). Before
+    the first arrival the line holds the rest state (set at initialisation)."""
+    out = predictor.GetOutputPort("predicted_state")
+    loop = w.systems["local_loop"]
+    if tables is not None and tables.command is not None:
+        t = tables.command
+        line = w.add("reference_delay", ScheduledLine(
+            out.size(), timing.period, timing.network.tick, t.source, np.ones_like(t.gain),
+            x0, t.ring, shift=0))
+        w.connect(out, line.get_input_port())
+        out = line.get_output_port()
+    elif timing.steps > 0:
+        line = w.add("reference_delay", DiscreteTimeDelay(timing.period, timing.steps,
+                                                          out.size()))
+        w.connect(out, line.get_input_port())
+        out = line.get_output_port()
+    w.connect(out, loop.GetInputPort("reference"))
+
+
+def add_prediction(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot, remote: Remote,
+                   tables=None) -> None:
     """The predictor between the measurement and kappa (none: kappa on the measured
-    state), the desired source, and the identifier with its estimate wired to both."""
+    state), the desired source, the identifier with its estimate wired to both, and
+    the predicted state's line to the robot where the local loop holds the arm on it."""
     ad, controller = remote.adaptation, remote.controller
     balsi = ad is not None and cfg.adaptive.kind == "balsi"
     w.acted_on = w.measured
@@ -81,6 +111,8 @@ def add_prediction(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot, remote: R
         if cfg.remote.correction.kind != "seed":
             w.connect(predictor.GetOutputPort("disturbance_estimate"),
                       controller.GetInputPort("disturbance"))
+        if robot.stiffness is not None:
+            add_reference_line(w, cfg.timing, predictor, tables, x0)
     w.connect(w.acted_on, controller.GetInputPort("state"))
     # the horizon runs from the measured instant t_k - D_o to the torque's arrival
     # t_k + D^: kappa aims at the path D^ (not D_o + D^) ahead

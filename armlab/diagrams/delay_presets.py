@@ -30,7 +30,7 @@ from armlab.models.realistic_plant import PlantConfig
 
 #: The seed's design: everything through the delay, the seed's predictor.
 SEED = dict(local_gravity=False, local_damping=0.0, local_observer=0.0, correction="seed",
-            predictor_substeps=1,
+            predictor_substeps=1, local_reference="off",
             alpha=5.0, beta=5.0, initial_record="line")
 #: The recommended design (the box study, README): local gravity compensation from
 #: the robot's model; the robot's momentum observer at K_I = 200 1/s subtracting what
@@ -44,10 +44,11 @@ SEED = dict(local_gravity=False, local_damping=0.0, local_observer=0.0, correcti
 ROBUST = dict(local_gravity=True, local_damping=20.0, local_observer=200.0,
               correction="observer", alpha=3.0, beta=3.0, observer_rate=15.0,
               disturbance_rate=0.3, disturbance_order=1, predictor_substeps=4,
-              initial_record="line")
+              initial_record="line", local_reference="auto")
 #: The baseline: a joint impedance at rate 20 1/s (damping ratio 1), path feed-forward.
 IMPEDANCE = dict(local_gravity=True, local_damping=0.0, local_observer=0.0,
-                 correction="none", impedance_rate=20.0, initial_record="line")
+                 correction="none", impedance_rate=20.0, initial_record="line",
+                 local_reference="off")
 PRESETS = {"seed": SEED, "robust": ROBUST, "impedance": IMPEDANCE}
 #: Values of the switches no preset sets.
 COMMON = dict(observer_rate=15.0, disturbance_rate=2.0, disturbance_order=1,
@@ -55,19 +56,20 @@ COMMON = dict(observer_rate=15.0, disturbance_rate=2.0, disturbance_order=1,
 #: The switches a design's preset fills (values left None); the ``switches`` record.
 SWITCHES = ("local_gravity", "local_damping", "local_observer", "correction", "alpha",
             "beta", "observer_rate", "disturbance_rate", "disturbance_order",
-            "integral_gain", "impedance_rate", "initial_record")
+            "integral_gain", "impedance_rate", "initial_record", "local_reference")
 
 #: Every flat name, its default (None: the design's, or "not set"), and the part it sets.
 FLAT = {
     "delay": (None, "timing"), "period": (0.01, "timing"),
     "assumed_delay": (None, "timing"), "output_delay": (0.0, "timing"),
-    "preview": (None, "timing"),
+    "preview": (None, "timing"), "start_hold": (None, "timing"),
     "friction": ((0.0, 0.0), "plant"), "plant_damping": (False, "plant"),
     "saturate": (False, "plant"), "payload_kg": (0.0, "plant"),
     "plant_time_step": (0.0, "plant"), "rotor_inertia": (0.0, "plant"),
     "noise": (0.0, "sensor"), "quantize": (0.0, "sensor"), "seed": (0, "sensor"),
     "robot_model_error": (0.0, "robot"), "local_gravity": (None, "robot"),
     "local_damping": (None, "robot"), "local_observer": (None, "robot"),
+    "local_reference": (None, "robot"),
     "predictor": ("rollout", "remote"), "model_error": (0.0, "remote"),
     "alpha": (None, "remote"), "beta": (None, "remote"),
     "predictor_method": (None, "remote"), "predictor_substeps": (None, "remote"),
@@ -126,10 +128,10 @@ def parts_from_flat(flat: dict) -> dict:
     _finite("model error", v["model_error"], -1.0, lo_open=True)
     _finite("robot model error", v["robot_model_error"], -1.0, lo_open=True)
     timing = Timing(v["delay"], v["period"], v["assumed_delay"], v["output_delay"],
-                    v["preview"])
+                    v["preview"], start_hold=v["start_hold"])
     sensor = Sensor(v["noise"], v["quantize"], v["seed"])
     robot = RobotSide(v["robot_model_error"], v["local_gravity"], v["local_damping"],
-                      v["local_observer"])
+                      v["local_observer"], v["local_reference"])
     adaptive = None
     _choice("adaptation", v["adaptive"], ("none", "balsi", "exact"))
     _finite("adaptive period", v["adaptive_period"], 0.0, lo_open=True, unit=" s")
@@ -165,13 +167,14 @@ def flat_view(cfg) -> dict:
     t, p, s, rb, ad = cfg.timing, cfg.plant, cfg.sensor, cfg.robot, cfg.adaptive
     return {
         "delay": t.delay, "period": t.period, "assumed_delay": t.assumed_delay,
-        "output_delay": t.output_delay, "preview": t.preview,
+        "output_delay": t.output_delay, "preview": t.preview, "start_hold": t.start_hold,
         "friction": (p.viscous, p.coulomb), "plant_damping": p.damping,
         "saturate": p.saturate, "payload_kg": p.payload_kg, "plant_time_step": p.time_step,
         "rotor_inertia": p.rotor_inertia,
         "noise": s.noise, "quantize": s.quantize, "seed": s.seed,
         "robot_model_error": rb.model_error, "local_gravity": rb.gravity,
         "local_damping": rb.damping, "local_observer": rb.observer,
+        "local_reference": rb.reference,
         **_remote_flat(cfg.remote),
         "adaptive": "none" if ad is None else ad.kind,
         "adaptive_period": 0.25 if ad is None else ad.period,

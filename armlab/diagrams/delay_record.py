@@ -11,6 +11,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_stages import Arm, Remote, Robot, Wires
+from armlab.diagrams.pick_place_path import start_hold_of
 
 
 @dataclass(frozen=True)
@@ -88,6 +89,7 @@ def build_record(cfg: DelayConfig, arm: Arm, hold, robot: Robot, remote: Remote)
         scheme = cfg.remote.rollout.scheme if cfg.remote.correction.kind == "seed" else "rollout"
     return {
         "delay_s": float(t.delay), "delay_steps": t.steps, "period_s": float(t.period),
+        "start_hold_s": start_hold_of(arm.path),
         "assumed_delay_s": float(t.assumed), "assumed_delay_steps": t.assumed_steps,
         "output_delay_s": float(t.output_delay), "output_delay_steps": t.output_steps,
         "predictor": scheme,
@@ -104,6 +106,7 @@ def build_record(cfg: DelayConfig, arm: Arm, hold, robot: Robot, remote: Remote)
         "plant": cfg.plant_switches(),
         "switches": cfg.switches(),
         "local_damping_Nms": robot.b_loc.tolist(),
+        "local_stiffness_Nm_rad": None if robot.stiffness is None else robot.stiffness.tolist(),
         "adaptive": "none" if ad is None else cfg.adaptive.kind,
         "adaptive_period_s": float(cfg.adaptive.period)
         if cfg.adaptive is not None and cfg.adaptive.kind == "balsi" else None,

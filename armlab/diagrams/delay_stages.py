@@ -27,6 +27,7 @@ from armlab.controllers.feedback_linearization import (
 from armlab.controllers.local_loop import (
     LocalImpedance,
     LocalJointLoop,
+    critical_stiffness,
     inertia_scaled_damping,
     local_loop_model,
     robot_model,
@@ -36,7 +37,7 @@ from armlab.diagrams.delay_adaptive import adaptation
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_network import add_network_input, add_network_output
 from armlab.diagrams.delay_plant import JointMeasurementNoise
-from armlab.diagrams.pick_place_path import default_path
+from armlab.diagrams.pick_place_path import is_seed_path
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
@@ -72,6 +73,7 @@ class Robot:
     r0: np.ndarray
     observer: bool
     u_init: np.ndarray
+    stiffness: np.ndarray | None = None
 
 
 @dataclass
@@ -116,7 +118,7 @@ class Wires:
 def resolve_arm(cfg: DelayConfig, path) -> Arm:
     chain = load_arm(cfg.arm, cfg.options)
     nominal = ArmDynamics(cfg.arm, cfg.options)
-    path = path or default_path(nominal)
+    path = path or cfg.path(nominal)
     q0 = np.array(path.start if cfg.start.q0 is None else cfg.start.q0, dtype=float)
     if q0.shape != (chain.n,):
         raise ArmlabInputError(f"q0 must have {chain.n} entries, got {q0.size}")
@@ -132,7 +134,12 @@ def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
     r0 = local - hold if use_obs else np.zeros(arm.n)  # the observer converged at rest
     local = local - r0
     u_init = (hold - local) if cfg.start.input == "hold" else np.zeros(arm.n)
-    return Robot(rmodel, b_loc, local, r0, use_obs, u_init)
+    # the local loop's hold on the predicted state: with a remote predictor to send it
+    stiff = None
+    if cfg.remote.kind != "impedance" and rs.damping > 0 and cfg.remote.predicts and \
+            cfg.local_reference_on(is_seed_path(arm.nominal)):
+        stiff = critical_stiffness(b_loc, rs.damping)
+    return Robot(rmodel, b_loc, local, r0, use_obs, u_init, stiff)
 
 
 def add_impedance(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
@@ -202,12 +209,15 @@ def add_input_line(w: Wires, timing, n: int, tables=None, u_init=None) -> None:
     w.arriving = w.actuator  # the remote command as it reaches the robot
 
 
-def add_local_loop(w: Wires, part, robot: Robot, n: int) -> None:
-    """The robot's own loop: gravity from its model, damping, the observer's residual."""
+def add_local_loop(w: Wires, part, robot: Robot, n: int, period: float) -> None:
+    """The robot's own loop: gravity from its model, damping, the observer's residual,
+    and (with a stiffness) the hold on the predicted state that arrives with the
+    torque (its line: :func:`add_reference_line`)."""
     if not part.looped:
         return
     loop = w.add("local_loop", LocalJointLoop(robot.model if part.gravity else None,
-                                              robot.b_loc, n, compensated=robot.observer))
+                                              robot.b_loc, n, compensated=robot.observer,
+                                              stiffness=robot.stiffness, period=period))
     w.connect(w.actuator, loop.GetInputPort("torque"))
     w.connect(w.state, loop.GetInputPort("state"))
     w.actuator = loop.GetOutputPort("actuator_torque")

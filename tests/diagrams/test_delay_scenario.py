@@ -73,7 +73,7 @@ def test_a_partial_scenario_takes_the_design_presets_for_what_it_leaves_out():
     preset = DelayConfig.of(1.0, design="robust")
     assert cfg.remote.correction.disturbance_rate == 0.5
     assert cfg.remote.correction.kind == preset.remote.correction.kind == "observer"
-    assert cfg.robot == RobotSide(gravity=True, damping=10.0, observer=200.0)
+    assert cfg.robot == RobotSide(gravity=True, damping=10.0, observer=200.0, reference="auto")
     assert cfg.remote.alpha == preset.remote.alpha
 
 
