@@ -162,6 +162,32 @@ def _add_network_options(p) -> None:
                    help="seed of the network's packets (default 0)")
 
 
+def _add_sensing_options(p) -> None:
+    g = p.add_argument_group(
+        "robot-side sensing (off unless a flag is given: the robot side then reads "
+        "sampled, quantized encoders, never the plant's state)")
+    g.add_argument("--robot-rate", type=_float, default=None, metavar="HZ",
+                   help="the robot-side loop's rate, Hz (default 1000)")
+    g.add_argument("--encoder-resolution", type=_float, default=None, metavar="RAD",
+                   help="the joint encoders' resolution, rad (default 2 pi / 2^14 = "
+                        "3.8e-4, a 14-bit encoder: Baxter's)")
+    g.add_argument("--encoder-noise", type=_float, default=None, metavar="RAD",
+                   help="std of the encoders' reading noise, rad (default 0)")
+
+
+#: ``delay run`` sensing flags and the field of the robot side's sensing part each sets.
+SENSING_FLAGS = {"robot_rate": "rate", "encoder_resolution": "resolution",
+                 "encoder_noise": "noise"}
+
+
+def _sensing_changes(args) -> dict | None:
+    given = {SENSING_FLAGS[k]: getattr(args, k) for k in SENSING_FLAGS
+             if getattr(args, k) is not None}
+    if given and args.seed is not None:
+        given["seed"] = args.seed
+    return given or None
+
+
 def _pair_any(text: str) -> tuple:
     parts = text.split(",")
     if len(parts) != 2:
@@ -235,6 +261,7 @@ def _add_case_options(p) -> None:
                                    "controller")
     _add_design_options(p)
     _add_network_options(p)
+    _add_sensing_options(p)
 
 
 def register(sub) -> None:
@@ -259,7 +286,8 @@ def register(sub) -> None:
     # every setting of the loop defaults to "not given": its value comes from the
     # scenario, else from the design's preset or the part's default (one place)
     r.set_defaults(**dict.fromkeys(list(FLAG_TO_FLAT) + list(MODEL_FLAGS)
-                                   + list(NETWORK_FLAGS) + ["burst"], None))
+                                   + list(NETWORK_FLAGS) + list(SENSING_FLAGS)
+                                   + ["burst"], None))
     s = dsub.add_parser("study", help="uncompensated sweep, predictor scenarios, robustness")
     s.add_argument("--parts", default="all",
                    help="comma-separated: margin,sweep,scenarios,robustness,prediction,"
@@ -320,8 +348,12 @@ def case_from_args(args):
             if getattr(args, k) is not None}
     options = _given_options(args)
     network = _network_changes(args)
+    sensing = _sensing_changes(args)
     if args.scenario is not None:
         data = with_overrides(read_scenario(args.scenario), flat, options)
+        if sensing is not None:
+            robot = data.setdefault("robot", {})
+            robot["sensing"] = {**(robot.get("sensing") or {}), **sensing}
         if network is not None:
             timing = data.setdefault("timing", {})
             held = timing.get("network") or {}
@@ -337,11 +369,14 @@ def case_from_args(args):
             hand=False, no_spring=False, gravity=None, urdf=None, base=None, tip=None,
             damping=False))
     cfg = DelayConfig.of(**flat, options=options)
-    if network is not None:
+    if network is not None or sensing is not None:
         from armlab.diagrams.delay_scenario import config_from_dict, config_to_dict
 
         data = config_to_dict(cfg)
-        data["timing"]["network"] = network
+        if network is not None:
+            data["timing"]["network"] = network
+        if sensing is not None:
+            data["robot"]["sensing"] = sensing
         cfg = config_from_dict(data)
     return cfg
 

@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from armlab.errors import ArmlabInputError
 from armlab.validation import positive_float
 
 
@@ -35,7 +36,7 @@ class LocalMomentumObserver(LeafSystem):
 
     Args:
         dyn: the robot's model (ArmDynamics, gravity and spring as the robot knows them).
-        gain: K_I, 1/s.
+        gain: K_I, 1/s: one value, or one per joint (a diagonal gain).
         initial_residual: r(0), N m (the observer converged on the arm at rest).
         q0: the configuration at t = 0 (at rest), to place xi(0).
     """
@@ -45,7 +46,14 @@ class LocalMomentumObserver(LeafSystem):
         self._dyn = dyn
         n = dyn.n
         self._n = n
-        self._k = positive_float("local observer gain", gain)
+        if np.ndim(gain) == 0:
+            self._k = positive_float("local observer gain", gain)
+        else:
+            k = np.asarray(gain, dtype=float)
+            if k.shape != (n,) or not np.all(np.isfinite(k)) or np.any(k <= 0):
+                raise ArmlabInputError(f"local observer gain must be {n} finite values > 0, "
+                                       f"got {gain!r}")
+            self._k = k
         r0 = np.zeros(n) if initial_residual is None else np.asarray(initial_residual, float)
         # at rest p = 0, so xi(0) = -r(0) / K_I
         self._xi0 = -r0 / self._k

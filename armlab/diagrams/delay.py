@@ -98,6 +98,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     w.state = plant.get_state_output_port()
     hold = plant_holding_torque(plant, arm.q0, arm.chain, cfg.options)
     robot = stages.robot_side(cfg, arm, hold)
+    stages.add_robot_sensing(w, cfg.robot, arm)
     tables = network_tables(cfg.timing)
     if cfg.remote.kind == "impedance":
         remote = stages.add_impedance(w, cfg, arm, robot)
@@ -137,6 +138,9 @@ def _set_initial(built: BuiltDiagram, ctx) -> None:
             lctx = line.GetMyMutableContextFromRoot(ctx)
             blocks = lctx.get_discrete_state_vector().size() // value.size
             lctx.SetDiscreteState(np.tile(value, blocks))
+    enc = built.systems.get("robot_encoder")
+    if enc is not None:
+        enc.GetMyMutableContextFromRoot(ctx).SetDiscreteState(enc.initial_state())
     obs = built.systems.get("local_observer")
     if obs is not None:
         obs.GetMyMutableContextFromRoot(ctx).SetContinuousState(obs.initial_xi)

@@ -201,6 +201,30 @@ class Sensor:
 
 
 @dataclass(frozen=True)
+class RobotSensing:
+    """The robot side senses as its firmware does (:mod:`armlab.controllers.robot_encoder`):
+    encoders sampled at ``rate`` Hz, quantized to ``resolution`` rad, with reading noise
+    of std ``noise`` rad (drawn from ``seed``), velocity by differencing through a
+    low-pass at ``velocity_cutoff`` rad/s (None: ten times the local damping rate,
+    :func:`~armlab.controllers.robot_encoder.velocity_cutoff`)."""
+
+    rate: float = 1000.0
+    resolution: float = 2.0 * math.pi / 2**14
+    noise: float = 0.0
+    seed: int = 0
+    velocity_cutoff: float | None = None
+
+    def __post_init__(self):
+        _finite("--robot-rate", self.rate, 0.0, lo_open=True, unit=" Hz")
+        if _finite("--encoder-resolution", self.resolution, 0.0, unit=" rad") == 0:
+            raise ArmlabInputError("--encoder-resolution must be > 0 rad (an encoder "
+                                   "resolves a finite angle), got 0")
+        _finite("--encoder-noise", self.noise, 0.0, unit=" rad")
+        if self.velocity_cutoff is not None:
+            _finite("velocity cutoff", self.velocity_cutoff, 0.0, lo_open=True, unit=" rad/s")
+
+
+@dataclass(frozen=True)
 class RobotSide:
     """The robot-side loop (all off: none).
 
@@ -217,6 +241,8 @@ class RobotSide:
             ``"off"``; ``"auto"`` (the robust design's): on, except on the seed's
             pick-and-place path and with adaptation
             (:meth:`~armlab.diagrams.delay_config.DelayConfig.local_reference_on`).
+        sensing: how the robot side senses the arm (:class:`RobotSensing`), or None:
+            it reads the plant's exact, continuous state.
     """
 
     model_error: float = 0.0
@@ -224,6 +250,7 @@ class RobotSide:
     damping: float = 0.0
     observer: float = 0.0
     reference: str = "off"
+    sensing: RobotSensing | None = None
 
     def __post_init__(self):
         _finite("robot model error", self.model_error, -1.0, lo_open=True)

@@ -4,7 +4,7 @@ handles, and the JSON record of how it was built (keys documented in
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 from pydrake.systems.primitives import LogVectorOutput
@@ -107,6 +107,9 @@ def build_record(cfg: DelayConfig, arm: Arm, hold, robot: Robot, remote: Remote)
         "switches": cfg.switches(),
         "local_damping_Nms": robot.b_loc.tolist(),
         "local_stiffness_Nm_rad": None if robot.stiffness is None else robot.stiffness.tolist(),
+        **({} if cfg.robot.sensing is None else {"robot_sensing": {
+            **asdict(cfg.robot.sensing),
+            "observer_gain_1_s": np.atleast_1d(robot.observer_gain).tolist()}}),
         "adaptive": "none" if ad is None else cfg.adaptive.kind,
         "adaptive_period_s": float(cfg.adaptive.period)
         if cfg.adaptive is not None and cfg.adaptive.kind == "balsi" else None,

@@ -29,6 +29,7 @@ from armlab.diagrams.delay_parts import (
     ImpedanceRemote,
     Network,
     PredictorRemote,
+    RobotSensing,
 )
 from armlab.errors import ArmlabInputError
 from armlab.io import read_data_file
@@ -36,7 +37,7 @@ from armlab.models.options import ModelOptions
 
 _REMOTES = {"predictor": PredictorRemote, "impedance": ImpedanceRemote}
 #: Parts that are None by default: a mapping in the file switches them on.
-_OPTIONAL = {"network": Network}
+_OPTIONAL = {"network": Network, "sensing": RobotSensing}
 
 
 def _plain(value):

@@ -33,6 +33,12 @@ from armlab.controllers.local_loop import (
     robot_model,
 )
 from armlab.controllers.local_observer import LocalMomentumObserver
+from armlab.controllers.robot_encoder import (
+    RobotEncoder,
+    observer_gain_for_sensing,
+    velocity_cutoff,
+    velocity_noise,
+)
 from armlab.diagrams.delay_adaptive import adaptation
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_network import add_network_input, add_network_output
@@ -74,6 +80,7 @@ class Robot:
     observer: bool
     u_init: np.ndarray
     stiffness: np.ndarray | None = None
+    observer_gain: object = 0.0  # K_I, 1/s: one value or one per joint
 
 
 @dataclass
@@ -139,7 +146,20 @@ def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
     if cfg.remote.kind != "impedance" and rs.damping > 0 and cfg.remote.predicts and \
             cfg.local_reference_on(is_seed_path(arm.nominal)):
         stiff = critical_stiffness(b_loc, rs.damping)
-    return Robot(rmodel, b_loc, local, r0, use_obs, u_init, stiff)
+    return Robot(rmodel, b_loc, local, r0, use_obs, u_init, stiff,
+                 _observer_gain(rs, rmodel, arm))
+
+
+def _observer_gain(rs, rmodel, arm: Arm):
+    """The robot's observer gain: as configured, bounded by what its sensing's noise
+    allows (:func:`~armlab.controllers.robot_encoder.observer_gain_for_sensing`)."""
+    if rs.sensing is None or not rs.observer:
+        return float(rs.observer)
+    tick = 1.0 / rs.sensing.rate
+    cutoff = rs.sensing.velocity_cutoff or velocity_cutoff(rs.damping, tick)
+    sigma_v = velocity_noise(rs.sensing.resolution, rs.sensing.noise, tick, cutoff)
+    rows = np.linalg.norm(rmodel.mass_matrix(arm.q0), axis=1)
+    return observer_gain_for_sensing(rs.observer, rows, arm.nominal.effort_limits, sigma_v)
 
 
 def add_impedance(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
@@ -152,7 +172,7 @@ def add_impedance(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
     line = w.add("delay", DiscreteTimeDelay(cfg.period, cfg.timing.steps, 3 * n))
     w.connect(desired.get_output_port(), line.get_input_port())
     w.connect(line.get_output_port(), imp.GetInputPort("reference"))
-    w.connect(w.state, imp.GetInputPort("state"))
+    w.connect(robot_state(w, cfg.robot), imp.GetInputPort("state"))
     w.actuator = w.commanded = imp.GetOutputPort("actuator_torque")
     return Remote(u_init=np.concatenate([arm.q0, np.zeros(2 * n)]))
 
@@ -209,6 +229,25 @@ def add_input_line(w: Wires, timing, n: int, tables=None, u_init=None) -> None:
     w.arriving = w.actuator  # the remote command as it reaches the robot
 
 
+def add_robot_sensing(w: Wires, part, arm: Arm) -> None:
+    """The robot side's encoders (:class:`~armlab.controllers.robot_encoder.RobotEncoder`)
+    when its part senses as firmware does; its loop and observer then read them."""
+    sensing = part.sensing
+    if sensing is None:
+        return
+    tick = 1.0 / sensing.rate
+    cutoff = sensing.velocity_cutoff or velocity_cutoff(part.damping, tick)
+    enc = w.add("robot_encoder", RobotEncoder(arm.n, tick, sensing.resolution, sensing.noise,
+                                              cutoff, sensing.seed, arm.q0))
+    w.connect(w.state, enc.get_input_port())
+
+
+def robot_state(w: Wires, part):
+    """What the robot side reads: its encoders' output, or the plant's exact state."""
+    enc = w.systems.get("robot_encoder")
+    return w.state if enc is None else enc.get_output_port()
+
+
 def add_local_loop(w: Wires, part, robot: Robot, n: int, period: float) -> None:
     """The robot's own loop: gravity from its model, damping, the observer's residual,
     and (with a stiffness) the hold on the predicted state that arrives with the
@@ -219,7 +258,7 @@ def add_local_loop(w: Wires, part, robot: Robot, n: int, period: float) -> None:
                                               robot.b_loc, n, compensated=robot.observer,
                                               stiffness=robot.stiffness, period=period))
     w.connect(w.actuator, loop.GetInputPort("torque"))
-    w.connect(w.state, loop.GetInputPort("state"))
+    w.connect(robot_state(w, part), loop.GetInputPort("state"))
     w.actuator = loop.GetOutputPort("actuator_torque")
 
 
@@ -236,9 +275,9 @@ def add_local_observer(w: Wires, part, robot: Robot, arm: Arm) -> None:
     """The robot's momentum observer, its residual subtracted by the local loop."""
     if not robot.observer:
         return
-    obs = w.add("local_observer", LocalMomentumObserver(robot.model, float(part.observer),
+    obs = w.add("local_observer", LocalMomentumObserver(robot.model, robot.observer_gain,
                                                         robot.r0, arm.q0))
-    w.connect(w.state, obs.GetInputPort("state"))
+    w.connect(robot_state(w, part), obs.GetInputPort("state"))
     w.connect(w.actuator, obs.GetInputPort("actuator_torque"))
     w.connect(obs.GetOutputPort("residual"),
               w.systems["local_loop"].GetInputPort("compensation"))
