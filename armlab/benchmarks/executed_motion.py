@@ -51,10 +51,11 @@ def run(friction: str = "0.5,0.3", payload: str = "0", drake: bool = False) -> d
     per_noisy = time_call(lambda: noisy.energy(B0), 5, number=1)
     # the kernel alone, inputs prepared
     n, p, g, tr = motion.n, motion.plant, motion.gains, motion.trajectory
-    bufs = [np.empty(n) for _ in range(3)] + [np.empty(4)] + [np.zeros((0, n))] * 3
+    bufs = [np.empty(n) for _ in range(3)] + [np.empty(4)] + [np.zeros((0, n))] * 4
     args = (motion._ctrl_chain, motion._ctrl_spring, motion._ctrl_site, p.chain, p.extra,
             tr.A, B0, tr.C, tr.D, g.kp, g.kd, g.ki, motion.z0, motion.limits, True, True,
-            motion.tracking.period, 1, motion.K, np.empty((0, n)), SPEED_BOUND, False, *bufs)
+            motion.tracking.period, 1, motion.K, np.empty((0, n)), 0.0, 0, SPEED_BOUND, False,
+            *bufs)
     kernel = time_call(lambda: executed_motion_kernel(*args), 5, number=1)
     study = {}
     for name, B in (("nominal", B0), ("fast", B_FAST)):

@@ -4,7 +4,11 @@ Per control period T_c (k = 0 ... K-1, t_k = k T_c), the same sequence as the Dr
 diagram of :mod:`armlab.diagrams.executed_motion`:
 
 1. the desired sample of (2.9) at t_k (analytic, as ``SCurve.evaluate``);
-2. the measurement: the true q, the true qd plus the k-th velocity noise row;
+2. the measurement: the true q, the true qd plus the k-th velocity noise row; the
+   velocity the law reads is that measurement through the drive's low-pass filter
+   (:mod:`armlab.controllers.velocity_filter`: ``filter_order`` cascaded stages
+   y_k = lam y_{k-1} + (1 - lam) qd_meas(t_k), at rest before t = 0; order 0: no
+   filter, the measurement itself);
 3. the law of :mod:`armlab.controllers.computed_torque` on the controller's model
    (one RNEA, :func:`armlab.models.kernels.rnea.rnea_into`, plus the S1 spring);
 4. the actuators: clamped at the effort limits when saturation is on; the integral
@@ -33,8 +37,9 @@ from armlab.models.numba_cache import njit
 @njit(cache=True)
 def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plant_extra,
                            A, B, C, D, kp, kd, ki, z0, limits, saturate, anti_windup,
-                           period, substeps, K, vnoise, speed_bound, record,
-                           energy, energy_true, max_err, info, log_q, log_v, log_tau):
+                           period, substeps, K, vnoise, filter_pole, filter_order,
+                           speed_bound, record,
+                           energy, energy_true, max_err, info, log_q, log_v, log_tau, log_vf):
     """Run one motion (module docstring).
 
     Args:
@@ -48,8 +53,11 @@ def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plan
             the integral of a joint beyond them.
         period, substeps, K: T_c, plant steps per period, periods.
         vnoise: (K, n) velocity noise (rad/s) or (0, n) for none.
+        filter_pole, filter_order: lam and the number of first-order stages of the
+            velocity filter the law reads through (0: none).
         speed_bound: |qd| beyond which the motion has diverged, rad/s.
-        record: fill log_q, log_v (measured), log_tau (applied), each (K, n).
+        record: fill log_q, log_v (measured, before the filter), log_tau (applied),
+            log_vf (the velocity the law read: the filter's output), each (K, n).
         energy, energy_true, max_err: (n,) outputs: the measured energy, the same sum
             with the true qd (what the actuators really delivered), the largest
             |q_des - q|; info (4,): [status, periods done, periods with a
@@ -63,6 +71,8 @@ def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plan
     vd = np.empty(n)
     ad = np.empty(n)
     vm = np.empty(n)
+    vc = np.empty(n)
+    vf = np.zeros((max(filter_order, 1), n))
     aref = np.empty(n)
     tau = np.empty(n)
     none = np.empty((0, n))
@@ -98,8 +108,13 @@ def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plan
             vd[i] = A[i] * s * ud
             ad[i] = A[i] * s * (udd - 2.0 * T * ud * ud)
             vm[i] = v[i] + vnoise[k, i] if noisy else v[i]
-            aref[i] = ad[i] + kd[i] * (vd[i] - vm[i]) + kp[i] * (qd[i] - q[i]) + ki[i] * z[i]
-        rnea_into(ctrl_chain, q, vm, aref, 0, none, none, none, tau, none, rws)
+            x = vm[i]
+            for j in range(filter_order):
+                vf[j, i] = filter_pole * vf[j, i] + (1.0 - filter_pole) * x
+                x = vf[j, i]
+            vc[i] = x
+            aref[i] = ad[i] + kd[i] * (vd[i] - vc[i]) + kp[i] * (qd[i] - q[i]) + ki[i] * z[i]
+        rnea_into(ctrl_chain, q, vc, aref, 0, none, none, none, tau, none, rws)
         if ctrl_spring[5] > 0.0:
             tau[ctrl_site] += spring_torque(ctrl_spring, q[ctrl_site])
         over = False
@@ -120,6 +135,7 @@ def executed_motion_kernel(ctrl_chain, ctrl_spring, ctrl_site, plant_chain, plan
                 log_q[k, i] = q[i]
                 log_v[k, i] = vm[i]
                 log_tau[k, i] = tau[i]
+                log_vf[k, i] = vc[i]
         if over:
             sat_periods += 1
         for _ in range(substeps):

@@ -70,6 +70,7 @@ from armlab.controllers.computed_torque import (
     TrackingGains3,
 )
 from armlab.controllers.tracking_kernels import executed_motion_kernel
+from armlab.controllers.velocity_filter import VelocityFilter, drive_filter
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.kernels.chain import ChainConstants
@@ -93,20 +94,36 @@ SPEED_BOUND = 40.0
 @dataclass(frozen=True)
 class TrackingConfig:
     """The tracking loop: pole rate a (1/s), servo period (s), plant steps per period,
-    integral action (False: kappa (3.72) itself, alpha = beta = a)."""
+    integral action (False: kappa (3.72) itself, alpha = beta = a), and the order of
+    the drive's velocity filter on a noisy plant (:meth:`velocity_filter`; 0: none)."""
 
     rate: float = DEFAULT_RATE
     period: float = DEFAULT_PERIOD
     substeps: int = 1
     integral: bool = True
+    filter_order: int = 1
 
     def __post_init__(self):
         TrackingGains3.of_rate(self.rate)
         positive_float("servo period", self.period)
         positive_int("plant substeps", self.substeps)
+        if self.filter_order not in (0, 1, 2):
+            raise ArmlabInputError(f"velocity filter order must be 0 (none), 1 or 2, "
+                                   f"got {self.filter_order!r}")
 
     def gains(self, n: int = 7) -> TrackingGains3:
         return TrackingGains3.of_rate(self.rate, self.integral, n)
+
+    def velocity_filter(self, noise: float) -> VelocityFilter | None:
+        """The filter the law reads velocity through: with velocity noise, the lowest
+        cutoff that leaves the sampled loop 45 deg of phase margin
+        (:func:`~armlab.controllers.velocity_filter.drive_filter`); without noise none
+        (module docstring: nothing to remove, and the margin kept whole); none either
+        at ``filter_order`` 0 (the raw measurement, for comparison)."""
+        if noise == 0.0 or self.filter_order == 0:
+            return None
+        g = self.gains(1)
+        return drive_filter(g.kp[0], g.kd[0], g.ki[0], self.period, self.filter_order)
 
     def describe(self) -> dict:
         return {"law": "kappa (3.72) + integral" if self.integral else "kappa (3.72)",
@@ -207,6 +224,7 @@ class ExecutedMotion:
                                                      "the tracking law").packed
         self._ctrl_spring, self._ctrl_site = spring_site(self.model)
         self.gains = tracking.gains(n)
+        self.velocity_filter = tracking.velocity_filter(plant.noise)
         self.law = ComputedTorqueLaw(self.model, self.gains)
         q0 = self.trajectory.D
         self.holding_torque = self.plant.holding_torque(q0)
@@ -235,14 +253,14 @@ class ExecutedMotion:
         energy, true, err, info = np.empty(n), np.empty(n), np.empty(n), np.empty(4)
         noisy = noise.shape[0] > 0
         shape = (K, n) if (record or noisy) else (0, n)
-        logs = [np.zeros(shape) for _ in range(3)]
+        logs = [np.zeros(shape) for _ in range(4)]
         p = self.plant
         executed_motion_kernel(
             self._ctrl_chain, self._ctrl_spring, self._ctrl_site, p.chain, p.extra,
             tr.A, B, tr.C, tr.D, self.gains.kp, self.gains.kd, self.gains.ki, self.z0,
             self.limits, bool(self.plant_config.saturate), True, self.tracking.period,
-            self.tracking.substeps, K, noise, SPEED_BOUND, record or noisy,
-            energy, true, err, info, *logs)
+            self.tracking.substeps, K, noise, *self._filter_args(), SPEED_BOUND,
+            record or noisy, energy, true, err, info, *logs)
         self.evaluations += 1
         ok = info[0] == 0
         done = int(info[1])
@@ -252,13 +270,17 @@ class ExecutedMotion:
         if record:
             T = self.tracking.period
             out = {"t": np.arange(done) * T, "q": logs[0][:done], "qd_measured": logs[1][:done],
-                   "tau": logs[2][:done]}
+                   "tau": logs[2][:done], "qd_law": logs[3][:done]}
         return ExecutedResult(
             float(energy.sum()) if ok else float("inf"), energy.copy(),
             float(true.sum()) if ok else float("inf"),
             float(err.max()) if ok else float("inf"), err.copy(), bool(info[2] > 0),
             float(info[2]) / max(done, 1), "ok" if ok else "diverged",
             done * self.tracking.period, float(info[3]), time.perf_counter() - start, out)
+
+    def _filter_args(self) -> tuple:
+        f = self.velocity_filter
+        return (0.0, 0) if f is None else (f.pole, f.order)
 
     def offline_energy(self, tau, v_measured) -> np.ndarray:
         """Per-joint measured energy (2.13) from the logged torque and measured velocity,
@@ -282,7 +304,9 @@ class ExecutedMotion:
 
     def describe(self) -> dict:
         return {"arm": self.arm, "plant": self.plant.describe(),
-                "tracking": {**self.tracking.describe(), **self.gains.describe()},
+                "tracking": {**self.tracking.describe(), **self.gains.describe(),
+                             **({} if self.velocity_filter is None else
+                                {"velocity_filter": self.velocity_filter.describe()})},
                 "duration_s": self.duration, "servo_periods": self.K,
                 "energy_sum": "sum_k |tau_k qd_meas(t_k)| T_c (2.13) at the servo rate"
                 if self.plant_config.noise == 0.0 else

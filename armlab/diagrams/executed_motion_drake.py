@@ -5,14 +5,17 @@
     SCurveSource (2.9) --desired--> TrackingController (1 kHz, ZOH) --commanded-->
         [TorqueSaturation] --applied--> MultibodyPlant (+ payload body)
     plant.state -> S1Spring + JointFriction -> Adder -> applied_generalized_force
-    plant.state -> VelocityNoise --measured--> TrackingController, EnergyMeter
+    plant.state -> VelocityNoise --measured--> [VelocityFilterSystem] --> TrackingController
+                                 --measured--> EnergyMeter
 
 The plant is the URDF parsed by Drake (joint damping as Drake's joint damping, the
 payload a welded rigid body), friction and saturation are
 :mod:`armlab.models.plant_effects`' LeafSystems, the S1 spring is
 :class:`armlab.models.spring.S1Spring`: nothing is shared with the compiled path
 (:class:`armlab.diagrams.executed_motion.ExecutedMotion`) but the law's model, the
-S-curve and the noise draws. Integration: Drake's error-controlled integrators
+S-curve, the noise draws and the drive's velocity filter (on a noisy plant, between the
+sensor and the law, :class:`armlab.controllers.velocity_filter.VelocityFilterSystem`;
+the meter reads the sensor itself, as the compiled loop logs it). Integration: Drake's error-controlled integrators
 (default ``radau3``, implicit: the friction and damping of the light wrist are stiff,
 see :mod:`armlab.models.kernels.friction_plant`), at ``accuracy``.
 """
@@ -29,6 +32,7 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder
 
 from armlab.controllers.computed_torque import TrackingController
+from armlab.controllers.velocity_filter import VelocityFilterSystem
 from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.executed_motion import ExecutedMotion, ExecutedResult
 from armlab.diagrams.simulate import run_simulation, watch_state
@@ -155,7 +159,7 @@ def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
 
     Returns:
         A :class:`BuiltDiagram` with systems ``plant``, ``controller``, ``desired``,
-        ``sensor``, ``meter`` and as configured ``s1_spring``, ``friction``,
+        ``sensor``, ``meter`` and as configured ``s1_spring``, ``friction``, ``velocity_filter``,
         ``saturation``; ``set_initial`` puts the arm at rest at the S-curve's start.
     """
     B = check_B(B, bounded=False)
@@ -196,7 +200,14 @@ def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
     builder.Connect(state, sensor.get_input_port(0))
     ctrl = builder.AddNamedSystem("controller", TrackingController(
         motion.law, T, motion.z0, motion.holding_torque, motion.limits))
-    builder.Connect(sensor.get_output_port(0), ctrl.GetInputPort("state"))
+    read = sensor.get_output_port(0)
+    if motion.velocity_filter is not None:
+        filt = builder.AddNamedSystem("velocity_filter",
+                                      VelocityFilterSystem(motion.velocity_filter, n))
+        builder.Connect(read, filt.get_input_port(0))
+        read = filt.get_output_port(0)
+        systems["velocity_filter"] = filt
+    builder.Connect(read, ctrl.GetInputPort("state"))
     builder.Connect(desired.get_output_port(0), ctrl.GetInputPort("desired"))
     applied = ctrl.GetOutputPort("commanded_torque")
     if cfg.saturate:

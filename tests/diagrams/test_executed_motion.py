@@ -106,6 +106,26 @@ def test_compiled_motion_matches_drake_multibody_plant():
                                rtol=1e-3, atol=1e-9)
 
 
+def test_noisy_compiled_motion_matches_drake_with_the_velocity_filter():
+    """0.5 s under 0.01 rad/s of velocity noise: the compiled loop (its law reading the
+    drive's filter) against the Drake diagram with VelocityFilterSystem between the
+    sensor and the law: the delivered energy (true velocity) to 2e-3 and the tracking
+    errors to 5e-3 of each other (measured 8.8e-4 and 2.2e-3: the implicit Euler step's
+    O(h) error grows with a torque that jumps every period, and the noise-driven errors
+    are ~1e-4 rad; noise-free the same pair agrees to 1.8e-4 and 1.2e-4). Without the
+    filter in the compiled loop they differ by 14 % and 7 %."""
+    cfg = PlantConfig(viscous=0.5, coulomb=0.3, noise=0.01)
+    motion = ExecutedMotion(cfg, TrackingConfig(substeps=16), duration=0.5)
+    B = motion.trajectory.B
+    a, b = motion.run(B), run_drake_motion(motion, B)
+    assert b.status == "ok" and motion.velocity_filter is not None
+    np.testing.assert_allclose(a.per_joint_max_error_rad, b.per_joint_max_error_rad,
+                               rtol=5e-3, atol=1e-9)
+    assert a.true_energy_J == pytest.approx(b.true_energy_J, rel=2e-3)
+    raw = ExecutedMotion(cfg, TrackingConfig(substeps=16, filter_order=0), duration=0.5).run(B)
+    assert abs(raw.true_energy_J / b.true_energy_J - 1) > 5e-2
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("cfg", [IDEAL, PlantConfig(viscous=0.5, coulomb=0.3, payload_kg=1.0)],
                          ids=["ideal", "friction-payload"])
