@@ -22,6 +22,14 @@ is real (it changes the torques, and the energy the actuators deliver, as on a
 robot) and stays. Noise-free, the meter is the servo-rate sum itself (no filter:
 nothing to remove).
 
+The law under velocity noise reads the measured velocity through the drive's
+low-pass filter (:mod:`armlab.controllers.velocity_filter`: first order, the lowest
+cutoff that leaves the sampled loop 45 deg of phase margin, 490 rad/s at a = 80 1/s
+and 1 kHz; ``TrackingConfig.filter_order``): the derivative action turns velocity
+noise into torque chatter, and the filter passes 0.49 of the noise's deviation.
+Noise-free there is no filter (nothing to remove; the margin kept whole), bit for
+bit the loop without one. The meter reads the sensor itself, as it is logged.
+
 Two implementations of one motion:
 
 * :class:`ExecutedMotion` (this module): the whole closed loop compiled

@@ -13,11 +13,12 @@ payload a welded rigid body), friction and saturation are
 :mod:`armlab.models.plant_effects`' LeafSystems, the S1 spring is
 :class:`armlab.models.spring.S1Spring`: nothing is shared with the compiled path
 (:class:`armlab.diagrams.executed_motion.ExecutedMotion`) but the law's model, the
-S-curve, the noise draws and the drive's velocity filter (on a noisy plant, between the
-sensor and the law, :class:`armlab.controllers.velocity_filter.VelocityFilterSystem`;
-the meter reads the sensor itself, as the compiled loop logs it). Integration: Drake's error-controlled integrators
-(default ``radau3``, implicit: the friction and damping of the light wrist are stiff,
-see :mod:`armlab.models.kernels.friction_plant`), at ``accuracy``.
+S-curve, the noise draws and the drive's velocity filter (on a noisy plant, between
+the sensor and the law, :class:`armlab.controllers.velocity_filter.VelocityFilterSystem`;
+the meter reads the sensor itself, as the compiled loop logs it). Integration: Drake's
+error-controlled integrators (default ``radau3``, implicit: the friction and damping
+of the light wrist are stiff, see :mod:`armlab.models.kernels.friction_plant`), at
+``accuracy``.
 """
 
 from __future__ import annotations
@@ -159,8 +160,8 @@ def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
 
     Returns:
         A :class:`BuiltDiagram` with systems ``plant``, ``controller``, ``desired``,
-        ``sensor``, ``meter`` and as configured ``s1_spring``, ``friction``, ``velocity_filter``,
-        ``saturation``; ``set_initial`` puts the arm at rest at the S-curve's start.
+        ``sensor``, ``meter`` and as configured ``s1_spring``, ``friction``,
+        ``velocity_filter``, ``saturation``; ``set_initial`` puts the arm at rest at the S-curve's start.
     """
     B = check_B(B, bounded=False)
     cfg, n, T = motion.plant_config, motion.n, motion.tracking.period

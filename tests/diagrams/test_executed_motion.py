@@ -281,7 +281,7 @@ def test_bad_plant_config_is_one_line(kw, named):
 
 
 @pytest.mark.parametrize("kw, named", [({"rate": 0.0}, "0.0"), ({"period": -1e-3}, "-0.001"),
-                                       ({"substeps": 0}, "0")])
+                                       ({"substeps": 0}, "0"), ({"filter_order": 3}, "3")])
 def test_bad_tracking_config_is_one_line(kw, named):
     with pytest.raises(ArmlabInputError) as err:
         TrackingConfig(**kw)

@@ -2,11 +2,12 @@
 distribution of ES's gap over noise seeds."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from armlab.diagrams.executed_motion import STREAM_DESIGN, ExecutedMotion
+from armlab.diagrams.executed_motion import STREAM_DESIGN, STREAM_RUN, ExecutedMotion
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_on_plant import (
     CURVATURE_NOISE_FRACTION,
@@ -17,6 +18,8 @@ from armlab.experiments.energy_on_plant_compare import CompareConfig
 from armlab.experiments.energy_on_plant_seeds import NoiseSeedsConfig, run_noise_seeds, summarize
 from armlab.models.realistic_plant import PlantConfig
 from armlab.optimization.extremum_seeking import estimate_map_scales
+from armlab.optimization.nlp import solve_nlp
+from armlab.optimization.plant_energy import FrictionAwareEnergyCost
 from armlab.optimization.trajectory import B_MAX, B_MIN, denormalize, normalize, seed_trajectory
 
 A_DITHER, A_MAX = 0.05, 0.8
@@ -98,29 +101,89 @@ def test_noise_seeds_need_noise():
         NoiseSeedsConfig(CompareConfig(plant=PlantConfig(viscous=0.5, coulomb=0.3)), 3)
 
 
-#: targets at 0.01 rad/s of velocity noise: ES's gap to the noise-free plant optimum
-TARGET_MEDIAN_PCT, TARGET_P90_PCT = 0.5, 1.0
+#: targets at 0.01 rad/s of velocity noise over 20 noise seeds: ES's gap to the
+#: noise-free plant optimum (median, 90th percentile, %) and the share of seeds below
+#: the model's optimum executed
+TARGET_MEDIAN_PCT, TARGET_P90_PCT, TARGET_BELOW_MODEL = 0.5, 1.0, 0.9
+SEEDS = 20
+MISSED = ("missed as measured: at 0.01 rad/s the noisy plant's own optimum has joint 0 "
+          "inside its range, ~2 % above the noise-free optimum "
+          "(test_noisy_plant_optimum_along_joint_0; docs/energy_on_plant.md)")
+
+
+@pytest.fixture(scope="module")
+def distribution():
+    """ES over noise seeds 0..19 at 0.01 rad/s, one worker (~6-13 min)."""
+    plant = PlantConfig(viscous=0.5, coulomb=0.3, noise=0.01)
+    return run_noise_seeds(NoiseSeedsConfig(CompareConfig(plant=plant), SEEDS, 1)).to_json()
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="targets not met: ES settles on the noisy plant's "
-                   "own optimum, which the noise moves (docs/energy_on_plant.md)")
-def test_es_under_velocity_noise_over_noise_seeds():
-    """0.01 rad/s of velocity noise (sigma_E ~ 0.1 J), noise seeds 0 and 1 on 2 workers,
-    against the physical targets: every run settles before it stops, the median gap to
-    the noise-free plant optimum is <= 0.5 %, the worse of the two <= 1 % (the 90th
-    percentile target, on 2 seeds: each seed costs up to 1500 executed motions) and every run ends below the model's optimum
-    executed (+1.51 %: ES on the plant beats optimizing the wrong model). Missed as
-    measured (strict xfail: it fails the suite once it passes): at 0.005 and
-    0.02 rad/s seeds 0 and 1 end below B* on their own noisy plant and +2-6 %
-    above it noise-free."""
-    plant = PlantConfig(viscous=0.5, coulomb=0.3, noise=0.01)
-    r = run_noise_seeds(NoiseSeedsConfig(CompareConfig(plant=plant), 2, 2)).to_json()
-    es, model_gap = r["es"], r["model_optimum"]["gap_to_plant_optimum_pct"]
-    assert [x["seed"] for x in es["runs"]] == [0, 1]
-    assert all(x["cost_noise_sigma_J"] > 0.05 for x in es["runs"])
-    assert all(x["settling"]["settling_started"] for x in es["runs"])
-    gaps = [x["gap_to_plant_optimum_pct"] for x in es["runs"]]
-    assert es["median_gap_pct"] <= TARGET_MEDIAN_PCT, gaps
-    assert es["max_gap_pct"] <= TARGET_P90_PCT, gaps
-    assert es["fraction_below_model_optimum"] == 1.0, (gaps, model_gap)
+def test_es_under_velocity_noise_optimizes_the_plant_it_runs_on(distribution):
+    """Every seed measures its noise, settles before it stops, and ends within 1 % of
+    the plant optimum's energy on the noisy plant it ran on (the target's 1 % on the
+    map ES sees: mean of 8 paired repeats; B* is not that plant's optimum, so ES may
+    end below it)."""
+    es = distribution["es"]
+    assert [x["seed"] for x in es["runs"]] == list(range(SEEDS))
+    for x in es["runs"]:
+        assert x["cost_noise_sigma_J"] > 0.02 and x["settling"]["settling_started"], x["seed"]
+        ref = x["noisy_plant_energy_J"]["plant_optimum"]
+        assert x["es_minus_plant_optimum_on_noisy_plant_J"] <= 0.01 * ref, x["seed"]
+
+
+def _gaps(distribution):
+    return [round(x["gap_to_plant_optimum_pct"], 3) for x in distribution["es"]["runs"]]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=MISSED)
+def test_es_under_velocity_noise_median_gap(distribution):
+    assert distribution["es"]["median_gap_pct"] <= TARGET_MEDIAN_PCT, _gaps(distribution)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=MISSED)
+def test_es_under_velocity_noise_p90_gap(distribution):
+    assert distribution["es"]["p90_gap_pct"] <= TARGET_P90_PCT, _gaps(distribution)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=MISSED)
+def test_es_under_velocity_noise_beats_the_model_optimum(distribution):
+    es = distribution["es"]
+    assert es["fraction_below_model_optimum"] >= TARGET_BELOW_MODEL, _gaps(distribution)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("noise", [0.005, 0.01, 0.02])
+def test_noisy_plant_optimum_along_joint_0(noise):
+    """Why the noise-free optimum is out of reach of any optimizer of the measured
+    energy above ~0.01 rad/s: from B* (joint 0 on its lower bound), ln B_0 swept over
+    its range, the noisy plant's energy (mean of 12 paired repeats). The derivative
+    action turns velocity noise into torque chatter, largest on the heavy joint 0, and
+    |tau v| rectifies it, the less the larger the motion's own torque: faster joint-0
+    motions cost less chatter. At 0.005 rad/s the bound stays the noisy plant's
+    optimum along joint 0; at 0.01 and 0.02 rad/s that optimum is a point where the
+    noise-free energy is more than 1 % above E(B*), lower than B* by more than two
+    standard errors of the paired difference."""
+    plant = PlantConfig(viscous=0.5, coulomb=0.3)
+    clean, noisy = ExecutedMotion(plant), ExecutedMotion(replace(plant, noise=noise, seed=77))
+    oracle = FrictionAwareEnergyCost.of_plant(clean.plant)
+    B_star = solve_nlp(oracle, seed=0, starts=8)["B"]
+    u = np.linspace(math.log(B_MIN[0]), math.log(B_MAX[0]), 11)
+    E = np.empty((u.size, 12))
+    E_clean = np.empty(u.size)
+    for i, ui in enumerate(u):
+        B = np.array(B_star, float)
+        B[0] = math.exp(ui)
+        E[i] = [noisy.energy(B, bounded=False, key=(STREAM_RUN, r)) for r in range(12)]
+        E_clean[i] = clean.energy(B, bounded=False)
+    assert int(np.argmin(E_clean)) == 0  # noise-free: joint 0 on its lower bound
+    k = int(np.argmin(E.mean(axis=1)))
+    d = E[k] - E[0]
+    if noise <= 0.005:
+        assert k == 0, E.mean(axis=1)
+    else:
+        assert E_clean[k] > 1.01 * E_clean[0], (k, E_clean)
+        assert d.mean() < -2.0 * d.std(ddof=1) / math.sqrt(d.size), d
