@@ -27,7 +27,7 @@ Higher would leave more noise for no need of the loop. At a = 80 1/s, 1 kHz, fir
 order this is w_f = 6.1 a = 490 rad/s, and the white velocity noise reaches the
 derivative action with 0.49 of its standard deviation. The trade is stark because
 the loop's own bandwidth (3a) is already a sixth of the 1 kHz Nyquist rate: a filter
-that "barely" changes the margin (-5 deg, ~20a) would pass 0.8 of the noise.
+that "barely" changes the margin (-3 deg, 20a) would pass 0.81 of the noise.
 """
 
 from __future__ import annotations
