@@ -8,6 +8,10 @@ from pathlib import Path
 from armlab.commands.options import add_json_flag, emit
 
 
+#: The default budget of one sitting, minutes: the main job's bound on 2 cores.
+DEFAULT_BUDGET_MIN = 10.0
+
+
 def register(sub) -> None:
     p = sub.add_parser("reproduce", help="run every experiment of the seed and write report.md",
                        description="Run every experiment of the seed and write report.md. "
@@ -22,9 +26,10 @@ def register(sub) -> None:
                    help="run only these steps (module names, e.g. foundation)")
     p.add_argument("--force", action="store_true",
                    help="redo the (selected) steps even where a finished one matches")
-    p.add_argument("--budget", type=float, default=None, metavar="MINUTES",
+    p.add_argument("--budget", type=float, default=DEFAULT_BUDGET_MIN, metavar="MINUTES",
                    help="start no step that its estimate says would end past this many "
-                        "minutes (default: no limit); a rerun continues with the rest")
+                        f"minutes (default {DEFAULT_BUDGET_MIN:g}: one sitting stays short; "
+                        "0: no limit); a rerun continues with the rest")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     add_json_flag(p)
     p.set_defaults(run=run, keeps_finished=True)
@@ -51,7 +56,7 @@ def run(args) -> int:
 
     steps = discover_steps()
     only = _selected(args.only, steps)
-    budget_s = None if args.budget is None else 60.0 * positive_float("--budget", args.budget)
+    budget_s = None if args.budget == 0 else 60.0 * positive_float("--budget", args.budget)
     out = Path(args.out)
     start = time.perf_counter()
     outcomes = run_reproduce(out, steps, args.fast, only, args.force, budget_s,

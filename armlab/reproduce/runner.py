@@ -160,14 +160,24 @@ def _load(out: Path, step, fast: bool, only, force: bool) -> Outcome:
     return Outcome(step.name, step.title, status)
 
 
+#: The whole job's full / --fast wall-time ratio when last measured on the project's
+#: 2-core machine (1356 s / 270 s): a full step without an estimate of its own is
+#: taken to cost this many times its --fast estimate.
+FULL_OVER_FAST = 5.0
+
+
 def estimate(out: Path, step, fast: bool) -> float | None:
     """The step's expected wall seconds: its last run in this ``out`` (same ``fast``),
-    else the module's ``ESTIMATE_S``, else None."""
+    else the module's ``ESTIMATE_S``, else (full) :data:`FULL_OVER_FAST` times its
+    --fast estimate, else None."""
     record = read_manifest(out / step.name)
     if (record and record.get("finished") is True and record.get("wall_s")
             and record.get("config", {}).get("fast") == bool(fast)):
         return float(record["wall_s"])
-    return step.estimate(fast)
+    own = step.estimate(fast)
+    if own is None and not fast and step.estimate(True) is not None:
+        return FULL_OVER_FAST * float(step.estimate(True))
+    return own
 
 
 def write_report(out: Path, outcomes: list[Outcome], fast: bool) -> Path:

@@ -256,3 +256,22 @@ def test_the_robust_step_passes_the_progress_switch_to_its_box_sweeps(tmp_path, 
     with sweep_progress(on), pytest.raises(Stop):
         robust_delay.run(tmp_path, True)
     assert seen == [on]
+
+
+def test_a_full_step_without_its_own_estimate_costs_the_measured_ratio_of_its_fast_one(
+        tmp_path):
+    from armlab.reproduce.runner import FULL_OVER_FAST, estimate
+
+    step = FakeStep("a", 0, estimate_s=(30.0, None))
+    assert estimate(tmp_path, step, True) == 30.0
+    assert estimate(tmp_path, step, False) == FULL_OVER_FAST * 30.0
+    assert estimate(tmp_path, FakeStep("b", 0, estimate_s=(30.0, 70.0)), False) == 70.0
+
+
+def test_one_sitting_is_bounded_by_default_and_zero_lifts_it():
+    from armlab.commands.reproduce import DEFAULT_BUDGET_MIN
+    from armlab.cli import build_parser
+
+    args = build_parser().parse_args(["reproduce"])
+    assert args.budget == DEFAULT_BUDGET_MIN == 10.0
+    assert build_parser().parse_args(["reproduce", "--budget", "0"]).budget == 0
