@@ -36,7 +36,9 @@ def delay_scenario(params: dict, seed: int) -> dict:
                                  float(params["friction_coulomb"])),
                        saturate=bool(params["saturate"]), quantize=float(params["quantize"]),
                        output_delay=float(params["output_delay"]),
-                       adaptive=params["adaptive"])
+                       adaptive=params["adaptive"],
+                       rotor_inertia=float(params.get("rotor_inertia", 0.0)))
+    case = _with_network_and_sensing(case, params, seed)
     result = run_delay(DelayRunConfig(case, float(params["duration"]))).record
     keep = ("status", "diverged_at_s", "divergence_reason", "max_abs_error_rad",
             "rms_error_rad", "max_abs_error_whole_run_rad", "max_abs_error_per_joint_rad",
@@ -46,7 +48,38 @@ def delay_scenario(params: dict, seed: int) -> dict:
             "max_abs_error_since_arrival_per_joint_rad", "settling_time_s")
     out = {k: result.get(k) for k in keep}
     out["assumed_delay_s"] = assumed if assumed is not None else delay
+    if result.get("network"):
+        net = result["network"]
+        out["network"] = {k: net.get(k) for k in (
+            "lost_packets", "late_packets", "underrun_slots", "stale_reads",
+            "offset_error_at_start_s", "offset_error_s", "round_trip_estimate_after_1s_s",
+            "round_trip_true_mean_s")}
     return out
+
+
+def _with_network_and_sensing(case, params: dict, seed: int):
+    """The case with the kind's network (both directions alike) and robot-side
+    sensing parameters, when they are on."""
+    network = bool(params.get("network", False))
+    sensing = float(params.get("encoder_resolution", 0.0)) > 0
+    if not (network or sensing):
+        return case
+    from armlab.diagrams.delay_scenario import config_from_dict, config_to_dict
+
+    data = config_to_dict(case)
+    if network:
+        jitter = float(params["jitter_width"])
+        link = {"latency": float(params["network_latency"]),
+                "jitter": "uniform" if jitter > 0 else "none", "jitter_s": jitter,
+                "loss": float(params["loss"]), "burst_enter": float(params["burst_enter"]),
+                "burst_leave": float(params["burst_leave"])}
+        data["timing"]["network"] = {"up": link, "down": dict(link), "seed": seed,
+                                     "clock_offset": float(params["clock_offset"]),
+                                     "plan": int(params["plan"])}
+    if sensing:
+        data["robot"]["sensing"] = {"resolution": float(params["encoder_resolution"]),
+                                    "noise": float(params["encoder_noise"]), "seed": seed}
+    return config_from_dict(data)
 
 
 def _energy_optimize(method: str, params: dict, seed: int, **settings) -> dict:

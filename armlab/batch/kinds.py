@@ -126,6 +126,27 @@ register_kind(Kind(
         "output_delay": Param((int, float), 0.0, at_least(0), "sensor delay D_o, s"),
         "adaptive": Param((str,), "none", one_of("none", "balsi", "exact"),
                           "the remote model from BaLSI"),
+        "network": Param((bool,), False, None,
+                         "packets between the sides (delay: the playout delay)"),
+        "network_latency": Param((int, float), 0.0, at_least(0),
+                                 "the network's one-way base delay, s"),
+        "jitter_width": Param((int, float), 0.0, at_least(0),
+                              "uniform jitter on top of the latency, s"),
+        "loss": Param((int, float), 0.0, lambda v: None if 0 <= v < 1 else "must be in [0, 1)",
+                      "Bernoulli packet loss"),
+        "burst_enter": Param((int, float), 0.0, lambda v: None if 0 <= v < 1
+                             else "must be in [0, 1)", "Gilbert-Elliott p_gb"),
+        "burst_leave": Param((int, float), 1.0, lambda v: None if 0 < v <= 1
+                             else "must be in (0, 1]", "Gilbert-Elliott p_bg"),
+        "clock_offset": Param((int, float), 0.0, None, "the robot clock's offset, s"),
+        "plan": Param((int,), 1, at_least(1), "slots each command packet covers"),
+        "rotor_inertia": Param((int, float), 0.0, at_least(0),
+                               "reflected rotor inertia of every joint, kg m^2"),
+        "encoder_resolution": Param((int, float), 0.0, at_least(0),
+                                    "robot-side encoder resolution, rad (0: the robot "
+                                    "side reads the plant's state)"),
+        "encoder_noise": Param((int, float), 0.0, at_least(0),
+                               "robot-side encoder noise std, rad"),
     },
 ))
 register_kind(Kind(
