@@ -3,7 +3,7 @@
 
 The plant, the controller's model and the predictor are all read from the URDF
 (the chain from ``--base`` to ``--tip``); the desired path is a joint-space quintic
-inside the joint limits (:func:`armlab.diagrams.pick_place_path.joint_space_path`).
+inside the joint limits (:func:`armlab.paths.pick_place.joint_space_path`).
 Here the arm is the UR5-like 6-DOF ``examples/data/lab6.urdf``: the delay-free loop
 above, the loop with a 0.3 s input delay and the roll-out predictor below.
 

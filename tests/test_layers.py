@@ -23,6 +23,7 @@ RANKS = {
     "armlab": 0, "armlab.errors": 0, "armlab.validation": 0, "armlab.io": 0,
     "armlab.models": 1,
     "armlab.controllers": 2, "armlab.optimization": 2, "armlab.verification": 2,
+    "armlab.paths": 2,
     "armlab.diagrams": 3, "armlab.figures": 3,
     "armlab.experiments": 4,
     "armlab.batch": 5, "armlab.reproduce": 5, "armlab.benchmarks": 5,

@@ -87,7 +87,7 @@ def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
     from armlab.diagrams.delay import make_delay_diagram
     from armlab.diagrams.delay_config import DelayConfig
     from armlab.diagrams.delay_run import simulate_delay
-    from armlab.diagrams.pick_place_path import PickPlacePath
+    from armlab.paths.pick_place import PickPlacePath
     from armlab.models.dynamics import ArmDynamics
 
     delay, period = 1.0, 0.01

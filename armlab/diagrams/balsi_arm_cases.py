@@ -10,7 +10,7 @@ centre of mass and inertia exactly. The spring is known.
 Choices where the seed is silent (its Ch. 4 is a two-link study), made on control
 grounds and documented here:
 
-* the paths: the pick-and-place path of Ch. 3 (6 s; armlab.diagrams.pick_place_path)
+* the paths: the pick-and-place path of Ch. 3 (6 s; armlab.paths.pick_place)
   and the energy-optimal S-curve of Ch. 2 (8 s, (2.9) with the NLP optimum of ``B``);
   the run starts at rest on the path and lasts the path's duration;
 * a 100 Hz zero-order-hold controller (Baxter's period) and identifier samples at the
@@ -57,7 +57,8 @@ import numpy as np
 from armlab.controllers.balsi_chain import backstepping_form, quadratic_form
 from armlab.controllers.momentum_gram import QUADRATURES
 from armlab.diagrams.balsi_scale import ArmScale
-from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath, default_path
+from armlab.paths.pick_place import PickPlacePath, default_path
+from armlab.paths.scurve import SCurvePath
 from armlab.errors import ArmlabInputError
 from armlab.models.payload import DEFAULT_RADIUS_M, Payload
 from armlab.optimization.energy import EnergyCost
@@ -109,31 +110,6 @@ DEFAULT_RANK_RTOL = None
 DEFAULT_SL_GAMMA = 1.0
 DEFAULT_ACCURACY = 1e-6
 DEFAULT_INTEGRATOR = "runge_kutta3"
-
-
-class SCurvePath:
-    """The S-curve (2.9) as a desired path (``sample``, ``q``, ``start``, ``duration``)."""
-
-    def __init__(self, curve, duration: float):
-
-        self._sample_type = DesiredSample
-        self.curve = curve
-        self.duration = positive_float("duration", duration)
-        self.start = curve.initial
-        self.end = np.asarray(curve.evaluate(np.array([self.duration]))["q"])[:, 0]
-
-    def sample(self, t: float):
-        t = min(max(float(t), 0.0), self.duration)
-        s = self.curve.evaluate(np.array([t]))
-        return self._sample_type(s["q"][:, 0], s["qd"][:, 0], s["qdd"][:, 0])
-
-    def q(self, t: float) -> np.ndarray:
-        return self.sample(t).q
-
-    def sample_many(self, times):
-        s = [self.sample(float(t)) for t in np.asarray(times, float)]
-        return (np.array([x.q for x in s]), np.array([x.v for x in s]),
-                np.array([x.a for x in s]))
 
 
 _NLP_B = {}
@@ -200,7 +176,7 @@ class ArmBalsiCase:
     def path(self, dyn=None):
         """The desired path on the arm ``dyn`` (default Baxter's right arm): pick-place
         is the Ch. 3 path on Baxter's right arm and the generic joint-space path
-        (:func:`armlab.diagrams.pick_place_path.joint_space_path`) on any other;
+        (:func:`armlab.paths.pick_place.joint_space_path`) on any other;
         energy-optimal needs the seed's S-curve, which exists for Baxter only."""
         if self.name == "pick-place":
             return default_path(dyn) if dyn is not None else PickPlacePath()

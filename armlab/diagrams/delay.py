@@ -36,7 +36,7 @@ gravity for D seconds.
 Any serial arm: the plant, the controller's model and the predictor come from the
 same :class:`~armlab.models.options.ModelOptions`; the desired path defaults to the
 pick-and-place path on Baxter's right arm and to a joint-space quintic inside the
-limits on any other arm (:func:`armlab.diagrams.pick_place_path.default_path`).
+limits on any other arm (:func:`armlab.paths.pick_place.default_path`).
 
 Loggers (``state``, ``commanded_torque``, ``applied_torque``, ``prediction``) sample
 every Ts; ``prediction`` is the state kappa acted on (P(t_k), or X(t_k) without a
@@ -76,7 +76,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     Args:
         config: the loop's parts (:class:`DelayConfig`).
         path: the desired path (``q``, ``sample``, ``start``, ``duration``; default
-            :func:`armlab.diagrams.pick_place_path.default_path` for the arm).
+            :func:`armlab.paths.pick_place.default_path` for the arm).
 
     Returns:
         A :class:`~armlab.diagrams.built.BuiltDiagram` with systems ``plant``,

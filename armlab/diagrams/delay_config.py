@@ -225,10 +225,10 @@ class DelayConfig:
     def path(self, dyn):
         """The default desired path of the loop on the arm of ``dyn`` (an
         :class:`~armlab.models.dynamics.ArmDynamics`): its
-        :func:`~armlab.diagrams.pick_place_path.default_path`, holding the start pose
+        :func:`~armlab.paths.pick_place.default_path`, holding the start pose
         for :meth:`start_hold_s` (D^ on the generic path, so the motion begins when the
         first command can act; none on the seed's path)."""
-        from armlab.diagrams.pick_place_path import HeldPath, default_path, is_seed_path
+        from armlab.paths.pick_place import HeldPath, default_path, is_seed_path
 
         base = default_path(dyn)
         hold = self.start_hold_s(is_seed_path(dyn))

@@ -124,7 +124,7 @@ class Timing:
         network: the packet network that carries the delays (:class:`Network`), or
             None: fixed delay lines.
         start_hold: how long the default path holds its start pose before it moves,
-            s (:class:`~armlab.diagrams.pick_place_path.HeldPath`); None (``auto``):
+            s (:class:`~armlab.paths.pick_place.HeldPath`); None (``auto``):
             D^ on the generic joint-space path of any arm but Baxter's right, none on
             the seed's pick-and-place path or with adaptation
             (:meth:`~armlab.diagrams.delay_config.DelayConfig.start_hold_s`).

@@ -16,7 +16,7 @@ from armlab.controllers.predictor_system import PredictorSystem
 from armlab.diagrams.delay_adaptive import add_identifier
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_stages import Arm, Remote, Robot, Wires
-from armlab.diagrams.pick_place_path import motion_of
+from armlab.paths.pick_place import motion_of
 
 
 def stiff_substeps(cfg: DelayConfig, remote, b_loc, path) -> tuple:

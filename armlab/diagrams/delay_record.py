@@ -11,7 +11,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_stages import Arm, Remote, Robot, Wires
-from armlab.diagrams.pick_place_path import start_hold_of
+from armlab.paths.pick_place import start_hold_of
 
 
 @dataclass(frozen=True)

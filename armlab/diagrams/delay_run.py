@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from armlab.diagrams.built import BuiltDiagram
-from armlab.diagrams.pick_place_path import motion_of
+from armlab.paths.pick_place import motion_of
 from armlab.diagrams.simulate import Watch, run_simulation, watch_port
 from armlab.diagrams.tracking_score import (
     DEFAULT_OK_BOUND_RAD,
@@ -232,7 +232,7 @@ def metrics(run: DelayRun, built: BuiltDiagram,
     :func:`~armlab.diagrams.tracking_score.score_tracking`.
 
     With a start hold h (the path at rest at its start until h,
-    :class:`~armlab.diagrams.pick_place_path.HeldPath`; h = 0 without one) the tail
+    :class:`~armlab.paths.pick_place.HeldPath`; h = 0 without one) the tail
     window is [h + D + :data:`SETTLE_S`, end], the same part of the motion as without a
     hold (``max_abs_error_rad``, rms, per joint); the whole run since the first torque
     arrival is [D, end] (``max_abs_error_since_arrival_rad``, per joint, and the

@@ -43,7 +43,7 @@ from armlab.diagrams.delay_adaptive import adaptation
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_network import add_network_input, add_network_output
 from armlab.diagrams.delay_plant import JointMeasurementNoise
-from armlab.diagrams.pick_place_path import is_seed_path
+from armlab.paths.pick_place import is_seed_path
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics

@@ -20,7 +20,7 @@ from armlab.diagrams.delay_run import (
     simulate_delay,
 )
 from armlab.diagrams.delay_scenario import dump_scenario
-from armlab.diagrams.pick_place_path import DURATION
+from armlab.paths.pick_place import DURATION
 from armlab.diagrams.tracking_score import DEFAULT_OK_BOUND_RAD
 from armlab.errors import ArmlabInputError
 from armlab.experiments.result import Result

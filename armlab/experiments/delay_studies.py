@@ -35,7 +35,7 @@ from armlab.diagrams.delay_run import (
     prediction_error,
     simulate_delay,
 )
-from armlab.diagrams.pick_place_path import PickPlacePath
+from armlab.paths.pick_place import PickPlacePath
 from armlab.diagrams.simulate import run_simulation
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 from armlab.models.dynamics import ArmDynamics

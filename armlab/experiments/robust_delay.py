@@ -35,7 +35,8 @@ from armlab.controllers.predictor_analysis import (
 )
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.pick_place_path import DesiredSample, PickPlacePath
+from armlab.paths.pick_place import PickPlacePath
+from armlab.paths.step import StepPath
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 from armlab.models.dynamics import ArmDynamics
 
@@ -220,27 +221,6 @@ def seed_table(times, errors, delay_steps: int = 100) -> list[dict]:
             rows.append({"model_error": E, "t_s": float(t), "radius": rho,
                          "offset_rad": off})
     return rows
-
-
-class StepPath:
-    """q_des = q* for all t, starting from q* + step (a step response at rest)."""
-
-    def __init__(self, q, step: float, duration: float):
-        self._q = np.asarray(q, float)
-        self.start = self._q + step
-        self.end = self._q
-        self.duration = float(duration)
-
-    def q(self, t):
-        return self._q.copy()
-
-    def sample(self, t):
-        z = np.zeros(self._q.size)
-        return DesiredSample(self._q.copy(), z, z.copy())
-
-    def sample_many(self, times):
-        k, n = len(times), self._q.size
-        return np.tile(self._q, (k, 1)), np.zeros((k, n)), np.zeros((k, n))
 
 
 def spec_of(cfg: DelayConfig, built) -> LoopSpec:

@@ -46,7 +46,7 @@ from armlab.models.options import DEFAULT_GRAVITY, ModelOptions
 DENSITY = 1500.0
 #: Effort limit over the largest static gravity torque a joint can see: 2, so holding
 #: the worst pose takes at most half of the actuator (as the generic path's effort
-#: share, armlab.diagrams.pick_place_path.GENERIC_EFFORT_SHARE, assumes).
+#: share, armlab.paths.pick_place.GENERIC_EFFORT_SHARE, assumes).
 EFFORT_MARGIN = 2.0
 #: Prefix of the generated arms' names.
 PREFIX = "random_"

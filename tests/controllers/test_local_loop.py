@@ -12,7 +12,7 @@ from armlab.controllers.local_loop import (
     local_loop_model,
     robot_model,
 )
-from armlab.diagrams.pick_place_path import PickPlacePath
+from armlab.paths.pick_place import PickPlacePath
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.perturb import scale_link_masses

@@ -13,7 +13,7 @@ from armlab.controllers.local_loop import (
     robot_model,
 )
 from armlab.controllers.local_observer import LocalMomentumObserver
-from armlab.diagrams.pick_place_path import PickPlacePath
+from armlab.paths.pick_place import PickPlacePath
 from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions

@@ -12,7 +12,7 @@ from armlab.controllers.predictor_analysis import (
     spectral_radius,
     steady_offset,
 )
-from armlab.diagrams.pick_place_path import PickPlacePath
+from armlab.paths.pick_place import PickPlacePath
 from armlab.models.dynamics import ArmDynamics
 
 

@@ -10,7 +10,7 @@ import pytest
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig, delay_path
 from armlab.diagrams.delay_run import simulate_delay
-from armlab.diagrams.pick_place_path import HeldPath, PickPlacePath, default_path
+from armlab.paths.pick_place import HeldPath, PickPlacePath, default_path
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions

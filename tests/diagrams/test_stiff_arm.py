@@ -9,7 +9,7 @@ import pytest
 
 from armlab.controllers.local_loop import fastest_local_rate, inertia_scaled_damping
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.pick_place_path import default_path
+from armlab.paths.pick_place import default_path
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
@@ -70,7 +70,7 @@ def test_generic_path_fits_the_effort_limits_and_the_weak_arm_tracks():
     """Centred in its ranges, the weak arm's path needs 1.37x its limits and the
     delay-free exact-model loop diverged; the path moved and shortened fits half the
     limits, and computed torque tracks it."""
-    from armlab.diagrams.pick_place_path import (
+    from armlab.paths.pick_place import (
         GENERIC_EFFORT_SHARE,
         _effort_use,
         joint_space_path,

@@ -14,7 +14,7 @@ choice, made on task grounds and checked by forward kinematics:
   :class:`armlab.models.kinematics.ArmChainFK` with the gripper's z axis down and a
   pull towards Baxter's "neutral" posture, joints kept 0.2 rad inside their limits)
   and are stored below, rounded to 1e-4 rad, so that the path does not change with a
-  SciPy release. ``python -m armlab.diagrams.pick_place_path`` recomputes them.
+  SciPy release. ``python -m armlab.paths.pick_place`` recomputes them.
 * The path is a clamped quintic B-spline (Drake ``BsplineTrajectory``, order 6, uniform
   knots on [0, 6] s). Its first and last three control points are the pick and place
   poses, so it starts and ends at rest with zero acceleration; the three interior
@@ -31,13 +31,13 @@ acceleration.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import BsplineBasis, KnotVectorType
 from pydrake.trajectories import BsplineTrajectory
 
 from armlab.errors import ArmlabInputError
+from armlab.paths import DesiredSample
 from armlab.models.kinematics import ArmChainFK
 from armlab.validation import positive_float
 
@@ -110,15 +110,6 @@ def solve_waypoints(arm: str = "right") -> np.ndarray:
         sol = least_squares(residual, np.clip(NEUTRAL_POSTURE, lo, hi), bounds=(lo, hi))
         out.append(sol.x)
     return np.array(out)
-
-
-@dataclass(frozen=True)
-class DesiredSample:
-    """q_des, its velocity and acceleration at one time."""
-
-    q: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
 
 
 class PickPlacePath:

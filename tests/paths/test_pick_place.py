@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from armlab.diagrams.pick_place_path import (
+from armlab.paths.pick_place import (
     DURATION,
     OBSTACLE_MAX,
     OBSTACLE_MIN,
