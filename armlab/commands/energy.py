@@ -54,6 +54,14 @@ def register(sub) -> None:
     esub = p.add_subparsers(dest="energy_command", metavar="SUBCOMMAND", parser_class=type(p))
     esub.required = True
 
+    _register_nominal(esub)
+    _register_optimize(esub)
+    _register_compare_on_plant(esub)
+    _register_sensitivity(esub)
+    _register_time_energy(esub)
+
+
+def _register_nominal(esub) -> None:
     n = esub.add_parser("nominal", help="energy, per-joint breakdown and limits of a motion")
     _add_common(n)
     n.add_argument("--B", type=float_list, default=None, metavar="B1,...,B7",
@@ -63,6 +71,8 @@ def register(sub) -> None:
     add_json_flag(n)
     n.set_defaults(run=run_nominal)
 
+
+def _register_optimize(esub) -> None:
     o = esub.add_parser("optimize", help="minimize E(B) by ES, GA, GA islands or NLP")
     _add_common(o)
     o.add_argument("--method", required=True, metavar="METHOD",
@@ -113,6 +123,8 @@ def register(sub) -> None:
     _add_plant_options(o)
     o.set_defaults(run=run_optimize)
 
+
+def _register_compare_on_plant(esub) -> None:
     c = esub.add_parser("compare-on-plant",
                         help="nominal, model optimum, ES on the plant, the plant's optimum "
                              "and the fitted-friction optimum, all executed on one plant")
@@ -134,6 +146,8 @@ def register(sub) -> None:
     add_json_flag(c)
     c.set_defaults(run=run_compare_on_plant)
 
+
+def _register_sensitivity(esub) -> None:
     s = esub.add_parser("sensitivity", help="Sobol or Morris sensitivity of E over B_i, C_i")
     _add_common(s)
     s.add_argument("--method", default="sobol", metavar="METHOD", help="sobol | morris")
@@ -147,6 +161,8 @@ def register(sub) -> None:
     add_json_flag(s)
     s.set_defaults(run=run_sensitivity)
 
+
+def _register_time_energy(esub) -> None:
     t = esub.add_parser("time-energy", help="time-energy optimization (2.63)-(2.64)")
     _add_common(t)
     t.add_argument("--gamma", type=_nonnegative_float, default=5.0,
@@ -160,7 +176,6 @@ def register(sub) -> None:
                    help="write time_energy.json and figures into DIR")
     add_json_flag(t)
     t.set_defaults(run=run_time_energy)
-
 
 def _add_plant_options(p) -> None:
     p.add_argument("--friction", type=float_list, default=None, metavar="VISCOUS,COULOMB",

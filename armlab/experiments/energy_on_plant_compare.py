@@ -164,8 +164,13 @@ def run_compare_on_plant(config: CompareConfig = CompareConfig(), progress=None)
     add("fitted-model-optimum", r["B"], len(fit_Bs), r["evaluations"], fit_wall + r["wall_s"],
         fitted_model_energy_J=fitted.energy(r["B"], bounded=False), fit=fit.as_dict())
 
-    # the quality of each B on the noise-free plant, against the oracle's
     key = "plant_energy_J" if clean is motion else "plant_noise_free_energy_J"
+    return CompareResult(rows, _compare_record(rows, key, motion, model_cost, s))
+
+
+def _compare_record(rows, key: str, motion, model_cost, s) -> dict:
+    """The quality of each B on the noise-free plant, against the oracle's (the gap and
+    saving keys of every row), and the record."""
     E_star = next(x for x in rows if x["name"] == "plant-optimum")[key]
     E_nom = rows[0][key]
     for x in rows:
@@ -174,7 +179,7 @@ def run_compare_on_plant(config: CompareConfig = CompareConfig(), progress=None)
         x["saving_on_plant_pct"] = None if E is None else 100.0 * (E_nom - E) / E_nom
     po = next(x for x in rows if x["name"] == "plant-optimum")
     es = next(x for x in rows if x["name"] == "es-on-plant")
-    record = {
+    return {
         "plant": motion.describe(), "model_options": model_cost.options.describe(),
         "arm": motion.arm, "N": s.N, "dt_s": s.dt,
         "oracle_check": {"B": po["B"], "model_energy_J": po["oracle_energy_J"],
@@ -187,4 +192,3 @@ def run_compare_on_plant(config: CompareConfig = CompareConfig(), progress=None)
         "fitted_model_optimum_gap_pct": rows[4]["gap_to_plant_optimum_pct"],
         "gap_energy_key": key,
     }
-    return CompareResult(rows, record)

@@ -193,6 +193,37 @@ def _auto_camera(plant, context, q_frames, idx, instance):
     return target + (1.1 * radius + 0.7) * direction, target
 
 
+def _scene(text, ghost: bool, base_link, base_dir, package_xmls, fps):
+    """(meshcat, visual scene, its visualizer): the arm (and its ghost) on a local
+    Meshcat, quietly."""
+    from pydrake.geometry import (
+        Meshcat,
+        MeshcatParams,
+        MeshcatVisualizer,
+        MeshcatVisualizerParams,
+        Role,
+    )
+
+    logger = logging.getLogger("drake")
+    level = logger.level
+    logger.setLevel(max(level, logging.WARNING))  # no "Meshcat listening at" chatter
+    try:
+        meshcat = Meshcat(MeshcatParams(host="localhost"))
+    finally:
+        logger.setLevel(level)
+    holder = {}
+
+    def add_visualizer(builder, plant, scene_graph):
+        params = MeshcatVisualizerParams(publish_period=1.0 / float(fps),
+                                         role=Role.kIllustration)
+        holder["vis"] = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
+
+    scene = make_visual_scene(text, copies=2 if ghost else 1, base_link=base_link,
+                              base_dir=base_dir, package_xmls=package_xmls,
+                              add_systems=add_visualizer)
+    return meshcat, scene, holder["vis"]
+
+
 def replay_html(times, q, *, q_des=None, urdf_text: str | None = None,
                 joint_names=None, base_link: str | None = None,
                 base_dir: str | Path | None = None, package_xmls=(),
@@ -224,32 +255,9 @@ def replay_html(times, q, *, q_des=None, urdf_text: str | None = None,
     text, joint_names, base_link, package_xmls = _model(
         urdf_text, joint_names, q.shape[1], base_link, package_xmls)
 
-    from pydrake.geometry import (
-        Meshcat,
-        MeshcatParams,
-        MeshcatVisualizer,
-        MeshcatVisualizerParams,
-        Role,
-    )
-
-    logger = logging.getLogger("drake")
-    level = logger.level
-    logger.setLevel(max(level, logging.WARNING))  # no "Meshcat listening at" chatter
-    try:
-        meshcat = Meshcat(MeshcatParams(host="localhost"))
-    finally:
-        logger.setLevel(level)
-    holder = {}
-
-    def add_visualizer(builder, plant, scene_graph):
-        params = MeshcatVisualizerParams(publish_period=1.0 / float(fps),
-                                         role=Role.kIllustration)
-        holder["vis"] = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
-
-    scene = make_visual_scene(text, copies=1 if q_des is None else 2, base_link=base_link,
-                              base_dir=base_dir, package_xmls=package_xmls,
-                              add_systems=add_visualizer)
-    plant, visualizer = scene.plant, holder["vis"]
+    meshcat, scene, visualizer = _scene(text, q_des is not None, base_link, base_dir,
+                                        package_xmls, fps)
+    plant = scene.plant
     names, idx = _position_indices(plant, scene.instances[0], joint_names)
     if len(names) != q.shape[1]:
         raise ArmlabInputError(f"q has {q.shape[1]} columns but the model drives "
@@ -281,7 +289,7 @@ def replay_html(times, q, *, q_des=None, urdf_text: str | None = None,
     visualizer.StopRecording()
     visualizer.PublishRecording()
     html = meshcat.StaticHtml()
-    del visualizer, scene, holder, meshcat  # frees the localhost port now
+    del visualizer, scene, meshcat  # frees the localhost port now
     html = html.replace("<title>Drake MeshCat</title>", f"<title>{_escape(title)}</title>", 1)
     html = _with_caption(html, title, q_des is not None)
     info = ReplayInfo(None, len(html.encode()), len(frame_t), float(fps), duration,

@@ -187,6 +187,13 @@ class ESDesign:
     warnings: list = field(default_factory=list)
 
     def __post_init__(self):
+        self._check_vectors()
+        self._check_frequencies()
+        self._set_phases()
+        self._check_bounds()
+        self._set_window_and_scheme()
+
+    def _check_vectors(self) -> None:
         _choice("coordinates", self.coordinates, COORDINATES)
         _choice("averaging", self.averaging, AVERAGING)
         _choice("projection", self.projection, PROJECTIONS)
@@ -215,6 +222,9 @@ class ESDesign:
                                                 and 0 < self.dither_floor <= 1):
             raise ArmlabInputError(f"ES dither cut must be in (0, 1] with a floor in (0, 1], got "
                                    f"{self.dither_cut!r}, {self.dither_floor!r}")
+
+    def _check_frequencies(self) -> None:
+        n = self.lower.size
         for k, bk in enumerate(self.b):
             if not 0 < abs(bk) < 1:
                 raise ArmlabInputError(
@@ -228,6 +238,9 @@ class ESDesign:
                 if abs(abs(self.b[i]) - abs(self.b[j])) < 1e-12:
                     raise ArmlabInputError(
                         f"ES frequencies must be distinct: b[{i}] = b[{j}] = {float(self.b[i])!r}")
+
+    def _set_phases(self) -> None:
+        n = self.lower.size
         W = washout_response(np.pi * self.b, self.h)
         if self.phi is None:
             self.phi = -np.angle(W)
@@ -241,6 +254,8 @@ class ESDesign:
                 f"Re{{e^(j phi) W(e^(j omega))}} > 0 (it is {re[k]:.3g} at omega = "
                 f"{float(self.b[k]):g} pi, h = {self.h:g})")
         self.re_phase = re
+
+    def _check_bounds(self) -> None:
         if self.coordinates == "log":
             for name in ("lower", "B0"):
                 x = getattr(self, name)
@@ -259,6 +274,9 @@ class ESDesign:
             k = bad[0]
             raise ArmlabInputError(f"ES dither a[{k}] = {float(self.a[k])!r} does not fit in the "
                                    f"bounds [{self.lower[k]:g}, {self.upper[k]:g}]")
+
+    def _set_window_and_scheme(self) -> None:
+        n = self.lower.size
         if self.window is None:
             # one period of the fundamental (the common period of all cos(omega_k l));
             # if that is impractically long, one period of the slowest dither
