@@ -155,6 +155,30 @@ class EnergyMeter(LeafSystem):
         output.SetFromVector([x[5 * self._n] + self._over(context)])
 
 
+def _add_joint_forces(builder, plant, chain, options, cfg, n: int, systems: dict) -> None:
+    """The S1 spring and the joint friction, summed into the plant's applied
+    generalized force."""
+    state = plant.get_state_output_port()
+    forces = []
+    if options.spring is not None and chain.spring_joints:
+        s1 = [plant.GetJointByName(j).position_start() for j in chain.spring_joints]
+        spring = builder.AddNamedSystem("s1_spring", S1Spring(options.spring, n, n, s1, s1))
+        builder.Connect(state, spring.get_input_port())
+        forces.append(spring.get_output_port())
+        systems["s1_spring"] = spring
+    if cfg.has_friction:
+        fric = builder.AddNamedSystem("friction", JointFriction(n, cfg.viscous, cfg.coulomb,
+                                                                cfg.coulomb_velocity))
+        builder.Connect(state, fric.get_input_port())
+        forces.append(fric.get_output_port())
+        systems["friction"] = fric
+    if forces:
+        add = builder.AddNamedSystem("generalized_forces", Adder(len(forces), n))
+        for i, f in enumerate(forces):
+            builder.Connect(f, add.get_input_port(i))
+        builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
+
+
 def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
     """The motion of B on the MultibodyPlant, with the plant, law and noise of ``motion``.
 
@@ -177,24 +201,7 @@ def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
         raise ValueError("the executed motion expects one arm in joint order")
     systems = {"plant": plant}
     state = plant.get_state_output_port()
-    forces = []
-    if options.spring is not None and chain.spring_joints:
-        s1 = [plant.GetJointByName(j).position_start() for j in chain.spring_joints]
-        spring = builder.AddNamedSystem("s1_spring", S1Spring(options.spring, n, n, s1, s1))
-        builder.Connect(state, spring.get_input_port())
-        forces.append(spring.get_output_port())
-        systems["s1_spring"] = spring
-    if cfg.has_friction:
-        fric = builder.AddNamedSystem("friction", JointFriction(n, cfg.viscous, cfg.coulomb,
-                                                                cfg.coulomb_velocity))
-        builder.Connect(state, fric.get_input_port())
-        forces.append(fric.get_output_port())
-        systems["friction"] = fric
-    if forces:
-        add = builder.AddNamedSystem("generalized_forces", Adder(len(forces), n))
-        for i, f in enumerate(forces):
-            builder.Connect(f, add.get_input_port(i))
-        builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
+    _add_joint_forces(builder, plant, chain, options, cfg, n, systems)
     desired = builder.AddNamedSystem("desired", SCurveSource(motion.trajectory, B))
     noise = motion.velocity_noise()
     sensor = builder.AddNamedSystem("sensor", VelocityNoise(n, T, noise))

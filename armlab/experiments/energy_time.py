@@ -60,6 +60,56 @@ class TimeEnergyConfig:
                                    f"from {', '.join(TF_MODELS)}")
 
 
+def _snopt_from(te, lo, hi):
+    """``x0 -> (TE, x, success)``: SNOPT on (2.63) in normalized B from ``x0``."""
+    slv = make_solver("snopt")
+
+    def solve_from(x0):
+        prog = MathematicalProgram()
+        x = prog.NewContinuousVariables(7, "Bn")
+        prog.AddBoundingBoxConstraint(lo, hi, x)
+
+        def vg(xn, need_grad=True):
+            B = denormalize(np.clip(xn, lo, hi))
+            if not need_grad:
+                return te.value(B), None
+            v, g = te.value_and_gradient(B)
+            return v, g * 1e-4
+
+        prog.AddCost(lambda v: autodiff_cost(v, vg), vars=x)
+        prog.SetInitialGuess(x, x0)
+        res = slv.Solve(prog, solver_options=solver_options("snopt"))
+        xs = np.clip(res.GetSolution(x), lo, hi)
+        return te.value(denormalize(xs)), xs, bool(res.is_success())
+
+    return solve_from
+
+
+def _rows(te, gamma: float, B0, optima) -> tuple:
+    """The nominal row (and at the seed's t_f = 8 s), and the ES, SNOPT and SNOPT-from-ES
+    rows of ``optima`` with their savings against the nominal."""
+    def row(B, label):
+        E, tf = te.parts(B)
+        rep = te.cost_for(tf).report(B, bounded=False)
+        return {"label": label, "B": np.asarray(B).tolist(), "energy_J": E, "t_f_s": tf,
+                "time_energy": E + gamma * tf,
+                "limit_violations": rep.limit_violations}
+
+    nominal = row(B0, "nominal")
+    nominal_8s = dict(nominal, label="nominal (t_f = 8 s, as the seed)", t_f_s=8.0,
+                      time_energy=nominal["energy_J"] + gamma * 8.0)
+    rows = [row(B, label) for B, label in zip(optima, ("ES", "SNOPT", "SNOPT from ES"))]
+    for rw in rows:
+        rw["saving_pct_TE"] = 100 * (nominal["time_energy"] - rw["time_energy"]) / nominal[
+            "time_energy"]
+        rw["saving_pct_E"] = 100 * (nominal["energy_J"] - rw["energy_J"]) / nominal["energy_J"]
+        rw["saving_pct_time"] = 100 * (nominal["t_f_s"] - rw["t_f_s"]) / nominal["t_f_s"]
+        Bn = normalize(rw["B"])
+        rw["on_guard_box"] = bool(np.any(np.isclose(Bn, GUARD[0])) or
+                                  np.any(np.isclose(Bn, GUARD[1])))
+    return (nominal, nominal_8s, *rows)
+
+
 def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DEG,
                          seed=0, starts=6, progress=None, max_iterations=8000) -> dict:
     """ES (2.26)-(2.30) and SNOPT on (2.63); nominal and both optima with E and t_f.
@@ -86,26 +136,8 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
     rng = np.random.default_rng(seed)
     x0s = [normalize(B0)] + [np.exp(rng.uniform(np.log(50.0), np.log(3000.0), 7))
                              for _ in range(starts - 1)]
-    slv = make_solver("snopt")
+    solve_from = _snopt_from(te, lo, hi)
     t0 = time.perf_counter()
-
-    def solve_from(x0):
-        prog = MathematicalProgram()
-        x = prog.NewContinuousVariables(7, "Bn")
-        prog.AddBoundingBoxConstraint(lo, hi, x)
-
-        def vg(xn, need_grad=True):
-            B = denormalize(np.clip(xn, lo, hi))
-            if not need_grad:
-                return te.value(B), None
-            v, g = te.value_and_gradient(B)
-            return v, g * 1e-4
-
-        prog.AddCost(lambda v: autodiff_cost(v, vg), vars=x)
-        prog.SetInitialGuess(x, x0)
-        res = slv.Solve(prog, solver_options=solver_options("snopt"))
-        xs = np.clip(res.GetSolution(x), lo, hi)
-        return te.value(denormalize(xs)), xs, bool(res.is_success())
 
     runs = [solve_from(x0) for x0 in x0s]
     nlp_wall = time.perf_counter() - t0
@@ -128,27 +160,8 @@ def optimize_time_energy(cost, gamma=5.0, tf_model="fit", tol_deg=DEFAULT_TOL_DE
     # (nonsmooth) TE map, or does a gradient method still descend from it?
     polish = solve_from(np.asarray(r.B_hat))
 
-    def row(B, label):
-        E, tf = te.parts(B)
-        rep = te.cost_for(tf).report(B, bounded=False)
-        return {"label": label, "B": np.asarray(B).tolist(), "energy_J": E, "t_f_s": tf,
-                "time_energy": E + gamma * tf,
-                "limit_violations": rep.limit_violations}
-
-    nominal = row(B0, "nominal")
-    nominal_8s = dict(nominal, label="nominal (t_f = 8 s, as the seed)", t_f_s=8.0,
-                      time_energy=nominal["energy_J"] + gamma * 8.0)
-    es_row = row(denormalize(r.B_hat), "ES")
-    nlp_row = row(denormalize(best_x), "SNOPT")
-    polish_row = row(denormalize(polish[1]), "SNOPT from ES")
-    for rw in (es_row, nlp_row, polish_row):
-        rw["saving_pct_TE"] = 100 * (nominal["time_energy"] - rw["time_energy"]) / nominal[
-            "time_energy"]
-        rw["saving_pct_E"] = 100 * (nominal["energy_J"] - rw["energy_J"]) / nominal["energy_J"]
-        rw["saving_pct_time"] = 100 * (nominal["t_f_s"] - rw["t_f_s"]) / nominal["t_f_s"]
-        Bn = normalize(rw["B"])
-        rw["on_guard_box"] = bool(np.any(np.isclose(Bn, GUARD[0])) or
-                                  np.any(np.isclose(Bn, GUARD[1])))
+    nominal, nominal_8s, es_row, nlp_row, polish_row = _rows(
+        te, gamma, B0, [denormalize(r.B_hat), denormalize(best_x), denormalize(polish[1])])
     return {"gamma": gamma, "tf_model": tf_model,
             "tolerance_deg": tol_deg if tf_model == "settle" else None,
             "nominal": nominal, "nominal_tf_8s": nominal_8s, "es": es_row, "nlp": nlp_row,

@@ -245,6 +245,47 @@ def _locked(joint: ET.Element) -> ET.Element:
     return out
 
 
+def _chain_paths(tree, label: str, base: str, tips) -> list:
+    """The joint path from ``base`` to each tip, each checked and with a moving joint."""
+    paths = []
+    for tip in tips:
+        tree.need_link(tip, "tip")
+        path = tree.path(base, tip)
+        for j in path:
+            limit_check(j, label)
+        if not any(j.get("type") in MOVING for j in path):
+            raise ArmlabInputError(f"URDF {label!r}: no moving joint between {base!r} and "
+                                   f"{tip!r}")
+        paths.append(path)
+    return paths
+
+
+def _chain_robot(root, tree, label: str, keep_links, keep_joints, keep_visuals: bool,
+                 strip_inertials) -> ET.Element:
+    """The kept links (checked; visuals only when asked) and joints (continuous as
+    revolute, fixed without motion elements), as a new ``<robot>``."""
+    robot = ET.Element("robot", {"name": root.get("name", "robot")})
+    drop = () if keep_visuals else ("visual", "collision")
+    drop = drop + (("collision",) if keep_visuals else ())
+    for name, el in tree.links.items():
+        if name in keep_links:
+            inertial_check(el, label)
+            for visual in (el.findall("visual") if keep_visuals else ()):
+                visual_check(visual, name, label)
+            link = _copy(el, drop=drop + (("inertial",) if name in strip_inertials else ()))
+            robot.append(link)
+    for j in keep_joints:
+        if j.get("type") == "continuous":
+            robot.append(_as_revolute(j))
+        elif j.get("type") == "fixed":
+            robot.append(_copy(j, drop=("axis", "limit", "dynamics", "mimic",
+                                        "safety_controller", "calibration")))
+        else:
+            robot.append(with_unspecified_limits(
+                _copy(j, drop=("mimic", "safety_controller", "calibration"))))
+    return robot
+
+
 def extract_chains(root: ET.Element, label: str, base: str | None, tips,
                    keep_visuals: bool = False, strip_inertials=()) -> ChainText:
     """The chains from ``base`` to each of ``tips`` (module docstring), checked.
@@ -268,16 +309,7 @@ def extract_chains(root: ET.Element, label: str, base: str | None, tips,
     if tips is None or (not isinstance(tips, str) and None in tuple(tips)):
         tips = (tree.default_tip(base),)
     tips = (tips,) if isinstance(tips, str) else tuple(tips)
-    paths = []
-    for tip in tips:
-        tree.need_link(tip, "tip")
-        path = tree.path(base, tip)
-        for j in path:
-            limit_check(j, label)
-        if not any(j.get("type") in MOVING for j in path):
-            raise ArmlabInputError(f"URDF {label!r}: no moving joint between {base!r} and "
-                                   f"{tip!r}")
-        paths.append(path)
+    paths = _chain_paths(tree, label, base, tips)
     on_path = {j.get("name") for p in paths for j in p}
     keep_links: set[str] = {base}
     keep_joints: list[ET.Element] = []
@@ -301,25 +333,8 @@ def extract_chains(root: ET.Element, label: str, base: str | None, tips,
                  in keep_links], on_path, label)
     for j in keep_joints:
         check_joint_numbers(j, label)
-    robot = ET.Element("robot", {"name": root.get("name", "robot")})
-    drop = () if keep_visuals else ("visual", "collision")
-    drop = drop + (("collision",) if keep_visuals else ())
-    for name, el in tree.links.items():
-        if name in keep_links:
-            inertial_check(el, label)
-            for visual in (el.findall("visual") if keep_visuals else ()):
-                visual_check(visual, name, label)
-            link = _copy(el, drop=drop + (("inertial",) if name in strip_inertials else ()))
-            robot.append(link)
-    for j in keep_joints:
-        if j.get("type") == "continuous":
-            robot.append(_as_revolute(j))
-        elif j.get("type") == "fixed":
-            robot.append(_copy(j, drop=("axis", "limit", "dynamics", "mimic",
-                                        "safety_controller", "calibration")))
-        else:
-            robot.append(with_unspecified_limits(
-                _copy(j, drop=("mimic", "safety_controller", "calibration"))))
+    robot = _chain_robot(root, tree, label, keep_links, keep_joints, keep_visuals,
+                         strip_inertials)
     moving = [[j for j in p if j.get("type") in MOVING] for p in paths]
     for chain in moving:
         for j in chain:

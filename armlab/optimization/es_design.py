@@ -480,6 +480,39 @@ def estimate_map_scales(fn, B0, lower, upper, a, coordinates: str = "log") -> Ma
     return MapScales(g, c, E0, 2 * n + 1)
 
 
+def _design_gain(averaged: bool, newton: bool, scales, gradient_scale, a, b, sigma,
+                 averaging: str, notes: dict) -> float:
+    """kappa of :func:`es_design_for`'s schemes (its docstring): from the averaged
+    loop's limit and the map's curvature, else the time-scale separation rule."""
+    if not averaged:
+        gs = gradient_scale if gradient_scale is not None else (
+            scales.gradient_scale if scales is not None else None)
+        if gs is None or not (math.isfinite(gs) and gs > 0):
+            raise ArmlabInputError(f"ES gradient scale must be > 0, got {gs!r}")
+        return sigma * float(np.max(a)) / gs
+    if scales is None:
+        raise ArmlabInputError("ES design: the averaged scheme needs the map's scales at "
+                               "B0 (estimate_map_scales)")
+    window = _common_period(b)
+    window = window if window <= 1000 else math.ceil(2.0 / float(np.min(np.abs(b))))
+    mu_max = averaged_loop_limit(window, averaging)
+    lam = scales.curvature_scale
+    amax = float(np.max(a))
+    if newton:
+        kappa = mu_max / GAIN_MARGIN  # the curvature is divided out online
+    elif lam > 0 and math.isfinite(lam):
+        kappa = mu_max / (GAIN_MARGIN * lam)
+    elif scales.gradient_scale > 0:
+        kappa = sigma * amax / scales.gradient_scale
+    else:
+        raise ArmlabInputError("ES design: the map is flat at B0 (no gradient, no "
+                               "curvature at the dither amplitude)")
+    notes.update(mu_max=mu_max, curvature_scale=lam, gain_margin=GAIN_MARGIN,
+                 gradient_at_B0=scales.gradient.tolist(),
+                 curvature_at_B0=scales.curvature.tolist())
+    return kappa
+
+
 def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
                   gradient_scale=None, a=None, h=DEFAULT_H, sigma=DEFAULT_SIGMA, kappa=None,
                   phases=None, b=None, max_iterations=DEFAULT_MAX_ITERATIONS,
@@ -526,33 +559,8 @@ def es_design_for(B0, lower, upper, scales=None, *, scheme: str = "averaged",
     # probes spent on the design count as evaluations whenever the scales were measured
     evaluations = 0 if scales is None else scales.evaluations
     if kappa is None:
-        if averaged:
-            if scales is None:
-                raise ArmlabInputError("ES design: the averaged scheme needs the map's scales at "
-                                       "B0 (estimate_map_scales)")
-            window = _common_period(b)
-            window = window if window <= 1000 else math.ceil(2.0 / float(np.min(np.abs(b))))
-            mu_max = averaged_loop_limit(window, averaging)
-            lam = scales.curvature_scale
-            amax = float(np.max(a))
-            if newton:
-                kappa = mu_max / GAIN_MARGIN  # the curvature is divided out online
-            elif lam > 0 and math.isfinite(lam):
-                kappa = mu_max / (GAIN_MARGIN * lam)
-            elif scales.gradient_scale > 0:
-                kappa = sigma * amax / scales.gradient_scale
-            else:
-                raise ArmlabInputError("ES design: the map is flat at B0 (no gradient, no "
-                                       "curvature at the dither amplitude)")
-            notes.update(mu_max=mu_max, curvature_scale=lam, gain_margin=GAIN_MARGIN,
-                         gradient_at_B0=scales.gradient.tolist(),
-                         curvature_at_B0=scales.curvature.tolist())
-        else:
-            gs = gradient_scale if gradient_scale is not None else (
-                scales.gradient_scale if scales is not None else None)
-            if gs is None or not (math.isfinite(gs) and gs > 0):
-                raise ArmlabInputError(f"ES gradient scale must be > 0, got {gs!r}")
-            kappa = sigma * float(np.max(a)) / gs
+        kappa = _design_gain(averaged, newton, scales, gradient_scale, a, b, sigma,
+                             averaging, notes)
     notes["kappa"] = float(kappa)
     W = np.abs(washout_response(np.pi * b, h)) if 0 < h < 1 else np.ones_like(b)
     return ESDesign(lower=lower, upper=upper, B0=B0, a=a, b=b, h=h, gain=kappa / W,
