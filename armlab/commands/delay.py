@@ -51,11 +51,18 @@ def _hold(text: str):
     return value
 
 
-def _pair(text: str) -> tuple:
-    parts = text.split(",")
-    if len(parts) != 2:
-        raise argparse.ArgumentTypeError(f"must be VISCOUS,COULOMB, got {text!r}")
-    return tuple(_float(x) for x in parts)
+def _pair_of(names: str):
+    """A parser of two comma-separated finite numbers, named ``names`` in its error."""
+    def parse(text: str) -> tuple:
+        parts = text.split(",")
+        if len(parts) != 2:
+            raise argparse.ArgumentTypeError(f"must be {names}, got {text!r}")
+        return tuple(_float(x) for x in parts)
+    parse.__name__ = names
+    return parse
+
+
+_pair = _pair_of("VISCOUS,COULOMB")
 
 
 def _rotor(text: str):
@@ -141,7 +148,7 @@ def _add_network_options(p) -> None:
                    help="the jitter's width (uniform) or mean (gamma), s")
     g.add_argument("--loss", type=_float, default=None, metavar="P",
                    help="Bernoulli packet loss probability, in [0, 1)")
-    g.add_argument("--burst", type=_pair_any, default=None, metavar="P_GB,P_BG",
+    g.add_argument("--burst", type=_pair_of("P_GB,P_BG"), default=None, metavar="P_GB,P_BG",
                    help="Gilbert-Elliott bursts: per-packet probabilities of entering "
                         "and leaving the lossy state")
     g.add_argument("--no-reorder", action="store_true", default=None,
@@ -186,13 +193,6 @@ def _sensing_changes(args) -> dict | None:
     if given and args.seed is not None:
         given["seed"] = args.seed
     return given or None
-
-
-def _pair_any(text: str) -> tuple:
-    parts = text.split(",")
-    if len(parts) != 2:
-        raise argparse.ArgumentTypeError(f"must be two numbers A,B, got {text!r}")
-    return tuple(_float(x) for x in parts)
 
 
 #: ``delay run`` network flags and the field of the network part each sets (link

@@ -79,7 +79,6 @@ from armlab.diagrams.delay_presets import (
 )
 from armlab.errors import ArmlabInputError
 from armlab.models.options import ModelOptions
-from armlab.models.payload import MAX_MASS_KG
 from armlab.models.realistic_plant import PlantConfig
 
 __all__ = ["ADAPTIVE", "CORRECTIONS", "DEFAULT_PERIOD", "DESIGNS", "DESIGN_PARTS", "FLAT",
@@ -119,9 +118,6 @@ class DelayConfig:
             raise ArmlabInputError("the delay loop's measurement noise is its sensor's "
                                    f"(sensor.noise, rad), got plant velocity noise "
                                    f"{self.plant.noise!r}")
-        if self.plant.payload_kg > MAX_MASS_KG:
-            raise ArmlabInputError(f"payload {self.plant.payload_kg!r} kg is beyond the "
-                                   f"physical range [0, {MAX_MASS_KG:g}] kg")
         t = self.timing
         impedance = self.remote.kind == "impedance"
         if t.network is not None and impedance:
@@ -255,9 +251,3 @@ class DelayConfig:
         from armlab.diagrams.delay_scenario import config_to_dict
 
         return config_to_dict(self)
-
-
-
-def delay_path(config: DelayConfig, dyn):
-    """:meth:`DelayConfig.path` (the default path with the config's start hold)."""
-    return config.path(dyn)

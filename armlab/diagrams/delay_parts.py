@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 
 from armlab.errors import ArmlabInputError
+from armlab.models.network import Link
 from armlab.models.realistic_plant import PlantConfig
 
 #: Baxter's control period (100 Hz), s.
@@ -79,8 +80,8 @@ class Network:
         horizon: how long the tabulated network lasts, s (a longer run is refused).
     """
 
-    up: object = None
-    down: object = None
+    up: Link = field(default_factory=Link)
+    down: Link = field(default_factory=Link)
     clock_offset: float = 0.0
     estimate: bool = True
     sync: float = 1.0
@@ -92,14 +93,10 @@ class Network:
     horizon: float = 120.0
 
     def __post_init__(self):
-        from armlab.models.network import Link
-
         for name in ("up", "down"):
-            value = getattr(self, name)
-            if value is None:
-                object.__setattr__(self, name, Link())
-            elif not isinstance(value, Link):
-                raise ArmlabInputError(f"network.{name} must be a Link, got {value!r}")
+            if not isinstance(getattr(self, name), Link):
+                raise ArmlabInputError(f"network.{name} must be a Link, got "
+                                       f"{getattr(self, name)!r}")
         _finite("clock offset", self.clock_offset, unit=" s")
         _finite("sync time", self.sync, 0.0, unit=" s")
         if isinstance(self.plan, bool) or not isinstance(self.plan, int) or self.plan < 1:

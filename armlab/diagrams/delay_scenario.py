@@ -24,6 +24,7 @@ from dataclasses import fields, is_dataclass, replace
 from pathlib import Path
 
 from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_presets import FLAT
 from armlab.diagrams.delay_parts import (
     Adaptation,
     ImpedanceRemote,
@@ -136,32 +137,7 @@ def config_from_dict(data: dict) -> DelayConfig:
 
 #: Where each flat name (:data:`~armlab.diagrams.delay_presets.FLAT`) lives in a
 #: scenario (``friction``, ``adaptive`` and ``options`` are handled apart).
-FLAT_PATHS = {
-    "delay": "timing.delay", "period": "timing.period",
-    "assumed_delay": "timing.assumed_delay", "output_delay": "timing.output_delay",
-    "preview": "timing.preview", "start_hold": "timing.start_hold",
-    "plant_damping": "plant.damping",
-    "saturate": "plant.saturate", "payload_kg": "plant.payload_kg",
-    "plant_time_step": "plant.time_step", "rotor_inertia": "plant.rotor_inertia",
-    "noise": "sensor.noise",
-    "quantize": "sensor.quantize", "seed": "sensor.seed",
-    "robot_model_error": "robot.model_error", "local_gravity": "robot.gravity",
-    "local_damping": "robot.damping", "local_observer": "robot.observer",
-    "local_reference": "robot.reference",
-    "predictor": "remote.rollout.scheme", "model_error": "remote.model_error",
-    "alpha": "remote.alpha", "beta": "remote.beta",
-    "predictor_method": "remote.rollout.method",
-    "predictor_substeps": "remote.rollout.substeps",
-    "predictor_resync": "remote.rollout.resync",
-    "predictor_backend": "remote.rollout.backend",
-    "correction": "remote.correction.kind",
-    "observer_rate": "remote.correction.observer_rate",
-    "disturbance_rate": "remote.correction.disturbance_rate",
-    "disturbance_order": "remote.correction.disturbance_order",
-    "integral_gain": "remote.correction.integral_gain", "impedance_rate": "remote.rate",
-    "initial_record": "remote.initial_record", "adaptive_period": "adaptive.period",
-    "initial_input": "start.input", "q0": "start.q0", "arm": "arm", "design": "design",
-}
+FLAT_PATHS = {name: path for name, (_, path) in FLAT.items() if path is not None}
 
 
 def _set(data: dict, dotted: str, value) -> None:

@@ -150,13 +150,19 @@ def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
                  _observer_gain(rs, rmodel, arm))
 
 
+def _encoder_timing(rs) -> tuple[float, float]:
+    """(tick, velocity cutoff) of the robot side's encoders: the part's cutoff, else
+    ten damping rates (:func:`~armlab.controllers.robot_encoder.velocity_cutoff`)."""
+    tick = 1.0 / rs.sensing.rate
+    return tick, rs.sensing.velocity_cutoff or velocity_cutoff(rs.damping, tick)
+
+
 def _observer_gain(rs, rmodel, arm: Arm):
     """The robot's observer gain: as configured, bounded by what its sensing's noise
     allows (:func:`~armlab.controllers.robot_encoder.observer_gain_for_sensing`)."""
     if rs.sensing is None or not rs.observer:
         return float(rs.observer)
-    tick = 1.0 / rs.sensing.rate
-    cutoff = rs.sensing.velocity_cutoff or velocity_cutoff(rs.damping, tick)
+    tick, cutoff = _encoder_timing(rs)
     sigma_v = velocity_noise(rs.sensing.resolution, rs.sensing.noise, tick, cutoff)
     rows = np.linalg.norm(rmodel.mass_matrix(arm.q0), axis=1)
     return observer_gain_for_sensing(rs.observer, rows, arm.nominal.effort_limits, sigma_v)
@@ -235,8 +241,7 @@ def add_robot_sensing(w: Wires, part, arm: Arm) -> None:
     sensing = part.sensing
     if sensing is None:
         return
-    tick = 1.0 / sensing.rate
-    cutoff = sensing.velocity_cutoff or velocity_cutoff(part.damping, tick)
+    tick, cutoff = _encoder_timing(part)
     enc = w.add("robot_encoder", RobotEncoder(arm.n, tick, sensing.resolution, sensing.noise,
                                               cutoff, sensing.seed, arm.q0))
     w.connect(w.state, enc.get_input_port())

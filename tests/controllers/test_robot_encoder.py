@@ -3,6 +3,8 @@ rate, filtered differencing, and the observer gain its noise allows."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
@@ -74,8 +76,7 @@ def test_the_observer_gain_keeps_its_noise_inside_the_effort_share(sigma_v):
 
 def test_with_sensing_the_robot_side_reads_its_encoders():
     cfg = DelayConfig.of(0.5, design="robust")
-    sensed = cfg.replace(robot=cfg.robot.__class__(**{**cfg.robot.__dict__,
-                                                       "sensing": RobotSensing()}))
+    sensed = cfg.replace(robot=replace(cfg.robot, sensing=RobotSensing()))
     built = make_delay_diagram(sensed)
     assert "robot_encoder" in built.systems
     assert max(built.config["robot_sensing"]["observer_gain_1_s"]) <= 200.0

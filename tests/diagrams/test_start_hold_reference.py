@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from armlab.diagrams.delay import make_delay_diagram
-from armlab.diagrams.delay_config import DelayConfig, delay_path
+from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_run import simulate_delay
 from armlab.paths.pick_place import HeldPath, PickPlacePath, default_path
 from armlab.errors import ArmlabInputError
@@ -47,17 +47,17 @@ def test_a_bad_hold_is_one_line(hold):
 def test_the_hold_is_the_assumed_delay_except_on_the_seeds_path(arm, options, held):
     cfg = DelayConfig.of(0.4, "rollout", arm=arm, options=options, assumed_delay=0.3)
     dyn = ArmDynamics(arm, options)
-    path = delay_path(cfg, dyn)
+    path = cfg.path(dyn)
     assert isinstance(path, HeldPath) == held
     if held:
         assert path.hold == pytest.approx(0.3, abs=0) and path.motion.duration == 6.0
     else:
         assert isinstance(path, PickPlacePath) and path.duration == 6.0
-    explicit = delay_path(DelayConfig.of(0.4, "rollout", arm=arm, options=options,
-                                      start_hold=0.7), dyn)
+    explicit = (DelayConfig.of(0.4, "rollout", arm=arm, options=options,
+                                      start_hold=0.7)).path(dyn)
     assert explicit.hold == 0.7
-    assert not isinstance(delay_path(DelayConfig.of(0.4, "rollout", options=options,
-                                                 arm=arm, start_hold=0.0), dyn), HeldPath)
+    assert not isinstance((DelayConfig.of(0.4, "rollout", options=options,
+                                                 arm=arm, start_hold=0.0)).path(dyn), HeldPath)
     assert default_path(dyn).duration == 6.0
 
 
@@ -101,7 +101,7 @@ def test_the_prediction_reaches_the_robot_with_the_torque_computed_from_it():
 
 def test_an_adaptive_loop_keeps_the_path_moving_from_zero_and_no_reference():
     cfg = DelayConfig.of(0.5, design="robust", adaptive="balsi", options=SIX)
-    assert not isinstance(delay_path(cfg, ArmDynamics("right", SIX)), HeldPath)
+    assert not isinstance(cfg.path(ArmDynamics("right", SIX)), HeldPath)
     assert not cfg.local_reference_on(False)
     assert DelayConfig.of(0.5, design="robust", options=SIX).local_reference_on(False)
     with pytest.raises(ArmlabInputError, match="local reference"):
