@@ -39,7 +39,7 @@ def run(repeat: int = 3, duration: float | None = None, arm: str = "two-link") -
     from armlab.controllers.balsi import gram_from_accumulators
     from armlab.controllers.balsi_update import LeastIncrementUpdater
     from armlab.diagrams.balsi_cases import make_case
-    from armlab.diagrams.balsi_run import run_case
+    from armlab.experiments.balsi_run import run_case
 
     result = {}
     updates = []

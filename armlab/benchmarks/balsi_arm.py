@@ -26,11 +26,8 @@ def bench_arm(repeat: int = 3, duration: float | None = None, cases=("pick-place
                                                                      "energy-optimal")) -> dict:
     """The figures above as a JSON-ready dict."""
     from armlab.benchmarks import time_call
-    from armlab.diagrams.balsi_arm import (
-        make_arm_balsi_diagram,
-        make_simulator,
-        run_arm_case,
-    )
+    from armlab.diagrams.balsi_arm import make_arm_balsi_diagram
+    from armlab.experiments.balsi_arm import make_simulator, run_arm_case
     from armlab.diagrams.balsi_arm_cases import make_arm_case
     from armlab.diagrams.simulate import run_simulation
 

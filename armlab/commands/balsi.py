@@ -143,7 +143,7 @@ def _text(s: dict) -> str:
 
 def _judge(result, bound: float) -> None:
     """Each run's status against ``--ok-bound`` (before anything is written)."""
-    from armlab.diagrams.balsi_run import rejudge
+    from armlab.scoring.balsi import rejudge
 
     for run in result.runs.values():
         run.summary = rejudge(run.summary, bound)

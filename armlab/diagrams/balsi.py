@@ -7,7 +7,7 @@ controller and (for ``"balsi"``) the identifier:
 * ``"none"``: backstepping law (4.41) with ``theta_hat = theta_hat_0`` forever;
 * ``"slotine-li"``: the classical adaptive law (armlab.controllers.slotine_li).
 
-:mod:`armlab.diagrams.balsi_run` simulates it through the shared divergence mechanism
+:mod:`armlab.experiments.balsi_run` simulates it through the shared divergence mechanism
 and summarizes a run.
 """
 

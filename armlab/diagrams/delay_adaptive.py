@@ -45,7 +45,7 @@ from pydrake.systems.primitives import DiscreteTimeDelay
 from armlab.controllers.balsi_chain import ChainBalsiIdentifier, determined
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
 from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box
-from armlab.diagrams.torque_prediction import (
+from armlab.scoring.torque_prediction import (
     TorqueTruth,
     held_out_states,
     prediction_metrics,
@@ -199,7 +199,7 @@ def add_identifier(builder, cfg, chain, ad: Adaptation, torque, measured, path, 
 def adaptive_metrics(built, run, seed: int = 0) -> dict:
     """``base_parameters``, the events, and the torque prediction of the final, initial
     and after-event estimates on held-out desired-path states
-    (:mod:`armlab.diagrams.torque_prediction`; headline ``torque_prediction_rel``,
+    (:mod:`armlab.scoring.torque_prediction`; headline ``torque_prediction_rel``,
     relative to the part of the torque the identifier estimates).
 
     The reference is the plant's own torque, Drake's inverse dynamics of the

@@ -4,7 +4,7 @@
   :mod:`armlab.diagrams.simulate`);
 * :func:`simulate_delay`: one run, its logs re-timed (:class:`DelayRun`);
 * :func:`metrics`: its figures of merit (the JSON keys of ``armlab delay run``), scored
-  by :mod:`armlab.diagrams.tracking_score`.
+  by :mod:`armlab.scoring.tracking`.
 
 Drake publishes a periodic log at t_k before the discrete updates of t_k, so a held
 signal (a torque) logged at t_k is the value held over [t_{k-1}, t_k); :func:`collect`
@@ -21,7 +21,7 @@ import numpy as np
 from armlab.diagrams.built import BuiltDiagram
 from armlab.paths.pick_place import motion_of
 from armlab.diagrams.simulate import Watch, run_simulation, watch_port
-from armlab.diagrams.tracking_score import (
+from armlab.scoring.tracking import (
     DEFAULT_OK_BOUND_RAD,
     error_at_stop,
     score_tracking,
@@ -229,7 +229,7 @@ def window_error(run: DelayRun, start: float) -> float | None:
 def metrics(run: DelayRun, built: BuiltDiagram,
             ok_bound: float = DEFAULT_OK_BOUND_RAD) -> dict:
     """Figures of merit of one run, scored by
-    :func:`~armlab.diagrams.tracking_score.score_tracking`.
+    :func:`~armlab.scoring.tracking.score_tracking`.
 
     With a start hold h (the path at rest at its start until h,
     :class:`~armlab.paths.pick_place.HeldPath`; h = 0 without one) the tail

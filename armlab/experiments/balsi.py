@@ -12,7 +12,7 @@ import numpy as np
 from armlab.diagrams.balsi import IDENTIFIERS, check_identifier
 from armlab.diagrams.balsi_cases import BalsiCase, lumped_from_seed, make_case
 from armlab.figures.balsi import comparison_figures, run_figures
-from armlab.diagrams.balsi_run import BalsiRun, run_case
+from armlab.experiments.balsi_run import BalsiRun, run_case
 from armlab.figures.replay import write_replay_html
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, finite_or_none, write_result_json
@@ -106,7 +106,7 @@ class BalsiResult:
 
     Attributes:
         case: the case that ran (:class:`~armlab.diagrams.balsi_cases.BalsiCase`).
-        runs: :class:`~armlab.diagrams.balsi_run.BalsiRun` by identifier (summary,
+        runs: :class:`~armlab.experiments.balsi_run.BalsiRun` by identifier (summary,
             trajectories with t in s, q in rad, torques in N m, estimates in kg m^2,
             the events).
     """

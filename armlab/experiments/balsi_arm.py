@@ -5,20 +5,97 @@ adaptation, Slotine-Li and the exact model."""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+
 from armlab.diagrams.balsi_arm import (
+    ERROR_BOUND,
     IDENTIFIERS,
+    RATE_BOUND,
+    TORQUE_BOUND,
     arm_model,
     check_identifier,
-    run_arm_case,
+    make_arm_balsi_diagram,
 )
+from armlab.diagrams.balsi_arm_cases import ArmBalsiCase
+from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.simulate import Watch, run_simulation
+from armlab.scoring.balsi_arm import summarize
 from armlab.diagrams.balsi_arm_cases import CASES, make_arm_case
 from armlab.diagrams.balsi_scale import arm_scale
 from armlab.errors import ArmlabInputError
 from armlab.io import atomic_save_npz, finite_or_none, write_result_json
 from armlab.models.options import ModelOptions
+
+
+@dataclass
+class ArmBalsiRun:
+    summary: dict
+    t: np.ndarray
+    state: np.ndarray
+    desired: np.ndarray
+    torque: np.ndarray
+    theta_hat: np.ndarray
+    events: tuple
+
+
+def make_simulator(built: BuiltDiagram, case: ArmBalsiCase) -> Simulator:
+    simulator = Simulator(built.diagram, built.initial_context())
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme=case.integrator,
+                                         accuracy=case.accuracy, max_step_size=case.period,
+                                         use_error_control=True,
+                                         publish_every_time_step=False), simulator)
+    return simulator
+
+
+def _watches(built: BuiltDiagram):
+    plant, path = built.plant, built.handles["path"]
+    torque = built.diagram.GetOutputPort("torque")
+    port = plant.get_state_output_port()
+
+    def state(root):
+        return port.Eval(plant.GetMyContextFromRoot(root))
+
+    n = built.handles["dynamics"].n
+    return [Watch("joint rate (rad/s)", lambda r: state(r)[n:], RATE_BOUND),
+            Watch("torque (N m)", lambda r: torque.Eval(r), TORQUE_BOUND),
+            Watch("tracking error (rad)", lambda r: state(r)[:n] - path.q(r.get_time()),
+                  ERROR_BOUND)]
+
+
+def run_arm_case(case: ArmBalsiCase, identifier: str = "balsi",
+                 options: ModelOptions | None = None) -> ArmBalsiRun:
+    """Simulate ``case`` with ``identifier``; summary plus logs."""
+    start = time.perf_counter()
+    built = make_arm_balsi_diagram(case, identifier, options)
+    simulator = make_simulator(built, case)
+    build_s = time.perf_counter() - start
+    path = built.handles["path"]
+    outcome, simulator = run_simulation(built.diagram, case.run_duration(path),
+                                        _watches(built), simulator=simulator)
+    root = simulator.get_context()
+    logs = {k: built.log(k, root) for k in built.loggers}
+    t = logs["state"].sample_times()
+    state, desired = logs["state"].data().T, logs["desired"].data().T
+    torque, theta_hat = logs["torque"].data().T, logs["theta_hat"].data().T
+    events = ()
+    if "identifier" in built.systems:
+        ident = built["identifier"]
+        events = ident.events(ident.GetMyContextFromRoot(root))
+    theta_final = np.asarray(built.diagram.GetOutputPort("theta_hat").Eval(root), float)
+    summary = summarize(case, built, identifier, outcome, t, state, desired, torque,
+                        theta_final, events)
+    summary["build_s"] = build_s
+    return ArmBalsiRun(summary, t, state, desired, torque, theta_hat, events)
+
+
+def compare_arm(case: ArmBalsiCase, identifiers=IDENTIFIERS) -> dict:
+    """Summaries of ``case`` with each identifier, keyed by identifier."""
+    return {ident: run_arm_case(case, ident).summary for ident in identifiers}
 
 
 @dataclass(frozen=True)
@@ -86,7 +163,7 @@ class BalsiArmResult:
             in kg m and inertias in kg m^2),
             ``torque_prediction_rms_Nm`` and ``torque_rms_Nm`` (N m),
             ``torque_prediction_rel`` (relative to the identified part of the torque,
-            ``identified_torque_rms_Nm``; armlab.diagrams.torque_prediction), the
+            ``identified_torque_rms_Nm``; armlab.scoring.torque_prediction), the
             trigger times (s) and the tracking errors (rad).
     """
 

@@ -9,7 +9,7 @@ in a fixed order, so a seed names a table; each point runs on every path of
 in front: points where the ungated first estimates missed or diverged.
 
 Per run: the status, the torque prediction relative to the identified part of the
-torque (:mod:`armlab.diagrams.torque_prediction`) after the first estimate the
+torque (:mod:`armlab.scoring.torque_prediction`) after the first estimate the
 identifier's gate let through (the first event that moved the estimate) and after
 each event, and the event at which it first fell to <= 1 %; the first event the
 identifier declared complete (its own bound on the prediction along the path <= 1 %,
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from armlab.diagrams.balsi_arm import run_arm_case
+from armlab.experiments.balsi_arm import run_arm_case
 from armlab.diagrams.balsi_arm_cases import CASES, make_arm_case
 from armlab.errors import ArmlabInputError
 from armlab.validation import positive_int

@@ -21,7 +21,7 @@ from armlab.diagrams.delay_run import (
 )
 from armlab.diagrams.delay_scenario import dump_scenario
 from armlab.paths.pick_place import DURATION
-from armlab.diagrams.tracking_score import DEFAULT_OK_BOUND_RAD
+from armlab.scoring.tracking import DEFAULT_OK_BOUND_RAD
 from armlab.errors import ArmlabInputError
 from armlab.experiments.result import Result
 from armlab.figures import delay as figs
@@ -52,7 +52,7 @@ class DelayRunConfig:
             friction plant).
         accuracy: its target accuracy, relative (default 1e-6; 1e-4 implicit).
         ok_bound: the tail max |e| (rad) above which a completed run is ``"poor"``, not
-            ``"ok"`` (default :data:`~armlab.diagrams.tracking_score.DEFAULT_OK_BOUND_RAD`,
+            ``"ok"`` (default :data:`~armlab.scoring.tracking.DEFAULT_OK_BOUND_RAD`,
             0.1 rad: 10 cm at the arm's 1 m reach).
     """
 

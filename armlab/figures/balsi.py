@@ -1,4 +1,4 @@
-"""Figures of Sec. 4.3-4.4 (PNG, Agg backend), from :class:`armlab.diagrams.balsi_run.BalsiRun` s.
+"""Figures of Sec. 4.3-4.4 (PNG, Agg backend), from :class:`armlab.experiments.balsi_run.BalsiRun` s.
 
 Seed figure numbers: errors and rates 4.2/4.6 (regulation, without/with identifier),
 4.13/4.18 (tracking); torques 4.3/4.7, 4.14/4.19; estimates 4.4, 4.15; joint angles and

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from armlab.diagrams.balsi_cases import make_case
-from armlab.diagrams.balsi_run import run_case
+from armlab.experiments.balsi_run import run_case
 from armlab.models.two_link import UPRIGHT
 
 THETA = np.array([3.34, 0.97, 1.2, 0.0])

@@ -6,12 +6,11 @@ import pytest
 from armlab.diagrams.balsi_arm import (
     IDENTIFIERS,
     arm_model,
-    comparison_table,
     make_arm_balsi_diagram,
-    make_simulator,
-    run_arm_case,
     true_and_initial,
 )
+from armlab.experiments.balsi_arm import make_simulator, run_arm_case
+from armlab.scoring.balsi_arm import comparison_table
 from armlab.diagrams.balsi_arm_cases import make_arm_case, parameter_box, rank_rtol
 from armlab.diagrams.balsi_scale import arm_scale
 from armlab.diagrams.simulate import run_simulation
@@ -123,7 +122,7 @@ def test_fixed_models_predict_what_drake_says_they_do(identifier):
     payload body) to round-off; "none" keeps the error of the wrong model computed
     through Drake with every link's mass scaled by 1 + model_error and no payload,
     not through the regressor or its parameters."""
-    from armlab.diagrams.torque_prediction import held_out_states
+    from armlab.scoring.torque_prediction import held_out_states
 
     case = make_arm_case("pick-place", duration=0.2, payload_kg=1.2,
                          payload_com=(0.02, -0.03, 0.05), model_error=0.25)

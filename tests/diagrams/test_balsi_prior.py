@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from armlab.controllers.balsi_chain import prior_metric
-from armlab.diagrams.balsi_arm import arm_model, run_arm_case, true_and_initial
+from armlab.diagrams.balsi_arm import arm_model, true_and_initial
+from armlab.experiments.balsi_arm import run_arm_case
 from armlab.diagrams.balsi_arm_cases import make_arm_case, parameter_box
 from armlab.diagrams.balsi_prior import prior_covariance
 from armlab.errors import ArmlabInputError

@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from armlab.diagrams.balsi_arm import arm_model, make_arm_balsi_diagram, run_arm_case
+from armlab.diagrams.balsi_arm import arm_model, make_arm_balsi_diagram
+from armlab.experiments.balsi_arm import run_arm_case
 from armlab.diagrams.balsi_arm_cases import (
     BOX_PAYLOAD_KG,
     DEFAULT_PAYLOAD_KG,

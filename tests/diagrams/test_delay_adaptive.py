@@ -78,7 +78,7 @@ def _drake_torques(cfg, payload_mass=None, gravity=True):
     the payload's mass replaced when given; the independent route to the torque."""
     from pydrake.multibody.tree import MultibodyForces
 
-    from armlab.diagrams.torque_prediction import held_out_states
+    from armlab.scoring.torque_prediction import held_out_states
 
     built = make_delay_diagram(cfg)
     plant, ad = built.plant, built.handles.adaptation

@@ -13,7 +13,6 @@ from armlab.cli import main
 from armlab.diagrams.delay_config import DESIGN_PARTS, DelayConfig, RobotSide, Timing
 from armlab.diagrams.delay_scenario import (
     config_from_dict,
-    config_to_dict,
     dump_scenario,
     load_scenario,
 )

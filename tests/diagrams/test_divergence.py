@@ -4,7 +4,7 @@ import json
 
 from armlab.cli import main
 from armlab.diagrams.balsi_cases import make_case
-from armlab.diagrams.balsi_run import run_case
+from armlab.experiments.balsi_run import run_case
 
 BAD_GUESS = (0.2, 0.03, 2.0, 0.0)  # seed coordinates; inertia estimate far from the truth
 

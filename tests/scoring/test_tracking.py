@@ -8,7 +8,7 @@ import pytest
 
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.simulate import SimulationOutcome
-from armlab.diagrams.tracking_score import (
+from armlab.scoring.tracking import (
     DEFAULT_OK_BOUND_RAD,
     error_at_stop,
     score_tracking,
@@ -142,7 +142,7 @@ def test_balsi_stop_reason_names_the_rate_bound_the_arm_left():
     """The two-link arm with a badly wrong fixed model spins up: the joint-rate watch
     (50 rad/s) stops it, a plant excursion, not a torque blow-up."""
     from armlab.diagrams.balsi_cases import lumped_from_seed, make_case
-    from armlab.diagrams.balsi_run import run_case
+    from armlab.experiments.balsi_run import run_case
 
     bad = make_case("regulation", duration=5.0,
                     theta0=tuple(lumped_from_seed((0.2, 0.03, 2.0, 0.0))))

@@ -1,26 +1,16 @@
-"""Running the Chapter 4 diagrams (:mod:`armlab.diagrams.balsi`) and summarizing a run:
+"""The summary of a Chapter 4 run (two-link BaLSI, :mod:`armlab.diagrams.balsi`):
 trigger times, switches, estimates, errors, settling (the keys of ``armlab balsi run``).
 
 The joint-angle tracking figures (last 2 s and whole run, per joint, settling, status)
-come from :mod:`armlab.diagrams.tracking_score`, as the delay loop's.
+come from :mod:`armlab.scoring.tracking`, as the delay loop's.
 """
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass
-
 import numpy as np
 
-from armlab.diagrams.balsi import (
-    balsi_watches,
-    check_identifier,
-    make_balsi_diagram,
-    make_simulator,
-)
-from armlab.diagrams.balsi_cases import SEED_FIRST_TRIGGER_S, BalsiCase
-from armlab.diagrams.simulate import run_simulation
-from armlab.diagrams.tracking_score import (
+from armlab.diagrams.balsi_cases import SEED_FIRST_TRIGGER_S
+from armlab.scoring.tracking import (
     DEFAULT_OK_BOUND_RAD,
     error_at_stop,
     score_tracking,
@@ -35,51 +25,6 @@ SWITCH_RTOL = 1e-4
 SETTLE_TOL = 1e-2
 #: The tail window of a BaLSI run: its last 2 s.
 LAST_WINDOW_S = 2.0
-
-
-@dataclass
-class BalsiRun:
-    """One simulation: ``summary`` (JSON-ready) and the logged trajectories."""
-
-    summary: dict
-    t: np.ndarray
-    state: np.ndarray
-    desired: np.ndarray
-    torque: np.ndarray
-    theta_hat: np.ndarray
-    V: np.ndarray
-    events: tuple
-
-
-def run_case(case: BalsiCase, identifier: str = "balsi", duration: float | None = None) -> BalsiRun:
-    """Simulate ``case`` with ``identifier`` for ``duration`` s (default ``case.duration``)."""
-    check_identifier(identifier)
-    duration = case.duration if duration is None else duration
-    start = time.perf_counter()
-    built = make_balsi_diagram(case, identifier)
-    simulator = make_simulator(built, case)
-    build_s = time.perf_counter() - start
-    outcome, simulator = run_simulation(built.diagram, duration, balsi_watches(built),
-                                        simulator=simulator)
-    root = simulator.get_context()
-    logs = {k: built.log(k, root) for k in built.loggers}
-    t = logs["state"].sample_times()
-    state = logs["state"].data().T
-    desired = logs["desired"].data().T
-    torque = logs["torque"].data().T
-    theta_hat = logs["theta_hat"].data().T
-    E = state - desired[:, :4]
-    P_V = case.P_V
-    V = np.einsum("ti,ij,tj->t", E, P_V, E)
-    events = ()
-    ident = built.systems.get("identifier")
-    if ident is not None:
-        events = ident.events(ident.GetMyContextFromRoot(root))
-    theta_final = np.asarray(built.diagram.GetOutputPort("theta_hat").Eval(root), float)
-    summary = summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final,
-                        built.handles["theta_true"], events)
-    summary["build_s"] = build_s
-    return BalsiRun(summary, t, state, desired, torque, theta_hat, V, events)
 
 
 def count_switches(events, rtol: float = SWITCH_RTOL) -> int:
@@ -105,7 +50,7 @@ def settle_time(t, err_norm, tol: float = SETTLE_TOL):
 def tracking_summary(t, angle_error, outcome, command_watch: str,
                      ok_bound: float = DEFAULT_OK_BOUND_RAD) -> dict:
     """The tracking keys of a BaLSI summary (both arms), by
-    :func:`~armlab.diagrams.tracking_score.score_tracking`: the last
+    :func:`~armlab.scoring.tracking.score_tracking`: the last
     :data:`LAST_WINDOW_S` s (tail) and the whole run from t = 0, overall and per joint;
     the angle settling time; ``status`` (``"ok"`` only if the tail max |e| is within
     ``ok_bound`` rad, else ``"poor"``, or ``"diverged"``) and ``stop_reason``."""
