@@ -41,3 +41,36 @@ def positive_float(name: str, value) -> float:
     if not math.isfinite(value) or value <= 0:
         raise ArmlabInputError(f"{name} must be a positive finite number, got {value!r}")
     return float(value)
+
+
+_NUMBER = (int, float, np.floating, np.integer)
+
+
+def finite_float(name: str, value, lo: float | None = None, *, lo_open: bool = False,
+                 hi: float | None = None, hi_open: bool = False, unit: str = "") -> float:
+    """``value`` as a finite float, at least ``lo`` and at most ``hi`` where given (strictly,
+    with ``lo_open`` / ``hi_open``), or an error naming it and its unit."""
+    u = f" {unit}" if unit else ""
+    if isinstance(value, bool) or not isinstance(value, _NUMBER) or not math.isfinite(value):
+        raise ArmlabInputError(f"{name} must be a finite number{u}, got {value!r}")
+    if lo is not None and (value <= lo if lo_open else value < lo):
+        raise ArmlabInputError(f"{name} must be {'>' if lo_open else '>='} {lo:g}{u}, "
+                               f"got {value!r}")
+    if hi is not None and (value >= hi if hi_open else value > hi):
+        raise ArmlabInputError(f"{name} must be {'<' if hi_open else '<='} {hi:g}{u}, "
+                               f"got {value!r}")
+    return float(value)
+
+
+def nonnegative_float(name: str, value, unit: str = "") -> float:
+    """``value`` as a finite float >= 0, or an error naming it and its unit."""
+    return finite_float(name, value, 0.0, unit=unit)
+
+
+def probability(name: str, value, upper_open: bool = True) -> float:
+    """``value`` as a probability in [0, 1) (or [0, 1] with ``upper_open=False``)."""
+    if isinstance(value, bool) or not isinstance(value, _NUMBER) or not math.isfinite(value) \
+            or value < 0 or value > 1 or (upper_open and value == 1):
+        raise ArmlabInputError(f"{name} must be in [0, 1{')' if upper_open else ']'}, "
+                               f"got {value!r}")
+    return float(value)

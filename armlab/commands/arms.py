@@ -12,6 +12,7 @@ from armlab.commands.options import (
     add_out_option,
     emit,
     float_list,
+    nonnegative_int,
     positive_int,
 )
 
@@ -20,24 +21,12 @@ def _names(text: str) -> tuple:
     return tuple(t.strip() for t in text.split(",") if t.strip())
 
 
-def _count(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
-    return value
-
-
 def register(sub) -> None:
     p = sub.add_parser("arms", help="the arm gallery: every example-robot-data arm through "
                                     "verify, regressor, delay loop and BaLSI")
     p.add_argument("--arm-names", type=_names, default=(), metavar="NAMES",
                    help="comma-separated gallery names (default: all; `armlab arms --list`)")
-    p.add_argument("--generated", type=_count, default=0, metavar="N",
+    p.add_argument("--generated", type=nonnegative_int, default=0, metavar="N",
                    help="also run generated arms random_0 .. random_<N-1> (random, "
                         "physically valid 5-7-DOF arms; default 0)")
     p.add_argument("--list", action="store_true", help="list the gallery and exit")

@@ -10,7 +10,6 @@ figures and JSON.
 from __future__ import annotations
 
 import argparse
-import math
 
 from armlab.commands.options import (
     add_html_option,
@@ -21,6 +20,7 @@ from armlab.commands.options import (
     emit,
     model_options_from,
     nonnegative_int,
+    finite_float,
     positive_float,
     replay_record,
 )
@@ -31,21 +31,11 @@ CORRECTION_CHOICES = ("seed", "none", "observer", "integral")
 ADAPTIVE_CHOICES = ("none", "balsi", "exact")
 
 
-def _float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
-    return value
-
-
 def _hold(text: str):
     """``auto`` (None) or a time >= 0 s."""
     if text == "auto":
         return None
-    value = _float(text)
+    value = finite_float(text)
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be auto or a time >= 0 s, got {text!r}")
     return value
@@ -57,7 +47,7 @@ def _pair_of(names: str):
         parts = text.split(",")
         if len(parts) != 2:
             raise argparse.ArgumentTypeError(f"must be {names}, got {text!r}")
-        return tuple(_float(x) for x in parts)
+        return tuple(finite_float(x) for x in parts)
     parse.__name__ = names
     return parse
 
@@ -69,7 +59,7 @@ def _rotor(text: str):
     """``auto``, one number or one per joint (checked, by name, in the plant part)."""
     if text == "auto":
         return text
-    values = tuple(_float(x) for x in text.split(","))
+    values = tuple(finite_float(x) for x in text.split(","))
     return values[0] if len(values) == 1 else values
 
 
@@ -87,49 +77,49 @@ def _add_design_options(p) -> None:
                         "compensation + the robot's momentum observer + local damping, "
                         "observer-corrected roll-out; impedance: the path sent one delay "
                         "ahead to a local joint impedance")
-    g.add_argument("--robot-model-error", type=_float, default=0.0, metavar="F",
+    g.add_argument("--robot-model-error", type=finite_float, default=0.0, metavar="F",
                    help="relative link-mass error of the robot-side model (its gravity "
                         "compensation and observer), independent of --model-error")
     g.add_argument("--local-gravity", type=_on_off, default=None, metavar="on|off",
                    help="robot-side gravity compensation from the robot's model")
-    g.add_argument("--local-damping", type=_float, default=None, metavar="RATE",
+    g.add_argument("--local-damping", type=finite_float, default=None, metavar="RATE",
                    help="robot-side joint damping, 1/s on the inertia each joint feels")
     g.add_argument("--local-reference", default=None, choices=("auto", "on", "off"),
                    help="the predicted state sent with the torque and the local loop "
                         "holding the arm on it, stiffness b c / 4 (critically damped with "
                         "the local damping); robust design: auto (on, except on Baxter's "
                         "pick-and-place path and with --adaptive)")
-    g.add_argument("--local-observer", type=_float, default=None, metavar="K_I",
+    g.add_argument("--local-observer", type=finite_float, default=None, metavar="K_I",
                    help="gain of the robot's momentum observer, 1/s (0: off)")
     g.add_argument("--correction", default=None, choices=CORRECTION_CHOICES,
                    help="prediction correction: seed (the seed's predictor), none (roll-out "
                         "of the local loop), observer (extended-state observer), integral "
                         "(integral action on the prediction error)")
-    g.add_argument("--observer-rate", type=_float, default=None, metavar="W",
+    g.add_argument("--observer-rate", type=finite_float, default=None, metavar="W",
                    help="remote observer's state poles, 1/s")
-    g.add_argument("--disturbance-rate", type=_float, default=None, metavar="W",
+    g.add_argument("--disturbance-rate", type=finite_float, default=None, metavar="W",
                    help="remote observer's disturbance pole, 1/s")
-    g.add_argument("--impedance-rate", type=_float, default=None, metavar="W",
+    g.add_argument("--impedance-rate", type=finite_float, default=None, metavar="W",
                    help="the impedance baseline's joint rate, 1/s")
     g.add_argument("--adaptive", nargs="?", const="balsi", default="none",
                    choices=ADAPTIVE_CHOICES,
                    help="the remote model (predictor and kappa) from BaLSI's estimate, "
                         "updated at its events; 'exact': the base-parameter "
                         "model at the plant's true values (default none)")
-    g.add_argument("--adaptive-period", type=_float, default=0.25, metavar="T",
+    g.add_argument("--adaptive-period", type=finite_float, default=0.25, metavar="T",
                    help="T of the identifier's trigger (4.8), s (default 0.25)")
     r = p.add_argument_group("realistic plant (unknown to the controller; off by default)")
     r.add_argument("--friction", type=_pair, default=(0.0, 0.0), metavar="VISCOUS,COULOMB",
                    help="joint friction on every joint, N m s/rad and N m (smooth Coulomb)")
     r.add_argument("--saturate", action="store_true",
                    help="clamp actuator torques at the URDF's effort limits")
-    r.add_argument("--quantize", type=_float, default=0.0, metavar="RAD",
+    r.add_argument("--quantize", type=finite_float, default=0.0, metavar="RAD",
                    help="encoder resolution, rad")
     r.add_argument("--rotor-inertia", type=_rotor, default=None, metavar="auto|J|J1,...,Jn",
                    help="the actuators' reflected rotor inertia, kg m^2 (one value, one per "
                         "joint, or auto: effort limit / 500 rad/s^2; default 0, the "
                         "URDF-only plant)")
-    r.add_argument("--output-delay", type=_float, default=0.0, metavar="D_O",
+    r.add_argument("--output-delay", type=finite_float, default=0.0, metavar="D_O",
                    help="sensor delay, s (a multiple of the period): the predictor spans "
                         "D_O + the assumed delay")
 
@@ -139,21 +129,21 @@ def _add_network_options(p) -> None:
         "network (packets between the sides, both directions alike; off unless a flag "
         "is given): --delay is then the robot's playout delay, --output-delay the "
         "remote's")
-    g.add_argument("--network-latency", type=_float, default=None, metavar="S",
+    g.add_argument("--network-latency", type=finite_float, default=None, metavar="S",
                    help="the network's base one-way delay, s (default 0)")
     g.add_argument("--jitter", default=None, choices=("none", "uniform", "gamma"),
                    help="jitter on top of the latency: uniform on [0, W] or gamma with "
                         "mean W (default none)")
-    g.add_argument("--jitter-width", type=_float, default=None, metavar="W",
+    g.add_argument("--jitter-width", type=finite_float, default=None, metavar="W",
                    help="the jitter's width (uniform) or mean (gamma), s")
-    g.add_argument("--loss", type=_float, default=None, metavar="P",
+    g.add_argument("--loss", type=finite_float, default=None, metavar="P",
                    help="Bernoulli packet loss probability, in [0, 1)")
     g.add_argument("--burst", type=_pair_of("P_GB,P_BG"), default=None, metavar="P_GB,P_BG",
                    help="Gilbert-Elliott bursts: per-packet probabilities of entering "
                         "and leaving the lossy state")
     g.add_argument("--no-reorder", action="store_true", default=None,
                    help="packets never overtake each other (default: they may)")
-    g.add_argument("--clock-offset", type=_float, default=None, metavar="S",
+    g.add_argument("--clock-offset", type=finite_float, default=None, metavar="S",
                    help="the robot clock's offset from the remote's, s (unknown to the "
                         "remote, estimated from timestamped echoes)")
     g.add_argument("--known-clock", action="store_true", default=None,
@@ -163,7 +153,7 @@ def _add_network_options(p) -> None:
     g.add_argument("--underrun", default=None, choices=("hold", "ramp"),
                    help="when the playout buffer runs dry: hold the last command "
                         "(default) or ramp it down")
-    g.add_argument("--robot-tick", type=_float, default=None, metavar="S",
+    g.add_argument("--robot-tick", type=finite_float, default=None, metavar="S",
                    help="the robot clock's tick, s (default 0.001: a 1 kHz loop)")
     g.add_argument("--network-seed", type=nonnegative_int, default=None, metavar="N",
                    help="seed of the network's packets (default 0)")
@@ -173,12 +163,12 @@ def _add_sensing_options(p) -> None:
     g = p.add_argument_group(
         "robot-side sensing (off unless a flag is given: the robot side then reads "
         "sampled, quantized encoders, never the plant's state)")
-    g.add_argument("--robot-rate", type=_float, default=None, metavar="HZ",
+    g.add_argument("--robot-rate", type=finite_float, default=None, metavar="HZ",
                    help="the robot-side loop's rate, Hz (default 1000)")
-    g.add_argument("--encoder-resolution", type=_float, default=None, metavar="RAD",
+    g.add_argument("--encoder-resolution", type=finite_float, default=None, metavar="RAD",
                    help="the joint encoders' resolution, rad (default 2 pi / 2^14 = "
                         "3.8e-4, a 14-bit encoder: Baxter's)")
-    g.add_argument("--encoder-noise", type=_float, default=None, metavar="RAD",
+    g.add_argument("--encoder-noise", type=finite_float, default=None, metavar="RAD",
                    help="std of the encoders' reading noise, rad (default 0)")
 
 
@@ -232,18 +222,18 @@ def _add_case_options(p) -> None:
                         "(default auto: the assumed delay on the generic path of any arm "
                         "but Baxter's right, so the motion begins when the first command "
                         "can act; 0 on Baxter's pick-and-place path and with --adaptive)")
-    p.add_argument("--model-error", type=_float, default=0.0, metavar="F",
+    p.add_argument("--model-error", type=finite_float, default=0.0, metavar="F",
                    help="relative error of the controller's/predictor's link masses, e.g. "
                         "0.1 for +10 %% (must be > -1)")
-    p.add_argument("--payload", type=_float, default=0.0, metavar="KG",
+    p.add_argument("--payload", type=finite_float, default=0.0, metavar="KG",
                    help="unmodelled payload on the plant's gripper, kg")
-    p.add_argument("--assumed-delay", type=_float, default=None, metavar="D2",
+    p.add_argument("--assumed-delay", type=finite_float, default=None, metavar="D2",
                    help="the delay the predictor assumes (default: the true delay)")
-    p.add_argument("--noise", type=_float, default=0.0, metavar="SIGMA",
+    p.add_argument("--noise", type=finite_float, default=0.0, metavar="SIGMA",
                    help="std of joint-angle measurement noise, rad (velocity: differenced)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="noise seed (default 0)")
-    p.add_argument("--alpha", type=_float, default=None, help="alpha of (3.4), 1/s (default 5)")
-    p.add_argument("--beta", type=_float, default=None, help="beta of (3.72), 1/s (default 5)")
+    p.add_argument("--alpha", type=finite_float, default=None, help="alpha of (3.4), 1/s (default 5)")
+    p.add_argument("--beta", type=finite_float, default=None, help="beta of (3.72), 1/s (default 5)")
     p.add_argument("--method", default=None,
                    help="predictor integration: heun2 (roll-out default), heun, midpoint, rk4 "
                         "(integral default), euler, symplectic_euler")
@@ -269,7 +259,7 @@ def register(sub) -> None:
     dsub = p.add_subparsers(dest="delay_command", metavar="SUBCOMMAND", parser_class=type(p))
     dsub.required = True
     r = dsub.add_parser("run", help="one delayed closed loop: status, errors, torques, figures")
-    r.add_argument("--delay", type=_float, default=None, metavar="D",
+    r.add_argument("--delay", type=finite_float, default=None, metavar="D",
                    help="input delay, s (a multiple of the 0.01 s control period); "
                         "required unless --scenario gives it")
     r.add_argument("--scenario", default=None, metavar="FILE",

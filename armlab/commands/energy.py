@@ -17,6 +17,7 @@ from armlab.commands.options import (
     float_list,
     model_options_from,
     nonnegative_int,
+    nonnegative_float,
     positive_float,
     positive_int,
     replay_record,
@@ -34,19 +35,6 @@ def _add_common(p) -> None:
                    help="samples k = 0..N-1 (default 800)")
     p.add_argument("--dt", type=positive_float, default=0.01, metavar="DT",
                    help="sample time, s (default 0.01)")
-
-
-def _nonnegative_float(text: str) -> float:
-    import argparse
-    import math
-
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text!r}") from None
-    if not math.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
-    return value
 
 
 def register(sub) -> None:
@@ -84,7 +72,7 @@ def _register_optimize(esub) -> None:
                    help="GA generations (default 400, the seed's)")
     o.add_argument("--population", type=positive_int, default=None,
                    help="GA population (default 200, the seed's)")
-    o.add_argument("--tol-fun", type=_nonnegative_float, default=None, metavar="TOL",
+    o.add_argument("--tol-fun", type=nonnegative_float, default=None, metavar="TOL",
                    help="GA stall tolerance (default 1e-6, the seed's TolFun; 0 runs every "
                         "generation)")
     o.add_argument("--starts", type=positive_int, default=None,
@@ -165,7 +153,7 @@ def _register_sensitivity(esub) -> None:
 def _register_time_energy(esub) -> None:
     t = esub.add_parser("time-energy", help="time-energy optimization (2.63)-(2.64)")
     _add_common(t)
-    t.add_argument("--gamma", type=_nonnegative_float, default=5.0,
+    t.add_argument("--gamma", type=nonnegative_float, default=5.0,
                    help="weight of t_f in (2.63), J/s (default 5)")
     t.add_argument("--tf-model", default="both", choices=("fit", "settle", "both"),
                    help="t_f from the seed's fit (2.64), from the trajectory's settling "

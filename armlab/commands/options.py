@@ -76,14 +76,24 @@ positive_int = _int_at_least(1, "a positive integer")
 nonnegative_int = _int_at_least(0, "an integer >= 0")
 
 
-def positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
-    return value
+def _float_at(what: str, ok):
+    """An argparse type: a finite float for which ``ok(value)``, else ``must be what``."""
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value) or not ok(value):
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
+        return value
+
+    parse.__name__ = what.replace(" ", "_")
+    return parse
+
+
+finite_float = _float_at("a finite number", lambda v: True)
+positive_float = _float_at("a positive finite number", lambda v: v > 0)
+nonnegative_float = _float_at("a finite number >= 0", lambda v: v >= 0)
 
 
 def float_list(text: str) -> list[float]:

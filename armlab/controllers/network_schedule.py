@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from armlab.errors import ArmlabInputError
+from armlab.io import finite_or_none
 from armlab.models.network import (
     Link,
     arrivals,
@@ -129,8 +130,8 @@ def command_schedule(up: Link, period: float, tick: float, playout: float,
              "underrun_slots": int((src == -2).sum()),
              "offset_error_s": float(np.max(np.abs(sync.offset - sync.true_offset))),
              "offset_error_at_start_s": float(abs(sync.offset[0] - sync.true_offset)),
-             "round_trip_estimate_at_start_s": _finite(sync.round_trip[0]),
-             "round_trip_estimate_after_1s_s": _finite(
+             "round_trip_estimate_at_start_s": finite_or_none(sync.round_trip[0]),
+             "round_trip_estimate_after_1s_s": finite_or_none(
                  sync.round_trip[min(int(round(1.0 / period)), K - 1)]),
              "round_trip_true_mean_s": sync.true_round_trip}
     return Schedule(source, gain, ring, stats)
@@ -176,10 +177,6 @@ def stale_span(source, K: int) -> int:
     i = np.arange(K)
     ok = source >= 0
     return int(np.max(i[ok] - source[ok])) if ok.any() else 0
-
-
-def _finite(x) -> float | None:
-    return float(x) if np.isfinite(x) else None
 
 
 def check_playout(up: Link, playout: float, period: float) -> None:

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 
 from armlab.errors import ArmlabInputError
+from armlab.validation import finite_float
 from armlab.models.network import Link
 from armlab.models.realistic_plant import PlantConfig
 
@@ -41,16 +42,6 @@ def delay_steps(name: str, delay, period: float) -> int:
             f"(the sampled controller can only meet whole periods; try "
             f"{steps * period:.10g} s)")
     return int(steps)
-
-
-def _finite(name: str, value, lo=None, lo_open: bool = False, unit: str = ""):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-            not math.isfinite(value):
-        raise ArmlabInputError(f"{name} must be a finite number{unit}, got {value!r}")
-    if lo is not None and (value <= lo if lo_open else value < lo):
-        raise ArmlabInputError(f"{name} must be {'>' if lo_open else '>='} {lo:g}{unit}, "
-                               f"got {value!r}")
-    return float(value)
 
 
 def _choice(what: str, value, choices) -> None:
@@ -97,14 +88,14 @@ class Network:
             if not isinstance(getattr(self, name), Link):
                 raise ArmlabInputError(f"network.{name} must be a Link, got "
                                        f"{getattr(self, name)!r}")
-        _finite("clock offset", self.clock_offset, unit=" s")
-        _finite("sync time", self.sync, 0.0, unit=" s")
+        finite_float("clock offset", self.clock_offset, unit="s")
+        finite_float("sync time", self.sync, 0.0, unit="s")
         if isinstance(self.plan, bool) or not isinstance(self.plan, int) or self.plan < 1:
             raise ArmlabInputError(f"--plan must be an integer >= 1, got {self.plan!r}")
         _choice("underrun behaviour", self.underrun, ("hold", "ramp"))
-        _finite("ramp time constant", self.ramp_s, 0.0, lo_open=True, unit=" s")
-        _finite("robot clock tick", self.tick, 0.0, lo_open=True, unit=" s")
-        _finite("network horizon", self.horizon, 0.0, lo_open=True, unit=" s")
+        finite_float("ramp time constant", self.ramp_s, 0.0, lo_open=True, unit="s")
+        finite_float("robot clock tick", self.tick, 0.0, lo_open=True, unit="s")
+        finite_float("network horizon", self.horizon, 0.0, lo_open=True, unit="s")
 
 
 @dataclass(frozen=True)
@@ -136,11 +127,11 @@ class Timing:
     start_hold: float | None = None
 
     def __post_init__(self):
-        _finite("period", self.period, 0.0, lo_open=True, unit=" s")
+        finite_float("period", self.period, 0.0, lo_open=True, unit="s")
         if self.start_hold is not None:
-            _finite("--start-hold", self.start_hold, 0.0, unit=" s")
+            finite_float("--start-hold", self.start_hold, 0.0, unit="s")
         if self.preview is not None:
-            _finite("preview", self.preview, 0.0, unit=" s")
+            finite_float("preview", self.preview, 0.0, unit="s")
         # the delay first: a bad --delay also makes the default assumed delay bad
         delay_steps("delay", self.delay, self.period)
         delay_steps("assumed delay", self.assumed, self.period)
@@ -193,8 +184,8 @@ class Sensor:
     seed: int = 0
 
     def __post_init__(self):
-        _finite("noise", self.noise, 0.0, unit=" rad")
-        _finite("encoder resolution", self.quantize, 0.0, unit=" rad")
+        finite_float("noise", self.noise, 0.0, unit="rad")
+        finite_float("encoder resolution", self.quantize, 0.0, unit="rad")
 
 
 @dataclass(frozen=True)
@@ -212,13 +203,13 @@ class RobotSensing:
     velocity_cutoff: float | None = None
 
     def __post_init__(self):
-        _finite("--robot-rate", self.rate, 0.0, lo_open=True, unit=" Hz")
-        if _finite("--encoder-resolution", self.resolution, 0.0, unit=" rad") == 0:
+        finite_float("--robot-rate", self.rate, 0.0, lo_open=True, unit="Hz")
+        if finite_float("--encoder-resolution", self.resolution, 0.0, unit="rad") == 0:
             raise ArmlabInputError("--encoder-resolution must be > 0 rad (an encoder "
                                    "resolves a finite angle), got 0")
-        _finite("--encoder-noise", self.noise, 0.0, unit=" rad")
+        finite_float("--encoder-noise", self.noise, 0.0, unit="rad")
         if self.velocity_cutoff is not None:
-            _finite("velocity cutoff", self.velocity_cutoff, 0.0, lo_open=True, unit=" rad/s")
+            finite_float("velocity cutoff", self.velocity_cutoff, 0.0, lo_open=True, unit="rad/s")
 
 
 @dataclass(frozen=True)
@@ -250,9 +241,9 @@ class RobotSide:
     sensing: RobotSensing | None = None
 
     def __post_init__(self):
-        _finite("robot model error", self.model_error, -1.0, lo_open=True)
-        _finite("local damping", self.damping, 0.0, unit=" 1/s")
-        _finite("local observer gain", self.observer, 0.0, unit=" 1/s")
+        finite_float("robot model error", self.model_error, -1.0, lo_open=True)
+        finite_float("local damping", self.damping, 0.0, unit="1/s")
+        finite_float("local observer gain", self.observer, 0.0, unit="1/s")
         if self.observer and not self.gravity:
             raise ArmlabInputError("the robot's momentum observer works with local gravity "
                                    "compensation (--local-gravity)")
@@ -309,7 +300,7 @@ class Correction:
     def __post_init__(self):
         _choice("correction", self.kind, CORRECTIONS)
         for name in ("observer_rate", "disturbance_rate", "integral_gain"):
-            _finite(name.replace("_", " "), getattr(self, name), 0.0, lo_open=True)
+            finite_float(name.replace("_", " "), getattr(self, name), 0.0, lo_open=True)
         if self.disturbance_order not in (1, 2):
             raise ArmlabInputError(f"disturbance model order must be 1 or 2, got "
                                    f"{self.disturbance_order!r}")
@@ -333,7 +324,7 @@ class PredictorRemote:
     initial_record: str = "line"
 
     def __post_init__(self):
-        _finite("model error", self.model_error, -1.0, lo_open=True)
+        finite_float("model error", self.model_error, -1.0, lo_open=True)
         if self.initial_record not in INITIAL_RECORDS:
             raise ArmlabInputError(f"initial record must be line or model, got "
                                    f"{self.initial_record!r}")
@@ -355,8 +346,8 @@ class ImpedanceRemote:
     model_error: float = 0.0
 
     def __post_init__(self):
-        _finite("impedance rate", self.rate, 0.0, lo_open=True)
-        _finite("model error", self.model_error, -1.0, lo_open=True)
+        finite_float("impedance rate", self.rate, 0.0, lo_open=True)
+        finite_float("model error", self.model_error, -1.0, lo_open=True)
 
 
 #: The remote side: one of these (``remote.kind`` tells which).
@@ -374,7 +365,7 @@ class Adaptation:
 
     def __post_init__(self):
         _choice("adaptation", self.kind, ADAPTIVE[1:])
-        _finite("adaptive period", self.period, 0.0, lo_open=True, unit=" s")
+        finite_float("adaptive period", self.period, 0.0, lo_open=True, unit="s")
 
 
 @dataclass(frozen=True)

@@ -22,9 +22,9 @@ from armlab.diagrams.delay_parts import (
     Start,
     Timing,
     _choice,
-    _finite,
 )
 from armlab.errors import ArmlabInputError
+from armlab.validation import finite_float
 from armlab.models.options import ModelOptions
 from armlab.models.realistic_plant import PlantConfig
 
@@ -113,10 +113,10 @@ def _plant(v: dict) -> PlantConfig:
     fr = v["friction"]
     if not isinstance(fr, (tuple, list)) or len(fr) != 2:
         raise ArmlabInputError(f"friction must be (viscous, Coulomb), got {fr!r}")
-    _finite("viscous friction", fr[0], 0.0, unit=" N m s/rad")
-    _finite("Coulomb friction", fr[1], 0.0, unit=" N m")
-    _finite("payload", v["payload_kg"], 0.0, unit=" kg")
-    _finite("plant time step", v["plant_time_step"], 0.0, unit=" s")
+    finite_float("viscous friction", fr[0], 0.0, unit="N m s/rad")
+    finite_float("Coulomb friction", fr[1], 0.0, unit="N m")
+    finite_float("payload", v["payload_kg"], 0.0, unit="kg")
+    finite_float("plant time step", v["plant_time_step"], 0.0, unit="s")
     return PlantConfig(viscous=fr[0], coulomb=fr[1], damping=bool(v["plant_damping"]),
                        saturate=bool(v["saturate"]), payload_kg=v["payload_kg"],
                        time_step=v["plant_time_step"], rotor_inertia=v["rotor_inertia"])
@@ -136,8 +136,8 @@ def _remote(v: dict):
 def parts_from_flat(flat: dict) -> dict:
     """The :class:`~armlab.diagrams.delay_config.DelayConfig` fields of a flat dict."""
     v = _filled(flat)
-    _finite("model error", v["model_error"], -1.0, lo_open=True)
-    _finite("robot model error", v["robot_model_error"], -1.0, lo_open=True)
+    finite_float("model error", v["model_error"], -1.0, lo_open=True)
+    finite_float("robot model error", v["robot_model_error"], -1.0, lo_open=True)
     timing = Timing(v["delay"], v["period"], v["assumed_delay"], v["output_delay"],
                     v["preview"], start_hold=v["start_hold"])
     sensor = Sensor(v["noise"], v["quantize"], v["seed"])
@@ -145,7 +145,7 @@ def parts_from_flat(flat: dict) -> dict:
                       v["local_observer"], v["local_reference"])
     adaptive = None
     _choice("adaptation", v["adaptive"], ("none", "balsi", "exact"))
-    _finite("adaptive period", v["adaptive_period"], 0.0, lo_open=True, unit=" s")
+    finite_float("adaptive period", v["adaptive_period"], 0.0, lo_open=True, unit="s")
     if v["adaptive"] != "none":
         adaptive = Adaptation(v["adaptive"], v["adaptive_period"])
     return dict(timing=timing, plant=_plant(v), sensor=sensor, robot=robot,

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from armlab.experiments.result import Result
-from armlab.io import write_result_json
+from armlab.io import write_result_json, finite_or_none
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 from armlab.models.plant import make_arm_plant
@@ -72,10 +72,6 @@ class ModelDescription(Result):
 
 
 
-def _finite_or_none(x: float):
-    return float(x) if np.isfinite(x) else None
-
-
 def _limit_or_none(x: float):
     """A speed or effort limit, or None where the URDF sets none (or 0, unspecified:
     :mod:`armlab.models.urdf_checks`)."""
@@ -93,8 +89,8 @@ def describe_model(config: ModelConfig = ModelConfig()) -> ModelDescription:
     dyn = ArmDynamics(config.arm, options)
     plant = make_arm_plant(config.arm, options)
     joints = [{"name": name,
-               "lower_rad": _finite_or_none(dyn.lower[k]),
-               "upper_rad": _finite_or_none(dyn.upper[k]),
+               "lower_rad": finite_or_none(dyn.lower[k]),
+               "upper_rad": finite_or_none(dyn.upper[k]),
                "velocity_limit_rad_s": _limit_or_none(dyn.velocity_limits[k]),
                "effort_limit_nm": _limit_or_none(dyn.effort_limits[k]),
                "damping_nms_rad": float(dyn.damping[k])}

@@ -30,29 +30,14 @@ completed.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from armlab.errors import ArmlabInputError
+from armlab.validation import nonnegative_float, probability
 
 JITTERS = ("none", "uniform", "gamma")
-
-
-def _nonnegative(name: str, value, unit: str = "") -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-            not math.isfinite(value) or value < 0:
-        raise ArmlabInputError(f"{name} must be a finite number >= 0{unit}, got {value!r}")
-    return float(value)
-
-
-def _probability(name: str, value, upper_open: bool = True) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-            not math.isfinite(value) or value < 0 or value > 1 or (upper_open and value == 1):
-        raise ArmlabInputError(f"{name} must be in [0, 1{')' if upper_open else ']'}, "
-                               f"got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -83,17 +68,17 @@ class Link:
     reorder: bool = True
 
     def __post_init__(self):
-        _nonnegative("network latency", self.latency, " s")
+        nonnegative_float("network latency", self.latency, "s")
         if self.jitter not in JITTERS:
             raise ArmlabInputError(f"unknown jitter {self.jitter!r}; choose from "
                                    f"{', '.join(JITTERS)}")
-        _nonnegative("--jitter-width", self.jitter_s, " s")
-        if _nonnegative("gamma shape", self.gamma_shape) == 0:
+        nonnegative_float("--jitter-width", self.jitter_s, "s")
+        if nonnegative_float("gamma shape", self.gamma_shape) == 0:
             raise ArmlabInputError("gamma shape must be > 0, got 0")
-        _nonnegative("latency drift", self.drift, " s/s")
-        _probability("--loss", self.loss)
-        _probability("burst entry probability", self.burst_enter)
-        if _probability("burst exit probability", self.burst_leave, upper_open=False) == 0:
+        nonnegative_float("latency drift", self.drift, "s/s")
+        probability("--loss", self.loss)
+        probability("burst entry probability", self.burst_enter)
+        if probability("burst exit probability", self.burst_leave, upper_open=False) == 0:
             raise ArmlabInputError("burst exit probability must be > 0 (a burst must end), "
                                    "got 0")
 

@@ -16,26 +16,18 @@ Physical ranges, chosen on task grounds (Baxter's rated payload is 2.2 kg):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from armlab.errors import ArmlabInputError
-from armlab.validation import as_vector
+from armlab.validation import as_vector, finite_float
 
 MAX_MASS_KG = 10.0
 COM_BOX_M = 0.3
 #: Default shape: the solid 3 cm sphere of armlab.diagrams.delay.add_payload.
 DEFAULT_RADIUS_M = 0.03
-
-
-def _number(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(value):
-        raise ArmlabInputError(f"{name} must be a finite number, got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -54,7 +46,7 @@ class Payload:
     inertia: tuple | None = field(default=None)
 
     def __post_init__(self):
-        m = _number("payload mass", self.mass)
+        m = finite_float("payload mass", self.mass)
         if m < 0:
             raise ArmlabInputError(f"payload mass must be >= 0 kg, got {self.mass!r}")
         if m > MAX_MASS_KG:

@@ -33,26 +33,20 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from armlab.errors import ArmlabInputError
+from armlab.validation import nonnegative_float
 
 #: Width of the smoothed Coulomb stick region, rad/s.
 DEFAULT_COULOMB_VELOCITY = 0.01
 
 
-def _nonnegative(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(value) or value < 0:
-        raise ArmlabInputError(f"{name} must be a finite number >= 0, got {value!r}")
-    return float(value)
-
-
 def _per_joint(name: str, value, n: int) -> np.ndarray:
     if np.ndim(value) == 0:
-        return np.full(n, _nonnegative(name, value))
+        return np.full(n, nonnegative_float(name, value))
     arr = np.asarray(value, dtype=float)
     if arr.shape != (n,):
         raise ArmlabInputError(f"{name} must be one number or {n}, got {value!r}")
     for v in arr:
-        _nonnegative(name, float(v))
+        nonnegative_float(name, float(v))
     return arr
 
 
@@ -75,7 +69,7 @@ class JointFriction(LeafSystem):
         self._n = int(n)
         self._b = _per_joint("viscous friction", viscous, self._n)
         self._c = _per_joint("Coulomb friction", coulomb, self._n)
-        eps = _nonnegative("Coulomb velocity scale", velocity_scale)
+        eps = nonnegative_float("Coulomb velocity scale", velocity_scale)
         if eps == 0:
             raise ArmlabInputError("Coulomb velocity scale must be > 0 rad/s (smooth model)")
         self._inv_eps = 1.0 / eps
@@ -140,8 +134,8 @@ class EncoderSensor(LeafSystem):
         super().__init__()
         self._n = int(n)
         self._period = float(period)
-        self._res = _nonnegative("encoder resolution", resolution)
-        self._sigma = _nonnegative("noise", sigma)
+        self._res = nonnegative_float("encoder resolution", resolution)
+        self._sigma = nonnegative_float("noise", sigma)
         self._seed = int(seed)
         self._input = self.DeclareVectorInputPort("state", 2 * self._n)
         self._prev = self.DeclareDiscreteState(BasicVector(np.zeros(self._n)))

@@ -18,13 +18,13 @@ from the MultibodyPlant instead; the tests hold the two to each other.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from armlab.errors import ArmlabInputError
+from armlab.validation import nonnegative_float
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.kernels.chain import ChainConstants
 from armlab.models.kernels.friction_plant import plant_extra
@@ -32,13 +32,6 @@ from armlab.models.kernels.spring import spring_site
 from armlab.models.options import ModelOptions
 from armlab.models.payload import Payload, payload_parameters
 from armlab.models.plant_effects import DEFAULT_COULOMB_VELOCITY
-
-
-def _finite_nonnegative(name: str, value, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(value) or value < 0:
-        raise ArmlabInputError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -79,14 +72,14 @@ class PlantConfig:
     rotor_inertia: float | tuple | str = 0.0
 
     def __post_init__(self):
-        _finite_nonnegative("viscous friction", self.viscous, "N m s/rad")
-        _finite_nonnegative("Coulomb friction", self.coulomb, "N m")
-        if _finite_nonnegative("Coulomb velocity scale", self.coulomb_velocity, "rad/s") == 0:
+        nonnegative_float("viscous friction", self.viscous, "N m s/rad")
+        nonnegative_float("Coulomb friction", self.coulomb, "N m")
+        if nonnegative_float("Coulomb velocity scale", self.coulomb_velocity, "rad/s") == 0:
             raise ArmlabInputError("Coulomb velocity scale must be > 0 rad/s (smooth model)")
-        _finite_nonnegative("payload", self.payload_kg, "kg")
+        nonnegative_float("payload", self.payload_kg, "kg")
         Payload(float(self.payload_kg))  # the physical range check
-        _finite_nonnegative("velocity noise", self.noise, "rad/s")
-        _finite_nonnegative("plant time step", self.time_step, "s")
+        nonnegative_float("velocity noise", self.noise, "rad/s")
+        nonnegative_float("plant time step", self.time_step, "s")
         r = self.rotor_inertia
         if isinstance(r, str):
             if r != "auto":
@@ -94,7 +87,7 @@ class PlantConfig:
                                        f"'auto', got {r!r}")
         else:
             for x in (r if isinstance(r, (tuple, list)) else (r,)):
-                _finite_nonnegative("--rotor-inertia", x, "kg m^2")
+                nonnegative_float("--rotor-inertia", x, "kg m^2")
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
                 or self.seed < 0:
             raise ArmlabInputError(f"seed must be an integer >= 0, got {self.seed!r}")
