@@ -25,10 +25,6 @@ from armlab.commands.options import (
     replay_record,
 )
 
-PREDICTOR_CHOICES = ("none", "rollout", "integral")  # DelayConfig's; checked by a test
-DESIGN_CHOICES = ("seed", "robust", "impedance")
-CORRECTION_CHOICES = ("seed", "none", "observer", "integral")
-ADAPTIVE_CHOICES = ("none", "balsi", "exact")
 
 
 def _hold(text: str):
@@ -69,59 +65,30 @@ def _on_off(text: str) -> bool:
     return text == "on"
 
 
-def _add_design_options(p) -> None:
-    g = p.add_argument_group(
-        "design (every switch left unset takes the design's value)")
-    g.add_argument("--design", default="seed", choices=DESIGN_CHOICES,
-                   help="seed: everything through the delay (default); robust: local gravity "
-                        "compensation + the robot's momentum observer + local damping, "
-                        "observer-corrected roll-out; impedance: the path sent one delay "
-                        "ahead to a local joint impedance")
-    g.add_argument("--robot-model-error", type=finite_float, default=0.0, metavar="F",
-                   help="relative link-mass error of the robot-side model (its gravity "
-                        "compensation and observer), independent of --model-error")
-    g.add_argument("--local-gravity", type=_on_off, default=None, metavar="on|off",
-                   help="robot-side gravity compensation from the robot's model")
-    g.add_argument("--local-damping", type=finite_float, default=None, metavar="RATE",
-                   help="robot-side joint damping, 1/s on the inertia each joint feels")
-    g.add_argument("--local-reference", default=None, choices=("auto", "on", "off"),
-                   help="the predicted state sent with the torque and the local loop "
-                        "holding the arm on it, stiffness b c / 4 (critically damped with "
-                        "the local damping); robust design: auto (on, except on Baxter's "
-                        "pick-and-place path and with --adaptive)")
-    g.add_argument("--local-observer", type=finite_float, default=None, metavar="K_I",
-                   help="gain of the robot's momentum observer, 1/s (0: off)")
-    g.add_argument("--correction", default=None, choices=CORRECTION_CHOICES,
-                   help="prediction correction: seed (the seed's predictor), none (roll-out "
-                        "of the local loop), observer (extended-state observer), integral "
-                        "(integral action on the prediction error)")
-    g.add_argument("--observer-rate", type=finite_float, default=None, metavar="W",
-                   help="remote observer's state poles, 1/s")
-    g.add_argument("--disturbance-rate", type=finite_float, default=None, metavar="W",
-                   help="remote observer's disturbance pole, 1/s")
-    g.add_argument("--impedance-rate", type=finite_float, default=None, metavar="W",
-                   help="the impedance baseline's joint rate, 1/s")
-    g.add_argument("--adaptive", nargs="?", const="balsi", default="none",
-                   choices=ADAPTIVE_CHOICES,
-                   help="the remote model (predictor and kappa) from BaLSI's estimate, "
-                        "updated at its events; 'exact': the base-parameter "
-                        "model at the plant's true values (default none)")
-    g.add_argument("--adaptive-period", type=finite_float, default=0.25, metavar="T",
-                   help="T of the identifier's trigger (4.8), s (default 0.25)")
-    r = p.add_argument_group("realistic plant (unknown to the controller; off by default)")
-    r.add_argument("--friction", type=_pair, default=(0.0, 0.0), metavar="VISCOUS,COULOMB",
-                   help="joint friction on every joint, N m s/rad and N m (smooth Coulomb)")
-    r.add_argument("--saturate", action="store_true",
-                   help="clamp actuator torques at the URDF's effort limits")
-    r.add_argument("--quantize", type=finite_float, default=0.0, metavar="RAD",
-                   help="encoder resolution, rad")
-    r.add_argument("--rotor-inertia", type=_rotor, default=None, metavar="auto|J|J1,...,Jn",
-                   help="the actuators' reflected rotor inertia, kg m^2 (one value, one per "
-                        "joint, or auto: effort limit / 500 rad/s^2; default 0, the "
-                        "URDF-only plant)")
-    r.add_argument("--output-delay", type=finite_float, default=0.0, metavar="D_O",
-                   help="sensor delay, s (a multiple of the period): the predictor spans "
-                        "D_O + the assumed delay")
+#: How a flag reads each kind of setting (:class:`~armlab.diagrams.delay_settings.Setting`).
+KIND_TYPES = {"float": finite_float, "count": nonnegative_int, "on_off": _on_off,
+              "pair": _pair, "rotor": _rotor, "hold": _hold, "choice": None}
+
+
+def _add_setting_flags(p) -> None:
+    """One flag per setting that has one, from its row of the settings table: its type,
+    choices, placeholder, help and group; every default is "not given" (the value then
+    comes from the scenario, else the design's preset or the part's default)."""
+    from armlab.diagrams.delay_settings import GROUPS, SETTINGS
+
+    groups = {key: p.add_argument_group(title) for key, title in GROUPS.items()}
+    for s in SETTINGS:
+        if s.option is None:
+            continue
+        where = groups[s.group] if s.group else p
+        if s.kind == "switch":
+            where.add_argument(s.option, dest=s.name, action="store_true", default=None,
+                               help=s.help)
+            continue
+        extra = {"nargs": "?", "const": "balsi"} if s.name == "adaptive" else {}
+        where.add_argument(s.option, dest=s.name, type=KIND_TYPES[s.kind], default=None,
+                           choices=s.choices or None, metavar=s.metavar, help=s.help,
+                           **extra)
 
 
 def _add_network_options(p) -> None:
@@ -212,44 +179,13 @@ def _network_changes(args) -> dict | None:
 
 
 def _add_case_options(p) -> None:
-    p.add_argument("--predictor", default="rollout", choices=PREDICTOR_CHOICES,
-                   help="predictor scheme (default rollout)")
     p.add_argument("--duration", type=positive_float, default=None, metavar="S",
                    help="simulated seconds (default: the path's length with its start "
                         "hold: 6 on Baxter's path, hold + 6 on the generic path)")
-    p.add_argument("--start-hold", type=_hold, default=None, metavar="auto|0|SECONDS",
-                   help="the path holds its start pose this long before it moves, s "
-                        "(default auto: the assumed delay on the generic path of any arm "
-                        "but Baxter's right, so the motion begins when the first command "
-                        "can act; 0 on Baxter's pick-and-place path and with --adaptive)")
-    p.add_argument("--model-error", type=finite_float, default=0.0, metavar="F",
-                   help="relative error of the controller's/predictor's link masses, e.g. "
-                        "0.1 for +10 %% (must be > -1)")
-    p.add_argument("--payload", type=finite_float, default=0.0, metavar="KG",
-                   help="unmodelled payload on the plant's gripper, kg")
-    p.add_argument("--assumed-delay", type=finite_float, default=None, metavar="D2",
-                   help="the delay the predictor assumes (default: the true delay)")
-    p.add_argument("--noise", type=finite_float, default=0.0, metavar="SIGMA",
-                   help="std of joint-angle measurement noise, rad (velocity: differenced)")
-    p.add_argument("--seed", type=nonnegative_int, default=0, help="noise seed (default 0)")
-    p.add_argument("--alpha", type=finite_float, default=None, help="alpha of (3.4), 1/s (default 5)")
-    p.add_argument("--beta", type=finite_float, default=None, help="beta of (3.72), 1/s (default 5)")
-    p.add_argument("--method", default=None,
-                   help="predictor integration: heun2 (roll-out default), heun, midpoint, rk4 "
-                        "(integral default), euler, symplectic_euler")
-    p.add_argument("--substeps", type=nonnegative_int, default=None,
-                   help="predictor steps per control period (default 1)")
-    p.add_argument("--resync", type=nonnegative_int, default=0, metavar="K",
-                   help="integral predictor: re-anchor its window on a roll-out from the "
-                        "measured state every K steps (default 0: (3.8) as printed)")
-    p.add_argument("--initial-input", default="hold", choices=("hold", "zero"),
-                   help="what the delay line holds for t < D (default: holding torque)")
-    p.add_argument("--predictor-backend", default="compiled", choices=("compiled", "python"),
-                   help="compiled kernels (default) or the NumPy/Pinocchio reference")
+    _add_setting_flags(p)
     add_model_options(p, arms=("right", "left"),
                       damping_help="the URDF's joint damping in the plant, unknown to the "
                                    "controller")
-    _add_design_options(p)
     _add_network_options(p)
     _add_sensing_options(p)
 
@@ -259,9 +195,6 @@ def register(sub) -> None:
     dsub = p.add_subparsers(dest="delay_command", metavar="SUBCOMMAND", parser_class=type(p))
     dsub.required = True
     r = dsub.add_parser("run", help="one delayed closed loop: status, errors, torques, figures")
-    r.add_argument("--delay", type=finite_float, default=None, metavar="D",
-                   help="input delay, s (a multiple of the 0.01 s control period); "
-                        "required unless --scenario gives it")
     r.add_argument("--scenario", default=None, metavar="FILE",
                    help="a scenario file (YAML or JSON: the loop's parts, as every run "
                         "writes beside its results); the flags given override it")
@@ -273,11 +206,10 @@ def register(sub) -> None:
     add_html_option(r)
     add_json_flag(r)
     r.set_defaults(run=run_one)
-    # every setting of the loop defaults to "not given": its value comes from the
-    # scenario, else from the design's preset or the part's default (one place)
-    r.set_defaults(**dict.fromkeys(list(FLAG_TO_FLAT) + list(MODEL_FLAGS)
-                                   + list(NETWORK_FLAGS) + list(SENSING_FLAGS)
-                                   + ["burst"], None))
+    # the model, network and sensing flags too default to "not given"
+    r.set_defaults(**dict.fromkeys(list(MODEL_FLAGS) + list(NETWORK_FLAGS)
+                                   + list(SENSING_FLAGS) + ["burst", "arm", "damping"],
+                                   None))
     s = dsub.add_parser("study", help="uncompensated sweep, predictor scenarios, robustness")
     s.add_argument("--parts", default="all",
                    help="comma-separated: margin,sweep,scenarios,robustness,prediction,"
@@ -290,24 +222,8 @@ def register(sub) -> None:
     register_robust(dsub)
 
 
-#: Each ``delay run`` flag's destination and the flat name it sets
-#: (:data:`armlab.diagrams.delay_presets.FLAT`).
-FLAG_TO_FLAT = {
-    "delay": "delay", "predictor": "predictor", "assumed_delay": "assumed_delay",
-    "alpha": "alpha", "beta": "beta", "model_error": "model_error", "payload": "payload_kg",
-    "noise": "noise", "seed": "seed", "initial_input": "initial_input", "arm": "arm",
-    "method": "predictor_method", "substeps": "predictor_substeps",
-    "resync": "predictor_resync", "predictor_backend": "predictor_backend",
-    "design": "design", "robot_model_error": "robot_model_error", "friction": "friction",
-    "damping": "plant_damping", "saturate": "saturate", "quantize": "quantize",
-    "output_delay": "output_delay", "rotor_inertia": "rotor_inertia",
-    "local_gravity": "local_gravity",
-    "local_damping": "local_damping", "local_observer": "local_observer",
-    "local_reference": "local_reference", "start_hold": "start_hold",
-    "correction": "correction", "observer_rate": "observer_rate",
-    "disturbance_rate": "disturbance_rate", "impedance_rate": "impedance_rate",
-    "adaptive": "adaptive", "adaptive_period": "adaptive_period",
-}
+#: The shared model flags that set a setting of the loop (flag destination -> name).
+MODEL_SETTINGS = {"arm": "arm", "damping": "plant_damping"}
 #: The flags of the arm's model (:func:`armlab.commands.options.model_options_from`).
 MODEL_FLAGS = ("hand", "no_spring", "gravity", "urdf", "base", "tip")
 
@@ -334,8 +250,12 @@ def case_from_args(args):
     )
     from armlab.errors import ArmlabInputError
 
-    flat = {FLAG_TO_FLAT[k]: getattr(args, k) for k in FLAG_TO_FLAT
-            if getattr(args, k) is not None}
+    from armlab.diagrams.delay_settings import SETTINGS
+
+    names = [x.name for x in SETTINGS if x.option is not None]
+    flat = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
+    flat.update({name: getattr(args, k) for k, name in MODEL_SETTINGS.items()
+                 if getattr(args, k) not in (None, False)})
     options = _given_options(args)
     network = _network_changes(args)
     sensing = _sensing_changes(args)

@@ -12,21 +12,22 @@ from dataclasses import dataclass, field
 
 from armlab.errors import ArmlabInputError
 from armlab.validation import finite_float
+from armlab.diagrams.delay_settings import (  # noqa: F401 (the parts' choices)
+    ADAPTIVE,
+    CORRECTIONS,
+    DESIGNS,
+    INITIAL_INPUTS,
+    INITIAL_RECORDS,
+    LOCAL_REFERENCES,
+    PREDICTOR_BACKENDS,
+    PREDICTOR_METHODS,
+    PREDICTORS,
+)
 from armlab.models.network import Link
 from armlab.models.realistic_plant import PlantConfig
 
 #: Baxter's control period (100 Hz), s.
 DEFAULT_PERIOD = 0.01
-PREDICTORS = ("none", "rollout", "integral")
-INITIAL_INPUTS = ("hold", "zero")
-#: Numerical schemes of the predictors (armlab.controllers.predictor.METHODS).
-PREDICTOR_METHODS = ("euler", "symplectic_euler", "heun", "midpoint", "rk4", "heun2")
-PREDICTOR_BACKENDS = ("compiled", "python")
-DESIGNS = ("seed", "robust", "impedance")
-CORRECTIONS = ("seed", "none", "observer", "integral")
-INITIAL_RECORDS = ("line", "model")
-ADAPTIVE = ("none", "balsi", "exact")
-LOCAL_REFERENCES = ("auto", "on", "off")
 
 
 def delay_steps(name: str, delay, period: float) -> int:

@@ -23,6 +23,7 @@ from armlab.diagrams.delay_parts import (
     Timing,
     _choice,
 )
+from armlab.diagrams.delay_settings import FLAT
 from armlab.errors import ArmlabInputError
 from armlab.validation import finite_float
 from armlab.models.options import ModelOptions
@@ -57,42 +58,6 @@ COMMON = dict(observer_rate=15.0, disturbance_rate=2.0, disturbance_order=1,
 SWITCHES = ("local_gravity", "local_damping", "local_observer", "correction", "alpha",
             "beta", "observer_rate", "disturbance_rate", "disturbance_order",
             "integral_gain", "impedance_rate", "initial_record", "local_reference")
-
-#: Every flat name: its default (None: the design's, or "not set") and where it lives in
-#: the parts (a dotted path; None for the three set apart: ``friction`` is the plant's
-#: viscous and Coulomb pair, ``adaptive`` switches the part on, ``options`` is whole).
-FLAT = {
-    "delay": (None, "timing.delay"), "period": (0.01, "timing.period"),
-    "assumed_delay": (None, "timing.assumed_delay"),
-    "output_delay": (0.0, "timing.output_delay"), "preview": (None, "timing.preview"),
-    "start_hold": (None, "timing.start_hold"),
-    "friction": ((0.0, 0.0), None), "plant_damping": (False, "plant.damping"),
-    "saturate": (False, "plant.saturate"), "payload_kg": (0.0, "plant.payload_kg"),
-    "plant_time_step": (0.0, "plant.time_step"),
-    "rotor_inertia": (0.0, "plant.rotor_inertia"),
-    "noise": (0.0, "sensor.noise"), "quantize": (0.0, "sensor.quantize"),
-    "seed": (0, "sensor.seed"),
-    "robot_model_error": (0.0, "robot.model_error"), "local_gravity": (None, "robot.gravity"),
-    "local_damping": (None, "robot.damping"), "local_observer": (None, "robot.observer"),
-    "local_reference": (None, "robot.reference"),
-    "predictor": ("rollout", "remote.rollout.scheme"),
-    "model_error": (0.0, "remote.model_error"),
-    "alpha": (None, "remote.alpha"), "beta": (None, "remote.beta"),
-    "predictor_method": (None, "remote.rollout.method"),
-    "predictor_substeps": (None, "remote.rollout.substeps"),
-    "predictor_resync": (0, "remote.rollout.resync"),
-    "predictor_backend": ("compiled", "remote.rollout.backend"),
-    "correction": (None, "remote.correction.kind"),
-    "observer_rate": (None, "remote.correction.observer_rate"),
-    "disturbance_rate": (None, "remote.correction.disturbance_rate"),
-    "disturbance_order": (None, "remote.correction.disturbance_order"),
-    "integral_gain": (None, "remote.correction.integral_gain"),
-    "impedance_rate": (None, "remote.rate"),
-    "initial_record": (None, "remote.initial_record"),
-    "adaptive": ("none", None), "adaptive_period": (0.25, "adaptive.period"),
-    "initial_input": ("hold", "start.input"), "q0": (None, "start.q0"),
-    "arm": ("right", "arm"), "options": (None, None), "design": ("seed", "design"),
-}
 
 
 def _filled(flat: dict) -> dict:

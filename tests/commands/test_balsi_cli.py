@@ -29,12 +29,10 @@ def test_choices_match_the_library():
 def test_cli_defaults_and_choices_equal_the_librarys():
     """Choices kept in the command modules (so that --help needs no Drake) are the
     library's."""
-    from armlab.commands import delay, energy, workspace
-    from armlab.diagrams.delay_config import PREDICTORS
+    from armlab.commands import energy, workspace
     from armlab.experiments.energy_optimize import ES_SCHEMES, METHODS
     from armlab.models import workspace as ws
 
-    assert delay.PREDICTOR_CHOICES == PREDICTORS
     assert energy.METHODS == METHODS and energy.ES_SCHEMES == ES_SCHEMES
     assert workspace.DEFAULT_SAMPLES == ws.DEFAULT_SAMPLES
     assert workspace.DEFAULT_RESOLUTION == ws.DEFAULT_RESOLUTION
