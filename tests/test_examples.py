@@ -25,6 +25,7 @@ CASES = [
     ("delayed_other_arm", ["--delay", "0.2", "--duration", "1.0"], "delayed_other_arm.png"),
     ("balsi_two_link", ["--duration", "3"], "balsi_two_link_regulation.png"),
     ("es_energy_map", ["--max-iterations", "300"], "es_energy_map.png"),
+    ("figures_of_a_run", ["--duration", "1.5"], "delay/tracking_errors.png"),
 ]
 
 
