@@ -17,14 +17,14 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource
 
 from armlab.controllers.backstepping import BacksteppingController
 from armlab.controllers.balsi import BalsiIdentifier
 from armlab.controllers.references import JointReference, constant, seed_tracking
 from armlab.controllers.slotine_li import SlotineLiController
 from armlab.diagrams.balsi_cases import BalsiCase
-from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.built import BuiltDiagram, add_loggers
 from armlab.diagrams.simulate import Watch
 from armlab.errors import ArmlabInputError
 from armlab.models.two_link import add_two_link, lumped_parameters
@@ -85,14 +85,10 @@ def make_balsi_diagram(case: BalsiCase, identifier: str = "balsi") -> BuiltDiagr
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("state"))
     builder.Connect(reference.GetOutputPort("desired"), controller.GetInputPort("desired"))
     builder.Connect(controller.GetOutputPort("torque"), plant.get_actuation_input_port())
-    loggers = {}
-    for name, port in (("state", plant.get_state_output_port()),
+    loggers = add_loggers(builder, (("state", plant.get_state_output_port()),
                        ("torque", controller.GetOutputPort("torque")),
                        ("theta_hat", theta_port),
-                       ("desired", reference.GetOutputPort("desired"))):
-        logger = LogVectorOutput(port, builder)
-        logger.set_name(f"{name}_logger")
-        loggers[name] = logger
+                       ("desired", reference.GetOutputPort("desired"))))
     builder.ExportOutput(controller.GetOutputPort("torque"), "torque")
     builder.ExportOutput(theta_port, "theta_hat")
     diagram = builder.Build()

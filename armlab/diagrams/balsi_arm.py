@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource
 
 from armlab.controllers.balsi_chain import ChainBalsiIdentifier
 from armlab.controllers.chain_adaptive import (
@@ -33,7 +33,7 @@ from armlab.controllers.feedback_linearization import DesiredTrajectorySource
 from armlab.diagrams.balsi_arm_cases import ArmBalsiCase, parameter_box, rank_rtol
 from armlab.diagrams.balsi_prior import prior_covariance
 from armlab.diagrams.balsi_scale import arm_scale
-from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.built import BuiltDiagram, add_loggers
 from armlab.scoring.torque_prediction import path_grid
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
@@ -143,14 +143,10 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("state"))
     builder.Connect(desired.get_output_port(), controller.GetInputPort("desired"))
     builder.Connect(controller.GetOutputPort("torque"), plant.get_actuation_input_port())
-    loggers = {}
-    for name, port in (("state", plant.get_state_output_port()),
+    loggers = add_loggers(builder, (("state", plant.get_state_output_port()),
                        ("torque", controller.GetOutputPort("torque")),
                        ("theta_hat", theta_port),
-                       ("desired", desired.get_output_port())):
-        logger = LogVectorOutput(port, builder, case.period)
-        logger.set_name(f"{name}_logger")
-        loggers[name] = logger
+                       ("desired", desired.get_output_port())), case.period)
     builder.ExportOutput(controller.GetOutputPort("torque"), "torque")
     builder.ExportOutput(theta_port, "theta_hat")
     diagram = builder.Build()

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from pydrake.systems.framework import Context, Diagram, System
-from pydrake.systems.primitives import VectorLog, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, VectorLog, VectorLogSink
 
 
 @dataclass
@@ -75,3 +75,15 @@ class BuiltDiagram:
         return {"inputs": [d.get_input_port(i).get_name() for i in range(d.num_input_ports())],
                 "outputs": [d.get_output_port(i).get_name()
                             for i in range(d.num_output_ports())]}
+
+
+def add_loggers(builder, ports, period: float | None = None) -> dict[str, VectorLogSink]:
+    """A ``VectorLogSink`` named ``<name>_log`` on each ``(name, port)``, publishing every
+    ``period`` s (None: every step), by name: the ``loggers`` of a :class:`BuiltDiagram`."""
+    loggers = {}
+    for name, port in ports:
+        log = (LogVectorOutput(port, builder) if period is None
+               else LogVectorOutput(port, builder, period))
+        log.set_name(f"{name}_log")
+        loggers[name] = log
+    return loggers

@@ -7,8 +7,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from pydrake.systems.primitives import LogVectorOutput
 
+from armlab.diagrams.built import add_loggers
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_stages import Arm, Remote, Robot, Wires
 from armlab.paths.pick_place import start_hold_of
@@ -65,10 +65,7 @@ def finish(w: Wires, cfg: DelayConfig, remote: Remote):
         ports.append(("disturbance_estimate", predictor.GetOutputPort("disturbance_estimate")))
     if "identifier" in w.systems:
         ports.append(("theta_hat", w.systems["identifier"].GetOutputPort("theta_hat")))
-    for name, port in ports:
-        log = LogVectorOutput(port, builder, T)
-        log.set_name(f"{name}_log")
-        w.loggers[name] = log
+    w.loggers.update(add_loggers(builder, ports, T))
     builder.ExportOutput(w.state, "state")
     builder.ExportOutput(w.commanded, "commanded_torque")
     builder.ExportOutput(w.actuator, "applied_torque")

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder, System
-from pydrake.systems.primitives import LogVectorOutput
 
-from armlab.diagrams.built import BuiltDiagram
+from armlab.diagrams.built import BuiltDiagram, add_loggers
 from armlab.diagrams.simulate import run_simulation
 from armlab.optimization.es_design import ESDesign
 from armlab.optimization.extremum_seeking import ExtremumSeeker, StaticMap
@@ -56,13 +55,9 @@ def make_es_diagram(design: ESDesign, fn) -> BuiltDiagram:
     builder.Connect(cost.get_output_port(0), es.get_input_port(0))
     if cost.HasInputPort("iteration"):  # a block that keys its noise on l
         builder.Connect(es.GetOutputPort("iteration"), cost.GetInputPort("iteration"))
-    logs = {}
-    for name, port in (("B", es.GetOutputPort("B")), ("B_hat", es.GetOutputPort("B_hat")),
+    logs = add_loggers(builder, (("B", es.GetOutputPort("B")), ("B_hat", es.GetOutputPort("B_hat")),
                        ("cost", cost.get_output_port(0)),
-                       ("running_mean", es.GetOutputPort("running_mean"))):
-        logger = LogVectorOutput(port, builder, publish_period=1.0)
-        logger.set_name(f"{name}_log")
-        logs[name] = logger
+                       ("running_mean", es.GetOutputPort("running_mean"))), 1.0)
     builder.ExportOutput(es.GetOutputPort("B_hat"), "B_hat")
     diagram = builder.Build()
     diagram.set_name("extremum_seeking")

@@ -39,8 +39,10 @@ def _title(case: str, ident: str, kind: str, text: str) -> str:
 
 
 def _events(ax, run) -> None:
-    for ev in run.events:
-        ax.axvline(ev.time, color="0.6", lw=0.8, ls="-.")
+    """The identifier's events (4.8)-(4.10) as vertical lines, named once in the legend."""
+    for k, ev in enumerate(run.events):
+        ax.axvline(ev.time, color="0.6", lw=0.8, ls="-.",
+                   label="identifier event" if k == 0 else None)
 
 
 def _save(fig, path: Path) -> Path:

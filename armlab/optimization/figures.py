@@ -23,16 +23,17 @@ def _grid(plt, title):
     return fig, axes
 
 
-def plot_torques(reports: dict):
-    """Torque per joint (Fig. 2.4-style) for several motions {label: EnergyReport}."""
+def _plot_joints(reports: dict, title: str, value, ylabel: str):
+    """One panel per joint of ``value(report)`` (N, 7) for several motions."""
     plt = _plt()
-    fig, axes = _grid(plt, "Joint torques (2.5) + S1 spring")
+    fig, axes = _grid(plt, title)
     for label, rep in reports.items():
+        y = value(rep)
         for i in range(7):
-            axes[i].plot(rep.t, rep.tau[:, i], label=label)
+            axes[i].plot(rep.t, y[:, i], label=label)
     for i in range(7):
         axes[i].set_title(JOINT_LABELS[i])
-        axes[i].set_ylabel("torque (N m)")
+        axes[i].set_ylabel(ylabel)
         axes[i].grid(alpha=0.3)
     axes[7].axis("off")
     axes[0].legend(fontsize=8)
@@ -41,26 +42,17 @@ def plot_torques(reports: dict):
     axes[3].xaxis.set_tick_params(labelbottom=True)  # the panel below it is empty
     fig.tight_layout()
     return fig
+
+
+def plot_torques(reports: dict):
+    """Torque per joint (Fig. 2.4-style) for several motions {label: EnergyReport}."""
+    return _plot_joints(reports, "Joint torques (2.5) + S1 spring", lambda r: r.tau,
+                        "torque (N m)")
 
 
 def plot_paths(reports: dict, title="Nominal vs optimal joint paths (Fig. 2.12)"):
     """Joint angles (deg) for several motions."""
-    plt = _plt()
-    fig, axes = _grid(plt, title)
-    for label, rep in reports.items():
-        for i in range(7):
-            axes[i].plot(rep.t, np.degrees(rep.q[:, i]), label=label)
-    for i in range(7):
-        axes[i].set_title(JOINT_LABELS[i])
-        axes[i].set_ylabel("q (deg)")
-        axes[i].grid(alpha=0.3)
-    axes[7].axis("off")
-    axes[0].legend(fontsize=8)
-    for ax in axes[3:7]:
-        ax.set_xlabel("t (s)")
-    axes[3].xaxis.set_tick_params(labelbottom=True)  # the panel below it is empty
-    fig.tight_layout()
-    return fig
+    return _plot_joints(reports, title, lambda r: np.degrees(r.q), "q (deg)")
 
 
 def plot_B_history(x, history, bounds=None, title="B convergence", xlabel="iteration"):

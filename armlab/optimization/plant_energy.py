@@ -28,7 +28,7 @@ from armlab.errors import ArmlabInputError
 from armlab.models.kernels.rnea import BatchedRNEA
 from armlab.models.kernels.spring import spring_site
 from armlab.optimization.energy import EnergyCost
-from armlab.optimization.trajectory import DEFAULT_DT, DEFAULT_N, SCurve, check_B
+from armlab.optimization.trajectory import DEFAULT_DT, DEFAULT_N, SCurve
 from armlab.validation import as_vector
 
 
@@ -91,26 +91,14 @@ class FrictionAwareEnergyCost(EnergyCost):
         self.evaluations += tau.shape[0]
         return self.dt * np.abs(tau * qd).sum(axis=1)
 
-    def _loss_tangents(self, B):
-        vf, tau, dtau, dqd = self._tangents(B)
+    def _tangents(self, B):
+        """The base class's tangents with the losses L(qd) and their dL/dqd dqd/dB added
+        (so its gradient and torque sensitivity see them)."""
+        vf, tau, dtau, dqd = super()._tangents(B)
         L, dL = self.losses(vf)
         idx = np.arange(vf.shape[1])
         dtau[:, idx, idx] += dL * dqd
         return vf, tau + L, dtau, dqd
-
-    def gradient(self, B, bounded: bool = True):
-        B = check_B(B, bounded=bounded)
-        vf, tau, dtau, dqd = self._loss_tangents(B)
-        power = tau * vf
-        sgn = np.sign(power)
-        g = np.einsum("ki,kji->j", sgn * vf, dtau) + np.einsum("kj,kj->j", sgn * tau, dqd)
-        self.evaluations += 1
-        return float(self.dt * np.abs(power).sum()), self.dt * g
-
-    def torque_sensitivity(self, B, bounded: bool = True):
-        B = check_B(B, bounded=bounded)
-        _, tau, dtau, _ = self._loss_tangents(B)
-        return tau, dtau
 
     def describe(self) -> dict:
         return {**super().describe(), "viscous_Nms_rad": self.viscous.tolist(),
