@@ -27,6 +27,20 @@ METHODS = ("es", "ga", "ga-islands", "nlp")  # the experiment layer's; checked b
 ES_SCHEMES = ("averaged", "plain", "newton")
 
 
+def _subcommand(esub, name: str, text: str):
+    """A subcommand of ``armlab energy`` with the flags every one takes."""
+    p = esub.add_parser(name, help=text)
+    _add_common(p)
+    return p
+
+
+def _outputs(p, writes: str, run) -> None:
+    """The folder a subcommand writes (``writes`` says what), ``--json`` and its runner."""
+    p.add_argument("--out", default=None, metavar="DIR", help=writes)
+    add_json_flag(p)
+    p.set_defaults(run=run)
+
+
 def _add_common(p) -> None:
     add_model_options(p, arms=("right", "left"))
     p.add_argument("--no-hand", action="store_true",
@@ -50,19 +64,14 @@ def register(sub) -> None:
 
 
 def _register_nominal(esub) -> None:
-    n = esub.add_parser("nominal", help="energy, per-joint breakdown and limits of a motion")
-    _add_common(n)
+    n = _subcommand(esub, "nominal", "energy, per-joint breakdown and limits of a motion")
     n.add_argument("--B", type=float_list, default=None, metavar="B1,...,B7",
                    help="rates B_i (default Table 2.6); must lie within (2.15)-(2.16)")
-    n.add_argument("--out", default=None, metavar="DIR",
-                   help="also write nominal.json and torques.png into DIR")
-    add_json_flag(n)
-    n.set_defaults(run=run_nominal)
+    _outputs(n, "also write nominal.json and torques.png into DIR", run_nominal)
 
 
 def _register_optimize(esub) -> None:
-    o = esub.add_parser("optimize", help="minimize E(B) by ES, GA, GA islands or NLP")
-    _add_common(o)
+    o = _subcommand(esub, "optimize", "minimize E(B) by ES, GA, GA islands or NLP")
     o.add_argument("--method", required=True, metavar="METHOD",
                    help="es | ga | ga-islands | nlp")
     o.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
@@ -101,22 +110,18 @@ def _register_optimize(esub) -> None:
                    help="ES demodulation phases, rad (default: -arg W(e^jw))")
     o.add_argument("--es-max-iterations", type=positive_int, default=None,
                    help="ES iteration cap (default 8000)")
-    o.add_argument("--out", default=None, metavar="DIR",
-                   help="write optimize_<method>.json and the figures into DIR")
     add_html_option(o)
-    add_json_flag(o)
     o.add_argument("--on-plant", action="store_true",
                    help="minimize the energy measured on the realistic plant (executed "
                         "motions; methods es | ga | nlp, nlp = SNOPT on the model, executed)")
     _add_plant_options(o)
-    o.set_defaults(run=run_optimize)
+    _outputs(o, "write optimize_<method>.json and the figures into DIR", run_optimize)
 
 
 def _register_compare_on_plant(esub) -> None:
-    c = esub.add_parser("compare-on-plant",
-                        help="nominal, model optimum, ES on the plant, the plant's optimum "
-                             "and the fitted-friction optimum, all executed on one plant")
-    _add_common(c)
+    c = _subcommand(esub, "compare-on-plant",
+                    "nominal, model optimum, ES on the plant, the plant's optimum and the "
+                    "fitted-friction optimum, all executed on one plant")
     _add_plant_options(c)
     c.add_argument("--seed", type=nonnegative_int, default=0,
                    help="seed of the NLP starts, the fit's motions and the noise (default 0)")
@@ -128,31 +133,23 @@ def _register_compare_on_plant(esub) -> None:
                         "gap to the plant's optimum")
     c.add_argument("--workers", type=positive_int, default=1,
                    help="processes running the noise seeds (default 1; same result)")
-    c.add_argument("--out", default=None, metavar="DIR",
-                   help="write compare_on_plant.json (compare_on_plant_noise_seeds.json "
-                        "with --noise-seeds) into DIR")
-    add_json_flag(c)
-    c.set_defaults(run=run_compare_on_plant)
+    _outputs(c, "write compare_on_plant.json (compare_on_plant_noise_seeds.json with "
+                "--noise-seeds) into DIR", run_compare_on_plant)
 
 
 def _register_sensitivity(esub) -> None:
-    s = esub.add_parser("sensitivity", help="Sobol or Morris sensitivity of E over B_i, C_i")
-    _add_common(s)
+    s = _subcommand(esub, "sensitivity", "Sobol or Morris sensitivity of E over B_i, C_i")
     s.add_argument("--method", default="sobol", metavar="METHOD", help="sobol | morris")
     s.add_argument("--samples", type=positive_int, default=None,
                    help="base samples (Sobol, default 256) or trajectories (Morris, default 64)")
     s.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
     s.add_argument("--c-range", type=float_list, default=None, metavar="LO,HI",
                    help="bounds of every C_i (default 2.5,3.5)")
-    s.add_argument("--out", default=None, metavar="DIR",
-                   help="write sensitivity_<method>.json and .png into DIR")
-    add_json_flag(s)
-    s.set_defaults(run=run_sensitivity)
+    _outputs(s, "write sensitivity_<method>.json and .png into DIR", run_sensitivity)
 
 
 def _register_time_energy(esub) -> None:
-    t = esub.add_parser("time-energy", help="time-energy optimization (2.63)-(2.64)")
-    _add_common(t)
+    t = _subcommand(esub, "time-energy", "time-energy optimization (2.63)-(2.64)")
     t.add_argument("--gamma", type=nonnegative_float, default=5.0,
                    help="weight of t_f in (2.63), J/s (default 5)")
     t.add_argument("--tf-model", default="both", choices=("fit", "settle", "both"),
@@ -160,10 +157,7 @@ def _register_time_energy(esub) -> None:
                         "time, or both (default)")
     t.add_argument("--tolerance-deg", type=positive_float, default=0.5,
                    help="settling tolerance of every joint, deg (default 0.5)")
-    t.add_argument("--out", default=None, metavar="DIR",
-                   help="write time_energy.json and figures into DIR")
-    add_json_flag(t)
-    t.set_defaults(run=run_time_energy)
+    _outputs(t, "write time_energy.json and figures into DIR", run_time_energy)
 
 def _add_plant_options(p) -> None:
     p.add_argument("--friction", type=float_list, default=None, metavar="VISCOUS,COULOMB",
@@ -249,6 +243,29 @@ def run_nominal(args) -> int:
     return 0
 
 
+def _es_settings(args):
+    from armlab.experiments.energy_optimize import ESSettings
+
+    return ESSettings(args.es_scheme, args.es_amplitude, args.es_gain, args.es_sigma,
+                      args.es_h, None if args.es_phases is None else tuple(args.es_phases),
+                      args.es_max_iterations)
+
+
+def _optimized(args, run, config, label: str) -> dict:
+    """Run an optimization with a progress bar, write it under --out (and the replay
+    page of --html); its record."""
+    html = check_html(args)
+    bar, update = _progress(None, label)
+    r = run(config, update)
+    bar.close()
+    if args.out is not None:
+        r.write(args.out)
+    result = r.to_json()
+    if html is not None:
+        result["replay"] = replay_record(r.write_replay(html))
+    return result
+
+
 def run_optimize(args) -> int:
     if args.on_plant:
         return run_optimize_on_plant(args)
@@ -259,26 +276,15 @@ def run_optimize(args) -> int:
         raise ArmlabInputError("--friction, --payload, --noise and the other plant options "
                                "need --on-plant")
     from armlab.experiments.energy_optimize import (
-        ESSettings,
         OptimizeConfig,
         run_optimize,
     )
 
-    es = ESSettings(args.es_scheme, args.es_amplitude, args.es_gain, args.es_sigma, args.es_h,
-                    None if args.es_phases is None else tuple(args.es_phases),
-                    args.es_max_iterations)
+    es = _es_settings(args)
     config = OptimizeConfig(args.method, _setup(args), args.seed, args.workers,
                             args.generations, args.population, args.tol_fun, args.starts,
                             args.solver, args.limits, es)
-    html = check_html(args)
-    bar, update = _progress(None, args.method)
-    r = run_optimize(config, update)
-    bar.close()
-    if args.out is not None:
-        r.write(args.out)
-    result = r.to_json()
-    if html is not None:
-        result["replay"] = replay_record(r.write_replay(html))
+    result = _optimized(args, run_optimize, config, args.method)
     text = "\n".join([
         f"{args.method}: E = {result['energy_J']:.4f} J (nominal {result['nominal_energy_J']:.4f} J,"
         f" saving {result['saving_pct']:.2f} %; the seed: 45.34 -> "
@@ -296,23 +302,13 @@ def run_optimize(args) -> int:
 
 def run_optimize_on_plant(args) -> int:
     from armlab.experiments.energy_on_plant import OnPlantConfig, run_optimize_on_plant
-    from armlab.experiments.energy_optimize import ESSettings
 
     plant, tracking = _plant(args)
-    es = ESSettings(args.es_scheme, args.es_amplitude, args.es_gain, args.es_sigma, args.es_h,
-                    None if args.es_phases is None else tuple(args.es_phases),
-                    args.es_max_iterations)
+    es = _es_settings(args)
     config = OnPlantConfig(args.method, _setup(args), plant, tracking, args.seed, args.workers,
                            args.generations, args.population, args.tol_fun, args.starts, es)
-    html = check_html(args)
-    bar, update = _progress(None, f"{args.method} on the plant")
-    r = run_optimize_on_plant(config, update)
-    bar.close()
-    if args.out is not None:
-        r.write(args.out)
-    result = r.to_json()
-    if html is not None:
-        result["replay"] = replay_record(r.write_replay(html))
+    result = _optimized(args, run_optimize_on_plant, config,
+                        f"{args.method} on the plant")
 
     def f(x, fmt=".4f"):
         return "n/a" if x is None else format(x, fmt)

@@ -31,7 +31,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -47,7 +46,7 @@ from armlab.diagrams.extremum_seeking import run_es
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_optimize import ESSettings
 from armlab.experiments.energy_setup import EnergySetup
-from armlab.io import atomic_savefig, write_result_json
+from armlab.experiments.result import Result
 from armlab.models.realistic_plant import PlantConfig
 from armlab.optimization import figures as figs
 from armlab.optimization import ga
@@ -255,7 +254,7 @@ def nlp_on_model(model_cost, seed: int = 0, starts: int | None = None):
 
 
 @dataclass
-class OnPlantResult:
+class OnPlantResult(Result):
     """The optimum on the plant.
 
     Attributes:
@@ -270,15 +269,6 @@ class OnPlantResult:
     record: dict
     histories: dict
     motion: ExecutedMotion
-
-    @property
-    def method(self) -> str:
-        """``"es"``, ``"ga"`` or ``"nlp"``."""
-        return self.record["method"]
-
-    def to_json(self) -> dict:
-        """The record (what ``armlab energy optimize --on-plant --json`` prints)."""
-        return dict(self.record)
 
     def figures(self) -> dict:
         """The method's convergence figures (ES: B_n and energy; GA: energy)."""
@@ -315,16 +305,8 @@ class OnPlantResult:
     def write(self, out) -> dict:
         """``optimize_on_plant_<method>.json`` and its figures into folder ``out``;
         returns the file names by role."""
-        out = Path(out)
-        stem = f"optimize_on_plant_{self.method}"
-        files = {}
-        for name, fig in self.figures().items():
-            atomic_savefig(fig, out / f"{stem}_{name}.png", dpi=100)
-            files[name] = f"{stem}_{name}.png"
-        files["json"] = f"{stem}.json"
-        self.record["files"] = files
-        write_result_json(out / f"{stem}.json", self.record)
-        return files
+        return self.write_with_figures(out, f"optimize_on_plant_{self.method}",
+                                       self.figures())
 
 
 def run_optimize_on_plant(config: OnPlantConfig = OnPlantConfig(),

@@ -15,7 +15,6 @@ from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.experiments.result import Result
 from armlab.figures.replay import arm_replay_kwargs, write_replay_html
-from armlab.io import atomic_savefig, write_result_json
 from armlab.optimization import figures as figs
 from armlab.optimization import ga
 from armlab.optimization.es_design import DEFAULT_AMPLITUDE, MapScales
@@ -146,12 +145,6 @@ class OptimizeResult(Result):
     histories: dict
     reports: dict
 
-    @property
-    def method(self) -> str:
-        """``"es"``, ``"ga"``, ``"ga-islands"`` or ``"nlp"``."""
-        return self.record["method"]
-
-
     def figures(self) -> dict:
         """The method's convergence figures (Figs. 2.8-2.12) as matplotlib figures."""
         h, m = self.histories, self.method
@@ -192,16 +185,7 @@ class OptimizeResult(Result):
     def write(self, out: str | Path) -> dict:
         """``optimize_<method>.json`` (timings apart) and its PNG figures into folder
         ``out``; returns the file names by role."""
-        out = Path(out)
-        stem = f"optimize_{self.method}"
-        files = {}
-        for name, fig in self.figures().items():
-            atomic_savefig(fig, out / f"{stem}_{name}.png", dpi=100)
-            files[name] = f"{stem}_{name}.png"
-        files["json"] = f"{stem}.json"
-        self.record["files"] = files
-        write_result_json(out / f"{stem}.json", self.record)
-        return files
+        return self.write_with_figures(out, f"optimize_{self.method}", self.figures())
 
 
 def _optimize_es(config: OptimizeConfig, cost, progress):

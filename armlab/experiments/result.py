@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from armlab.io import write_result_json
+from armlab.io import atomic_savefig, write_result_json
 
 
 class Result:
@@ -19,9 +19,29 @@ class Result:
 
     record: dict
 
+    @property
+    def method(self) -> str:
+        """The method that produced it (the record's ``method``)."""
+        return self.record["method"]
+
     def to_json(self) -> dict:
         """The record (what the command prints with ``--json``)."""
         return dict(self.record)
+
+    def write_with_figures(self, out: str | Path, stem: str, figures: dict,
+                           dpi: int = 100) -> dict:
+        """Each figure as ``<stem>_<name>.png`` and the record as ``<stem>.json`` (with
+        the file names under ``files``) into folder ``out``, atomically; the file names
+        by role."""
+        out = Path(out)
+        files = {}
+        for name, fig in figures.items():
+            atomic_savefig(fig, out / f"{stem}_{name}.png", dpi=dpi)
+            files[name] = f"{stem}_{name}.png"
+        files["json"] = f"{stem}.json"
+        self.record["files"] = files
+        write_result_json(out / f"{stem}.json", self.record)
+        return files
 
     def write_json(self, path: str | Path) -> Path:
         """:meth:`to_json` to ``path`` atomically, timings apart in
