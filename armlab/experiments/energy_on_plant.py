@@ -47,6 +47,7 @@ from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_optimize import ESSettings
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.experiments.result import Result
+from armlab.io import finite_or_none
 from armlab.models.realistic_plant import PlantConfig
 from armlab.optimization import figures as figs
 from armlab.optimization import ga
@@ -118,11 +119,6 @@ class OnPlantConfig:
         self.setup.cost()  # the arm check (the S-curve is Baxter's)
         return ExecutedMotion(self.plant, self.tracking, s.arm, s.options,
                               duration=s.N * s.dt)
-
-
-def finite_or_none(x):
-    """``x`` as a float, or None when it is None or not finite (strict JSON)."""
-    return float(x) if x is not None and math.isfinite(x) else None
 
 
 def executed_record(motion: ExecutedMotion, B, model_cost, oracle=None) -> dict:

@@ -32,12 +32,8 @@ import numpy as np
 from armlab.errors import ArmlabInputError
 from armlab.models.baxter_urdf import ARMS, URDF_PATH, arm_joint_names
 from armlab.models.options import ModelOptions
-from armlab.models.urdf_chain import (
-    ChainText,
-    extract_chains,
-    parse_urdf_text,
-    read_urdf,
-)
+from armlab.models.urdf_chain import ChainText, extract_chains, read_urdf
+from armlab.models.urdf_xml import parse_urdf_text
 
 ARM_CHOICES = ("right", "left", "both")
 

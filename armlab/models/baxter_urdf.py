@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from armlab.errors import ArmlabInputError
+from armlab.models.urdf_xml import transmission
 
 MODELS_DIR = Path(__file__).resolve().parent
 PACKAGE_NAME = "armlab_models"
@@ -100,16 +101,6 @@ def _deep_copy(el: ET.Element) -> ET.Element:
     for child in el:
         new.append(_deep_copy(child))
     return new
-
-
-def _transmission(joint: str, index: int, arm: str) -> ET.Element:
-    tr = ET.Element("transmission", {"name": f"{joint}_tran"})
-    ET.SubElement(tr, "type").text = "transmission_interface/SimpleTransmission"
-    j = ET.SubElement(tr, "joint", {"name": joint})
-    ET.SubElement(j, "hardwareInterface").text = "EffortJointInterface"
-    act = ET.SubElement(tr, "actuator", {"name": f"{arm}_motor{index}"})
-    ET.SubElement(act, "mechanicalReduction").text = "1"
-    return tr
 
 
 def _origin_of(el: ET.Element | None) -> tuple[str, str]:
@@ -262,6 +253,7 @@ def derive_urdf(manufacturer_text: str) -> str:
                 keep = ("origin", "parent", "child")
             robot.append(_copy_element(el, keep))
         for i, suffix in enumerate(JOINT_SUFFIXES, start=1):
-            robot.append(_transmission(f"{arm}_{suffix}", i, arm))
+            robot.append(transmission(f"{arm}_{suffix}", f"{arm}_{suffix}_tran",
+                                        f"{arm}_motor{i}"))
     ET.indent(robot, space="  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"

@@ -41,7 +41,8 @@ from scipy.linalg import qr
 
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
-from armlab.models.urdf_chain import extract_chains, parse_urdf_text
+from armlab.models.urdf_chain import extract_chains
+from armlab.models.urdf_xml import parse_urdf_text
 from armlab.validation import positive_int
 
 PARAM_LABELS = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from armlab.errors import ArmlabInputError
+from armlab.models.urdf_xml import parse_urdf_text, transmission
 from armlab.models.urdf_checks import (
     MOVING,
     UNLIMITED,
@@ -91,16 +92,6 @@ def read_urdf(path: str | Path) -> tuple[ET.Element, str]:
     except UnicodeDecodeError:
         raise ArmlabInputError(f"URDF {label!r} is not text (not XML)") from None
     return parse_urdf_text(text, label), label
-
-
-def parse_urdf_text(text: str, label: str = "<string>") -> ET.Element:
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise ArmlabInputError(f"URDF {label!r} is not well-formed XML: {exc}") from None
-    if root.tag != "robot":
-        raise ArmlabInputError(f"URDF {label!r} has root element <{root.tag}>, not <robot>")
-    return root
 
 
 class _Tree:
@@ -209,16 +200,6 @@ def _copy(el: ET.Element, drop: tuple[str, ...] = ()) -> ET.Element:
         if child.tag not in drop:
             out.append(_copy(child))
     return out
-
-
-def _transmission(joint: str) -> ET.Element:
-    tr = ET.Element("transmission", {"name": f"{joint}_transmission"})
-    ET.SubElement(tr, "type").text = "transmission_interface/SimpleTransmission"
-    j = ET.SubElement(tr, "joint", {"name": joint})
-    ET.SubElement(j, "hardwareInterface").text = "EffortJointInterface"
-    act = ET.SubElement(tr, "actuator", {"name": f"{joint}_motor"})
-    ET.SubElement(act, "mechanicalReduction").text = "1"
-    return tr
 
 
 def _as_revolute(joint: ET.Element) -> ET.Element:
@@ -338,7 +319,8 @@ def extract_chains(root: ET.Element, label: str, base: str | None, tips,
     moving = [[j for j in p if j.get("type") in MOVING] for p in paths]
     for chain in moving:
         for j in chain:
-            robot.append(_transmission(j.get("name")))
+            robot.append(transmission(j.get("name"), f"{j.get('name')}_transmission",
+                                        f"{j.get('name')}_motor"))
     return ChainText(
         text=ET.tostring(robot, encoding="unicode"), source=label, base=base, tips=tips,
         joints=tuple(tuple(j.get("name") for j in c) for c in moving),

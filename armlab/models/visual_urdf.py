@@ -37,6 +37,7 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from armlab.errors import ArmlabInputError
+from armlab.models.urdf_xml import parse_urdf_text
 
 #: Colour of the desired-motion "ghost": light blue, mostly transparent.
 GHOST_RGBA = (0.35, 0.65, 1.0, 0.3)
@@ -64,19 +65,9 @@ class MissingMeshWarning(UserWarning):
     """A visual was skipped because its mesh file cannot be found."""
 
 
-def _parse(text: str) -> ET.Element:
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise ArmlabInputError(f"malformed URDF text: {exc}") from None
-    if root.tag != "robot":
-        raise ArmlabInputError(f"URDF root element must be <robot>, got <{root.tag}>")
-    return root
-
-
 def root_link(text: str) -> str:
     """Name of the URDF's root link: the one link that is no joint's child."""
-    root = _parse(text)
+    root = parse_urdf_text(text)
     children = {j.find("child").get("link") for j in root.iter("joint")
                 if j.find("child") is not None}
     roots = [el.get("name") for el in root.findall("link") if el.get("name") not in children]
@@ -125,7 +116,7 @@ def display_urdf(text: str, *, base_dir: str | Path | None = None, package_xmls=
     Returns:
         The cleaned text; dynamics (links, joints, inertials) are untouched.
     """
-    root = _parse(text)
+    root = parse_urdf_text(text)
     packages = package_map(package_xmls)
     for link in root.iter("link"):
         for el in link.findall("collision"):
@@ -263,7 +254,7 @@ def make_visual_scene(urdf_text: str, *, copies: int = 1, base_link: str | None 
     parser = Parser(plant)
     for xml in package_xmls:
         parser.package_map().AddPackageXml(str(xml))
-    robot = _parse(urdf_text).get("name") or "robot"
+    robot = parse_urdf_text(urdf_text).get("name") or "robot"
     instances = []
     for k in range(copies):
         with warnings.catch_warnings():
