@@ -118,7 +118,7 @@ def test_failure_after_the_check_leaves_nothing(tmp_path):
     ({"joint_names": ["right_s0"] * 6 + ["right_elbow"]}, "no joint 'right_elbow'"),
     ({"urdf_text": "<robot name='r'><link name='a'/><link name='b'/></robot>",
       "q": np.zeros((2, 1))}, "2 root links"),
-    ({"urdf_text": "<robot", "q": np.zeros((2, 1))}, "malformed URDF"),
+    ({"urdf_text": "<robot", "q": np.zeros((2, 1))}, "not well-formed XML"),
 ])
 def test_bad_input_is_one_clear_line(kwargs, match):
     args = {"times": [0.0, 1.0], "q": np.zeros((2, 7))} | kwargs
