@@ -42,7 +42,7 @@ def main(argv=None):
     a1.plot(theta.sample_times(), theta.data().T)
     for ev in events:
         a1.axvline(ev.time, color="k", lw=0.6, ls=":")
-    a1.set_title(f"BaLSI, {args.case}: estimates (true {np.round(built.handles['theta_true'], 3)})")
+    a1.set_title(f"BaLSI, {args.case}: estimates (true {np.round(built.handles.theta_true, 3)})")
     err = np.linalg.norm(state.data().T - desired.data().T[:, :4], axis=1)
     a2.semilogy(state.sample_times(), np.maximum(err, 1e-12))
     a2.set_ylabel("|E|")

@@ -52,12 +52,12 @@ def bench_arm(repeat: int = 3, duration: float | None = None, cases=("pick-place
     case = make_arm_case(cases[0], duration=duration)
     built = make_arm_balsi_diagram(case, "balsi")
     simulator = make_simulator(built, case)
-    run_simulation(built.diagram, case.run_duration(built.handles["path"]), simulator=simulator)
+    run_simulation(built.diagram, case.run_duration(built.handles.path), simulator=simulator)
     ident = built["identifier"]
     ictx = ident.GetMyContextFromRoot(simulator.get_context())
     x = ident.accumulator(ictx)
     theta = ident.internal(ident.theta_hat(ictx))
-    q = built.handles["q0"]
+    q = built.handles.q0
     rows = ident.rows(np.concatenate([q, 0.1 * np.ones(7)]))
     tau = np.zeros(7)
 

@@ -13,6 +13,8 @@ and summarizes a run.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
@@ -99,12 +101,27 @@ def make_balsi_diagram(case: BalsiCase, identifier: str = "balsi") -> BuiltDiagr
     if source is not None:
         systems["theta_hat_0"] = source
     return BuiltDiagram(diagram, systems, loggers,
-                        {"theta_true": lumped.theta, "gravity": b, "case": case},
+                        BalsiHandles(theta_true=lumped.theta, gravity=b, case=case),
                         set_initial=_set_initial)
 
 
+@dataclass(frozen=True)
+class BalsiHandles:
+    """What a two-link BaLSI run needs besides its systems.
+
+    Attributes:
+        theta_true: the plant's true lumped parameters (4.42).
+        gravity: the gravity vector's coefficient of the lumped model.
+        case: the :class:`~armlab.diagrams.balsi_cases.BalsiCase` it was built from.
+    """
+
+    theta_true: np.ndarray
+    gravity: object
+    case: object
+
+
 def _set_initial(built: BuiltDiagram, ctx) -> None:
-    case, plant = built.handles["case"], built.plant
+    case, plant = built.handles.case, built.plant
     pctx = plant.GetMyMutableContextFromRoot(ctx)
     plant.SetPositions(pctx, np.asarray(case.q0, float))
     plant.SetVelocities(pctx, np.asarray(case.v0, float))

@@ -19,6 +19,8 @@ with ``identifier`` one of
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
@@ -49,6 +51,36 @@ TORQUE_BOUND = 1e3         # N m, 20x Baxter's largest effort limit
 ERROR_BOUND = 1.0          # rad
 LAST_WINDOW_S = 2.0
 _MODELS: dict = {}
+
+
+@dataclass(frozen=True)
+class ArmBalsiHandles:
+    """What a BaLSI run on a serial arm needs besides its systems.
+
+    Attributes:
+        model: the base-parameter model (:class:`~armlab.models.base_regressor.BaseRegressor`).
+        dynamics: the arm's :class:`~armlab.models.dynamics.ArmDynamics`.
+        path: the desired path.
+        q0: the start pose, rad.
+        beta_true: the plant's true base parameters (with the payload).
+        case: the :class:`~armlab.diagrams.balsi_arm_cases.ArmBalsiCase`.
+        payload_frame: the frame the payload hangs from.
+        beta0: the initial (wrong) estimate.
+        lower, upper: the identifier's parameter box.
+        identifier: which identifier runs.
+    """
+
+    model: object
+    dynamics: object
+    path: object
+    q0: np.ndarray
+    beta_true: np.ndarray
+    case: object
+    payload_frame: str
+    beta0: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    identifier: str
 
 
 def arm_model(options: ModelOptions | None = None) -> tuple[BaseRegressor, object]:
@@ -157,9 +189,8 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
         plant.SetPositions(pctx, q0)
         plant.SetVelocities(pctx, np.zeros(n))
 
-    return BuiltDiagram(diagram, systems, loggers, handles={
-        "model": model, "dynamics": dyn, "path": path, "q0": q0, "beta_true": beta_true,
-        "case": case, "payload_frame": frame,
-        "beta0": beta0, "lower": lower, "upper": upper, "identifier": identifier},
+    return BuiltDiagram(diagram, systems, loggers, handles=ArmBalsiHandles(
+        model=model, dynamics=dyn, path=path, q0=q0, beta_true=beta_true, case=case,
+        payload_frame=frame, beta0=beta0, lower=lower, upper=upper, identifier=identifier),
         config={"case": case.describe(), "identifier": identifier,
                 "base_parameters": model.p}, set_initial=set_initial)

@@ -33,7 +33,9 @@ class BuiltDiagram:
         diagram: the built Drake ``Diagram`` (named after the experiment).
         systems: subsystems by the name they carry in the diagram.
         loggers: ``VectorLogSink`` systems by signal name (e.g. ``"state"``).
-        handles: non-system objects of the experiment (path, q0, model, ...).
+        handles: the experiment's non-system objects (path, q0, model, ...) as the
+            builder's typed handles dataclass (e.g.
+            :class:`~armlab.diagrams.delay_record.DelayHandles`).
         config: JSON-ready description of how it was built.
         set_initial: optional ``f(built, root_context)`` that puts the experiment's
             initial conditions into a fresh context (used by :meth:`initial_context`).
@@ -42,7 +44,7 @@ class BuiltDiagram:
     diagram: Diagram
     systems: dict[str, System] = field(default_factory=dict)
     loggers: dict[str, VectorLogSink] = field(default_factory=dict)
-    handles: dict[str, Any] = field(default_factory=dict)
+    handles: Any = None
     config: dict = field(default_factory=dict)
     set_initial: Callable[["BuiltDiagram", Context], None] | None = None
 

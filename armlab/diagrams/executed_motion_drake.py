@@ -23,6 +23,8 @@ of the light wrist are stiff, see :mod:`armlab.models.kernels.friction_plant`), 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import math
 import time
 
@@ -155,6 +157,15 @@ class EnergyMeter(LeafSystem):
         output.SetFromVector([x[5 * self._n] + self._over(context)])
 
 
+
+@dataclass(frozen=True)
+class ExecutedMotionHandles:
+    """What an executed motion's run needs besides its systems: the S-curve's rates B
+    of (2.9) and the start pose q0 (rad)."""
+
+    B: np.ndarray
+    q0: np.ndarray
+
 def _add_joint_forces(builder, plant, chain, options, cfg, n: int, systems: dict) -> None:
     """The S1 spring and the joint friction, summed into the plant's applied
     generalized force."""
@@ -240,7 +251,7 @@ def make_executed_motion_diagram(motion: ExecutedMotion, B) -> BuiltDiagram:
     def set_initial(built, root):
         built.plant.SetPositions(built.plant.GetMyMutableContextFromRoot(root), q0)
 
-    return BuiltDiagram(diagram, systems, {}, {"B": B, "q0": q0},
+    return BuiltDiagram(diagram, systems, {}, ExecutedMotionHandles(B, q0),
                         {"plant": cfg.describe(), "tracking": motion.tracking.describe()},
                         set_initial)
 

@@ -35,6 +35,14 @@ class ESResult:
     settling: dict | None = None
 
 
+
+@dataclass(frozen=True)
+class ESHandles:
+    """What an ES run needs besides its systems: its design
+    (:class:`~armlab.optimization.es_design.ESDesign`)."""
+
+    design: object
+
 def make_es_diagram(design: ESDesign, fn) -> BuiltDiagram:
     """Fig. 2.7 as a Diagram: ExtremumSeeker <-> StaticMap(fn), with named loggers.
 
@@ -61,7 +69,7 @@ def make_es_diagram(design: ESDesign, fn) -> BuiltDiagram:
     builder.ExportOutput(es.GetOutputPort("B_hat"), "B_hat")
     diagram = builder.Build()
     diagram.set_name("extremum_seeking")
-    return BuiltDiagram(diagram, {"es": es, "cost": cost}, logs, {"design": design})
+    return BuiltDiagram(diagram, {"es": es, "cost": cost}, logs, ESHandles(design))
 
 
 #: iterations per simulator call (a whole number of windows): often enough for a

@@ -53,14 +53,14 @@ def make_simulator(built: BuiltDiagram, case: ArmBalsiCase) -> Simulator:
 
 
 def _watches(built: BuiltDiagram):
-    plant, path = built.plant, built.handles["path"]
+    plant, path = built.plant, built.handles.path
     torque = built.diagram.GetOutputPort("torque")
     port = plant.get_state_output_port()
 
     def state(root):
         return port.Eval(plant.GetMyContextFromRoot(root))
 
-    n = built.handles["dynamics"].n
+    n = built.handles.dynamics.n
     return [Watch("joint rate (rad/s)", lambda r: state(r)[n:], RATE_BOUND),
             Watch("torque (N m)", lambda r: torque.Eval(r), TORQUE_BOUND),
             Watch("tracking error (rad)", lambda r: state(r)[:n] - path.q(r.get_time()),
@@ -74,7 +74,7 @@ def run_arm_case(case: ArmBalsiCase, identifier: str = "balsi",
     built = make_arm_balsi_diagram(case, identifier, options)
     simulator = make_simulator(built, case)
     build_s = time.perf_counter() - start
-    path = built.handles["path"]
+    path = built.handles.path
     outcome, simulator = run_simulation(built.diagram, case.run_duration(path),
                                         _watches(built), simulator=simulator)
     root = simulator.get_context()

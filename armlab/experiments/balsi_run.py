@@ -60,6 +60,6 @@ def run_case(case: BalsiCase, identifier: str = "balsi", duration: float | None 
         events = ident.events(ident.GetMyContextFromRoot(root))
     theta_final = np.asarray(built.diagram.GetOutputPort("theta_hat").Eval(root), float)
     summary = summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final,
-                        built.handles["theta_true"], events)
+                        built.handles.theta_true, events)
     summary["build_s"] = build_s
     return BalsiRun(summary, t, state, desired, torque, theta_hat, V, events)

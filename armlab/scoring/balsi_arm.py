@@ -23,15 +23,15 @@ from armlab.scoring.torque_prediction import (
 
 def summarize(case, built, identifier, outcome, t, state, desired, torque, theta_final,
               events) -> dict:
-    model = built.handles["model"]
-    beta_true, beta0 = built.handles["beta_true"], built.handles["beta0"]
-    n = built.handles["dynamics"].n
+    model = built.handles.model
+    beta_true, beta0 = built.handles.beta_true, built.handles.beta0
+    n = built.handles.dynamics.n
     E = state - desired[:, :2 * n]
     err = np.linalg.norm(E, axis=1)
     e1 = np.abs(E[:, :n]).max(axis=1) if E.size else np.zeros(0)
     marks = [s for s in (1.0, 2.0, 4.0, 6.0, 8.0) if t.size and s <= t[-1] + 1e-9]
     truth = TorqueTruth(built.plant, model)
-    path_states, random_states = held_out_states(built.handles["path"], model, case.seed)
+    path_states, random_states = held_out_states(built.handles.path, model, case.seed)
     after = [np.asarray(ev.theta_after) for ev in events]
     pred = prediction_metrics(model, truth, path_states, theta_final, beta0, after)
     rand = prediction_metrics(model, truth, random_states, theta_final, beta0)
@@ -41,7 +41,7 @@ def summarize(case, built, identifier, outcome, t, state, desired, torque, theta
     track.pop("_score")
     return track | {
         "case": case.name, "identifier": identifier,
-        "arm": built.handles["dynamics"].chain.preset or built.handles["dynamics"].chain.label,
+        "arm": built.handles.dynamics.chain.preset or built.handles.dynamics.chain.label,
         "status": track["status"], "t_end_s": float(outcome.t_end),
         "divergence_reason": outcome.reason, "wall_s": float(outcome.wall_s),
         "realtime_factor": float(outcome.t_end / outcome.wall_s) if outcome.wall_s > 0 else None,

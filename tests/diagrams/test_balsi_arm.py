@@ -68,7 +68,7 @@ def test_quadrature_makes_the_identity_hold_to_the_integrators_accuracy():
     out, sim = run_simulation(built.diagram, 1.0, simulator=sim)
     ident = built["identifier"]
     G, Z, W = ident.gram(ident.GetMyContextFromRoot(sim.get_context()))
-    beta_s = ident.internal(built.handles["beta_true"])
+    beta_s = ident.internal(built.handles.beta_true)
     r = Z - G @ beta_s
     assert np.linalg.norm(r) <= 5e-8 * np.linalg.norm(Z)
     lam, U = np.linalg.eigh(G)
@@ -96,7 +96,7 @@ def _drake_torques(built, states, mass_factor=None):
     removed when given, plus the spring; an independent route to the torque."""
     from pydrake.multibody.tree import MultibodyForces
 
-    plant, model = built.plant, built.handles["model"]
+    plant, model = built.plant, built.handles.model
     ctx = plant.CreateDefaultContext()
     if mass_factor is not None:
         arm = plant.GetBodyByName("payload").model_instance()
@@ -128,7 +128,7 @@ def test_fixed_models_predict_what_drake_says_they_do(identifier):
                          payload_com=(0.02, -0.03, 0.05), model_error=0.25)
     built = make_arm_balsi_diagram(case, identifier)
     s = run_arm_case(case, identifier).summary
-    states, _ = held_out_states(built.handles["path"], built.handles["model"], case.seed)
+    states, _ = held_out_states(built.handles.path, built.handles.model, case.seed)
     truth = _drake_torques(built, states)
     assert s["torque_rms_Nm"] == pytest.approx(np.sqrt(np.mean(truth ** 2)), rel=1e-12)
     if identifier == "exact":
