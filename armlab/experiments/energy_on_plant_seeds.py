@@ -36,7 +36,7 @@ from armlab.diagrams.executed_motion import STREAM_RUN, ExecutedMotion
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_on_plant import NOISE_REPEATS, es_on_plant, nlp_on_model
 from armlab.experiments.energy_on_plant_compare import CompareConfig
-from armlab.io import write_result_json
+from armlab.experiments.result import Result
 from armlab.optimization.nlp import solve_nlp
 from armlab.optimization.plant_energy import FrictionAwareEnergyCost
 from armlab.validation import positive_int
@@ -119,20 +119,14 @@ def _on_noisy_plant(runs) -> dict:
 
 
 @dataclass
-class NoiseSeedsResult:
+class NoiseSeedsResult(Result):
     """The distribution's record (:meth:`to_json`)."""
 
     record: dict
 
-    def to_json(self) -> dict:
-        """What ``armlab energy compare-on-plant --noise-seeds N --json`` prints."""
-        return dict(self.record)
-
     def write(self, out) -> dict:
         """``compare_on_plant_noise_seeds.json`` into folder ``out``."""
-        path = Path(out) / "compare_on_plant_noise_seeds.json"
-        write_result_json(path, self.record)
-        return {"json": path.name}
+        return {"json": self.write_json(Path(out) / "compare_on_plant_noise_seeds.json").name}
 
 
 def run_noise_seeds(config: NoiseSeedsConfig, progress=None) -> NoiseSeedsResult:
