@@ -1,5 +1,5 @@
 """The figures a run writes: one delayed run and one BaLSI run, as ``--out`` holds them
-==================================================================================
+====================================================================================
 
 ``armlab delay run`` and ``armlab balsi run`` write their figures (PNG), their JSON and
 their logs under ``--out``; this script makes the same two runs through the Python API

@@ -135,7 +135,7 @@ def config_from_dict(data: dict) -> DelayConfig:
     return base.replace(**parts)
 
 
-#: Where each flat name (:data:`~armlab.diagrams.delay_presets.FLAT`) lives in a
+#: Where each flat name (:data:`~armlab.diagrams.delay_settings.FLAT`) lives in a
 #: scenario (``friction``, ``adaptive`` and ``options`` are handled apart).
 FLAT_PATHS = {name: path for name, (_, path) in FLAT.items() if path is not None}
 

@@ -215,4 +215,5 @@ def run_balsi_arm(config: BalsiArmConfig = BalsiArmConfig()) -> BalsiArmResult:
                                  for ident in config.identifiers})
 
 
-__all__ = ["BalsiArmConfig", "BalsiArmResult", "IDENTIFIERS", "run_balsi_arm"]
+__all__ = ["ArmBalsiRun", "BalsiArmConfig", "BalsiArmResult", "IDENTIFIERS", "compare_arm",
+           "make_simulator", "run_arm_case", "run_balsi_arm"]
