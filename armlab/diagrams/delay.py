@@ -101,7 +101,7 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
     stages.add_robot_sensing(w, cfg.robot, arm)
     tables = network_tables(cfg.timing)
     if cfg.remote.kind == "impedance":
-        remote = stages.add_impedance(w, cfg, arm, robot)
+        remote = stages.add_impedance(w, cfg, arm, robot, tables)
     else:
         remote = stages.add_kappa(w, cfg, arm, robot)
         stages.add_input_line(w, cfg.timing, arm.n, tables, remote.u_init)

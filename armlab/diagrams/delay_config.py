@@ -120,9 +120,6 @@ class DelayConfig:
                                    f"{self.plant.noise!r}")
         t = self.timing
         impedance = self.remote.kind == "impedance"
-        if t.network is not None and impedance:
-            raise ArmlabInputError("the network part carries the predictor designs' "
-                                   "commands; the impedance baseline keeps its fixed line")
         if t.steps == 0 and impedance:
             raise ArmlabInputError("the impedance baseline needs a delay of at least one "
                                    f"period, got {t.delay!r} s")

@@ -41,19 +41,37 @@ def network_tables(timing: Timing) -> NetworkTables | None:
     return NetworkTables(sync, {})
 
 
-def add_network_input(w, timing: Timing, tables: NetworkTables, n: int, u_init) -> None:
-    """The command path: kappa's commands in packets, played out at their stamped
-    times by the robot (:func:`~armlab.controllers.network_schedule.command_schedule`)."""
+def _command_table(timing: Timing, tables: NetworkTables):
     net = timing.network
     table = command_schedule(net.up, timing.period, net.tick, timing.delay, tables.sync,
                              net.plan, net.underrun, net.ramp_s, net.horizon, net.seed,
                              net.sync)
     tables.stats.update(table.stats)
     tables.command = table
-    line = w.add("delay", ScheduledLine(n, timing.period, net.tick, table.source, table.gain,
-                                        u_init, table.ring, shift=1))
+    return table
+
+
+def add_network_input(w, timing: Timing, tables: NetworkTables, n: int, u_init) -> None:
+    """The command path: kappa's commands in packets, played out at their stamped
+    times by the robot (:func:`~armlab.controllers.network_schedule.command_schedule`)."""
+    table = _command_table(timing, tables)
+    line = w.add("delay", ScheduledLine(n, timing.period, timing.network.tick, table.source,
+                                        table.gain, u_init, table.ring, shift=1))
     w.connect(w.commanded, line.get_input_port())
     w.actuator = w.arriving = line.get_output_port()
+
+
+def add_network_reference(w, timing: Timing, tables: NetworkTables, source, initial):
+    """The impedance baseline's path: the desired (q, qd, qdd) sent D^ ahead in packets,
+    played out by the robot at their stamped times; a dry buffer holds the last
+    reference whatever ``underrun`` says (a position cannot ramp to zero). Returns the
+    port the robot's impedance reads."""
+    table = _command_table(timing, tables)
+    line = w.add("delay", ScheduledLine(initial.size, timing.period, timing.network.tick,
+                                        table.source, np.ones_like(table.gain), initial,
+                                        table.ring, shift=0))
+    w.connect(source, line.get_input_port())
+    return line.get_output_port()
 
 
 def add_network_output(w, timing: Timing, tables: NetworkTables, n: int, x0) -> None:

@@ -41,7 +41,11 @@ from armlab.controllers.robot_encoder import (
 )
 from armlab.diagrams.delay_adaptive import adaptation
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_network import add_network_input, add_network_output
+from armlab.diagrams.delay_network import (
+    add_network_input,
+    add_network_output,
+    add_network_reference,
+)
 from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.paths.pick_place import is_seed_path
 from armlab.errors import ArmlabInputError
@@ -168,19 +172,25 @@ def _observer_gain(rs, rmodel, arm: Arm):
     return observer_gain_for_sensing(rs.observer, rows, arm.nominal.effort_limits, sigma_v)
 
 
-def add_impedance(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
-    """The baseline: the path sent D^ ahead through the line, tracked by the robot's
-    joint impedance."""
+def add_impedance(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot, tables=None) -> Remote:
+    """The baseline: the path sent D^ ahead through the line (or the network's packets),
+    tracked by the robot's joint impedance."""
     n, rate = arm.n, float(cfg.remote.rate)
     m = np.diag(robot.model.mass_matrix(arm.q0))
     imp = w.add("impedance", LocalImpedance(robot.model, rate * rate * m, 2 * rate * m))
     desired = w.add("desired", DesiredTrajectorySource(arm.path, cfg.assumed))
-    line = w.add("delay", DiscreteTimeDelay(cfg.period, cfg.timing.steps, 3 * n))
-    w.connect(desired.get_output_port(), line.get_input_port())
-    w.connect(line.get_output_port(), imp.GetInputPort("reference"))
+    rest = np.concatenate([arm.q0, np.zeros(2 * n)])
+    if tables is not None:
+        reference = add_network_reference(w, cfg.timing, tables, desired.get_output_port(),
+                                          rest)
+    else:
+        line = w.add("delay", DiscreteTimeDelay(cfg.period, cfg.timing.steps, 3 * n))
+        w.connect(desired.get_output_port(), line.get_input_port())
+        reference = line.get_output_port()
+    w.connect(reference, imp.GetInputPort("reference"))
     w.connect(robot_state(w, cfg.robot), imp.GetInputPort("state"))
     w.actuator = w.commanded = imp.GetOutputPort("actuator_torque")
-    return Remote(u_init=np.concatenate([arm.q0, np.zeros(2 * n)]))
+    return Remote(u_init=rest)
 
 
 def _law_on(cfg: DelayConfig, gains):

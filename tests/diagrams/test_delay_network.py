@@ -31,6 +31,34 @@ def test_an_ideal_network_on_the_control_clock_is_the_fixed_delay_line(output_de
     np.testing.assert_array_equal(net.x, fixed.x)
 
 
+def test_the_impedance_baseline_over_an_ideal_network_is_its_fixed_line():
+    base = DelayConfig.of(0.5, design="impedance")
+    fixed = simulate_delay(make_delay_diagram(base), 1.2)
+    cfg = _with(base, up=Link(0.05), down=Link(0.05), estimate=False, tick=0.01)
+    net = simulate_delay(make_delay_diagram(cfg), 1.2)
+    np.testing.assert_array_equal(net.x, fixed.x)
+
+
+def test_the_impedance_baseline_holds_its_last_reference_when_packets_are_lost():
+    """Lost reference packets: the robot's impedance keeps the last position it got (a
+    position cannot ramp to zero), so the arm stays on the path within the baseline's
+    own lag."""
+    base = DelayConfig.of(0.5, design="impedance")
+    fixed = simulate_delay(make_delay_diagram(base), 3.0)
+    cfg = _with(base, up=Link(0.05, loss=0.3), down=Link(0.05), estimate=False, tick=0.01,
+                seed=2, underrun="ramp")
+    built = make_delay_diagram(cfg)
+    lossy = simulate_delay(built, 3.0)
+    n = fixed.q_des.shape[1]
+    err_fixed = np.abs(fixed.q_des - fixed.x[:, :n]).max()
+    err_lossy = np.abs(lossy.q_des - lossy.x[:, :n]).max()
+    assert built.config["network"]["lost_packets"] > 0
+    assert lossy.outcome.status == "ok"
+    # a lost slot holds the reference 10 ms older: the error grows by at most what the
+    # path moves in a few periods, far from the 1.5 rad of a reference ramped to zero
+    assert err_lossy < err_fixed + 0.05, (err_lossy, err_fixed)
+
+
 def _applied_vs_sent(cfg, duration=1.5):
     """(applied, sent D earlier): the seed design, whose actuators take the line's
     output as it is (no robot-side loop)."""
@@ -86,7 +114,6 @@ def test_a_scenario_with_a_network_loads_back(tmp_path):
     (["--delay", "1", "--jitter", "uniform", "--jitter-width", "-0.1"], "-0.1"),
     (["--delay", "1", "--burst", "0.1,0"], "burst exit"),
     (["--delay", "1", "--robot-tick", "0.003"], "0.003"),
-    (["--delay", "1", "--network-latency", "0.1", "--design", "impedance"], "impedance"),
 ])
 def test_bad_network_settings_are_one_line_exit_2(tmp_path, capsys, flags, needle):
     code = main(["delay", "run", *flags, "--out", str(tmp_path / "o")])
