@@ -101,6 +101,12 @@ def _add_design_options(p) -> None:
                         "pick-and-place path and with --adaptive)")
     g.add_argument("--local-observer", type=_float, default=None, metavar="K_I",
                    help="gain of the robot's momentum observer, 1/s (0: off)")
+    g.add_argument("--model-rotor-inertia", type=_rotor, default=None,
+                   metavar="auto|J|J1,...,Jn",
+                   help="the actuators' reflected rotor inertia in the robot-side model "
+                        "(the firmware's datasheet figure) and in the remote's model of "
+                        "the arm behind it, kg m^2 (auto: the rule of --rotor-inertia "
+                        "auto; default 0: the URDF's links only)")
     g.add_argument("--correction", default=None, choices=CORRECTION_CHOICES,
                    help="prediction correction: seed (the seed's predictor), none (roll-out "
                         "of the local loop), observer (extended-state observer), integral "
@@ -314,6 +320,7 @@ FLAG_TO_FLAT = {
     "local_gravity": "local_gravity",
     "local_damping": "local_damping", "local_observer": "local_observer",
     "local_reference": "local_reference", "start_hold": "start_hold",
+    "model_rotor_inertia": "model_rotor_inertia",
     "correction": "correction", "observer_rate": "observer_rate",
     "disturbance_rate": "disturbance_rate", "impedance_rate": "impedance_rate",
     "adaptive": "adaptive", "adaptive_period": "adaptive_period",

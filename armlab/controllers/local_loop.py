@@ -126,6 +126,7 @@ def local_loop_model(dyn, damping, gravity_compensated: bool = True) -> object:
     out = ArmDynamics(dyn.arm, opts)
     for i in range(1, out.model.njoints):  # copy the (possibly perturbed) inertias
         out.model.inertias[i] = dyn.model.inertias[i].copy()
+    out.model.armature = dyn.model.armature.copy()  # and the actuators' rotor inertia
     out.data = out.model.createData()
     out.damping = b.copy()
     return out

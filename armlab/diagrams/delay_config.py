@@ -129,6 +129,18 @@ class DelayConfig:
         if not impedance:
             self._check_predictor()
         self._check_adaptive()
+        self._check_model_rotor()
+
+    def _check_model_rotor(self) -> None:
+        if self.robot.rotor_inertia == 0.0:
+            return
+        if not self.robot.looped or self.remote.kind == "impedance":
+            raise ArmlabInputError("--model-rotor-inertia is the robot-side loop's model "
+                                   "(and the remote's of the arm behind it): it needs a "
+                                   "predictor design with local gravity or damping")
+        if self.adaptive is not None:
+            raise ArmlabInputError("--model-rotor-inertia does not run with --adaptive "
+                                   "(the identifier's regressor has no rotor terms)")
 
     def _check_predictor(self) -> None:
         r, t = self.remote, self.timing

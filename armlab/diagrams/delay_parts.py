@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from armlab.errors import ArmlabInputError
 from armlab.models.network import Link
-from armlab.models.realistic_plant import PlantConfig
+from armlab.models.realistic_plant import PlantConfig, check_rotor_inertia
 
 #: Baxter's control period (100 Hz), s.
 DEFAULT_PERIOD = 0.01
@@ -240,6 +240,13 @@ class RobotSide:
             (:meth:`~armlab.diagrams.delay_config.DelayConfig.local_reference_on`).
         sensing: how the robot side senses the arm (:class:`RobotSensing`), or None:
             it reads the plant's exact, continuous state.
+        rotor_inertia: the actuators' reflected rotor inertia in the robot's model, kg
+            m^2 (its firmware's datasheet figure; the remote's model of the arm behind
+            the local loop carries it too): 0 (the models are the URDF's links), one
+            value, one per joint, or ``"auto"``
+            (:func:`~armlab.models.realistic_plant.reflected_inertia_rule`, the rule the
+            plant's ``auto`` uses). Why the models need it: ``docs/robot_conditions.md``,
+            "Friction on the light wrist".
     """
 
     model_error: float = 0.0
@@ -248,11 +255,13 @@ class RobotSide:
     observer: float = 0.0
     reference: str = "off"
     sensing: RobotSensing | None = None
+    rotor_inertia: float | tuple | str = 0.0
 
     def __post_init__(self):
         _finite("robot model error", self.model_error, -1.0, lo_open=True)
         _finite("local damping", self.damping, 0.0, unit=" 1/s")
         _finite("local observer gain", self.observer, 0.0, unit=" 1/s")
+        check_rotor_inertia(self.rotor_inertia, "--model-rotor-inertia")
         if self.observer and not self.gravity:
             raise ArmlabInputError("the robot's momentum observer works with local gravity "
                                    "compensation (--local-gravity)")

@@ -75,6 +75,7 @@ FLAT = {
     "robot_model_error": (0.0, "robot.model_error"), "local_gravity": (None, "robot.gravity"),
     "local_damping": (None, "robot.damping"), "local_observer": (None, "robot.observer"),
     "local_reference": (None, "robot.reference"),
+    "model_rotor_inertia": (0.0, "robot.rotor_inertia"),
     "predictor": ("rollout", "remote.rollout.scheme"),
     "model_error": (0.0, "remote.model_error"),
     "alpha": (None, "remote.alpha"), "beta": (None, "remote.beta"),
@@ -142,7 +143,8 @@ def parts_from_flat(flat: dict) -> dict:
                     v["preview"], start_hold=v["start_hold"])
     sensor = Sensor(v["noise"], v["quantize"], v["seed"])
     robot = RobotSide(v["robot_model_error"], v["local_gravity"], v["local_damping"],
-                      v["local_observer"], v["local_reference"])
+                      v["local_observer"], v["local_reference"],
+                      rotor_inertia=v["model_rotor_inertia"])
     adaptive = None
     _choice("adaptation", v["adaptive"], ("none", "balsi", "exact"))
     _finite("adaptive period", v["adaptive_period"], 0.0, lo_open=True, unit=" s")
@@ -185,7 +187,7 @@ def flat_view(cfg) -> dict:
         "noise": s.noise, "quantize": s.quantize, "seed": s.seed,
         "robot_model_error": rb.model_error, "local_gravity": rb.gravity,
         "local_damping": rb.damping, "local_observer": rb.observer,
-        "local_reference": rb.reference,
+        "local_reference": rb.reference, "model_rotor_inertia": rb.rotor_inertia,
         **_remote_flat(cfg.remote),
         "adaptive": "none" if ad is None else ad.kind,
         "adaptive_period": 0.25 if ad is None else ad.period,

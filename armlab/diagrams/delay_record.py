@@ -107,6 +107,8 @@ def build_record(cfg: DelayConfig, arm: Arm, hold, robot: Robot, remote: Remote)
         "switches": cfg.switches(),
         "local_damping_Nms": robot.b_loc.tolist(),
         "local_stiffness_Nm_rad": None if robot.stiffness is None else robot.stiffness.tolist(),
+        **({} if robot.rotor_inertia is None else {
+            "model_rotor_inertia_kg_m2": robot.rotor_inertia.tolist()}),
         **({} if cfg.robot.sensing is None else {"robot_sensing": {
             **asdict(cfg.robot.sensing),
             "observer_gain_1_s": np.atleast_1d(robot.observer_gain).tolist()}}),

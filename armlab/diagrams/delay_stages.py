@@ -47,7 +47,8 @@ from armlab.paths.pick_place import is_seed_path
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
-from armlab.models.perturb import scale_link_masses
+from armlab.models.perturb import scale_link_masses, with_rotor_inertia
+from armlab.models.realistic_plant import rotor_inertia_values
 from armlab.models.plant_effects import EncoderSensor, TorqueSaturation
 
 
@@ -81,6 +82,7 @@ class Robot:
     u_init: np.ndarray
     stiffness: np.ndarray | None = None
     observer_gain: object = 0.0  # K_I, 1/s: one value or one per joint
+    rotor_inertia: np.ndarray | None = None  # what the models carry, kg m^2 (None: none)
 
 
 @dataclass
@@ -135,6 +137,11 @@ def resolve_arm(cfg: DelayConfig, path) -> Arm:
 def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
     rs = cfg.robot
     rmodel = robot_model(arm.nominal, rs.model_error)
+    rotor = None
+    if rs.rotor_inertia != 0.0:
+        rotor = rotor_inertia_values(rs.rotor_inertia, arm.nominal.effort_limits,
+                                     "--model-rotor-inertia")
+        rmodel = with_rotor_inertia(rmodel, rotor)
     b_loc = inertia_scaled_damping(rmodel, arm.q0, rs.damping)
     local = rmodel.gravity(arm.q0) if rs.gravity else np.zeros(arm.n)
     use_obs = bool(rs.observer) and cfg.remote.kind != "impedance"
@@ -147,7 +154,7 @@ def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
             cfg.local_reference_on(is_seed_path(arm.nominal)):
         stiff = critical_stiffness(b_loc, rs.damping)
     return Robot(rmodel, b_loc, local, r0, use_obs, u_init, stiff,
-                 _observer_gain(rs, rmodel, arm))
+                 _observer_gain(rs, rmodel, arm), rotor)
 
 
 def _encoder_timing(rs) -> tuple[float, float]:
@@ -197,7 +204,11 @@ def add_kappa(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
     looped = cfg.robot.looped
 
     def to_remote(dyn):
-        return local_loop_model(dyn, robot.b_loc, bool(cfg.robot.gravity)) if looped else dyn
+        if not looped:
+            return dyn
+        if robot.rotor_inertia is not None:  # the arm as the robot's loop makes it
+            dyn = with_rotor_inertia(dyn, robot.rotor_inertia)
+        return local_loop_model(dyn, robot.b_loc, bool(cfg.robot.gravity))
 
     wrong = arm.nominal
     if rm.model_error != 0.0:

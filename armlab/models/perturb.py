@@ -30,6 +30,30 @@ def scale_link_masses(dyn, factor: float):
         inertia = out.model.inertias[i]
         out.model.inertias[i] = pin.Inertia(inertia.mass * factor, inertia.lever.copy(),
                                             inertia.inertia * factor)
+    out.model.armature = dyn.model.armature.copy()  # the actuators are not the links
+    out.data = out.model.createData()
+    return out
+
+
+def with_rotor_inertia(dyn, inertia):
+    """A new ArmDynamics like ``dyn`` whose joint-space inertia carries each actuator's
+    reflected rotor inertia on its diagonal (Pinocchio's armature: M(q) + diag(J), in
+    crba, aba and rnea alike, and in the compiled kernels' chain constants).
+
+    Args:
+        dyn: an :class:`armlab.models.dynamics.ArmDynamics`.
+        inertia: (n,) reflected rotor inertias rho^2 J_m, kg m^2, >= 0.
+    """
+    import numpy as np
+
+    J = np.asarray(inertia, dtype=float)
+    if J.shape != (dyn.n,) or not np.all(np.isfinite(J)) or np.any(J < 0):
+        raise ArmlabInputError(f"rotor inertia must be {dyn.n} finite values >= 0 kg m^2, "
+                               f"got {inertia!r}")
+    out = ArmDynamics(dyn.arm, dyn.options)
+    for i in range(1, out.model.njoints):
+        out.model.inertias[i] = dyn.model.inertias[i].copy()
+    out.model.armature = out._to_pin(J.copy())  # armlab's joint order to Pinocchio's
     out.data = out.model.createData()
     return out
 

@@ -61,7 +61,9 @@ class PlantConfig:
             their own way.
         rotor_inertia: the actuators' reflected rotor inertia rho^2 J_m, kg m^2: 0 (the
             URDF-only plant), one value for every joint, a tuple per joint, or
-            ``"auto"`` (:func:`reflected_inertia_rule`). Unknown to every model. The
+            ``"auto"`` (:func:`reflected_inertia_rule`). Unknown to every model unless
+            the robot side's model is given it (the delay loop's ``robot.rotor_inertia``,
+            the actuators' datasheet figure its firmware knows). The
             delayed loop's MultibodyPlant carries it (JointActuator rotor inertia, gear
             ratio 1: the same reflected inertia); the executed-motion kernels do not
             yet, and refuse it.
@@ -87,14 +89,7 @@ class PlantConfig:
         Payload(float(self.payload_kg))  # the physical range check
         _finite_nonnegative("velocity noise", self.noise, "rad/s")
         _finite_nonnegative("plant time step", self.time_step, "s")
-        r = self.rotor_inertia
-        if isinstance(r, str):
-            if r != "auto":
-                raise ArmlabInputError(f"rotor inertia must be a number, one per joint or "
-                                       f"'auto', got {r!r}")
-        else:
-            for x in (r if isinstance(r, (tuple, list)) else (r,)):
-                _finite_nonnegative("--rotor-inertia", x, "kg m^2")
+        check_rotor_inertia(self.rotor_inertia, "--rotor-inertia")
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
                 or self.seed < 0:
             raise ArmlabInputError(f"seed must be an integer >= 0, got {self.seed!r}")
@@ -136,18 +131,35 @@ def reflected_inertia_rule(effort_limits) -> "np.ndarray":
     return np.asarray(effort_limits, dtype=float) / ROTOR_PEAK_ACCELERATION
 
 
+def check_rotor_inertia(value, name: str) -> None:
+    """A rotor inertia setting: ``"auto"``, one number >= 0 or one per joint (kg m^2),
+    or a one-line error naming ``name`` (the flag) and the value."""
+    if isinstance(value, str):
+        if value != "auto":
+            raise ArmlabInputError(f"{name} must be a number, one per joint or 'auto', got "
+                                   f"{value!r}")
+        return
+    for x in (value if isinstance(value, (tuple, list)) else (value,)):
+        _finite_nonnegative(name, x, "kg m^2")
+
+
+def rotor_inertia_values(value, effort_limits, name: str = "--rotor-inertia") -> "np.ndarray":
+    """The reflected rotor inertia of every joint, kg m^2, for a setting ``value``
+    (:func:`check_rotor_inertia`; ``"auto"``: :func:`reflected_inertia_rule`)."""
+    n = len(effort_limits)
+    if isinstance(value, str):
+        return reflected_inertia_rule(effort_limits)
+    out = np.broadcast_to(np.asarray(value, dtype=float), (n,)) if np.ndim(value) == 0 \
+        else np.asarray(value, dtype=float)
+    if out.shape != (n,):
+        raise ArmlabInputError(f"{name} takes one value or {n} (one per joint), got "
+                               f"{out.size}")
+    return out.copy()
+
+
 def rotor_inertias(config: PlantConfig, effort_limits) -> "np.ndarray":
     """The reflected rotor inertia of every joint, kg m^2, for ``config``."""
-    n = len(effort_limits)
-    r = config.rotor_inertia
-    if isinstance(r, str):
-        return reflected_inertia_rule(effort_limits)
-    out = np.broadcast_to(np.asarray(r, dtype=float), (n,)) if np.ndim(r) == 0 \
-        else np.asarray(r, dtype=float)
-    if out.shape != (n,):
-        raise ArmlabInputError(f"--rotor-inertia takes one value or {n} (one per joint), "
-                               f"got {out.size}")
-    return out.copy()
+    return rotor_inertia_values(config.rotor_inertia, effort_limits)
 
 
 class PlantModel:
