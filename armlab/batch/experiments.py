@@ -13,6 +13,7 @@ from armlab.experiments.delay_run import DelayRunConfig, run_delay
 from armlab.experiments.energy_optimize import ESSettings, OptimizeConfig, run_optimize
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.experiments.workspace import WorkspaceConfig, run_workspace
+from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 
 
@@ -37,7 +38,10 @@ def delay_scenario(params: dict, seed: int) -> dict:
                        saturate=bool(params["saturate"]), quantize=float(params["quantize"]),
                        output_delay=float(params["output_delay"]),
                        adaptive=params["adaptive"],
-                       rotor_inertia=float(params.get("rotor_inertia", 0.0)))
+                       rotor_inertia=_rotor(params.get("rotor_inertia", 0.0)),
+                       model_rotor_inertia=_rotor(params.get("model_rotor_inertia", 0.0)),
+                       local_observer=params.get("local_observer"),
+                       start_hold=params.get("start_hold"))
     case = _with_network_and_sensing(case, params, seed)
     result = run_delay(DelayRunConfig(case, float(params["duration"]))).record
     keep = ("status", "diverged_at_s", "divergence_reason", "max_abs_error_rad",
@@ -48,6 +52,13 @@ def delay_scenario(params: dict, seed: int) -> dict:
             "max_abs_error_since_arrival_per_joint_rad", "settling_time_s")
     out = {k: result.get(k) for k in keep}
     out["assumed_delay_s"] = assumed if assumed is not None else delay
+    if result.get("robot_sensing"):
+        out["observer_gain_1_s"] = result["robot_sensing"]["observer_gain_1_s"]
+    if result.get("peak_torque_Nm"):
+        # the worst joint's peak as a share of its effort limit (1: at the limit)
+        limits = ArmDynamics(case.arm, case.options).effort_limits
+        out["peak_torque_share"] = float(max(abs(p) / lim for p, lim in
+                                             zip(result["peak_torque_Nm"], limits)))
     if result.get("network"):
         net = result["network"]
         out["network"] = {k: net.get(k) for k in (
@@ -55,6 +66,11 @@ def delay_scenario(params: dict, seed: int) -> dict:
             "offset_error_at_start_s", "offset_error_s", "round_trip_estimate_after_1s_s",
             "round_trip_true_mean_s")}
     return out
+
+
+def _rotor(value):
+    """A rotor inertia parameter as the loop takes it: "auto" or a float."""
+    return value if isinstance(value, str) else float(value)
 
 
 def _with_network_and_sensing(case, params: dict, seed: int):
@@ -78,7 +94,9 @@ def _with_network_and_sensing(case, params: dict, seed: int):
                                      "plan": int(params["plan"])}
     if sensing:
         data["robot"]["sensing"] = {"resolution": float(params["encoder_resolution"]),
-                                    "noise": float(params["encoder_noise"]), "seed": seed}
+                                    "noise": float(params["encoder_noise"]), "seed": seed,
+                                    "observer_bound": bool(params.get("observer_bound",
+                                                                      True))}
     return config_from_dict(data)
 
 

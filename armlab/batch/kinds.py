@@ -95,6 +95,17 @@ def _optional_positive(v):
     return None if v is None else positive(v)
 
 
+def _optional_at_least_0(v):
+    return None if v is None or v >= 0 else "must be >= 0"
+
+
+def _rotor(v):
+    """A rotor inertia setting: "auto" or a number >= 0 (kg m^2)."""
+    if isinstance(v, str):
+        return None if v == "auto" else "must be 'auto' or a number >= 0"
+    return at_least(0)(v)
+
+
 register_kind(Kind(
     name="delay",
     run="armlab.batch.experiments:delay_scenario",
@@ -140,8 +151,18 @@ register_kind(Kind(
                              else "must be in (0, 1]", "Gilbert-Elliott p_bg"),
         "clock_offset": Param((int, float), 0.0, None, "the robot clock's offset, s"),
         "plan": Param((int,), 1, at_least(1), "slots each command packet covers"),
-        "rotor_inertia": Param((int, float), 0.0, at_least(0),
-                               "reflected rotor inertia of every joint, kg m^2"),
+        "rotor_inertia": Param((int, float, str), 0.0, _rotor,
+                               "reflected rotor inertia of every joint, kg m^2, or 'auto'"),
+        "model_rotor_inertia": Param((int, float, str), 0.0, _rotor,
+                                     "the rotor inertia the robot-side model (and the "
+                                     "remote's view of the arm behind it) carries"),
+        "local_observer": Param((int, float, type(None)), None, _optional_at_least_0,
+                                "K_I of the robot's momentum observer, 1/s (None: the "
+                                "design's)"),
+        "observer_bound": Param((bool,), True, None,
+                                "bound K_I per joint by the encoders' noise"),
+        "start_hold": Param((int, float, type(None)), None, _optional_at_least_0,
+                            "the path's start hold, s (None: auto)"),
         "encoder_resolution": Param((int, float), 0.0, at_least(0),
                                     "robot-side encoder resolution, rad (0: the robot "
                                     "side reads the plant's state)"),

@@ -156,18 +156,25 @@ AXIS_LABELS = {
 }
 
 
-def design_map(store, sweep, path, x: str, y: str, title: str):
-    """One panel per design: max |e| over [D + 3 s, end] (log colour, value printed; a
-    '*' marks a "poor" run, above the ok bound) or 'x' (diverged) over the swept
-    parameters ``x`` and ``y`` (the robust design's maps)."""
+def _design_panel(s) -> str:
+    a = s.params.get("adaptive", "none")
+    return s.params["design"] if a == "none" else f"{s.params['design']} + {a}"
+
+
+def _design_order(d: str):
+    return ["seed", "robust", "impedance"].index(d.split(" ")[0]), d
+
+
+def design_map(store, sweep, path, x: str, y: str, title: str, panel=None):
+    """One panel per design (or per ``panel(scenario)``, a label): max |e| over
+    [D + 3 s, end] (log colour, value printed; a '*' marks a "poor" run, above the ok
+    bound) or 'x' (diverged) over the swept parameters ``x`` and ``y`` (the robust
+    design's maps)."""
     plt = _plt()
     recs = _records(store, sweep)
-    def panel(s):
-        a = s.params.get("adaptive", "none")
-        return s.params["design"] if a == "none" else f"{s.params['design']} + {a}"
-
-    designs = sorted({panel(s) for s, _ in recs},
-                     key=lambda d: (["seed", "robust", "impedance"].index(d.split(" ")[0]), d))
+    order, named = (_design_order, "design ") if panel is None else (str, "")
+    panel = panel or _design_panel
+    designs = sorted({panel(s) for s, _ in recs}, key=order)
     xs = sorted({s.params[x] for s, _ in recs})
     ys = sorted({s.params[y] for s, _ in recs})
     fig, axes = plt.subplots(1, len(designs), figsize=(4.6 * len(designs), 4.0),
@@ -202,8 +209,58 @@ def design_map(store, sweep, path, x: str, y: str, title: str):
         ax.set_xlabel(xl)
         if k == 0:
             ax.set_ylabel(yl)
-        ax.set_title(f"design {d}  (x = diverged, * = poor: above the ok bound)",
+        ax.set_title(f"{named}{d}  (x = diverged, * = poor: above the ok bound)",
                      fontsize=9)
     fig.colorbar(im, ax=list(axes[0]), label="log10 max |e| over [D+3 s, end] (rad)")
     fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def _gain_grid(recs, xs, ys, bound):
+    """(tail, whole, peak share) grids of the observer-gain map's panel."""
+    tail = np.full((len(ys), len(xs)), np.nan)
+    whole, share = tail.copy(), tail.copy()
+    for s, r in recs:
+        if s.params["observer_bound"] != bound or not _scored(r):
+            continue
+        i, j = ys.index(s.params["encoder_noise"]), xs.index(s.params["local_observer"])
+        tail[i, j] = r["max_abs_error_rad"]
+        whole[i, j] = r["max_abs_error_whole_run_rad"]
+        share[i, j] = r.get("peak_torque_share", np.nan)
+    return tail, whole, share
+
+
+def observer_gain_map(store, sweep, path, title: str):
+    """The robot's observer gain K_I over the encoders' noise, one panel per
+    ``observer_bound`` (K_I capped per joint by the noise, or on every joint): colour
+    log10 max |e| over the tail; printed: tail, whole run (rad) and the worst joint's
+    peak torque as a share of its effort limit ('x': diverged)."""
+    plt = _plt()
+    recs = _records(store, sweep)
+    xs = sorted({s.params["local_observer"] for s, _ in recs})
+    ys = sorted({s.params["encoder_noise"] for s, _ in recs})
+    bounds = sorted({s.params["observer_bound"] for s, _ in recs}, reverse=True)
+    fig, axes = plt.subplots(1, len(bounds), figsize=(5.2 * len(bounds), 4.2), squeeze=False)
+    im = None
+    for k, (ax, bound) in enumerate(zip(axes[0], bounds)):
+        tail, whole, share = _gain_grid(recs, xs, ys, bound)
+        im = ax.imshow(np.log10(tail), origin="lower", aspect="auto", cmap="viridis",
+                       vmin=-3.5, vmax=0)
+        for i in range(len(ys)):
+            for j in range(len(xs)):
+                text = "x" if not np.isfinite(tail[i, j]) else (
+                    f"{tail[i, j]:.3f}\n{whole[i, j]:.3f}\n{100 * share[i, j]:.0f} %")
+                ax.text(j, i, text, ha="center", va="center", fontsize=6,
+                        color="w" if np.isfinite(tail[i, j]) and tail[i, j] < 0.01 else "k")
+        ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs], fontsize=7)
+        ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys], fontsize=7)
+        ax.set_xlabel("observer gain K_I (1/s)")
+        if k == 0:
+            ax.set_ylabel("encoder noise std (rad)")
+        ax.set_title("K_I bounded per joint by the noise" if bound else "K_I on every joint",
+                     fontsize=9)
+    fig.subplots_adjust(top=0.80)  # room for the two-line title
+    fig.colorbar(im, ax=list(axes[0]), label="log10 max |e| over [D+3 s, end] (rad)")
+    fig.suptitle(title + "\n(printed: tail, whole run max |e| in rad; peak torque / effort "
+                 "limit, worst joint)", fontsize=9)
     return _save(fig, path)

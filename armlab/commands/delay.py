@@ -186,11 +186,14 @@ def _add_sensing_options(p) -> None:
                         "3.8e-4, a 14-bit encoder: Baxter's)")
     g.add_argument("--encoder-noise", type=_float, default=None, metavar="RAD",
                    help="std of the encoders' reading noise, rad (default 0)")
+    g.add_argument("--observer-bound", type=_on_off, default=None, metavar="on|off",
+                   help="bound the robot's observer gain per joint by what the encoders' "
+                        "noise allows (default on; off: --local-observer on every joint)")
 
 
 #: ``delay run`` sensing flags and the field of the robot side's sensing part each sets.
 SENSING_FLAGS = {"robot_rate": "rate", "encoder_resolution": "resolution",
-                 "encoder_noise": "noise"}
+                 "encoder_noise": "noise", "observer_bound": "observer_bound"}
 
 
 def _sensing_changes(args) -> dict | None:

@@ -203,13 +203,17 @@ class RobotSensing:
     encoders sampled at ``rate`` Hz, quantized to ``resolution`` rad, with reading noise
     of std ``noise`` rad (drawn from ``seed``), velocity by differencing through a
     low-pass at ``velocity_cutoff`` rad/s (None: ten times the local damping rate,
-    :func:`~armlab.controllers.robot_encoder.velocity_cutoff`)."""
+    :func:`~armlab.controllers.robot_encoder.velocity_cutoff`). ``observer_bound``: the
+    momentum observer's gain bounded per joint by what this sensing's noise allows
+    (:func:`~armlab.controllers.robot_encoder.observer_gain_for_sensing`); False: K_I on
+    every joint (the gain study's other half)."""
 
     rate: float = 1000.0
     resolution: float = 2.0 * math.pi / 2**14
     noise: float = 0.0
     seed: int = 0
     velocity_cutoff: float | None = None
+    observer_bound: bool = True
 
     def __post_init__(self):
         _finite("--robot-rate", self.rate, 0.0, lo_open=True, unit=" Hz")
@@ -219,6 +223,9 @@ class RobotSensing:
         _finite("--encoder-noise", self.noise, 0.0, unit=" rad")
         if self.velocity_cutoff is not None:
             _finite("velocity cutoff", self.velocity_cutoff, 0.0, lo_open=True, unit=" rad/s")
+        if not isinstance(self.observer_bound, bool):
+            raise ArmlabInputError(f"--observer-bound must be on or off, got "
+                                   f"{self.observer_bound!r}")
 
 
 @dataclass(frozen=True)

@@ -167,7 +167,7 @@ def _encoder_timing(rs) -> tuple[float, float]:
 def _observer_gain(rs, rmodel, arm: Arm):
     """The robot's observer gain: as configured, bounded by what its sensing's noise
     allows (:func:`~armlab.controllers.robot_encoder.observer_gain_for_sensing`)."""
-    if rs.sensing is None or not rs.observer:
+    if rs.sensing is None or not rs.observer or not rs.sensing.observer_bound:
         return float(rs.observer)
     tick, cutoff = _encoder_timing(rs)
     sigma_v = velocity_noise(rs.sensing.resolution, rs.sensing.noise, tick, cutoff)
