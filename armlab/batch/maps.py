@@ -172,7 +172,8 @@ def design_map(store, sweep, path, x: str, y: str, title: str, panel=None):
     design's maps)."""
     plt = _plt()
     recs = _records(store, sweep)
-    order, named = (_design_order, "design ") if panel is None else (str, "")
+    # a design's name is short; a panel key's label gets the legend on its own line
+    order, named, gap = (_design_order, "design ", "  ") if panel is None else (str, "", "\n")
     panel = panel or _design_panel
     designs = sorted({panel(s) for s, _ in recs}, key=order)
     xs = sorted({s.params[x] for s, _ in recs})
@@ -209,8 +210,10 @@ def design_map(store, sweep, path, x: str, y: str, title: str, panel=None):
         ax.set_xlabel(xl)
         if k == 0:
             ax.set_ylabel(yl)
-        ax.set_title(f"{named}{d}  (x = diverged, * = poor: above the ok bound)",
+        ax.set_title(f"{named}{d}{gap}(x = diverged, * = poor: above the ok bound)",
                      fontsize=9)
+    if gap == "\n":
+        fig.subplots_adjust(top=0.80)  # room for the two-line panel titles
     fig.colorbar(im, ax=list(axes[0]), label="log10 max |e| over [D+3 s, end] (rad)")
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
