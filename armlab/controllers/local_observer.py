@@ -15,6 +15,15 @@ the remote predictor then faces a nominal plant instead of one with an unknown
 payload and friction, and the only thing left across the delay is what the model
 does not say about inertia.
 
+How far it reaches is set by K_I times the model's inertia m_i = 1 / (M_r^-1)_ii: a
+viscous friction b_i is removed with the observer's lag, leaving the joint an apparent
+inertia m_i + b_i / K_I, and a stuck joint's residual integrates the commanded torque
+(r = -K_I int u) until it meets the Coulomb friction c_i, a momentum c_i / K_I, i.e. a
+speed deficit c_i / (K_I m_i). On Baxter's wrist roll with the URDF's links only
+(m = 3e-4 kg m^2) b / (K_I m) = 8 and c / (K_I m) = 5 rad/s at K_I = 200 1/s: out of
+reach; with its actuator's reflected inertia in the robot's model (0.03 kg m^2), 0.08
+and 0.05 rad/s (docs/robot_conditions.md, "Friction on the light wrist").
+
 Ports:
     state (input, 2n): the arm's [q; qd] (as the firmware reads it).
     actuator_torque (input, n): the torque the drives apply (after saturation).

@@ -69,7 +69,15 @@ def observer_gain_for_sensing(gain: float, inertia_rows, effort_limits,
     so r_noise ~ K_I m_i sigma_v. It is bounded to :data:`OBSERVER_NOISE_SHARE` of each
     joint's effort limit, so the observer does not spend the actuators on noise; a
     slower observer still removes the slow disturbances it is for (payload weight,
-    the model's gravity error, friction)."""
+    the model's gravity error, friction).
+
+    Friction asks the other way, K_I,i >= b_i / (rho m_i) for an apparent-inertia
+    error b_i / (K_I m_i) within rho (:mod:`armlab.controllers.local_observer`). Both
+    bounds scale as 1 / m_i, so they meet where b_i sigma_v <= rho s tau_max,i,
+    whatever the inertia. ``gain``, the cap (the robust design's 200 1/s), equals the
+    velocity filter's cutoff: the observer is no faster than the velocity it reads, and
+    a higher cap gains nothing on the map. The K_I x noise map:
+    docs/robot_conditions.md, "The gain, mapped"."""
     m = np.asarray(inertia_rows, dtype=float)
     tau = np.asarray(effort_limits, dtype=float)
     if sigma_v <= 0:

@@ -203,10 +203,10 @@ class RobotSensing:
     encoders sampled at ``rate`` Hz, quantized to ``resolution`` rad, with reading noise
     of std ``noise`` rad (drawn from ``seed``), velocity by differencing through a
     low-pass at ``velocity_cutoff`` rad/s (None: ten times the local damping rate,
-    :func:`~armlab.controllers.robot_encoder.velocity_cutoff`). ``observer_bound``: the
-    momentum observer's gain bounded per joint by what this sensing's noise allows
-    (:func:`~armlab.controllers.robot_encoder.observer_gain_for_sensing`); False: K_I on
-    every joint (the gain study's other half)."""
+    :func:`~armlab.controllers.robot_encoder.velocity_cutoff`); ``observer_bound``: K_I
+    bounded per joint by this noise
+    (:func:`~armlab.controllers.robot_encoder.observer_gain_for_sensing`), or (False)
+    the same on every joint."""
 
     rate: float = 1000.0
     resolution: float = 2.0 * math.pi / 2**14
@@ -247,13 +247,10 @@ class RobotSide:
             (:meth:`~armlab.diagrams.delay_config.DelayConfig.local_reference_on`).
         sensing: how the robot side senses the arm (:class:`RobotSensing`), or None:
             it reads the plant's exact, continuous state.
-        rotor_inertia: the actuators' reflected rotor inertia in the robot's model, kg
-            m^2 (its firmware's datasheet figure; the remote's model of the arm behind
-            the local loop carries it too): 0 (the models are the URDF's links), one
-            value, one per joint, or ``"auto"``
-            (:func:`~armlab.models.realistic_plant.reflected_inertia_rule`, the rule the
-            plant's ``auto`` uses). Why the models need it: ``docs/robot_conditions.md``,
-            "Friction on the light wrist".
+        rotor_inertia: the actuators' reflected rotor inertia in the robot's model (and
+            the remote's model of the arm behind the loop), kg m^2, as the plant's
+            ``rotor_inertia`` is given (0: the URDF's links only); why: the docs' "Friction
+            on the light wrist" (``docs/robot_conditions.md``).
     """
 
     model_error: float = 0.0
