@@ -24,7 +24,7 @@ from armlab.diagrams.delay_settings import (  # noqa: F401 (the parts' choices)
     PREDICTORS,
 )
 from armlab.models.network import Link
-from armlab.models.realistic_plant import PlantConfig
+from armlab.models.realistic_plant import PlantConfig, check_rotor_inertia
 
 #: Baxter's control period (100 Hz), s.
 DEFAULT_PERIOD = 0.01
@@ -195,13 +195,17 @@ class RobotSensing:
     encoders sampled at ``rate`` Hz, quantized to ``resolution`` rad, with reading noise
     of std ``noise`` rad (drawn from ``seed``), velocity by differencing through a
     low-pass at ``velocity_cutoff`` rad/s (None: ten times the local damping rate,
-    :func:`~armlab.controllers.robot_encoder.velocity_cutoff`)."""
+    :func:`~armlab.controllers.robot_encoder.velocity_cutoff`); ``observer_bound``: K_I
+    bounded per joint by this noise
+    (:func:`~armlab.controllers.robot_encoder.observer_gain_for_sensing`), or (False)
+    the same on every joint."""
 
     rate: float = 1000.0
     resolution: float = 2.0 * math.pi / 2**14
     noise: float = 0.0
     seed: int = 0
     velocity_cutoff: float | None = None
+    observer_bound: bool = True
 
     def __post_init__(self):
         finite_float("--robot-rate", self.rate, 0.0, lo_open=True, unit="Hz")
@@ -211,6 +215,9 @@ class RobotSensing:
         finite_float("--encoder-noise", self.noise, 0.0, unit="rad")
         if self.velocity_cutoff is not None:
             finite_float("velocity cutoff", self.velocity_cutoff, 0.0, lo_open=True, unit="rad/s")
+        if not isinstance(self.observer_bound, bool):
+            raise ArmlabInputError(f"--observer-bound must be on or off, got "
+                                   f"{self.observer_bound!r}")
 
 
 @dataclass(frozen=True)
@@ -232,6 +239,10 @@ class RobotSide:
             (:meth:`~armlab.diagrams.delay_config.DelayConfig.local_reference_on`).
         sensing: how the robot side senses the arm (:class:`RobotSensing`), or None:
             it reads the plant's exact, continuous state.
+        rotor_inertia: the actuators' reflected rotor inertia in the robot's model (and
+            the remote's model of the arm behind the loop), kg m^2, as the plant's
+            ``rotor_inertia`` is given (0: the URDF's links only); why: the docs' "Friction
+            on the light wrist" (``docs/robot_conditions.md``).
     """
 
     model_error: float = 0.0
@@ -240,11 +251,13 @@ class RobotSide:
     observer: float = 0.0
     reference: str = "off"
     sensing: RobotSensing | None = None
+    rotor_inertia: float | tuple | str = 0.0
 
     def __post_init__(self):
         finite_float("robot model error", self.model_error, -1.0, lo_open=True)
         finite_float("local damping", self.damping, 0.0, unit="1/s")
         finite_float("local observer gain", self.observer, 0.0, unit="1/s")
+        check_rotor_inertia(self.rotor_inertia, "--model-rotor-inertia")
         if self.observer and not self.gravity:
             raise ArmlabInputError("the robot's momentum observer works with local gravity "
                                    "compensation (--local-gravity)")

@@ -126,6 +126,11 @@ SETTINGS = (
       "stiffness b c / 4 (critically damped with the local damping); robust design: auto "
       "(on, except on Baxter's pick-and-place path and with --adaptive)", kind="choice",
       choices=LOCAL_REFERENCES, group="design"),
+    S("model_rotor_inertia", 0.0, "robot.rotor_inertia",
+      "the actuators' reflected rotor inertia in the robot-side model (the firmware's "
+      "datasheet figure) and in the remote's model of the arm behind it, kg m^2 (auto: "
+      "the rule of --rotor-inertia auto; default 0: the URDF's links only)", kind="rotor",
+      metavar="auto|J|J1,...,Jn", group="design"),
     S("predictor", "rollout", "remote.rollout.scheme", "predictor scheme (default rollout)",
       kind="choice", choices=PREDICTORS),
     S("model_error", 0.0, "remote.model_error",

@@ -12,12 +12,13 @@ from armlab.diagrams.delay_settings import GROUPS, SETTINGS
 
 #: A value each kind can take that differs from every default, and what it becomes.
 SAMPLE = {"float": ("0.07", 0.07), "count": ("3", 3), "on_off": ("on", True),
-          "pair": ("0.2,0.1", (0.2, 0.1)), "hold": ("0.5", 0.5)}
+          "pair": ("0.2,0.1", (0.2, 0.1)), "hold": ("0.5", 0.5), "rotor": ("0.01", 0.01)}
 FLAGGED = [s for s in SETTINGS if s.option is not None]
 #: The flags a setting needs beside it to take effect (it belongs to that part).
 CONTEXT = {"local_damping": ["--design", "robust"], "local_observer": ["--design", "robust"],
            "impedance_rate": ["--design", "impedance"],
-           "adaptive_period": ["--adaptive", "balsi"]}
+           "adaptive_period": ["--adaptive", "balsi"],
+           "model_rotor_inertia": ["--design", "robust"]}
 
 
 def _parser():
