@@ -68,117 +68,52 @@ def _on_off(text: str) -> bool:
 #: How a flag reads each kind of setting (:class:`~armlab.diagrams.delay_settings.Setting`).
 KIND_TYPES = {"float": finite_float, "count": nonnegative_int, "on_off": _on_off,
               "pair": _pair, "rotor": _rotor, "hold": _hold, "choice": None}
+#: A pair's two numbers by setting (its error names them).
+PAIR_TYPES = {"friction": _pair, "burst": _pair_of("P_GB,P_BG")}
 
 
 def _add_setting_flags(p) -> None:
     """One flag per setting that has one, from its row of the settings table: its type,
     choices, placeholder, help and group; every default is "not given" (the value then
     comes from the scenario, else the design's preset or the part's default)."""
-    from armlab.diagrams.delay_settings import GROUPS, SETTINGS
+    from armlab.diagrams.delay_settings import GROUPS, PART_SETTINGS, SETTINGS
 
     groups = {key: p.add_argument_group(title) for key, title in GROUPS.items()}
-    for s in SETTINGS:
+    for s in SETTINGS + PART_SETTINGS:
         if s.option is None:
             continue
         where = groups[s.group] if s.group else p
-        if s.kind == "switch":
+        if s.kind in ("switch", "off"):
             where.add_argument(s.option, dest=s.name, action="store_true", default=None,
                                help=s.help)
             continue
         extra = {"nargs": "?", "const": "balsi"} if s.name == "adaptive" else {}
-        where.add_argument(s.option, dest=s.name, type=KIND_TYPES[s.kind], default=None,
+        kind = PAIR_TYPES[s.name] if s.kind == "pair" else KIND_TYPES[s.kind]
+        where.add_argument(s.option, dest=s.name, type=kind, default=None,
                            choices=s.choices or None, metavar=s.metavar, help=s.help,
                            **extra)
 
 
-def _add_network_options(p) -> None:
-    g = p.add_argument_group(
-        "network (packets between the sides, both directions alike; off unless a flag "
-        "is given): --delay is then the robot's playout delay, --output-delay the "
-        "remote's")
-    g.add_argument("--network-latency", type=finite_float, default=None, metavar="S",
-                   help="the network's base one-way delay, s (default 0)")
-    g.add_argument("--jitter", default=None, choices=("none", "uniform", "gamma"),
-                   help="jitter on top of the latency: uniform on [0, W] or gamma with "
-                        "mean W (default none)")
-    g.add_argument("--jitter-width", type=finite_float, default=None, metavar="W",
-                   help="the jitter's width (uniform) or mean (gamma), s")
-    g.add_argument("--loss", type=finite_float, default=None, metavar="P",
-                   help="Bernoulli packet loss probability, in [0, 1)")
-    g.add_argument("--burst", type=_pair_of("P_GB,P_BG"), default=None, metavar="P_GB,P_BG",
-                   help="Gilbert-Elliott bursts: per-packet probabilities of entering "
-                        "and leaving the lossy state")
-    g.add_argument("--no-reorder", action="store_true", default=None,
-                   help="packets never overtake each other (default: they may)")
-    g.add_argument("--clock-offset", type=finite_float, default=None, metavar="S",
-                   help="the robot clock's offset from the remote's, s (unknown to the "
-                        "remote, estimated from timestamped echoes)")
-    g.add_argument("--known-clock", action="store_true", default=None,
-                   help="the remote knows the clock offset (no estimation)")
-    g.add_argument("--plan", type=nonnegative_int, default=None, metavar="K",
-                   help="slots each command packet covers (default 1)")
-    g.add_argument("--underrun", default=None, choices=("hold", "ramp"),
-                   help="when the playout buffer runs dry: hold the last command "
-                        "(default) or ramp it down")
-    g.add_argument("--robot-tick", type=finite_float, default=None, metavar="S",
-                   help="the robot clock's tick, s (default 0.001: a 1 kHz loop)")
-    g.add_argument("--network-seed", type=nonnegative_int, default=None, metavar="N",
-                   help="seed of the network's packets (default 0)")
+def _part_changes(args) -> list:
+    """(path, value) of every part setting given (:data:`PART_SETTINGS`): each of its
+    places takes the value, a pair one number each, an ``off`` flag False; with any
+    sensing flag the encoders' noise follows ``--seed``."""
+    from armlab.diagrams.delay_settings import PART_SETTINGS
 
-
-def _add_sensing_options(p) -> None:
-    g = p.add_argument_group(
-        "robot-side sensing (off unless a flag is given: the robot side then reads "
-        "sampled, quantized encoders, never the plant's state)")
-    g.add_argument("--robot-rate", type=finite_float, default=None, metavar="HZ",
-                   help="the robot-side loop's rate, Hz (default 1000)")
-    g.add_argument("--encoder-resolution", type=finite_float, default=None, metavar="RAD",
-                   help="the joint encoders' resolution, rad (default 2 pi / 2^14 = "
-                        "3.8e-4, a 14-bit encoder: Baxter's)")
-    g.add_argument("--encoder-noise", type=finite_float, default=None, metavar="RAD",
-                   help="std of the encoders' reading noise, rad (default 0)")
-    g.add_argument("--observer-bound", type=_on_off, default=None, metavar="on|off",
-                   help="bound the robot's observer gain per joint by what the encoders' "
-                        "noise allows (default on; off: --local-observer on every joint)")
-
-
-#: ``delay run`` sensing flags and the field of the robot side's sensing part each sets.
-SENSING_FLAGS = {"robot_rate": "rate", "encoder_resolution": "resolution",
-                 "encoder_noise": "noise", "observer_bound": "observer_bound"}
-
-
-def _sensing_changes(args) -> dict | None:
-    given = {SENSING_FLAGS[k]: getattr(args, k) for k in SENSING_FLAGS
-             if getattr(args, k) is not None}
-    if given and args.seed is not None:
-        given["seed"] = args.seed
-    return given or None
-
-
-#: ``delay run`` network flags and the field of the network part each sets (link
-#: fields set both directions).
-NETWORK_FLAGS = {"network_latency": "latency", "jitter": "jitter",
-                 "jitter_width": "jitter_s", "loss": "loss", "no_reorder": "reorder",
-                 "clock_offset": "clock_offset", "known_clock": "estimate", "plan": "plan",
-                 "underrun": "underrun", "robot_tick": "tick", "network_seed": "seed"}
-LINK_FIELDS = ("latency", "jitter", "jitter_s", "loss", "reorder")
-
-
-def _network_changes(args) -> dict | None:
-    """The network part's fields from the flags given (None: no network flag)."""
-    given = {NETWORK_FLAGS[k]: getattr(args, k) for k in NETWORK_FLAGS
-             if getattr(args, k) is not None}
-    if args.burst is not None:
-        given["burst_enter"], given["burst_leave"] = args.burst
-    if not given:
-        return None
-    if "reorder" in given:
-        given["reorder"] = False
-    if "estimate" in given:
-        given["estimate"] = False
-    link = {k: given.pop(k) for k in list(given)
-            if k in LINK_FIELDS or k.startswith("burst_")}
-    return {**given, "up": dict(link), "down": dict(link)}
+    out = []
+    for s in PART_SETTINGS:
+        value = getattr(args, s.name)
+        if value is None:
+            continue
+        paths = s.path if isinstance(s.path, tuple) else (s.path,)
+        if s.kind == "pair":
+            half = len(paths) // 2
+            out += [(path, value[k // half]) for k, path in enumerate(paths)]
+        else:
+            out += [(path, False if s.kind == "off" else value) for path in paths]
+    if args.seed is not None and any(p.startswith("robot.sensing.") for p, _ in out):
+        out.append(("robot.sensing.seed", args.seed))
+    return out
 
 
 def _add_case_options(p) -> None:
@@ -189,8 +124,6 @@ def _add_case_options(p) -> None:
     add_model_options(p, arms=("right", "left"),
                       damping_help="the URDF's joint damping in the plant, unknown to the "
                                    "controller")
-    _add_network_options(p)
-    _add_sensing_options(p)
 
 
 def register(sub) -> None:
@@ -210,9 +143,7 @@ def register(sub) -> None:
     add_json_flag(r)
     r.set_defaults(run=run_one)
     # the model, network and sensing flags too default to "not given"
-    r.set_defaults(**dict.fromkeys(list(MODEL_FLAGS) + list(NETWORK_FLAGS)
-                                   + list(SENSING_FLAGS) + ["burst", "arm", "damping"],
-                                   None))
+    r.set_defaults(**dict.fromkeys(list(MODEL_FLAGS) + ["arm", "damping"], None))
     s = dsub.add_parser("study", help="uncompensated sweep, predictor scenarios, robustness")
     s.add_argument("--parts", default="all",
                    help="comma-separated: margin,sweep,scenarios,robustness,prediction,"
@@ -247,32 +178,26 @@ def case_from_args(args):
     runs here): the file's parts, then each flag given in its place."""
     from armlab.diagrams.delay_config import DelayConfig
     from armlab.diagrams.delay_scenario import (
+        config_from_dict,
+        config_to_dict,
         read_scenario,
         scenario_config,
+        set_path,
         with_overrides,
     )
-    from armlab.errors import ArmlabInputError
-
     from armlab.diagrams.delay_settings import SETTINGS
+    from armlab.errors import ArmlabInputError
 
     names = [x.name for x in SETTINGS if x.option is not None]
     flat = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
     flat.update({name: getattr(args, k) for k, name in MODEL_SETTINGS.items()
                  if getattr(args, k) not in (None, False)})
     options = _given_options(args)
-    network = _network_changes(args)
-    sensing = _sensing_changes(args)
+    changes = _part_changes(args)
     if args.scenario is not None:
         data = with_overrides(read_scenario(args.scenario), flat, options)
-        if sensing is not None:
-            robot = data.setdefault("robot", {})
-            robot["sensing"] = {**(robot.get("sensing") or {}), **sensing}
-        if network is not None:
-            timing = data.setdefault("timing", {})
-            held = timing.get("network") or {}
-            for side in ("up", "down"):
-                network[side] = {**(held.get(side) or {}), **network[side]}
-            timing["network"] = {**held, **network}
+        for path, value in changes:
+            set_path(data, path, value)
         return scenario_config(data, args.scenario)
     if "delay" not in flat:
         raise ArmlabInputError("--delay is required (or a --scenario file that gives "
@@ -282,14 +207,10 @@ def case_from_args(args):
             hand=False, no_spring=False, gravity=None, urdf=None, base=None, tip=None,
             damping=False))
     cfg = DelayConfig.of(**flat, options=options)
-    if network is not None or sensing is not None:
-        from armlab.diagrams.delay_scenario import config_from_dict, config_to_dict
-
+    if changes:
         data = config_to_dict(cfg)
-        if network is not None:
-            data["timing"]["network"] = network
-        if sensing is not None:
-            data["robot"]["sensing"] = sensing
+        for path, value in changes:
+            set_path(data, path, value)
         cfg = config_from_dict(data)
     return cfg
 

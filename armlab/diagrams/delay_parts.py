@@ -22,6 +22,7 @@ from armlab.diagrams.delay_settings import (  # noqa: F401 (the parts' choices)
     PREDICTOR_BACKENDS,
     PREDICTOR_METHODS,
     PREDICTORS,
+    UNDERRUNS,
 )
 from armlab.models.network import Link
 from armlab.models.realistic_plant import PlantConfig, check_rotor_inertia
@@ -93,7 +94,7 @@ class Network:
         finite_float("sync time", self.sync, 0.0, unit="s")
         if isinstance(self.plan, bool) or not isinstance(self.plan, int) or self.plan < 1:
             raise ArmlabInputError(f"--plan must be an integer >= 1, got {self.plan!r}")
-        _choice("underrun behaviour", self.underrun, ("hold", "ramp"))
+        _choice("underrun behaviour", self.underrun, UNDERRUNS)
         finite_float("ramp time constant", self.ramp_s, 0.0, lo_open=True, unit="s")
         finite_float("robot clock tick", self.tick, 0.0, lo_open=True, unit="s")
         finite_float("network horizon", self.horizon, 0.0, lo_open=True, unit="s")

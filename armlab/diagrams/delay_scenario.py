@@ -140,7 +140,8 @@ def config_from_dict(data: dict) -> DelayConfig:
 FLAT_PATHS = {name: path for name, (_, path) in FLAT.items() if path is not None}
 
 
-def _set(data: dict, dotted: str, value) -> None:
+def set_path(data: dict, dotted: str, value) -> None:
+    """``data`` with ``value`` at the dotted path, the mappings on the way made as needed."""
     *parents, leaf = dotted.split(".")
     for key in parents:
         if not isinstance(data.get(key), dict):
@@ -161,15 +162,15 @@ def with_overrides(data: dict, flat: dict, options=None) -> dict:
             "design, or leave those parts out of it")
     for name, value in flat.items():
         if name == "friction":
-            _set(data, "plant.viscous", value[0])
-            _set(data, "plant.coulomb", value[1])
+            set_path(data, "plant.viscous", value[0])
+            set_path(data, "plant.coulomb", value[1])
         elif name == "adaptive":
             if value == "none":
                 data["adaptive"] = None
             else:
-                _set(data, "adaptive.kind", value)
+                set_path(data, "adaptive.kind", value)
         else:
-            _set(data, FLAT_PATHS[name], list(value) if isinstance(value, tuple) else value)
+            set_path(data, FLAT_PATHS[name], list(value) if isinstance(value, tuple) else value)
     if options is not None:
         data["options"] = _plain(options)
     return data
@@ -206,5 +207,5 @@ def dump_scenario(config: DelayConfig, path: str | Path) -> Path:
     return atomic_write_text(path, yaml.safe_dump(data, sort_keys=False))
 
 
-__all__ = ["FLAT_PATHS", "config_from_dict", "config_to_dict", "dump_scenario",
+__all__ = ["FLAT_PATHS", "config_from_dict", "set_path", "config_to_dict", "dump_scenario",
            "load_scenario", "read_scenario", "scenario_config", "with_overrides"]

@@ -24,11 +24,19 @@ CORRECTIONS = ("seed", "none", "observer", "integral")
 INITIAL_RECORDS = ("line", "model")
 ADAPTIVE = ("none", "balsi", "exact")
 LOCAL_REFERENCES = ("auto", "on", "off")
+#: The network's jitter laws (armlab.models.network.JITTERS) and underrun behaviours.
+JITTERS = ("none", "uniform", "gamma")
+UNDERRUNS = ("hold", "ramp")
 
 #: Groups of flags, in the order ``--help`` lists them (None: the command's own).
 GROUPS = {
     "design": "design (every switch left unset takes the design's value)",
     "plant": "realistic plant (unknown to the controller; off by default)",
+    "network": "network (packets between the sides, both directions alike; off unless a "
+               "flag is given): --delay is then the robot's playout delay, --output-delay "
+               "the remote's",
+    "sensing": "robot-side sensing (off unless a flag is given: the robot side then reads "
+               "sampled, quantized encoders, never the plant's state)",
 }
 
 
@@ -39,11 +47,14 @@ class Setting:
     Attributes:
         name: its flat name (:meth:`DelayConfig.of` keyword, sweep parameter).
         default: the value when not given (None: the design's preset, or not set).
-        path: where it lives in the parts, dotted (None: set apart, see ``FLAT``).
+        path: where it lives in the parts, dotted (None: set apart, see ``FLAT``); a part
+            setting (:data:`PART_SETTINGS`) may name several places: each takes the value
+            (both directions of the network), or with ``kind="pair"`` one number each.
         help: what it means, with its unit.
         kind: how a flag reads it: ``float``, ``count`` (an integer >= 0), ``choice``,
             ``on_off``, ``switch`` (given or not), ``pair`` (two numbers), ``rotor``
-            (``auto``, one number or one per joint), ``hold`` (``auto`` or seconds).
+            (``auto``, one number or one per joint), ``hold`` (``auto`` or seconds),
+            ``off`` (given: the field is False).
         choices: the values a ``choice`` takes.
         flag: the flag of ``armlab delay run`` (None: scenario files and the API only;
             ``""``: the flag spelt from the name, ``--name-with-dashes``).
@@ -53,7 +64,7 @@ class Setting:
 
     name: str
     default: object
-    path: str | None
+    path: str | tuple | None
     help: str = ""
     kind: str = "float"
     choices: tuple = ()
@@ -187,3 +198,56 @@ del S
 #: ``friction`` is the plant's viscous and Coulomb pair, ``adaptive`` switches the part
 #: on, ``options`` is whole).
 FLAT = {s.name: (s.default, s.path) for s in SETTINGS}
+
+
+def _both(field: str) -> tuple:
+    return (f"timing.network.up.{field}", f"timing.network.down.{field}")
+
+
+S = Setting
+#: The settings of the optional parts (the network, the robot side's sensing): scenario
+#: paths, not flat names; a flag given switches its part on.
+PART_SETTINGS = (
+    S("network_latency", None, _both("latency"),
+      "the network's base one-way delay, s (default 0)", metavar="S", group="network"),
+    S("jitter", None, _both("jitter"), "jitter on top of the latency: uniform on [0, W] or "
+      "gamma with mean W (default none)", kind="choice", choices=JITTERS, group="network"),
+    S("jitter_width", None, _both("jitter_s"),
+      "the jitter's width (uniform) or mean (gamma), s", metavar="W", group="network"),
+    S("loss", None, _both("loss"), "Bernoulli packet loss probability, in [0, 1)",
+      metavar="P", group="network"),
+    S("burst", None, _both("burst_enter") + _both("burst_leave"),
+      "Gilbert-Elliott bursts: per-packet probabilities of entering and leaving the lossy "
+      "state", kind="pair", metavar="P_GB,P_BG", group="network"),
+    S("no_reorder", None, _both("reorder"),
+      "packets never overtake each other (default: they may)", kind="off", group="network"),
+    S("clock_offset", None, "timing.network.clock_offset",
+      "the robot clock's offset from the remote's, s (unknown to the remote, estimated "
+      "from timestamped echoes)", metavar="S", group="network"),
+    S("known_clock", None, "timing.network.estimate",
+      "the remote knows the clock offset (no estimation)", kind="off", group="network"),
+    S("plan", None, "timing.network.plan", "slots each command packet covers (default 1)",
+      kind="count", metavar="K", group="network"),
+    S("underrun", None, "timing.network.underrun",
+      "when the playout buffer runs dry: hold the last command (default) or ramp it down",
+      kind="choice", choices=UNDERRUNS, group="network"),
+    S("robot_tick", None, "timing.network.tick",
+      "the robot clock's tick, s (default 0.001: a 1 kHz loop)", metavar="S",
+      group="network"),
+    S("network_seed", None, "timing.network.seed",
+      "seed of the network's packets (default 0)", kind="count", metavar="N",
+      group="network"),
+    S("robot_rate", None, "robot.sensing.rate", "the robot-side loop's rate, Hz (default "
+      "1000)", metavar="HZ", group="sensing"),
+    S("encoder_resolution", None, "robot.sensing.resolution",
+      "the joint encoders' resolution, rad (default 2 pi / 2^14 = 3.8e-4, a 14-bit "
+      "encoder: Baxter's)", metavar="RAD", group="sensing"),
+    S("encoder_noise", None, "robot.sensing.noise",
+      "std of the encoders' reading noise, rad (default 0)", metavar="RAD",
+      group="sensing"),
+    S("observer_bound", None, "robot.sensing.observer_bound",
+      "bound the robot's observer gain per joint by what the encoders' noise allows "
+      "(default on; off: --local-observer on every joint)", kind="on_off",
+      metavar="on|off", group="sensing"),
+)
+del S
