@@ -160,6 +160,25 @@ def kappa_literal(dyn, gains: TrackingGains, q, v, q_des, v_des, a_des) -> np.nd
     return tau
 
 
+def kappa_command(law, x, desired, disturbance=None) -> np.ndarray:
+    """tau_k = kappa(x, desired) [- d^]: the torque of (3.7) the controller holds over
+    one period (:class:`FeedbackLinearizingController` and the compiled loop of
+    :mod:`armlab.diagrams.delay_kernel` both compute it here).
+
+    Args:
+        law: a :class:`KappaLaw` or :class:`HeldKappaLaw`.
+        x: the [q; qd] the law acts on (the prediction P(t_k) of (3.7), or X(t_k)).
+        desired: [q_des; qd_des; qdd_des] at the time the torque will act.
+        disturbance: the estimated torque to subtract (None: none).
+    """
+    n = x.size // 2
+    d = desired
+    tau = law(x[:n], x[n:], d[:n], d[n:2 * n], d[2 * n:])
+    if disturbance is not None:
+        tau = tau - disturbance
+    return tau
+
+
 class FeedbackLinearizingController(LeafSystem):
     """kappa (3.72) sampled every ``period`` with a zero-order hold.
 
@@ -229,12 +248,9 @@ class FeedbackLinearizingController(LeafSystem):
         return self._laws[key]
 
     def _update(self, context, discrete_state):
-        x = self._state_in.Eval(context)
-        d = self._desired_in.Eval(context)
-        n = self._n
-        tau = self._law_at(context)(x[:n], x[n:], d[:n], d[n:2 * n], d[2 * n:])
-        if self._dist_in is not None:
-            tau = tau - self._dist_in.Eval(context)
+        dist = None if self._dist_in is None else self._dist_in.Eval(context)
+        tau = kappa_command(self._law_at(context), self._state_in.Eval(context),
+                            self._desired_in.Eval(context), dist)
         discrete_state.get_mutable_vector(self._tau).SetFromVector(tau)
 
 

@@ -31,6 +31,13 @@ from armlab.errors import ArmlabInputError
 from armlab.validation import positive_float
 
 
+def initial_xi(initial_residual, gain, n: int) -> np.ndarray:
+    """xi(0) of an observer converged at rest on r(0) = ``initial_residual`` (None:
+    zeros): at rest p = M qd = 0, so xi(0) = -r(0) / K_I."""
+    r0 = np.zeros(n) if initial_residual is None else np.asarray(initial_residual, float)
+    return -r0 / gain
+
+
 class LocalMomentumObserver(LeafSystem):
     """r of the generalized-momentum observer on the robot's model (module docstring).
 
@@ -54,9 +61,7 @@ class LocalMomentumObserver(LeafSystem):
                 raise ArmlabInputError(f"local observer gain must be {n} finite values > 0, "
                                        f"got {gain!r}")
             self._k = k
-        r0 = np.zeros(n) if initial_residual is None else np.asarray(initial_residual, float)
-        # at rest p = 0, so xi(0) = -r(0) / K_I
-        self._xi0 = -r0 / self._k
+        self._xi0 = initial_xi(initial_residual, self._k, n)
         self._state = self.DeclareVectorInputPort("state", 2 * n)
         self._tau = self.DeclareVectorInputPort("actuator_torque", n)
         self._xc = self.DeclareContinuousState(n)

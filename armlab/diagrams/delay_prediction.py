@@ -46,7 +46,7 @@ def stiff_substeps(cfg: DelayConfig, remote, b_loc, path) -> tuple:
     return roll, prior
 
 
-def _scheme_of(cfg: DelayConfig, arm: Arm, robot: Robot, remote: Remote):
+def scheme_of(cfg: DelayConfig, arm: Arm, robot: Robot, remote: Remote):
     """``model -> scheme``: the predictor of the config on a remote model."""
     rm, T = cfg.remote, cfg.period
     horizon = cfg.timing.assumed_steps + cfg.timing.output_steps
@@ -99,7 +99,7 @@ def add_prediction(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot, remote: R
     balsi = ad is not None and cfg.adaptive.kind == "balsi"
     w.acted_on = w.measured
     if cfg.remote.predicts:
-        scheme_on = _scheme_of(cfg, arm, robot, remote)
+        scheme_on = scheme_of(cfg, arm, robot, remote)
         x0 = np.concatenate([arm.q0, np.zeros(arm.n)])
         predictor = remote.predictor = w.add("predictor", PredictorSystem(
             scheme_on(remote.model), cfg.period, x0, remote.record,

@@ -53,10 +53,25 @@ SETTLE_S = 3.0
 LAST_WINDOW_S = 2.0
 
 
-def _plant_checks(built: BuiltDiagram, error_bound: float):
-    """(name, f(t, x) -> array, bound) of the plant's own bounds."""
-    plant, path = built.plant, built.handles.path
-    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+def plant_limits(built) -> tuple:
+    """(lower, upper, effort): the plant's joint ranges (rad) and actuator effort limits
+    (N m), read from its MultibodyPlant, or the loop's own ``limits`` where it has no
+    plant (:mod:`armlab.diagrams.delay_kernel`: the same URDF's)."""
+    limits = getattr(built, "limits", None)
+    if limits is not None:
+        return limits
+    plant = built.plant
+    effort = np.array([plant.get_joint_actuator(i).effort_limit()
+                       for i in plant.GetJointActuatorIndices()])
+    return plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits(), effort
+
+
+def plant_checks(built, error_bound: float = None):
+    """(name, f(t, x) -> array, bound) of the plant's own bounds (default error bound
+    :data:`ERROR_BOUND_RAD`)."""
+    error_bound = ERROR_BOUND_RAD if error_bound is None else error_bound
+    path = built.handles.path
+    lower, upper, _ = plant_limits(built)
     n = built.handles.q0.size
 
     def outside(t, x):
@@ -97,7 +112,7 @@ def delay_watches(built: BuiltDiagram, error_bound: float = ERROR_BOUND_RAD):
     if controller is not None:  # the impedance baseline sends no torque
         watches.append(watch_port(COMMAND_WATCH, controller,
                                   controller.GetOutputPort("commanded_torque")))
-    for name, f, bound in _plant_checks(built, error_bound):
+    for name, f, bound in plant_checks(built, error_bound):
         watches.append(Watch(name, lambda root, f=f: f(root.get_time(), state(root)), bound))
     return watches
 
@@ -212,7 +227,7 @@ def plant_left_bounds_at(built: BuiltDiagram, run: DelayRun,
     for k, (t, x) in enumerate(zip(run.t, run.x)):
         if not np.all(np.isfinite(x)):
             return float(t)
-        for _, f, bound in _plant_checks(built, error_bound):
+        for _, f, bound in plant_checks(built, error_bound):
             if float(np.abs(f(t, x)).max()) > bound:
                 return float(t)
     return None
@@ -299,8 +314,7 @@ def metrics(run: DelayRun, built: BuiltDiagram,
     out["last_2s_window_s"] = ([float(t[last][0]), float(t[-1])] if ok and t.size
                                else None)
     if run.applied.size:
-        effort = np.array([built.plant.get_joint_actuator(i).effort_limit()
-                           for i in built.plant.GetJointActuatorIndices()])
+        effort = plant_limits(built)[2]
         out["peak_over_effort_limit"] = bool(np.any(np.abs(run.applied).max(axis=0) > effort))
     if run.prediction.size and delay > 0:
         out["max_prediction_error"] = prediction_error(run, delay, built.config["period_s"])

@@ -190,9 +190,11 @@ def _law_on(cfg: DelayConfig, gains):
     return law_on
 
 
-def add_kappa(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
-    """kappa (3.72) on the remote model (behind the robot's loop where there is one;
-    the BaLSI estimate where adaptation is on)."""
+def kappa_side(cfg: DelayConfig, arm: Arm, robot: Robot) -> tuple:
+    """(remote, law, law_on): kappa (3.72) on the remote model (behind the robot's loop
+    where there is one; the exact base-parameter model where adaptation is
+    ``"exact"``), before anything is wired; ``law_on`` makes the law on another model
+    (the BaLSI estimate's)."""
     rm, n = cfg.remote, arm.n
     looped = cfg.robot.looped
 
@@ -210,14 +212,22 @@ def add_kappa(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
     gains = TrackingGains.of(rm.alpha, rm.beta, n=n)
     law_on = _law_on(cfg, gains)
     record = robot.u_init if rm.initial_record == "line" else model.gravity(arm.q0)
+    return Remote(None, model, gains, ad, record, robot.u_init, looped), law_on(model), law_on
+
+
+def add_kappa(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
+    """kappa (3.72) sampled and held (:func:`kappa_side`; the BaLSI estimate's law where
+    adaptation is on)."""
+    remote, law, law_on = kappa_side(cfg, arm, robot)
+    ad = remote.adaptation
     balsi = ad is not None and cfg.adaptive.kind == "balsi"
-    controller = w.add("controller", FeedbackLinearizingController(
-        law_on(model), cfg.period, initial_torque=record,
-        disturbance=rm.correction.kind != "seed",
+    remote.controller = w.add("controller", FeedbackLinearizingController(
+        law, cfg.period, initial_torque=remote.record,
+        disturbance=cfg.remote.correction.kind != "seed",
         law_of=(lambda beta: law_on(ad.remote_of(beta))) if balsi else None,
         parameters=ad.model.p if balsi else 0))
-    w.commanded = controller.GetOutputPort("commanded_torque")
-    return Remote(controller, model, gains, ad, record, robot.u_init, looped)
+    w.commanded = remote.controller.GetOutputPort("commanded_torque")
+    return remote
 
 
 def add_input_line(w: Wires, timing, n: int, tables=None, u_init=None) -> None:

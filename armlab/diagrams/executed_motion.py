@@ -226,6 +226,9 @@ class ExecutedMotion:
             raise ArmlabInputError(f"duration {duration!r} s is not a whole number of servo "
                                    f"periods ({tracking.period!r} s)")
         self.model = ArmDynamics(arm, options)   # the controller's: the seed's (2.5)
+        if plant is not None and plant.rotor_inertia != 0.0:
+            raise ArmlabInputError("the executed-motion kernels do not model rotor inertia "
+                                   "yet; it is a switch of the delayed loop's plant")
         self.plant = PlantModel(arm, options, plant)
         n = self.n = self.model.n
         self._ctrl_chain = ChainConstants.from_model(self.model.model,

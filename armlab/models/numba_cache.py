@@ -31,6 +31,7 @@ KERNEL_SOURCES = (
     _PACKAGE / "models" / "kernels" / "arm_model.py",
     _PACKAGE / "models" / "kernels" / "integrators.py",
     _PACKAGE / "models" / "kernels" / "friction_plant.py",
+    _PACKAGE / "models" / "kernels" / "delay_plant.py",
     _PACKAGE / "controllers" / "predictor_kernels.py",
     _PACKAGE / "controllers" / "tracking_kernels.py",
 )

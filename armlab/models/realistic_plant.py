@@ -170,12 +170,14 @@ class PlantModel:
                  config: PlantConfig | None = None):
         options = (options or ModelOptions()).with_(damping=bool((config or PlantConfig()).damping))
         self.config = config = config or PlantConfig()
-        if config.rotor_inertia != 0.0:
-            raise ArmlabInputError("the executed-motion kernels do not model rotor inertia "
-                                   "yet; it is a switch of the delayed loop's plant")
         dyn = ArmDynamics(arm, options)
         if not dyn.native_order:
-            raise ArmlabInputError("the executed motion needs a one-arm model")
+            raise ArmlabInputError("the plant's kernels need a one-arm model")
+        if config.rotor_inertia != 0.0:
+            # Pinocchio's armature adds rho^2 J to M's diagonal, as the MultibodyPlant's
+            # JointActuator rotor inertia does (gear ratio 1 with the reflected value)
+            dyn.model.armature = dyn.model.armature + rotor_inertias(config,
+                                                                     dyn.effort_limits)
         if config.payload_kg > 0:
             frame = dyn.chain.end_effectors[0]
             j, pi = payload_parameters(dyn.model, frame, config.payload)

@@ -1,0 +1,118 @@
+"""The robot side of the compiled delayed loop (:mod:`armlab.diagrams.delay_kernel`):
+the plant's and the robot model's constants as the kernel of
+:mod:`armlab.models.kernels.delay_plant` takes them, and its fixed step.
+
+The plant is :class:`armlab.models.realistic_plant.PlantModel`: the arm of the same
+URDF as the diagram's MultibodyPlant, read through Pinocchio, with the payload in the
+gripper link's constants, the reflected rotor inertia as armature, the S1 spring and
+the friction of :class:`~armlab.models.plant_effects.JointFriction`.
+
+The step (:meth:`KernelPlant.substeps`). RK4 on a smooth plant: the fastest rates of
+the robot side are the momentum observer's K_I (200 1/s in the robust design) and the
+local damping's modes (up to 63 1/s on Baxter, :func:`~armlab.controllers.local_loop.fastest_local_rate`);
+a step of :data:`RK4_STEP_S` keeps lambda h <= 0.1 there, where RK4's error per step
+(~(lambda h)^5 / 120) is ~1e-7 of the mode's amplitude. The linearly implicit Euler
+step on a stiff plant (friction, URDF damping) is first order: its step
+:data:`IMPLICIT_STEP_S` makes its error on the box's runs smaller than the diagram's
+own integration error at its default accuracy (the test that compares the two reports
+both).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from armlab.models.kernels.chain import ChainConstants
+from armlab.models.kernels.delay_plant import (
+    IMPLICIT_EULER,
+    RK4,
+    advance_period,
+    new_workspace,
+)
+from armlab.models.kernels.spring import spring_site
+from armlab.models.realistic_plant import PlantModel
+
+#: RK4's largest step on a smooth plant, s (module docstring).
+RK4_STEP_S = 5e-4
+#: The linearly implicit Euler step on a stiff plant, s (module docstring).
+IMPLICIT_STEP_S = 1e-4
+_JOINT_KINDS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
+
+
+class KernelPlant:
+    """The plant and the robot side's constants of one loop, and its period step.
+
+    Args:
+        cfg: the loop (:class:`~armlab.diagrams.delay_config.DelayConfig`).
+        arm: the resolved arm (:class:`~armlab.diagrams.delay_stages.Arm`).
+    """
+
+    def __init__(self, cfg, arm):
+        part = cfg.plant
+        part = replace(part, damping=bool(cfg.options.damping or part.damping))
+        self.model = PlantModel(cfg.arm, cfg.options, part)
+        dyn = self.model.dyn
+        self.n = n = dyn.n
+        self.holding_torque = self.model.holding_torque(arm.q0)
+        self.limits = (dyn.lower.copy(), dyn.upper.copy(), dyn.effort_limits.copy())
+        self.stiff = bool(part.has_friction or part.damping)
+        self.scheme = IMPLICIT_EULER if self.stiff else RK4
+        step = IMPLICIT_STEP_S if self.stiff else RK4_STEP_S
+        self.period = float(cfg.period)
+        self.substeps = max(1, math.ceil(self.period / step - 1e-9))
+        self._ws, self._st = new_workspace(n)
+        self.side = None
+        self.gain = np.ones(n)
+
+    @staticmethod
+    def unsupported_arm(cfg) -> str | None:
+        """A joint the kernels do not model (they take revolute joints only), or None."""
+        from armlab.models.dynamics import ArmDynamics
+
+        model = ArmDynamics(cfg.arm, cfg.options).model
+        for i in range(1, model.njoints):
+            if model.joints[i].shortname() not in _JOINT_KINDS or model.parents[i] != i - 1:
+                return f"joint {model.names[i]!r} ({model.joints[i].shortname()})"
+        return None
+
+    def set_robot(self, cfg, robot) -> None:
+        """The robot side's constants (:class:`~armlab.diagrams.delay_stages.Robot`):
+        its model's chain (and the same without gravity, for M_r qd), gravity
+        compensation, observer, stiffness, saturation."""
+        n, rs = self.n, cfg.robot
+        chain = ChainConstants.from_model(robot.model.model, "the robot's model").packed
+        chain0 = chain[:-1] + (np.zeros(3),)
+        spring, site = spring_site(robot.model)
+        looped = rs.looped
+        self.gain = np.ascontiguousarray(np.broadcast_to(
+            np.asarray(robot.observer_gain, float), (n,)), dtype=float)
+        if not robot.observer:
+            self.gain = np.ones(n)  # unused: xi stays at its initial value
+        stiff = robot.stiffness is not None and looped
+        self.side = (chain, chain0, spring, int(site), bool(looped and rs.gravity),
+                     bool(robot.observer and looped), bool(stiff),
+                     bool(cfg.plant.saturate),
+                     np.ascontiguousarray(robot.b_loc if looped else np.zeros(n), dtype=float),
+                     np.ascontiguousarray(robot.stiffness if stiff else np.zeros(n),
+                                          dtype=float),
+                     self.gain, np.ascontiguousarray(self.limits[2], dtype=float))
+
+    def describe_scheme(self) -> str:
+        name = "linearly implicit Euler" if self.stiff else "rk4"
+        return f"kernel {name}, {self.substeps} steps a period"
+
+    def advance(self, x, xi, u, ref) -> tuple[bool, np.ndarray]:
+        """x = [q; qd] and xi (in place) one period on under the held torque u and
+        reference; (step ok, the actuator torque at the period's end)."""
+        n = self.n
+        q, v = x[:n].copy(), x[n:].copy()
+        applied = np.empty(n)
+        ok = advance_period(self.scheme, self.model.chain, self.model.extra, self.side, q, v,
+                            xi, np.ascontiguousarray(u, dtype=float),
+                            np.ascontiguousarray(ref, dtype=float), self.period,
+                            self.substeps, self._ws, self._st, applied)
+        x[:n], x[n:] = q, v
+        return bool(ok) and bool(np.all(np.isfinite(x))), applied

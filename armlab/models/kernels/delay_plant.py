@@ -1,0 +1,193 @@
+"""The robot side of the delayed loop (3.7) over one control period, compiled: the
+plant (2.5) with its friction and saturation, the robot's local loop and its
+momentum observer, at fixed sub-steps.
+
+Over a period [t_k, t_k + Ts) the remote torque u that arrives through the line is
+held (the zero-order hold of (3.7)); what the robot adds varies with the state:
+
+    tau_act = sat(u + G_r(q) - b qd + k (q_ref + qd_ref s - q) - r),   s = t - t_k,
+    r = K_I (M_r(q) qd - xi),    xi' = tau_act + C_r(q, qd)^T qd - G_r(q) + r,
+    M(q) qdd + C(q, qd) qd + G(q) + G_s(q) + D qd + b_f qd + c tanh(qd / v_eps) = tau_act,
+
+the first line :class:`armlab.controllers.local_loop.LocalJointLoop` (gravity of the
+robot's own model, damping, the stiffness to the predicted state), the second
+:class:`armlab.controllers.local_observer.LocalMomentumObserver` (De Luca's
+generalized-momentum residual), the third the MultibodyPlant with
+:class:`armlab.models.plant_effects.JointFriction` (the plant's constants: the same
+URDF read through :class:`~armlab.models.kernels.chain.ChainConstants`, payload and
+rotor inertia in the link constants, :class:`armlab.models.realistic_plant.PlantModel`).
+Each term is off when its part is.
+
+C_r^T qd without forming C: Pinocchio's C satisfies dM/dt = C + C^T, so
+C^T qd = dM/dt qd - C qd, with dM/dt qd the q-tangent (along qd) of the gravity-free
+RNEA at (q, 0, qdd = qd), whose value is M qd, and C qd + G the RNEA at (q, qd, 0).
+
+Two schemes (:data:`RK4`, :data:`IMPLICIT_EULER`), each over ``substeps`` equal steps
+aligned with the period (the held torque switches only at period boundaries):
+
+* RK4 on (q, qd, xi) for a non-stiff plant (no friction, no URDF damping): the
+  fastest rates are the observer's K_I (200 1/s) and the local damping's (63 1/s on
+  Baxter), so a 1 ms step has lambda h <= 0.2, far inside RK4's region.
+* the linearly implicit Euler step of :mod:`armlab.models.kernels.friction_plant`
+  (friction and URDF damping implicit) when they make the plant stiff, the robot
+  side's torque and the observer taken explicitly at the start of each step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from armlab.models.kernels.aba import aba_into, aba_workspace
+from armlab.models.kernels.friction_plant import implicit_step_into, plant_workspace
+from armlab.models.kernels.rnea import rnea_into, rnea_workspace
+from armlab.models.kernels.spring import spring_torque
+from armlab.models.numba_cache import njit
+
+#: The schemes' codes.
+RK4, IMPLICIT_EULER = 0, 1
+
+
+@njit(cache=True)
+def side_workspace(n):
+    """Work arrays: the RNEAs' (one lane), the lane direction, 12 n-vectors, the ABA's,
+    the implicit step's."""
+    return (rnea_workspace(n, 1), np.zeros((1, n)), np.zeros((1, n)), np.empty((12, n)),
+            aba_workspace(n), plant_workspace(n))
+
+
+@njit(cache=True)
+def actuator_into(side, q, v, xi, u, ref, s, tau, ws):
+    """tau <- tau_act at (q, qd, xi) under the held u and reference (module docstring);
+    ``s`` the time since the period began. Also leaves G_r in vec[0] and M_r qd,
+    dM_r/dt qd in vec[1], vec[2] when the observer is on."""
+    (rchain, rchain0, rspring, rsite, gravity, observer, stiff, saturate, b, k, gain,
+     lim) = side
+    rws, dq, zero, vec, _, _ = ws
+    n = q.shape[0]
+    G, Mv, Mdv, z = vec[0], vec[1], vec[2], vec[3]
+    for i in range(n):
+        z[i] = 0.0
+        tau[i] = u[i] - b[i] * v[i]
+    if gravity:
+        rnea_into(rchain, q, z, z, 0, zero, zero, zero, G, zero, rws)
+        if rspring[5] > 0.0:
+            G[rsite] += spring_torque(rspring, q[rsite])
+        for i in range(n):
+            tau[i] += G[i]
+    if stiff:
+        for i in range(n):
+            tau[i] += k[i] * (ref[i] + ref[n + i] * s - q[i])
+    if observer:
+        for i in range(n):
+            dq[0, i] = v[i]
+        rnea_into(rchain0, q, z, v, 1, dq, zero, zero, Mv, vec[2:3], rws)
+        for i in range(n):
+            tau[i] -= gain[i] * (Mv[i] - xi[i])
+    if saturate:
+        for i in range(n):
+            tau[i] = min(max(tau[i], -lim[i]), lim[i])
+
+
+@njit(cache=True)
+def observer_rate_into(side, q, v, xi, tau, dxi, ws):
+    """dxi <- xi' = tau_act + C_r^T qd - G_r + r, after :func:`actuator_into` at the same
+    state (its G_r, M_r qd and dM_r/dt qd are reused)."""
+    rchain, rspring, rsite, gain = side[0], side[2], side[3], side[10]
+    rws, _, zero, vec, _, _ = ws
+    n = q.shape[0]
+    Mv, Mdv, z, cg = vec[1], vec[2], vec[3], vec[4]
+    rnea_into(rchain, q, v, z, 0, zero, zero, zero, cg, zero, rws)  # C qd + G_links
+    if rspring[5] > 0.0:
+        cg[rsite] += spring_torque(rspring, q[rsite])
+    for i in range(n):
+        dxi[i] = tau[i] + Mdv[i] - cg[i] + gain[i] * (Mv[i] - xi[i])
+
+
+@njit(cache=True)
+def _rates(pchain, pextra, side, q, v, xi, u, ref, s, a, dxi, ws):
+    """(qdd, xi') of the whole robot side at one state (the RK4 stages)."""
+    spring, site, damping, visc, coul, inv_eps = pextra
+    vec, aws = ws[3], ws[4]
+    tau, net = vec[5], vec[6]
+    actuator_into(side, q, v, xi, u, ref, s, tau, ws)
+    n = q.shape[0]
+    if side[5]:
+        observer_rate_into(side, q, v, xi, tau, dxi, ws)
+    for i in range(n):
+        net[i] = tau[i] - (damping[i] + visc[i]) * v[i] - coul[i] * math.tanh(v[i] * inv_eps)
+    if spring[5] > 0.0:
+        net[site] -= spring_torque(spring, q[site])
+    aba_into(pchain, q, v, net, a, aws)
+
+
+@njit(cache=True)
+def rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st):
+    """(q, qd, xi) <- after ``substeps`` RK4 steps of h / substeps (in place); ``st``:
+    (13, n) stage arrays."""
+    n = q.shape[0]
+    dt = h / substeps
+    qs, vs, xs = st[0], st[1], st[2]
+    for m in range(substeps):
+        s0 = m * dt
+        for stage in range(4):
+            c = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
+            if stage == 0:
+                for i in range(n):
+                    qs[i], vs[i], xs[i] = q[i], v[i], xi[i]
+            else:
+                kq, ka, kx = st[3 * stage], st[3 * stage + 1], st[3 * stage + 2]
+                for i in range(n):
+                    qs[i] = q[i] + c * kq[i]
+                    vs[i] = v[i] + c * ka[i]
+                    xs[i] = xi[i] + c * kx[i]
+            kq = st[3 * stage + 3]
+            for i in range(n):
+                kq[i] = vs[i]
+            _rates(pchain, pextra, side, qs, vs, xs, u, ref, s0 + c,
+                   st[3 * stage + 4], st[3 * stage + 5], ws)
+        for i in range(n):
+            q[i] += dt / 6.0 * (st[3, i] + 2.0 * (st[6, i] + st[9, i]) + st[12, i])
+            v[i] += dt / 6.0 * (st[4, i] + 2.0 * (st[7, i] + st[10, i]) + st[13, i])
+            xi[i] += dt / 6.0 * (st[5, i] + 2.0 * (st[8, i] + st[11, i]) + st[14, i])
+
+
+@njit(cache=True)
+def implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws):
+    """(q, qd, xi) <- after ``substeps`` linearly implicit Euler steps (module
+    docstring); False if a step's system matrix is not positive definite."""
+    n = q.shape[0]
+    dt = h / substeps
+    vec, pws = ws[3], ws[5]
+    tau, dxi = vec[5], vec[7]
+    for m in range(substeps):
+        actuator_into(side, q, v, xi, u, ref, m * dt, tau, ws)
+        if side[5]:
+            observer_rate_into(side, q, v, xi, tau, dxi, ws)
+        if not implicit_step_into(pchain, pextra, q, v, tau, dt, pws):
+            return False
+        if side[5]:
+            for i in range(n):
+                xi[i] += dt * dxi[i]
+    return True
+
+
+@njit(cache=True)
+def advance_period(scheme, pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st,
+                   applied):
+    """One period of the robot side under held ``u`` and ``ref``, then ``applied`` <-
+    tau_act at the period's end under the same held inputs (what the loop's logger
+    reads at t_{k+1} before the line updates). Returns False on a failed step."""
+    ok = True
+    if scheme == RK4:
+        rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st)
+    else:
+        ok = implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws)
+    actuator_into(side, q, v, xi, u, ref, 0.0, applied, ws)
+    return ok
+
+
+def new_workspace(n: int):
+    """(workspace, RK4 stage arrays) for :func:`advance_period`."""
+    return side_workspace(n), np.zeros((15, n))
