@@ -39,13 +39,15 @@ def delay_scenario(params: dict, seed: int) -> dict:
                        adaptive=params["adaptive"],
                        rotor_inertia=float(params.get("rotor_inertia", 0.0)))
     case = _with_network_and_sensing(case, params, seed)
-    result = run_delay(DelayRunConfig(case, float(params["duration"]))).record
+    # the compiled loop where it covers the case (the record says which ran)
+    result = run_delay(DelayRunConfig(case, float(params["duration"]), backend="auto")).record
     keep = ("status", "diverged_at_s", "divergence_reason", "max_abs_error_rad",
             "rms_error_rad", "max_abs_error_whole_run_rad", "max_abs_error_per_joint_rad",
             "peak_torque_Nm", "max_prediction_error", "max_abs_error_last_2s_rad",
             "torque_prediction_rms_Nm", "torque_rms_Nm", "wall_s", "status_reason",
             "stop_reason", "max_abs_error_since_arrival_rad",
-            "max_abs_error_since_arrival_per_joint_rad", "settling_time_s")
+            "max_abs_error_since_arrival_per_joint_rad", "settling_time_s", "backend",
+            "backend_reason")
     out = {k: result.get(k) for k in keep}
     out["assumed_delay_s"] = assumed if assumed is not None else delay
     if result.get("network"):

@@ -279,6 +279,12 @@ def register(sub) -> None:
     r.add_argument("--ok-bound", type=positive_float, default=0.1, metavar="RAD",
                    help="tail max |e| over [D + 3 s, end] above which a run that completes "
                         "is 'poor', not 'ok' (default 0.1 rad: 10 cm at the arm's reach)")
+    r.add_argument("--backend", default="diagram", choices=("auto", "diagram", "kernel"),
+                   help="how the loop is simulated: diagram (default: the Drake diagram, "
+                        "the reference), kernel (the compiled loop at a fixed step, several "
+                        "times faster; refuses a network, adaptation, the impedance design "
+                        "or robot-side sensing), auto (the kernel where it covers the run, "
+                        "else the diagram); the JSON's 'backend' says which ran and why")
     add_out_option(r)
     add_html_option(r)
     add_json_flag(r)
@@ -384,7 +390,8 @@ def case_from_args(args):
 def run_one(args) -> int:
     from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
-    config = DelayRunConfig(case_from_args(args), args.duration, ok_bound=args.ok_bound)
+    config = DelayRunConfig(case_from_args(args), args.duration, ok_bound=args.ok_bound,
+                            backend=args.backend)
     html = check_html(args)
     r = run_delay(config)
     r.write(args.out)

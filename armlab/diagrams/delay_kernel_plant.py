@@ -10,12 +10,14 @@ the friction of :class:`~armlab.models.plant_effects.JointFriction`.
 The step (:meth:`KernelPlant.substeps`). RK4 on a smooth plant: the fastest rates of
 the robot side are the momentum observer's K_I (200 1/s in the robust design) and the
 local damping's modes (up to 63 1/s on Baxter, :func:`~armlab.controllers.local_loop.fastest_local_rate`);
-a step of :data:`RK4_STEP_S` keeps lambda h <= 0.1 there, where RK4's error per step
-(~(lambda h)^5 / 120) is ~1e-7 of the mode's amplitude. The linearly implicit Euler
+a step of :data:`RK4_STEP_S` keeps lambda h <= 0.2 there, where RK4's error per step
+(~(lambda h)^5 / 120) is ~3e-6 of the mode's amplitude, a mode that decays (measured on
+the robust design, E = +20 %, 1 kg: 3.5e-10 rad from the run at a tenth of the step). The linearly implicit Euler
 step on a stiff plant (friction, URDF damping) is first order: its step
-:data:`IMPLICIT_STEP_S` makes its error on the box's runs smaller than the diagram's
-own integration error at its default accuracy (the test that compares the two reports
-both).
+:data:`IMPLICIT_STEP_S` is the one whose error (5.7e-5 rad on the box's friction
+corner, against a quarter of the step) stays below the diagram's own integration
+error at its default accuracy (1.5e-4 rad there against 1e-6; the test comparing the
+two measures both).
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from armlab.models.kernels.spring import spring_site
 from armlab.models.realistic_plant import PlantModel
 
 #: RK4's largest step on a smooth plant, s (module docstring).
-RK4_STEP_S = 5e-4
+RK4_STEP_S = 1e-3
 #: The linearly implicit Euler step on a stiff plant, s (module docstring).
 IMPLICIT_STEP_S = 1e-4
 _JOINT_KINDS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")

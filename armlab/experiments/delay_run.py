@@ -13,6 +13,7 @@ from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_adaptive import adaptive_metrics
 from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_kernel import run_kernel, unsupported
 from armlab.diagrams.delay_run import (
     DelayRun,
     default_integrator,
@@ -29,6 +30,12 @@ from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.io import atomic_save_npz, write_result_json
 from armlab.models.dynamics import ArmDynamics
 from armlab.validation import positive_float
+
+#: How a run is simulated: ``"diagram"`` (the Drake diagram, the reference),
+#: ``"kernel"`` (the compiled loop of :mod:`armlab.diagrams.delay_kernel`; a config it
+#: does not cover is refused), ``"auto"`` (the kernel where it covers the config and
+#: no Drake integrator is asked for, else the diagram; the record says which ran and why).
+BACKENDS = ("auto", "diagram", "kernel")
 
 #: Longest run, s: ten path lengths. Past the path's end the desired state is at rest,
 #: so a longer run only adds the hold of the last pose, while its wall time grows with
@@ -54,6 +61,7 @@ class DelayRunConfig:
         ok_bound: the tail max |e| (rad) above which a completed run is ``"poor"``, not
             ``"ok"`` (default :data:`~armlab.diagrams.tracking_score.DEFAULT_OK_BOUND_RAD`,
             0.1 rad: 10 cm at the arm's 1 m reach).
+        backend: one of :data:`BACKENDS` (default ``"diagram"``, the reference).
     """
 
     case: DelayConfig
@@ -61,9 +69,13 @@ class DelayRunConfig:
     integrator: str | None = None
     accuracy: float | None = None
     ok_bound: float = DEFAULT_OK_BOUND_RAD
+    backend: str = "diagram"
 
     def __post_init__(self):
         positive_float("ok bound", self.ok_bound)
+        if self.backend not in BACKENDS:
+            raise ArmlabInputError(f"unknown backend {self.backend!r}; choose from "
+                                   f"{', '.join(BACKENDS)}")
         if self.duration is None:  # the path's own length (run_duration)
             return
         positive_float("duration", self.duration)
@@ -86,7 +98,9 @@ class DelayResult(Result):
             ``peak_torque_Nm`` per joint in N m, wall times in s, ...).
         run: the logs (:class:`~armlab.diagrams.delay_run.DelayRun`: t in s, states in
             rad and rad/s, torques in N m).
-        built: the diagram (:class:`~armlab.diagrams.built.BuiltDiagram`).
+        built: the diagram (:class:`~armlab.diagrams.built.BuiltDiagram`), or on the
+            kernel backend its record and handles
+            (:class:`~armlab.diagrams.delay_kernel.KernelBuilt`).
         case: the loop's config (written beside the results as ``<stem>.scenario.yaml``,
             which ``armlab delay run --scenario`` reads back).
     """
@@ -200,6 +214,32 @@ def run_duration(config: DelayRunConfig, path) -> float:
     return duration
 
 
+def choose_backend(config: DelayRunConfig, duration: float) -> tuple[str, str]:
+    """(backend that runs, why) for ``config`` (:data:`BACKENDS`).
+
+    Raises:
+        ArmlabInputError: ``"kernel"`` asked for a config it does not cover (one line
+            naming what).
+    """
+    if config.backend == "diagram":
+        return "diagram", "asked for"
+    why = unsupported(config.case, duration)
+    if config.backend == "kernel":
+        if why is not None:
+            raise ArmlabInputError(f"--backend kernel does not cover {why}; use "
+                                   "--backend diagram or auto")
+        if config.integrator is not None or config.accuracy is not None:
+            raise ArmlabInputError("--backend kernel steps at its own fixed step; an "
+                                   "integrator or accuracy is the diagram's (--backend "
+                                   "diagram)")
+        return "kernel", "asked for"
+    if why is not None:
+        return "diagram", f"the kernel does not cover {why}"
+    if config.integrator is not None or config.accuracy is not None:
+        return "diagram", "a Drake integrator or accuracy was asked for"
+    return "kernel", "auto: the kernel covers this config"
+
+
 def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
     """Build, simulate and score one case of (3.7) (the JSON of ``armlab delay run``).
 
@@ -219,11 +259,15 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
         path = config.case.path(ArmDynamics(config.case.arm, config.case.options))
     check_duration(config, path)
     duration = run_duration(config, path)
-    built = make_delay_diagram(config.case, path)
-    run = simulate_delay(built, duration, integrator=config.integrator,
-                         accuracy=config.accuracy)
+    backend, why = choose_backend(config, duration)
+    if backend == "kernel":
+        run, built = run_kernel(config.case, duration, path)
+    else:
+        built = make_delay_diagram(config.case, path)
+        run = simulate_delay(built, duration, integrator=config.integrator,
+                             accuracy=config.accuracy)
     record = {"delay_s": float(config.case.delay), "predictor": config.case.predictor,
-              "duration_s": duration}
+              "duration_s": duration, "backend": backend, "backend_reason": why}
     record.update(built.config)
     record.update(metrics(run, built, config.ok_bound))
     if built.config["adaptive"] != "none":
@@ -231,6 +275,7 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
     record["build_and_run_wall_s"] = time.perf_counter() - start
     discrete = built.config["plant_time_step_s"] != 0
     record["plant_integrator"] = "discrete" if discrete else run.integrator
-    record["plant_accuracy"] = config.accuracy or default_integrator(built)[1]
+    record["plant_accuracy"] = None if backend == "kernel" else (
+        config.accuracy or default_integrator(built)[1])
     record["plant_steps"] = run.steps
     return DelayResult(record, run, built, config.case)

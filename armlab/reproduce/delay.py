@@ -54,8 +54,9 @@ def run(out_dir, fast: bool) -> StepResult:
     for d in (0.01, 0.02, 0.04):
         folder = out_dir / f"gains30_D{d:g}"
         argv30 = ["delay", "run", "--delay", f"{d:g}", "--predictor", "none", "--alpha", "30",
-                  "--beta", "30", "--out", str(folder)]
-        run30 = run_delay(DelayRunConfig(DelayConfig.of(d, "none", alpha=30.0, beta=30.0)))
+                  "--beta", "30", "--backend", "auto", "--out", str(folder)]
+        run30 = run_delay(DelayRunConfig(DelayConfig.of(d, "none", alpha=30.0, beta=30.0),
+                                         backend="auto"))
         run30.write(folder)
         r30 = run30.to_json()
         rows.append(Row(f"no predictor, D = {d:g} s, gains alpha = beta = 30 1/s",

@@ -41,7 +41,7 @@ def _e(r: dict) -> str:
 
 
 def _run(**kw):
-    return run_delay(DelayRunConfig(DelayConfig.of(kw.pop("delay", 1.0), **kw)))
+    return run_delay(DelayRunConfig(DelayConfig.of(kw.pop("delay", 1.0), **kw), backend="auto"))
 
 
 def _ratio_row(item: str, res, free, command: str, seed: str) -> Row:
@@ -103,12 +103,13 @@ def run(out_dir, fast: bool) -> StepResult:
                             "E -20..20 %, F -10..10 %, D^ 0.9..1.1 D, noise 1e-3 rad"))
     free = _run(delay=0.0, predictor="none")
     rows.append(_ratio_row("exact models, D = 1 s, seed design / delay-free", _run(),
-                           free, "armlab delay run --delay 1", "-"))
+                           free, "armlab delay run --delay 1 --backend auto", "-"))
     rows.append(_ratio_row("exact models, D = 1 s, robust / delay-free", _run(design="robust"),
-                           free, "armlab delay run --delay 1 --design robust", "-"))
+                           free, "armlab delay run --delay 1 --design robust --backend auto", "-"))
     rows.append(_ratio_row("output delay D = D_o = 0.5 s, exact, robust / delay-free",
                            _run(delay=0.5, design="robust", output_delay=0.5), free,
-                           "armlab delay run --delay 0.5 --output-delay 0.5 --design robust",
+                           "armlab delay run --delay 0.5 --output-delay 0.5 --design robust "
+                           "--backend auto",
                            "future work"))
     data = {"study": res, "delay_free_max_abs_error_rad": free.record["max_abs_error_rad"]}
     for spec, x, y, title in MAPS:
