@@ -1,0 +1,131 @@
+"""The compiled delayed loop (:mod:`armlab.diagrams.delay_kernel`) against the Drake
+diagram, the reference.
+
+Tolerances, and why:
+
+* smooth plant (no friction): the diagram run at ``accuracy=1e-10`` (its error far
+  below 1e-8 rad) is the reference; the kernel must agree to ``SMOOTH_ATOL`` = 1e-6 rad
+  over the whole run, the target the compiled path was built for (its own error,
+  RK4 at 1 ms, measured at ~4e-10 rad).
+* stiff plant (friction): the reference is the diagram at 100x its default accuracy
+  (1e-6 against 1e-4); the tolerance is the diagram's own integration error at its
+  default accuracy (max |X_default - X_tight| over the run, measured per point): the
+  kernel must be at least as close to the tight reference as the diagram's own
+  default run is.
+* the status (ok / poor / diverged) must be identical.
+
+A run that diverges is compared on its status only: near a blow-up the two
+integrations' round-off grows with the instability itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from armlab.diagrams.delay import make_delay_diagram
+from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_kernel import run_kernel, unsupported
+from armlab.diagrams.delay_run import metrics, simulate_delay
+from armlab.errors import ArmlabInputError
+from armlab.experiments.delay_run import DelayRunConfig, run_delay
+
+SMOOTH_ATOL = 1e-6
+TIGHT_SMOOTH = 1e-10
+TIGHT_STIFF = 1e-6
+DEFAULT_STIFF = 1e-4
+
+
+def box_point(i: int, design: str) -> dict:
+    """The i-th seeded point of the robust box: E in [-0.2, 0.2], robot error in
+    [-0.1, 0.1], D^/D in [0.9, 1.1] (whole periods), payload 0-1 kg, friction on every
+    other point (the box's (0.5, 0.3) with saturation)."""
+    rng = np.random.default_rng([2026, i])
+    e, f = rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1)
+    dh = round(rng.uniform(0.9, 1.1), 2)
+    kw = dict(design=design, model_error=float(e), robot_model_error=float(f),
+              assumed_delay=dh, payload_kg=float(rng.uniform(0.0, 1.0)))
+    if i % 2:
+        kw.update(friction=(0.5, 0.3), saturate=True)
+    return kw
+
+
+def compare(kw: dict, duration: float) -> dict:
+    """Kernel against diagram for one point: statuses and the state differences."""
+    cfg = DelayConfig.of(1.0, **kw)
+    stiff = "friction" in kw
+    krun, kbuilt = run_kernel(cfg, duration)
+    out = {"kernel": metrics(krun, kbuilt)["status"], "stiff": stiff}
+    built = make_delay_diagram(cfg)
+    tight = simulate_delay(built, duration, accuracy=TIGHT_STIFF if stiff else TIGHT_SMOOTH)
+    out["diagram"] = metrics(tight, built)["status"]
+    n = cfg_n = krun.q_des.shape[1]
+    if out["diagram"] == "diverged" or out["kernel"] == "diverged":
+        return out
+    assert krun.t.shape == tight.t.shape
+    np.testing.assert_allclose(krun.t, tight.t, rtol=0, atol=1e-12)
+    out["kernel_error"] = float(np.abs(krun.x[:, :cfg_n] - tight.x[:, :n]).max())
+    if stiff:
+        default = simulate_delay(make_delay_diagram(cfg), duration, accuracy=DEFAULT_STIFF)
+        out["diagram_error"] = float(np.abs(default.x[:, :n] - tight.x[:, :n]).max())
+        out["tolerance"] = out["diagram_error"]
+    else:
+        out["tolerance"] = SMOOTH_ATOL
+    return out
+
+
+def _check(out: dict) -> None:
+    assert out["kernel"] == out["diagram"], out
+    if "kernel_error" in out:
+        assert out["kernel_error"] <= out["tolerance"], out
+
+
+@pytest.mark.parametrize("design, i", [("robust", 0), ("seed", 2)])
+def test_kernel_matches_the_tight_diagram_on_a_smooth_plant(design, i):
+    kw = box_point(i, design)
+    if design == "seed":  # the seed design needs the exact model to stay bounded
+        kw.update(model_error=0.0, robot_model_error=0.0)
+    out = compare(kw, 2.0)
+    _check(out)
+    assert "kernel_error" in out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("design", ["robust", "seed"])
+def test_kernel_matches_the_diagram_over_the_box(design):
+    """>= 20 seeded points per design, 6 s each; prints the agreement figures."""
+    rows = [compare(box_point(i, design), 6.0) for i in range(20)]
+    for r in rows:
+        print(design, r)
+    for kind in (False, True):
+        errs = [r["kernel_error"] for r in rows if r["stiff"] is kind and "kernel_error" in r]
+        if errs:
+            print(f"{design} {'friction' if kind else 'smooth'}: {len(errs)} compared, "
+                  f"max {max(errs):.3e}, median {float(np.median(errs)):.3e} rad")
+    for r in rows:
+        _check(r)
+
+
+def test_the_record_says_which_backend_ran_and_why():
+    case = DelayConfig.of(0.1, design="robust")
+    k = run_delay(DelayRunConfig(case, 0.3, backend="auto")).record
+    assert k["backend"] == "kernel" and "kernel" in k["backend_reason"]
+    imp = DelayConfig.of(0.1, design="impedance")
+    d = run_delay(DelayRunConfig(imp, 0.3, backend="auto")).record
+    assert d["backend"] == "diagram" and "impedance" in d["backend_reason"]
+
+
+@pytest.mark.parametrize("flat, word", [(dict(design="impedance"), "impedance"),
+                                        (dict(adaptive="exact"), "adaptation"),
+                                        (dict(plant_time_step=0.001), "discrete")])
+def test_kernel_refuses_what_it_does_not_cover_in_one_line(flat, word):
+    case = DelayConfig.of(0.1, **flat)
+    assert word in unsupported(case)
+    with pytest.raises(ArmlabInputError) as info:
+        run_delay(DelayRunConfig(case, 0.3, backend="kernel"))
+    assert word in str(info.value) and "\n" not in str(info.value)
+
+
+def test_unknown_backend_is_refused_naming_it():
+    with pytest.raises(ArmlabInputError, match="'fast'"):
+        DelayRunConfig(DelayConfig.of(0.1), backend="fast")
