@@ -12,12 +12,14 @@ the robot side are the momentum observer's K_I (200 1/s in the robust design) an
 local damping's modes (up to 63 1/s on Baxter, :func:`~armlab.controllers.local_loop.fastest_local_rate`);
 a step of :data:`RK4_STEP_S` keeps lambda h <= 0.2 there, where RK4's error per step
 (~(lambda h)^5 / 120) is ~3e-6 of the mode's amplitude, a mode that decays (measured on
-the robust design, E = +20 %, 1 kg: 3.5e-10 rad from the run at a tenth of the step). The linearly implicit Euler
-step on a stiff plant (friction, URDF damping) is first order: its step
-:data:`IMPLICIT_STEP_S` is the one whose error (5.7e-5 rad on the box's friction
-corner, against a quarter of the step) stays below the diagram's own integration
-error at its default accuracy (1.5e-4 rad there against 1e-6; the test comparing the
-two measures both).
+the robust design, E = +20 %, 1 kg: 3.5e-10 rad from the run at a tenth of the step). On a stiff plant (friction, URDF
+damping) the linearly implicit Euler step is first order (5.7e-5 rad at 0.1 ms on the
+box's friction corner, E = +20 %, 1 kg, 2 s); extrapolated (:data:`STIFF_SCHEME`,
+2 X_{h/2,h/2} - X_h) it converges faster for fewer evaluations. Its step
+:data:`IMPLICIT_STEP_S` is the longest whose error, measured against a tenth of the
+step, is at most a tenth of the diagram's own integration error at its default
+accuracy there (2.2e-4 rad against 100x tighter): 8.6e-6 rad at 0.5 ms (2.4e-5 at 1 ms,
+above the tenth), three implicit steps each.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ import numpy as np
 
 from armlab.models.kernels.chain import ChainConstants
 from armlab.models.kernels.delay_plant import (
+    EXTRAPOLATED_EULER,
     IMPLICIT_EULER,
     RK4,
     advance_period,
@@ -39,8 +42,11 @@ from armlab.models.realistic_plant import PlantModel
 
 #: RK4's largest step on a smooth plant, s (module docstring).
 RK4_STEP_S = 1e-3
-#: The linearly implicit Euler step on a stiff plant, s (module docstring).
-IMPLICIT_STEP_S = 1e-4
+#: The stiff plant's scheme and step, s (module docstring).
+STIFF_SCHEME = EXTRAPOLATED_EULER
+IMPLICIT_STEP_S = 5e-4
+_NAMES = {RK4: "rk4", IMPLICIT_EULER: "linearly implicit Euler",
+          EXTRAPOLATED_EULER: "extrapolated linearly implicit Euler"}
 _JOINT_KINDS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
 
 
@@ -61,7 +67,7 @@ class KernelPlant:
         self.holding_torque = self.model.holding_torque(arm.q0)
         self.limits = (dyn.lower.copy(), dyn.upper.copy(), dyn.effort_limits.copy())
         self.stiff = bool(part.has_friction or part.damping)
-        self.scheme = IMPLICIT_EULER if self.stiff else RK4
+        self.scheme = STIFF_SCHEME if self.stiff else RK4
         step = IMPLICIT_STEP_S if self.stiff else RK4_STEP_S
         self.period = float(cfg.period)
         self.substeps = max(1, math.ceil(self.period / step - 1e-9))
@@ -103,8 +109,7 @@ class KernelPlant:
                      self.gain, np.ascontiguousarray(self.limits[2], dtype=float))
 
     def describe_scheme(self) -> str:
-        name = "linearly implicit Euler" if self.stiff else "rk4"
-        return f"kernel {name}, {self.substeps} steps a period"
+        return f"kernel {_NAMES[self.scheme]}, {self.substeps} steps a period"
 
     def advance(self, x, xi, u, ref) -> tuple[bool, np.ndarray]:
         """x = [q; qd] and xi (in place) one period on under the held torque u and

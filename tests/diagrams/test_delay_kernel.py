@@ -14,8 +14,13 @@ Tolerances, and why:
   default run is.
 * the status (ok / poor / diverged) must be identical.
 
-A run that diverges is compared on its status only: near a blow-up the two
-integrations' round-off grows with the instability itself.
+A run that diverges (most of the seed design's box: it is fragile to model error)
+is compared while its error is still that of a run that recovers: over the samples
+before the reference's |q_des - q| first exceeds half the divergence bound (0.5 rad;
+the largest error of a stable run is the ~0.25 rad the arm builds up before the first
+torque arrives, :func:`armlab.diagrams.delay_run.delay_watches`), with the same
+tolerances; past that the instability amplifies any difference, round-off included. Its stop times are
+reported (the kernel watches at period ends, the diagram at its integrator's steps).
 """
 
 from __future__ import annotations
@@ -26,11 +31,12 @@ import pytest
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_kernel import run_kernel, unsupported
-from armlab.diagrams.delay_run import metrics, simulate_delay
+from armlab.diagrams.delay_run import ERROR_BOUND_RAD, metrics, simulate_delay
 from armlab.errors import ArmlabInputError
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
 SMOOTH_ATOL = 1e-6
+COMPARE_BOUND_RAD = 0.5 * ERROR_BOUND_RAD
 TIGHT_SMOOTH = 1e-10
 TIGHT_STIFF = 1e-6
 DEFAULT_STIFF = 1e-4
@@ -50,44 +56,86 @@ def box_point(i: int, design: str) -> dict:
     return kw
 
 
-def compare(kw: dict, duration: float) -> dict:
+def compare(kw: dict, duration: float, delay: float = 1.0) -> dict:
     """Kernel against diagram for one point: statuses and the state differences."""
-    cfg = DelayConfig.of(1.0, **kw)
+    cfg = DelayConfig.of(delay, **kw)
     stiff = "friction" in kw
     krun, kbuilt = run_kernel(cfg, duration)
     out = {"kernel": metrics(krun, kbuilt)["status"], "stiff": stiff}
     built = make_delay_diagram(cfg)
     tight = simulate_delay(built, duration, accuracy=TIGHT_STIFF if stiff else TIGHT_SMOOTH)
     out["diagram"] = metrics(tight, built)["status"]
-    n = cfg_n = krun.q_des.shape[1]
-    if out["diagram"] == "diverged" or out["kernel"] == "diverged":
-        return out
-    assert krun.t.shape == tight.t.shape
-    np.testing.assert_allclose(krun.t, tight.t, rtol=0, atol=1e-12)
-    out["kernel_error"] = float(np.abs(krun.x[:, :cfg_n] - tight.x[:, :n]).max())
+    n = krun.q_des.shape[1]
+    k = _tracking_samples(tight, min(krun.t.size, tight.t.size))
+    out["compared_until_s"] = float(tight.t[k - 1])
+    if out["diagram"] == "diverged":
+        out["stop_s"] = (krun.outcome.t_end, tight.outcome.t_end)
+    np.testing.assert_allclose(krun.t[:k], tight.t[:k], rtol=0, atol=1e-12)
+    out["kernel_error"] = float(np.abs(krun.x[:k, :n] - tight.x[:k, :n]).max())
     if stiff:
         default = simulate_delay(make_delay_diagram(cfg), duration, accuracy=DEFAULT_STIFF)
-        out["diagram_error"] = float(np.abs(default.x[:, :n] - tight.x[:, :n]).max())
+        k = min(k, default.t.size)
+        out["diagram_error"] = float(np.abs(default.x[:k, :n] - tight.x[:k, :n]).max())
         out["tolerance"] = out["diagram_error"]
     else:
         out["tolerance"] = SMOOTH_ATOL
     return out
 
 
+def _tracking_samples(run, limit: int) -> int:
+    """How many leading samples (of at most ``limit``) keep the run's error within
+    :data:`COMPARE_BOUND_RAD` (module docstring)."""
+    n = run.q_des.shape[1]
+    bad = np.abs(run.q_des[:limit] - run.x[:limit, :n]).max(axis=1) > COMPARE_BOUND_RAD
+    return int(np.argmax(bad)) if bad.any() else limit
+
+
 def _check(out: dict) -> None:
     assert out["kernel"] == out["diagram"], out
-    if "kernel_error" in out:
-        assert out["kernel_error"] <= out["tolerance"], out
+    assert out["kernel_error"] <= out["tolerance"], out
 
 
 @pytest.mark.parametrize("design, i", [("robust", 0), ("seed", 2)])
 def test_kernel_matches_the_tight_diagram_on_a_smooth_plant(design, i):
     kw = box_point(i, design)
-    if design == "seed":  # the seed design needs the exact model to stay bounded
-        kw.update(model_error=0.0, robot_model_error=0.0)
+    if design == "seed":  # the seed design tracks with exact models only
+        kw = dict(design="seed", noise=1e-3, seed=4)
     out = compare(kw, 2.0)
     _check(out)
-    assert "kernel_error" in out
+    assert out["compared_until_s"] == 2.0
+
+
+def _panda():
+    from armlab.models.gallery import gallery_arm
+
+    return gallery_arm("panda").options()
+
+
+#: The other parts the compiled loop covers, each on a short run (D = 0.3 s).
+FEATURES = {
+    "output delay, encoder": dict(design="robust", output_delay=0.2, quantize=3.8e-4,
+                                  noise=1e-4, seed=3),
+    "rotor inertia, saturation": dict(design="robust", rotor_inertia="auto", saturate=True,
+                                      model_error=0.1),
+    "model record, preview": dict(design="seed", initial_record="model", preview=0.2),
+    "integral correction": dict(design="robust", correction="integral", local_observer=0.0),
+    "integral predictor": dict(design="seed", predictor="integral"),
+    "generic arm, local stiffness": dict(design="robust", options="panda"),
+}
+
+
+@pytest.mark.parametrize("name", list(FEATURES))
+def test_kernel_matches_the_diagram_on_each_part_it_covers(name):
+    kw = dict(FEATURES[name])
+    if kw.get("options") == "panda":
+        kw["options"] = _panda()
+    out = compare(kw, 0.8, delay=0.3)
+    _check(out)
+    assert out["compared_until_s"] == pytest.approx(0.8)
+
+
+def test_the_delay_free_loop_without_predictor_matches():
+    _check(compare(dict(predictor="none"), 0.5, delay=0.0))
 
 
 @pytest.mark.slow
@@ -98,10 +146,12 @@ def test_kernel_matches_the_diagram_over_the_box(design):
     for r in rows:
         print(design, r)
     for kind in (False, True):
-        errs = [r["kernel_error"] for r in rows if r["stiff"] is kind and "kernel_error" in r]
-        if errs:
-            print(f"{design} {'friction' if kind else 'smooth'}: {len(errs)} compared, "
-                  f"max {max(errs):.3e}, median {float(np.median(errs)):.3e} rad")
+        errs = [r["kernel_error"] for r in rows if r["stiff"] is kind]
+        own = [r["diagram_error"] for r in rows if r["stiff"] is kind and r.get("diagram_error")]
+        print(f"{design} {'friction' if kind else 'smooth'}: {len(errs)} points, kernel "
+              f"max {max(errs):.3e}, median {float(np.median(errs)):.3e} rad"
+              + (f"; diagram's own error min {min(own):.3e}, median "
+                 f"{float(np.median(own)):.3e} rad" if own else ""))
     for r in rows:
         _check(r)
 

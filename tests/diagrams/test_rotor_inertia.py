@@ -1,6 +1,7 @@
 """The actuators' reflected rotor inertia in the delayed loop's plant: Drake's mass
 matrix gains exactly rho^2 J on its diagonal, the rule follows the effort limits, and
-the executed-motion kernels refuse what they do not model."""
+the compiled delayed loop's plant carries it too, and the executed-motion kernels
+refuse what they do not model."""
 
 from __future__ import annotations
 
@@ -48,6 +49,18 @@ def test_bad_rotor_inertia_is_refused_naming_it(bad):
     assert "rotor" in str(info.value) and "\n" not in str(info.value)
 
 
-def test_the_kernels_refuse_a_rotor_inertia_they_do_not_model():
+def test_the_executed_motion_kernels_refuse_a_rotor_inertia_they_do_not_model():
+    from armlab.diagrams.executed_motion import ExecutedMotion
+
     with pytest.raises(ArmlabInputError, match="rotor inertia"):
-        PlantModel(config=PlantConfig(rotor_inertia=0.1))
+        ExecutedMotion(PlantConfig(rotor_inertia=0.1))
+
+
+@pytest.mark.parametrize("rotor", [0.05, "auto"])
+def test_the_kernel_plant_carries_the_same_reflected_inertia_as_drake(rotor):
+    """PlantModel (the compiled delayed loop's plant) adds rho^2 J as Pinocchio's
+    armature: its mass matrix equals Drake's to round-off."""
+    q = np.array([0.1, -0.4, 0.2, 0.9, -0.3, 0.5, 0.1])
+    M, _ = _mass_matrix(rotor, q)
+    pm = PlantModel(config=PlantConfig(damping=False, saturate=False, rotor_inertia=rotor))
+    np.testing.assert_allclose(pm.dyn.mass_matrix(q), M, rtol=0, atol=1e-10)

@@ -22,15 +22,18 @@ C_r^T qd without forming C: Pinocchio's C satisfies dM/dt = C + C^T, so
 C^T qd = dM/dt qd - C qd, with dM/dt qd the q-tangent (along qd) of the gravity-free
 RNEA at (q, 0, qdd = qd), whose value is M qd, and C qd + G the RNEA at (q, qd, 0).
 
-Two schemes (:data:`RK4`, :data:`IMPLICIT_EULER`), each over ``substeps`` equal steps
-aligned with the period (the held torque switches only at period boundaries):
+Three schemes (:data:`RK4`, :data:`IMPLICIT_EULER`, :data:`EXTRAPOLATED_EULER`), each
+over ``substeps`` equal steps aligned with the period (the held torque switches only at
+period boundaries):
 
 * RK4 on (q, qd, xi) for a non-stiff plant (no friction, no URDF damping): the
   fastest rates are the observer's K_I (200 1/s) and the local damping's (63 1/s on
   Baxter), so a 1 ms step has lambda h <= 0.2, far inside RK4's region.
 * the linearly implicit Euler step of :mod:`armlab.models.kernels.friction_plant`
   (friction and URDF damping implicit) when they make the plant stiff, the robot
-  side's torque and the observer taken explicitly at the start of each step.
+  side's torque and the observer taken explicitly at the start of each step;
+* that step extrapolated (Richardson: two half steps against one), second order on
+  smooth stretches, the stiff modes still damped.
 """
 
 from __future__ import annotations
@@ -46,7 +49,7 @@ from armlab.models.kernels.spring import spring_torque
 from armlab.models.numba_cache import njit
 
 #: The schemes' codes.
-RK4, IMPLICIT_EULER = 0, 1
+RK4, IMPLICIT_EULER, EXTRAPOLATED_EULER = 0, 1, 2
 
 
 @njit(cache=True)
@@ -66,7 +69,7 @@ def actuator_into(side, q, v, xi, u, ref, s, tau, ws):
      lim) = side
     rws, dq, zero, vec, _, _ = ws
     n = q.shape[0]
-    G, Mv, Mdv, z = vec[0], vec[1], vec[2], vec[3]
+    G, Mv, z = vec[0], vec[1], vec[3]
     for i in range(n):
         z[i] = 0.0
         tau[i] = u[i] - b[i] * v[i]
@@ -154,22 +157,60 @@ def rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st):
 
 
 @njit(cache=True)
-def implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws):
-    """(q, qd, xi) <- after ``substeps`` linearly implicit Euler steps (module
-    docstring); False if a step's system matrix is not positive definite."""
+def implicit_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws):
+    """(q, qd, xi) <- one linearly implicit Euler step of dt from time s into the
+    period (module docstring); False if its system matrix is not positive definite."""
     n = q.shape[0]
-    dt = h / substeps
     vec, pws = ws[3], ws[5]
     tau, dxi = vec[5], vec[7]
+    actuator_into(side, q, v, xi, u, ref, s, tau, ws)
+    if side[5]:
+        observer_rate_into(side, q, v, xi, tau, dxi, ws)
+    if not implicit_step_into(pchain, pextra, q, v, tau, dt, pws):
+        return False
+    if side[5]:
+        for i in range(n):
+            xi[i] += dt * dxi[i]
+    return True
+
+
+@njit(cache=True)
+def implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws):
+    """(q, qd, xi) <- after ``substeps`` linearly implicit Euler steps; False on a
+    failed step."""
+    dt = h / substeps
     for m in range(substeps):
-        actuator_into(side, q, v, xi, u, ref, m * dt, tau, ws)
-        if side[5]:
-            observer_rate_into(side, q, v, xi, tau, dxi, ws)
-        if not implicit_step_into(pchain, pextra, q, v, tau, dt, pws):
+        if not implicit_step(pchain, pextra, side, q, v, xi, u, ref, m * dt, dt, ws):
             return False
-        if side[5]:
-            for i in range(n):
-                xi[i] += dt * dxi[i]
+    return True
+
+
+@njit(cache=True)
+def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st):
+    """(q, qd, xi) <- after ``substeps`` extrapolated linearly implicit Euler steps:
+    each step of dt is 2 X_{dt/2, dt/2} - X_dt (Richardson's extrapolation of the
+    first-order step, i.e. the T22 of the linearly implicit Euler extrapolation
+    method, Deuflhard's, second order; its stability function 2 / (1 - z/2)^2 -
+    1 / (1 - z) tends to 0 as z -> -inf, so the stiff friction modes are still
+    damped). ``st``: (15, n) work rows. False on a failed step."""
+    n = q.shape[0]
+    dt = h / substeps
+    q1, v1, x1, q2, v2, x2 = st[0], st[1], st[2], st[3], st[4], st[5]
+    for m in range(substeps):
+        s0 = m * dt
+        for i in range(n):
+            q1[i], v1[i], x1[i] = q[i], v[i], xi[i]
+            q2[i], v2[i], x2[i] = q[i], v[i], xi[i]
+        if not implicit_step(pchain, pextra, side, q1, v1, x1, u, ref, s0, dt, ws):
+            return False
+        for half in range(2):
+            if not implicit_step(pchain, pextra, side, q2, v2, x2, u, ref,
+                                 s0 + 0.5 * dt * half, 0.5 * dt, ws):
+                return False
+        for i in range(n):
+            q[i] = 2.0 * q2[i] - q1[i]
+            v[i] = 2.0 * v2[i] - v1[i]
+            xi[i] = 2.0 * x2[i] - x1[i]
     return True
 
 
@@ -182,6 +223,8 @@ def advance_period(scheme, pchain, pextra, side, q, v, xi, u, ref, h, substeps, 
     ok = True
     if scheme == RK4:
         rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st)
+    elif scheme == EXTRAPOLATED_EULER:
+        ok = extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st)
     else:
         ok = implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws)
     actuator_into(side, q, v, xi, u, ref, 0.0, applied, ws)

@@ -1,0 +1,90 @@
+"""``armlab bench delay-kernel``: the 6 s delayed closed loop on the compiled path
+(:mod:`armlab.diagrams.delay_kernel`) beside the Drake diagram.
+
+For each case, each backend runs the loop ``--repeat`` times; ``wall_s`` is the
+simulation's wall time (the diagram's ``Simulator.AdvanceTo``; the kernel's
+per-period loop), ``build_s`` the build before it, each as min and median.
+``realtime_factor`` is 6 s over the minimum simulation wall; ``speedup`` the
+diagram's minimum over the kernel's. ``predictor_floor_s`` is what the remote
+predictor's steps alone cost over the run (the scheme's ``step`` timed on its own,
+best of ``--repeat``, times the run's periods): the part of the kernel's time that
+the robot side's compilation cannot remove.
+
+Cases: ``seed`` (the seed's design and roll-out, exact models), ``robust`` (the
+robust design, exact models), ``robust_realistic`` (friction 0.5 N m s/rad + 0.3 N m,
+saturation, remote links +20 %, a 1 kg payload: a stiff plant, the kernel's
+linearly implicit Euler).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from armlab.benchmarks import Option
+
+NAME = "delay-kernel"
+HELP = "6 s delayed closed loop: compiled kernel vs Drake diagram (min/median wall, speed-up)"
+OPTIONS = (Option("--repeat", 5, "positive_int", "runs per backend and case (default 5)"),)
+DURATION_S = 6.0
+
+
+def _cases() -> dict:
+    from armlab.diagrams.delay_config import DelayConfig
+
+    return {"seed": DelayConfig.of(1.0),
+            "robust": DelayConfig.of(1.0, design="robust"),
+            "robust_realistic": DelayConfig.of(1.0, design="robust", friction=(0.5, 0.3),
+                                               saturate=True, model_error=0.2,
+                                               payload_kg=1.0)}
+
+
+def _time_backend(case, backend: str, repeat: int) -> dict:
+    from armlab.diagrams.delay import make_delay_diagram
+    from armlab.diagrams.delay_kernel import prepare, run_loop
+    from armlab.diagrams.delay_run import simulate_delay
+
+    walls, builds = [], []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        if backend == "kernel":
+            loop, built = prepare(case)
+            builds.append(time.perf_counter() - start)
+            walls.append(run_loop(loop, built, DURATION_S).wall_s)
+        else:
+            built = make_delay_diagram(case)
+            builds.append(time.perf_counter() - start)
+            walls.append(simulate_delay(built, DURATION_S).wall_s)
+    return {"wall_s": {"min": min(walls), "median": float(np.median(walls))},
+            "build_s": {"min": min(builds), "median": float(np.median(builds))},
+            "realtime_factor": DURATION_S / min(walls)}
+
+
+def _predictor_floor(case, repeat: int) -> float:
+    from armlab.benchmarks.predictor import time_steps
+    from armlab.diagrams.delay_kernel import prepare
+
+    loop, _ = prepare(case)
+    if loop.scheme is None:
+        return 0.0
+    x0 = np.concatenate([loop.arm.q0, np.zeros(loop.arm.n)])
+    periods = int(round(DURATION_S / case.period))
+    return periods * time_steps(loop.scheme, x0, loop.remote.record, 200, repeat)
+
+
+def run(repeat: int = 5) -> dict:
+    from armlab.diagrams.delay_kernel import prepare, run_loop
+
+    first = time.perf_counter()
+    loop, built = prepare(_cases()["robust"])  # Numba's start-up, the cached kernels
+    run_loop(loop, built, 0.1)
+    out = {"duration_s": DURATION_S, "repeat": repeat,
+           "kernel_first_use_s": time.perf_counter() - first, "cases": {}}
+    for key, case in _cases().items():
+        row = {b: _time_backend(case, b, repeat) for b in ("diagram", "kernel")}
+        row["speedup"] = row["diagram"]["wall_s"]["min"] / row["kernel"]["wall_s"]["min"]
+        row["predictor_floor_s"] = _predictor_floor(case, repeat)
+        out["cases"][key] = row
+    out["realtime_target"] = 200.0
+    return out
