@@ -7,19 +7,26 @@ URDF as the diagram's MultibodyPlant, read through Pinocchio, with the payload i
 gripper link's constants, the reflected rotor inertia as armature, the S1 spring and
 the friction of :class:`~armlab.models.plant_effects.JointFriction`.
 
-The step (:meth:`KernelPlant.substeps`). RK4 on a smooth plant: the fastest rates of
-the robot side are the momentum observer's K_I (200 1/s in the robust design) and the
-local damping's modes (up to 63 1/s on Baxter, :func:`~armlab.controllers.local_loop.fastest_local_rate`);
-a step of :data:`RK4_STEP_S` keeps lambda h <= 0.2 there, where RK4's error per step
-(~(lambda h)^5 / 120) is ~3e-6 of the mode's amplitude, a mode that decays (measured on
-the robust design, E = +20 %, 1 kg: 3.5e-10 rad from the run at a tenth of the step). On a stiff plant (friction, URDF
-damping) the linearly implicit Euler step is first order (5.7e-5 rad at 0.1 ms on the
+The step (``KernelPlant.substeps`` a period). RK4 on a smooth plant: the fastest
+rates of the robot side are the momentum observer's K_I (200 1/s in the robust design)
+and the local damping's modes (up to 63 1/s on Baxter,
+:func:`~armlab.controllers.local_loop.fastest_local_rate`); a step of
+:data:`RK4_STEP_S` keeps lambda h <= 0.2 there, where RK4's error per step
+(~(lambda h)^5 / 120) is ~3e-6 of the mode's amplitude, a mode that decays (measured
+on the robust design, E = +20 %, 1 kg: 3.5e-10 rad from the run at a tenth of the
+step). On a stiff plant (friction, URDF damping) the linearly implicit Euler step is first order (5.7e-5 rad at 0.1 ms on the
 box's friction corner, E = +20 %, 1 kg, 2 s); extrapolated (:data:`STIFF_SCHEME`,
-2 X_{h/2,h/2} - X_h) it converges faster for fewer evaluations. Its step
-:data:`IMPLICIT_STEP_S` is the longest whose error, measured against a tenth of the
-step, is at most a tenth of the diagram's own integration error at its default
-accuracy there (2.2e-4 rad against 100x tighter): 8.6e-6 rad at 0.5 ms (2.4e-5 at 1 ms,
-above the tenth), three implicit steps each.
+2 X_{h/2,h/2} - X_h) it converges faster for fewer evaluations: 8.6e-6 rad at a fixed
+0.5 ms there, three implicit steps each. A fixed step is not enough where the first
+torque arrives on an arm held by Coulomb friction and saturates (the seed design's
+break-away: 3e-4 rad at 0.5 ms, as large as the diagram's own error), so the step is
+controlled: the two Euler results' difference estimates the step's error, and a step
+whose estimate exceeds :data:`STEP_TOLERANCE` is halved (from :data:`IMPLICIT_STEP_S`).
+The tolerance is a rule on the outcome: the kernel's error against the diagram at
+1e-8 must stay an order below the diagram's own error at its default accuracy (2e-4
+to 3e-4 rad on the box's friction points): 1e-7 rad gives 3e-6 rad on both the seed's
+break-away and the robust design's friction corner (1e-6: 1.2e-5; 1e-8: 1.8e-6 at
+twice the cost).
 """
 
 from __future__ import annotations
@@ -45,6 +52,9 @@ RK4_STEP_S = 1e-3
 #: The stiff plant's scheme and step, s (module docstring).
 STIFF_SCHEME = EXTRAPOLATED_EULER
 IMPLICIT_STEP_S = 5e-4
+#: The stiff scheme's error estimate per step above which it halves its step, rad
+#: (a velocity's error weighted by 10 ms).
+STEP_TOLERANCE = 1e-7
 _NAMES = {RK4: "rk4", IMPLICIT_EULER: "linearly implicit Euler",
           EXTRAPOLATED_EULER: "extrapolated linearly implicit Euler"}
 _JOINT_KINDS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
@@ -120,6 +130,6 @@ class KernelPlant:
         ok = advance_period(self.scheme, self.model.chain, self.model.extra, self.side, q, v,
                             xi, np.ascontiguousarray(u, dtype=float),
                             np.ascontiguousarray(ref, dtype=float), self.period,
-                            self.substeps, self._ws, self._st, applied)
+                            self.substeps, STEP_TOLERANCE, self._ws, self._st, applied)
         x[:n], x[n:] = q, v
         return bool(ok) and bool(np.all(np.isfinite(x))), applied

@@ -41,7 +41,8 @@ def _e(r: dict) -> str:
 
 
 def _run(**kw):
-    return run_delay(DelayRunConfig(DelayConfig.of(kw.pop("delay", 1.0), **kw), backend="auto"))
+    return run_delay(DelayRunConfig(DelayConfig.of(kw.pop("delay", 1.0), **kw),
+                                    backend="auto"))
 
 
 def _ratio_row(item: str, res, free, command: str, seed: str) -> Row:
@@ -105,7 +106,8 @@ def run(out_dir, fast: bool) -> StepResult:
     rows.append(_ratio_row("exact models, D = 1 s, seed design / delay-free", _run(),
                            free, "armlab delay run --delay 1 --backend auto", "-"))
     rows.append(_ratio_row("exact models, D = 1 s, robust / delay-free", _run(design="robust"),
-                           free, "armlab delay run --delay 1 --design robust --backend auto", "-"))
+                           free, "armlab delay run --delay 1 --design robust --backend auto",
+                           "-"))
     rows.append(_ratio_row("output delay D = D_o = 0.5 s, exact, robust / delay-free",
                            _run(delay=0.5, design="robust", output_delay=0.5), free,
                            "armlab delay run --delay 0.5 --output-delay 0.5 --design robust "

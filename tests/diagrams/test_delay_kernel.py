@@ -19,8 +19,9 @@ is compared while its error is still that of a run that recovers: over the sampl
 before the reference's |q_des - q| first exceeds half the divergence bound (0.5 rad;
 the largest error of a stable run is the ~0.25 rad the arm builds up before the first
 torque arrives, :func:`armlab.diagrams.delay_run.delay_watches`), with the same
-tolerances; past that the instability amplifies any difference, round-off included. Its stop times are
-reported (the kernel watches at period ends, the diagram at its integrator's steps).
+tolerances; past that the instability amplifies any difference, round-off included.
+Its stop times are reported (the kernel watches at period ends, the diagram at its
+integrator's steps).
 """
 
 from __future__ import annotations
@@ -147,7 +148,8 @@ def test_kernel_matches_the_diagram_over_the_box(design):
         print(design, r)
     for kind in (False, True):
         errs = [r["kernel_error"] for r in rows if r["stiff"] is kind]
-        own = [r["diagram_error"] for r in rows if r["stiff"] is kind and r.get("diagram_error")]
+        own = [r["diagram_error"] for r in rows
+               if r["stiff"] is kind and r.get("diagram_error")]
         print(f"{design} {'friction' if kind else 'smooth'}: {len(errs)} points, kernel "
               f"max {max(errs):.3e}, median {float(np.median(errs)):.3e} rad"
               + (f"; diagram's own error min {min(own):.3e}, median "

@@ -186,37 +186,68 @@ def implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws):
 
 
 @njit(cache=True)
-def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st):
-    """(q, qd, xi) <- after ``substeps`` extrapolated linearly implicit Euler steps:
-    each step of dt is 2 X_{dt/2, dt/2} - X_dt (Richardson's extrapolation of the
-    first-order step, i.e. the T22 of the linearly implicit Euler extrapolation
-    method, Deuflhard's, second order; its stability function 2 / (1 - z/2)^2 -
-    1 / (1 - z) tends to 0 as z -> -inf, so the stiff friction modes are still
-    damped). ``st``: (15, n) work rows. False on a failed step."""
+def _extrapolated_step(pchain, pextra, side, q, v, xi, u, ref, s0, dt, ws, st):
+    """One extrapolated step of dt into st rows 0-2 (the step is not applied); returns
+    (ok, error estimate: max over joints of |dq| and |dqd| h_ref of the Euler step)."""
     n = q.shape[0]
-    dt = h / substeps
-    q1, v1, x1, q2, v2, x2 = st[0], st[1], st[2], st[3], st[4], st[5]
-    for m in range(substeps):
-        s0 = m * dt
-        for i in range(n):
-            q1[i], v1[i], x1[i] = q[i], v[i], xi[i]
-            q2[i], v2[i], x2[i] = q[i], v[i], xi[i]
-        if not implicit_step(pchain, pextra, side, q1, v1, x1, u, ref, s0, dt, ws):
+    q1, v1, x1, q2, v2, x2 = st[3], st[4], st[5], st[0], st[1], st[2]
+    for i in range(n):
+        q1[i], v1[i], x1[i] = q[i], v[i], xi[i]
+        q2[i], v2[i], x2[i] = q[i], v[i], xi[i]
+    if not implicit_step(pchain, pextra, side, q1, v1, x1, u, ref, s0, dt, ws):
+        return False, 0.0
+    for half in range(2):
+        if not implicit_step(pchain, pextra, side, q2, v2, x2, u, ref,
+                             s0 + 0.5 * dt * half, 0.5 * dt, ws):
+            return False, 0.0
+    err = 0.0
+    for i in range(n):
+        err = max(err, abs(q2[i] - q1[i]), abs(v2[i] - v1[i]) * ERROR_HORIZON_S)
+        q2[i] = 2.0 * q2[i] - q1[i]
+        v2[i] = 2.0 * v2[i] - v1[i]
+        x2[i] = 2.0 * x2[i] - x1[i]
+    return True, err
+
+
+#: The error estimate weighs a velocity error by this time, s (what it becomes in
+#: position over one 10 ms period).
+ERROR_HORIZON_S = 0.01
+
+
+@njit(cache=True)
+def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol, ws, st):
+    """(q, qd, xi) <- over the period by extrapolated linearly implicit Euler steps:
+    each step of dt is 2 X_{dt/2, dt/2} - X_dt (Richardson's extrapolation of the
+    first-order step, the T22 of Deuflhard's linearly implicit Euler extrapolation,
+    second order; its stability function 2 / (1 - z/2)^2 - 1 / (1 - z) tends to 0 as
+    z -> -inf, so the stiff friction modes stay damped). The difference of the two
+    Euler results estimates the Euler step's error: a step whose estimate exceeds
+    ``tol`` is halved (down to h / (substeps 2^10), then taken), the next one doubled
+    back up to h / substeps, landing on the period's end. ``st``: (15, n) work rows.
+    False on a failed step."""
+    n = q.shape[0]
+    big = h / substeps
+    small = big / 1024.0
+    dt, s = big, 0.0
+    while s < h * (1.0 - 1e-12):
+        dt = min(dt, h - s)
+        ok, err = _extrapolated_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws, st)
+        if not ok:
             return False
-        for half in range(2):
-            if not implicit_step(pchain, pextra, side, q2, v2, x2, u, ref,
-                                 s0 + 0.5 * dt * half, 0.5 * dt, ws):
-                return False
+        if err > tol and dt > small:
+            dt *= 0.5
+            continue
         for i in range(n):
-            q[i] = 2.0 * q2[i] - q1[i]
-            v[i] = 2.0 * v2[i] - v1[i]
-            xi[i] = 2.0 * x2[i] - x1[i]
+            q[i], v[i], xi[i] = st[0, i], st[1, i], st[2, i]
+        s += dt
+        if err < 0.25 * tol:
+            dt = min(2.0 * dt, big)
     return True
 
 
 @njit(cache=True)
-def advance_period(scheme, pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st,
-                   applied):
+def advance_period(scheme, pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol, ws,
+                   st, applied):
     """One period of the robot side under held ``u`` and ``ref``, then ``applied`` <-
     tau_act at the period's end under the same held inputs (what the loop's logger
     reads at t_{k+1} before the line updates). Returns False on a failed step."""
@@ -224,7 +255,8 @@ def advance_period(scheme, pchain, pextra, side, q, v, xi, u, ref, h, substeps, 
     if scheme == RK4:
         rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st)
     elif scheme == EXTRAPOLATED_EULER:
-        ok = extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st)
+        ok = extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol,
+                                 ws, st)
     else:
         ok = implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws)
     actuator_into(side, q, v, xi, u, ref, 0.0, applied, ws)
