@@ -281,9 +281,10 @@ def register(sub) -> None:
                         "is 'poor', not 'ok' (default 0.1 rad: 10 cm at the arm's reach)")
     r.add_argument("--backend", default="diagram", choices=("auto", "diagram", "kernel"),
                    help="how the loop is simulated: diagram (default: the Drake diagram, "
-                        "the reference), kernel (the compiled loop at a fixed step, several "
-                        "times faster; refuses a network, adaptation, the impedance design "
-                        "or robot-side sensing), auto (the kernel where it covers the run, "
+                        "the reference), kernel (the compiled loop, fixed sub-steps; 1.1-1.6x "
+                        "faster, the remote predictor's roll-out being the floor; refuses a "
+                        "network, adaptation, the impedance design or robot-side sensing), "
+                        "auto (the kernel where it covers the run, "
                         "else the diagram); the JSON's 'backend' says which ran and why")
     add_out_option(r)
     add_html_option(r)

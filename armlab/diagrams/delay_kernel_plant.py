@@ -26,7 +26,8 @@ The tolerance is a rule on the outcome: the kernel's error against the diagram a
 1e-8 must stay an order below the diagram's own error at its default accuracy (2e-4
 to 3e-4 rad on the box's friction points): 1e-7 rad gives 3e-6 rad on both the seed's
 break-away and the robust design's friction corner (1e-6: 1.2e-5; 1e-8: 1.8e-6 at
-twice the cost).
+twice the cost). The controlled error does not depend on the starting step (0.5, 1
+or 2 ms: the same 3e-6 rad); 1 ms wastes fewest rejected steps.
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ from armlab.models.realistic_plant import PlantModel
 RK4_STEP_S = 1e-3
 #: The stiff plant's scheme and step, s (module docstring).
 STIFF_SCHEME = EXTRAPOLATED_EULER
-IMPLICIT_STEP_S = 5e-4
+IMPLICIT_STEP_S = 1e-3
 #: The stiff scheme's error estimate per step above which it halves its step, rad
 #: (a velocity's error weighted by 10 ms).
 STEP_TOLERANCE = 1e-7
