@@ -29,7 +29,7 @@ What the compiled path does not cover is refused by :func:`unsupported`.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -75,8 +75,6 @@ class KernelBuilt:
     config: dict
     handles: DelayHandles
     limits: tuple
-    systems: dict = field(default_factory=dict)
-    loggers: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -252,8 +250,6 @@ def _collect(loop, xs, lines, applied, dist, stop, duration, wall) -> DelayRun:
                                     finite=finite)
     empty = np.zeros((0, n))
     pred = np.array(lines.pred[:K]) if K else np.zeros((0, 2 * n))
-    if loop.scheme is None and K == 0:
-        pred = np.zeros((0, 2 * n))
     run = DelayRun(outcome, t, x, loop.arm.path.sample_many(t)[0], t[:K],
                    np.array(lines.tau[:K]) if K else empty,
                    np.array(applied[:K]) if K else empty, pred, wall,
