@@ -14,8 +14,14 @@ Tolerances, and why:
   default run is.
 * the status (ok / poor / diverged) must be identical.
 
+The diagram's own error is reported for every point: with the box's 1e-3 rad sensor
+noise, RK5 at its default 1e-6 is up to ~1e-4 rad from RK5 at 1e-10, so the kernel is
+held to a reference far tighter than the diagram's default runs.
+
 A run that diverges (most of the seed design's box: it is fragile to model error)
-is compared while its error is still that of a run that recovers: over the samples
+is compared while its error is still that of a run that recovers, to at most 1e-6
+rad or, where the blow-up has already amplified the diagram's own integration error
+past that (its default run against its tight one over the same samples), to that: over the samples
 before the reference's |q_des - q| first exceeds half the divergence bound (0.5 rad;
 the largest error of a stable run is the ~0.25 rad the arm builds up before the first
 torque arrives, :func:`armlab.diagrams.delay_run.delay_watches`), with the same
@@ -34,24 +40,28 @@ from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_kernel import run_kernel, unsupported
 from armlab.diagrams.delay_run import ERROR_BOUND_RAD, metrics, simulate_delay
 from armlab.errors import ArmlabInputError
+from armlab.experiments.robust_delay import BOX_NOISE_RAD
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
 SMOOTH_ATOL = 1e-6
 COMPARE_BOUND_RAD = 0.5 * ERROR_BOUND_RAD
 TIGHT_SMOOTH = 1e-10
+DEFAULT_SMOOTH = 1e-6
 TIGHT_STIFF = 1e-6
 DEFAULT_STIFF = 1e-4
 
 
 def box_point(i: int, design: str) -> dict:
     """The i-th seeded point of the robust box: E in [-0.2, 0.2], robot error in
-    [-0.1, 0.1], D^/D in [0.9, 1.1] (whole periods), payload 0-1 kg, friction on every
-    other point (the box's (0.5, 0.3) with saturation)."""
+    [-0.1, 0.1], D^/D in [0.9, 1.1] (whole periods), payload 0-1 kg, the box's
+    measurement noise (1e-3 rad, seeded by the point), friction on every other point
+    (the box's (0.5, 0.3) with saturation)."""
     rng = np.random.default_rng([2026, i])
     e, f = rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1)
     dh = round(rng.uniform(0.9, 1.1), 2)
     kw = dict(design=design, model_error=float(e), robot_model_error=float(f),
-              assumed_delay=dh, payload_kg=float(rng.uniform(0.0, 1.0)))
+              assumed_delay=dh, payload_kg=float(rng.uniform(0.0, 1.0)),
+              noise=BOX_NOISE_RAD, seed=i)
     if i % 2:
         kw.update(friction=(0.5, 0.3), saturate=True)
     return kw
@@ -73,11 +83,14 @@ def compare(kw: dict, duration: float, delay: float = 1.0) -> dict:
         out["stop_s"] = (krun.outcome.t_end, tight.outcome.t_end)
     np.testing.assert_allclose(krun.t[:k], tight.t[:k], rtol=0, atol=1e-12)
     out["kernel_error"] = float(np.abs(krun.x[:k, :n] - tight.x[:k, :n]).max())
+    default = simulate_delay(make_delay_diagram(cfg), duration,
+                             accuracy=DEFAULT_STIFF if stiff else DEFAULT_SMOOTH)
+    k = min(k, default.t.size)
+    out["diagram_error"] = float(np.abs(default.x[:k, :n] - tight.x[:k, :n]).max())
     if stiff:
-        default = simulate_delay(make_delay_diagram(cfg), duration, accuracy=DEFAULT_STIFF)
-        k = min(k, default.t.size)
-        out["diagram_error"] = float(np.abs(default.x[:k, :n] - tight.x[:k, :n]).max())
         out["tolerance"] = out["diagram_error"]
+    elif out["diagram"] == "diverged":  # the blow-up amplifies both alike
+        out["tolerance"] = max(SMOOTH_ATOL, out["diagram_error"])
     else:
         out["tolerance"] = SMOOTH_ATOL
     return out
