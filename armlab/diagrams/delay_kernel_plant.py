@@ -117,7 +117,14 @@ class KernelPlant:
                      np.ascontiguousarray(robot.b_loc if looped else np.zeros(n), dtype=float),
                      np.ascontiguousarray(robot.stiffness if stiff else np.zeros(n),
                                           dtype=float),
-                     self.gain, np.ascontiguousarray(self.limits[2], dtype=float))
+                     self.gain, np.ascontiguousarray(self.limits[2], dtype=float),
+                     self.actuation_limits())
+
+    def actuation_limits(self) -> np.ndarray:
+        """The effort limits the plant clamps its actuation at, N m (as the
+        MultibodyPlant does with its JointActuators'; inf where the URDF gives none)."""
+        lim = np.asarray(self.limits[2], dtype=float)
+        return np.ascontiguousarray(np.where(np.isfinite(lim) & (lim > 0), lim, np.inf))
 
     def describe_scheme(self) -> str:
         return f"kernel {_NAMES[self.scheme]}, {self.substeps} steps a period"

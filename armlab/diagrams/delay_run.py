@@ -66,7 +66,7 @@ def plant_limits(built) -> tuple:
     return plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits(), effort
 
 
-def plant_checks(built, error_bound: float = None):
+def plant_checks(built, error_bound: float | None = None):
     """(name, f(t, x) -> array, bound) of the plant's own bounds (default error bound
     :data:`ERROR_BOUND_RAD`)."""
     error_bound = ERROR_BOUND_RAD if error_bound is None else error_bound

@@ -16,6 +16,9 @@ module                 holds
 ``integrators``        every method of ``METHODS`` over held torques, roll-outs
                        (the predictors (3.8)/(3.11))
 ``scurve_energy``      the energy (2.13)/(2.20) of S-curve motions, fused
+``friction_plant``     the plant with friction, one linearly implicit Euler step
+``delay_plant``        the delayed loop's robot side over one period (3.7): plant,
+                       friction, saturation, local loop, momentum observer
 ``reference``          the Python references (NumPy/Pinocchio) of all of the above
                        (the spring's: :mod:`armlab.models.spring`), which the tests
                        hold the kernels to (round-off) and the predictor's
@@ -23,7 +26,8 @@ module                 holds
 =====================  ==============================================================
 
 Callers: the energy cost (:mod:`armlab.optimization.energy`), the predictor steps
-(:mod:`armlab.controllers.predictor_kernels`, :mod:`armlab.controllers.predictor`).
+(:mod:`armlab.controllers.predictor_kernels`, :mod:`armlab.controllers.predictor`), the
+compiled delayed loop (:mod:`armlab.diagrams.delay_kernel`).
 Every compiled source is listed in :data:`armlab.models.numba_cache.KERNEL_SOURCES`,
 whose hash keys the on-disk cache. This package's ``__init__`` imports nothing, so
 importing a reference does not start Numba.

@@ -10,13 +10,16 @@ held (the zero-order hold of (3.7)); what the robot adds varies with the state:
     M(q) qdd + C(q, qd) qd + G(q) + G_s(q) + D qd + b_f qd + c tanh(qd / v_eps) = tau_act,
 
 the first line :class:`armlab.controllers.local_loop.LocalJointLoop` (gravity of the
-robot's own model, damping, the stiffness to the predicted state), the second
+robot's own model, damping, the stiffness to the predicted state; ``sat`` the
+``saturate`` switch's :class:`~armlab.models.plant_effects.TorqueSaturation`), the second
 :class:`armlab.controllers.local_observer.LocalMomentumObserver` (De Luca's
 generalized-momentum residual), the third the MultibodyPlant with
 :class:`armlab.models.plant_effects.JointFriction` (the plant's constants: the same
 URDF read through :class:`~armlab.models.kernels.chain.ChainConstants`, payload and
 rotor inertia in the link constants, :class:`armlab.models.realistic_plant.PlantModel`).
-Each term is off when its part is.
+Each term is off when its part is. The plant itself takes tau_act clamped at its
+actuators' effort limits whatever the switch: the MultibodyPlant clamps its actuation
+input so (the observer and the logs see tau_act as the local loop sends it).
 
 C_r^T qd without forming C: Pinocchio's C satisfies dM/dt = C + C^T, so
 C^T qd = dM/dt qd - C qd, with dM/dt qd the q-tangent (along qd) of the gravity-free
@@ -66,7 +69,7 @@ def actuator_into(side, q, v, xi, u, ref, s, tau, ws):
     ``s`` the time since the period began. Also leaves G_r in vec[0] and M_r qd,
     dM_r/dt qd in vec[1], vec[2] when the observer is on."""
     (rchain, rchain0, rspring, rsite, gravity, observer, stiff, saturate, b, k, gain,
-     lim) = side
+     lim, _) = side
     rws, dq, zero, vec, _, _ = ws
     n = q.shape[0]
     G, Mv, z = vec[0], vec[1], vec[3]
@@ -118,8 +121,10 @@ def _rates(pchain, pextra, side, q, v, xi, u, ref, s, a, dxi, ws):
     n = q.shape[0]
     if side[5]:
         observer_rate_into(side, q, v, xi, tau, dxi, ws)
+    plim = side[12]
     for i in range(n):
-        net[i] = tau[i] - (damping[i] + visc[i]) * v[i] - coul[i] * math.tanh(v[i] * inv_eps)
+        net[i] = (min(max(tau[i], -plim[i]), plim[i]) - (damping[i] + visc[i]) * v[i]
+                  - coul[i] * math.tanh(v[i] * inv_eps))
     if spring[5] > 0.0:
         net[site] -= spring_torque(spring, q[site])
     aba_into(pchain, q, v, net, a, aws)
@@ -162,11 +167,14 @@ def implicit_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws):
     period (module docstring); False if its system matrix is not positive definite."""
     n = q.shape[0]
     vec, pws = ws[3], ws[5]
-    tau, dxi = vec[5], vec[7]
+    tau, dxi, act = vec[5], vec[7], vec[8]
     actuator_into(side, q, v, xi, u, ref, s, tau, ws)
     if side[5]:
         observer_rate_into(side, q, v, xi, tau, dxi, ws)
-    if not implicit_step_into(pchain, pextra, q, v, tau, dt, pws):
+    plim = side[12]
+    for i in range(n):
+        act[i] = min(max(tau[i], -plim[i]), plim[i])
+    if not implicit_step_into(pchain, pextra, q, v, act, dt, pws):
         return False
     if side[5]:
         for i in range(n):
