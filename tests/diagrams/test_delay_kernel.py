@@ -131,6 +131,8 @@ FEATURES = {
                                   noise=1e-4, seed=3),
     "rotor inertia, saturation": dict(design="robust", rotor_inertia="auto", saturate=True,
                                       model_error=0.1),
+    "rotors in the robot's model": dict(design="robust", rotor_inertia="auto",
+                                        model_rotor_inertia="auto", robot_model_error=0.05),
     "model record, preview": dict(design="seed", initial_record="model", preview=0.2),
     "integral correction": dict(design="robust", correction="integral", local_observer=0.0),
     "integral predictor": dict(design="seed", predictor="integral"),
