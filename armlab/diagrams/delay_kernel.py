@@ -22,7 +22,7 @@ Every period Ts, at t_k = k Ts, in the diagram's order (:mod:`armlab.diagrams.de
    :func:`armlab.diagrams.delay_run.plant_checks` at t_{k+1}.
 
 The logs are sampled as the diagram's loggers sample them (:mod:`armlab.diagrams.delay_run`),
-so the same scoring (:func:`~armlab.diagrams.delay_run.metrics`) reads them.
+so the same scoring (:func:`~armlab.scoring.delay.metrics`) reads them.
 What the compiled path does not cover is refused by :func:`unsupported`.
 """
 

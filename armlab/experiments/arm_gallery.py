@@ -121,7 +121,7 @@ def _regressor(arm, opts, config) -> dict:
 
 def _delay(arm, opts, config) -> dict:
     from armlab.diagrams.delay_config import DelayConfig
-    from armlab.diagrams.delay_run import SETTLE_S, window_error
+    from armlab.scoring.delay import SETTLE_S, window_error
     from armlab.experiments.delay_run import DelayRunConfig, run_delay
 
     free = run_delay(DelayRunConfig(DelayConfig.of(0.0, "none", options=opts)))

@@ -14,12 +14,8 @@ from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_adaptive import adaptive_metrics
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_kernel import run_kernel, unsupported
-from armlab.diagrams.delay_run import (
-    DelayRun,
-    default_integrator,
-    metrics,
-    simulate_delay,
-)
+from armlab.diagrams.delay_run import DelayRun, default_integrator, simulate_delay
+from armlab.scoring.delay import metrics
 from armlab.diagrams.delay_scenario import dump_scenario
 from armlab.paths.pick_place import DURATION
 from armlab.scoring.tracking import DEFAULT_OK_BOUND_RAD

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from armlab.controllers.feedback_linearization import DEFAULT_ALPHA, DEFAULT_BETA
-from armlab.diagrams.delay_run import SETTLE_S, window_error
+from armlab.scoring.delay import SETTLE_S, window_error
 from armlab.errors import ArmlabInputError
 from armlab.experiments import delay_studies as st
 from armlab.experiments.result import Result

@@ -8,7 +8,7 @@ from armlab.batch.maps import design_map
 from armlab.batch.robust_study import RobustStudyConfig, run_robust_study
 from armlab.batch.store import ResultStore
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_run import window_error
+from armlab.scoring.delay import window_error
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 from armlab.reproduce import Row, StepResult, run_step_sweep, sweeps_show_progress
 

@@ -38,7 +38,8 @@ import pytest
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_kernel import run_kernel, unsupported
-from armlab.diagrams.delay_run import ERROR_BOUND_RAD, metrics, simulate_delay
+from armlab.diagrams.delay_run import ERROR_BOUND_RAD, simulate_delay
+from armlab.scoring.delay import metrics
 from armlab.errors import ArmlabInputError
 from armlab.experiments.robust_delay import BOX_NOISE_RAD
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
