@@ -31,7 +31,10 @@ CASES = [
 
 @pytest.mark.parametrize("name,argv,figure", CASES, ids=[c[0] for c in CASES])
 def test_example_runs_and_writes_its_figure(tmp_path, capsys, name, argv, figure):
+    import matplotlib.pyplot as plt
+
     _load(name).main(argv + ["--out", str(tmp_path)])
+    plt.close("all")  # the gallery script leaves its figures open for sphinx-gallery
     out = capsys.readouterr().out
     path = tmp_path / figure
     assert path.exists() and path.stat().st_size > 10_000
