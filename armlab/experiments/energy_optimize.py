@@ -17,7 +17,8 @@ from armlab.experiments.result import Result
 from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.optimization import figures as figs
 from armlab.optimization import ga
-from armlab.optimization.es_design import DEFAULT_AMPLITUDE, MapScales
+from armlab.optimization.es_design import DEFAULT_AMPLITUDE
+from armlab.optimization.es_gain import MapScales
 from armlab.optimization.extremum_seeking import (
     DEFAULT_H,
     DEFAULT_MAX_ITERATIONS,
@@ -61,7 +62,7 @@ class ESSettings:
     max_iterations: int | None = None
 
     def design_kwargs(self) -> dict:
-        """Keyword arguments of :func:`armlab.optimization.es_design.es_design_for`.
+        """Keyword arguments of :func:`armlab.optimization.es_gain.es_design_for`.
 
         Raises:
             ArmlabInputError: an unknown scheme.

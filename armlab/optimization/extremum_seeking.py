@@ -66,11 +66,13 @@ from armlab.optimization.es_design import (  # noqa: F401  (re-exported)
     PLAIN_B_FREQ,
     SCHEMES,
     ESDesign,
+    washout_response,
+)
+from armlab.optimization.es_gain import (  # noqa: F401  (re-exported)
     MapScales,
     averaged_loop_limit,
     es_design_for,
     estimate_map_scales,
-    washout_response,
 )
 
 
