@@ -8,19 +8,24 @@ from __future__ import annotations
 
 import numpy as np
 
+from armlab.commands.energy_common import (
+    add_energy_options,
+    add_plant_options,
+    es_settings_of,
+    optimized,
+    progress,
+    setup_of,
+)
+from armlab.commands.energy_on_plant import run_compare_on_plant, run_optimize_on_plant
 from armlab.commands.options import (
     add_html_option,
     add_json_flag,
-    add_model_options,
-    check_html,
     emit,
     float_list,
-    model_options_from,
     nonnegative_int,
     nonnegative_float,
     positive_float,
     positive_int,
-    replay_record,
 )
 
 METHODS = ("es", "ga", "ga-islands", "nlp")  # the experiment layer's; checked by a test
@@ -30,7 +35,7 @@ ES_SCHEMES = ("averaged", "plain", "newton")
 def _subcommand(esub, name: str, text: str):
     """A subcommand of ``armlab energy`` with the flags every one takes."""
     p = esub.add_parser(name, help=text)
-    _add_common(p)
+    add_energy_options(p)
     return p
 
 
@@ -39,16 +44,6 @@ def _outputs(p, writes: str, run) -> None:
     p.add_argument("--out", default=None, metavar="DIR", help=writes)
     add_json_flag(p)
     p.set_defaults(run=run)
-
-
-def _add_common(p) -> None:
-    add_model_options(p, arms=("right", "left"))
-    p.add_argument("--no-hand", action="store_true",
-                   help="leave the hand link's mass out (the default; overrides --hand)")
-    p.add_argument("--N", type=positive_int, default=800, metavar="N",
-                   help="samples k = 0..N-1 (default 800)")
-    p.add_argument("--dt", type=positive_float, default=0.01, metavar="DT",
-                   help="sample time, s (default 0.01)")
 
 
 def register(sub) -> None:
@@ -114,7 +109,7 @@ def _register_optimize(esub) -> None:
     o.add_argument("--on-plant", action="store_true",
                    help="minimize the energy measured on the realistic plant (executed "
                         "motions; methods es | ga | nlp, nlp = SNOPT on the model, executed)")
-    _add_plant_options(o)
+    add_plant_options(o)
     _outputs(o, "write optimize_<method>.json and the figures into DIR", run_optimize)
 
 
@@ -122,7 +117,7 @@ def _register_compare_on_plant(esub) -> None:
     c = _subcommand(esub, "compare-on-plant",
                     "nominal, model optimum, ES on the plant, the plant's optimum and the "
                     "fitted-friction optimum, all executed on one plant")
-    _add_plant_options(c)
+    add_plant_options(c)
     c.add_argument("--seed", type=nonnegative_int, default=0,
                    help="seed of the NLP starts, the fit's motions and the noise (default 0)")
     c.add_argument("--starts", type=positive_int, default=8,
@@ -159,61 +154,6 @@ def _register_time_energy(esub) -> None:
                    help="settling tolerance of every joint, deg (default 0.5)")
     _outputs(t, "write time_energy.json and figures into DIR", run_time_energy)
 
-def _add_plant_options(p) -> None:
-    p.add_argument("--friction", type=float_list, default=None, metavar="VISCOUS,COULOMB",
-                   help="plant friction on every joint: viscous N m s/rad, Coulomb N m "
-                        "(default 0,0; with --on-plant)")
-    p.add_argument("--payload", type=float, default=0.0, metavar="KG",
-                   help="a payload at the gripper unknown to the model, kg (default 0)")
-    p.add_argument("--noise", type=float, default=0.0, metavar="SIGMA",
-                   help="noise on the measured joint velocities, rad/s (default 0)")
-    p.add_argument("--no-plant-damping", action="store_true",
-                   help="the plant without the URDF's joint damping (0.7 N m s/rad)")
-    p.add_argument("--no-saturation", action="store_true",
-                   help="the plant's actuators without effort limits")
-    p.add_argument("--tracking-rate", type=positive_float, default=None, metavar="A",
-                   help="poles of the tracking law at -A, 1/s (default 80)")
-
-
-def _plant(args):
-    """(PlantConfig, TrackingConfig) of the plant options, checked (one line if bad)."""
-    from armlab.diagrams.executed_motion import TrackingConfig
-    from armlab.errors import ArmlabInputError
-    from armlab.models.realistic_plant import PlantConfig
-
-    friction = (0.0, 0.0) if args.friction is None else tuple(args.friction)
-    if len(friction) != 2:
-        raise ArmlabInputError(f"--friction takes VISCOUS,COULOMB (2 numbers), got "
-                               f"{len(friction)}: {args.friction!r}")
-    plant = PlantConfig(viscous=friction[0], coulomb=friction[1], payload_kg=args.payload,
-                        noise=args.noise, damping=not args.no_plant_damping,
-                        saturate=not args.no_saturation, seed=getattr(args, "seed", 0))
-    tracking = TrackingConfig() if args.tracking_rate is None else \
-        TrackingConfig(rate=args.tracking_rate)
-    return plant, tracking
-
-
-def _setup(args):
-    from armlab.experiments.energy_setup import EnergySetup
-
-    options = model_options_from(args)
-    if getattr(args, "no_hand", False):
-        options = options.with_(hand=False)
-    return EnergySetup(args.arm, options, args.N, args.dt)
-
-
-def _progress(total, desc):
-    """A tqdm bar on stderr when it is a terminal (silent in batch runs and tests)."""
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, desc=desc, disable=None, leave=False)
-
-    def update(k):
-        bar.update(k - bar.n)
-
-    return bar, update
-
-
 def run_nominal(args) -> int:
     import time
 
@@ -221,7 +161,7 @@ def run_nominal(args) -> int:
     from armlab.experiments.energy_nominal import run_nominal as nominal
 
     start = time.perf_counter()
-    r = nominal(NominalConfig(_setup(args), None if args.B is None else tuple(args.B)))
+    r = nominal(NominalConfig(setup_of(args), None if args.B is None else tuple(args.B)))
     if args.out is not None:
         r.write(args.out)
     result = r.to_json()
@@ -243,29 +183,6 @@ def run_nominal(args) -> int:
     return 0
 
 
-def _es_settings(args):
-    from armlab.experiments.energy_optimize import ESSettings
-
-    return ESSettings(args.es_scheme, args.es_amplitude, args.es_gain, args.es_sigma,
-                      args.es_h, None if args.es_phases is None else tuple(args.es_phases),
-                      args.es_max_iterations)
-
-
-def _optimized(args, run, config, label: str) -> dict:
-    """Run an optimization with a progress bar, write it under --out (and the replay
-    page of --html); its record."""
-    html = check_html(args)
-    bar, update = _progress(None, label)
-    r = run(config, update)
-    bar.close()
-    if args.out is not None:
-        r.write(args.out)
-    result = r.to_json()
-    if html is not None:
-        result["replay"] = replay_record(r.write_replay(html))
-    return result
-
-
 def run_optimize(args) -> int:
     if args.on_plant:
         return run_optimize_on_plant(args)
@@ -280,11 +197,11 @@ def run_optimize(args) -> int:
         run_optimize,
     )
 
-    es = _es_settings(args)
-    config = OptimizeConfig(args.method, _setup(args), args.seed, args.workers,
+    es = es_settings_of(args)
+    config = OptimizeConfig(args.method, setup_of(args), args.seed, args.workers,
                             args.generations, args.population, args.tol_fun, args.starts,
                             args.solver, args.limits, es)
-    result = _optimized(args, run_optimize, config, args.method)
+    result = optimized(args, run_optimize, config, args.method)
     text = "\n".join([
         f"{args.method}: E = {result['energy_J']:.4f} J (nominal {result['nominal_energy_J']:.4f} J,"
         f" saving {result['saving_pct']:.2f} %; the seed: 45.34 -> "
@@ -300,102 +217,6 @@ def run_optimize(args) -> int:
     return 0
 
 
-def run_optimize_on_plant(args) -> int:
-    from armlab.experiments.energy_on_plant import OnPlantConfig, run_optimize_on_plant
-
-    plant, tracking = _plant(args)
-    es = _es_settings(args)
-    config = OnPlantConfig(args.method, _setup(args), plant, tracking, args.seed, args.workers,
-                           args.generations, args.population, args.tol_fun, args.starts, es)
-    result = _optimized(args, run_optimize_on_plant, config,
-                        f"{args.method} on the plant")
-
-    def f(x, fmt=".4f"):
-        return "n/a" if x is None else format(x, fmt)
-
-    text = "\n".join([
-        f"{args.method} on the plant: E = {f(result['plant_energy_J'])} J measured "
-        f"(nominal {f(result['nominal_energy_J'])} J, saving {f(result['saving_pct'], '.2f')} %);"
-        f" the seed's model says {result['model_energy_J']:.4f} J",
-        f"B = {np.array2string(np.asarray(result['B']), precision=5)}",
-        f"tracking max |e| {f(result['tracking_max_abs_error_rad'], '.2e')} rad, saturated: "
-        f"{result['saturated']}; {result['evaluations']} evaluations, "
-        f"{result['wall_s']:.2f} s wall",
-    ])
-    emit(args, result, text)
-    return 0
-
-
-def run_compare_on_plant(args) -> int:
-    from armlab.experiments.energy_on_plant_compare import (
-        CompareConfig,
-        run_compare_on_plant,
-    )
-
-    plant, tracking = _plant(args)
-    config = CompareConfig(_setup(args), plant, tracking, args.seed, args.starts)
-    if args.noise_seeds is not None:
-        return _run_noise_seeds(args, config)
-    r = run_compare_on_plant(config)
-    if args.out is not None:
-        r.write(args.out)
-    result = r.to_json()
-
-    def f(x, fmt=".4f"):
-        return "n/a" if x is None else format(x, fmt)
-
-    pl = result["plant"]["plant"]
-    lines = [f"on the plant: friction {pl['viscous_Nms_rad']:g} N m s/rad + {pl['coulomb_Nm']:g}"
-             f" N m, URDF damping {'on' if pl['urdf_damping'] else 'off'}, saturation "
-             f"{'on' if pl['saturate'] else 'off'}, payload {pl['payload_kg']:g} kg, velocity "
-             f"noise {pl['velocity_noise_rad_s']:g} rad/s (gap %: to the plant optimum, "
-             "executed noise-free)",
-             f"{'row':<22}{'plant E (J)':>12}{'model E':>10}{'oracle E':>10}{'gap %':>9}"
-             f"{'max|e| rad':>12}{'evals':>7}{'wall s':>8}"]
-    for x in result["rows"]:
-        lines.append(f"{x['name']:<22}{f(x['plant_energy_J']):>12}{x['model_energy_J']:>10.4f}"
-                     f"{x['oracle_energy_J']:>10.4f}{f(x['gap_to_plant_optimum_pct'], '.3f'):>9}"
-                     f"{f(x['tracking_max_abs_error_rad'], '.2e'):>12}{x['evaluations']:>7}"
-                     f"{x['wall_s']:>8.2f}")
-    oc = result["oracle_check"]
-    lines.append(f"oracle check: model {oc['model_energy_J']:.4f} J, executed "
-                 f"{oc['executed_energy_J']:.4f} J ({100 * oc['relative_difference']:+.3f} %); "
-                 f"ES within 1 % of the plant optimum: {result['es_within_1pct_of_plant_optimum']}")
-    emit(args, result, "\n".join(lines))
-    return 0
-
-
-def _run_noise_seeds(args, compare) -> int:
-    from armlab.experiments.energy_on_plant_seeds import (
-        NoiseSeedsConfig,
-        run_noise_seeds,
-    )
-
-    config = NoiseSeedsConfig(compare, args.noise_seeds, args.workers)
-    bar, update = _progress(args.noise_seeds, "noise seeds")
-    r = run_noise_seeds(config, update)
-    bar.close()
-    if args.out is not None:
-        r.write(args.out)
-    result = r.to_json()
-    es, mo = result["es"], result["model_optimum"]
-    lines = [f"ES on the plant, velocity noise {result['velocity_noise_rad_s']:g} rad/s, noise "
-             f"seeds 0..{es['seeds'] - 1} (gap %: to the plant optimum "
-             f"{result['plant_optimum']['energy_J']:.4f} J, executed noise-free)",
-             f"gap %: median {es['median_gap_pct']:.3f}, 90th percentile "
-             f"{es['p90_gap_pct']:.3f}, min {es['min_gap_pct']:.3f}, max {es['max_gap_pct']:.3f}",
-             f"below the model optimum executed ({mo['gap_to_plant_optimum_pct']:.3f} %) in "
-             f"{100 * es['fraction_below_model_optimum']:.0f} % of the seeds",
-             f"on the noisy plant itself (mean of repeats), ES's B measures "
-             f"{es['median_es_minus_plant_optimum_on_noisy_plant_J']:+.3f} J (median) against"
-             f" the noise-free optimum's, less in "
-             f"{100 * es['fraction_below_plant_optimum_on_noisy_plant']:.0f} % of the seeds",
-             "seed gaps %: " + ", ".join(f"{x['seed']}: {x['gap_to_plant_optimum_pct']:.3f}"
-                                         for x in es["runs"])]
-    emit(args, result, "\n".join(lines))
-    return 0
-
-
 def run_sensitivity(args) -> int:
     from armlab.experiments.energy_sensitivity import (
         SensitivityConfig,
@@ -404,8 +225,8 @@ def run_sensitivity(args) -> int:
     from armlab.optimization.sensitivity import DEFAULT_C_RANGE
 
     c_range = DEFAULT_C_RANGE if args.c_range is None else tuple(args.c_range)
-    config = SensitivityConfig(args.method, args.samples, args.seed, c_range, _setup(args))
-    bar, update = _progress(None, f"sensitivity ({args.method})")
+    config = SensitivityConfig(args.method, args.samples, args.seed, c_range, setup_of(args))
+    bar, update = progress(None, f"sensitivity ({args.method})")
     r = run_energy_sensitivity(config, update)
     bar.close()
     if args.out is not None:
@@ -429,12 +250,12 @@ def run_time_energy(args) -> int:
     from armlab.experiments.energy_time import run_time_energy as time_energy
 
     models = ("fit", "settle") if args.tf_model == "both" else (args.tf_model,)
-    config = TimeEnergyConfig(args.gamma, models, args.tolerance_deg, _setup(args))
+    config = TimeEnergyConfig(args.gamma, models, args.tolerance_deg, setup_of(args))
     bars = {}
 
     def progress(model, it):
         if model not in bars:
-            bars[model] = _progress(None, f"time-energy ({model})")
+            bars[model] = progress(None, f"time-energy ({model})")
         bars[model][1](it)
 
     r = time_energy(config, progress)
