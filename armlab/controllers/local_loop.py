@@ -70,6 +70,48 @@ def inertia_scaled_damping(dyn, q_ref, rate: float) -> np.ndarray:
     return float(rate) / np.diag(minv)
 
 
+def slowest_local_rate(dyn, damping, q) -> float:
+    """The smallest eigenvalue of M^-1(q) B, B = diag(``damping``), 1/s: the slowest
+    direction of motion the local damping leaves the arm (M^-1 B is similar to
+    B^1/2 M^-1 B^1/2, real and non-negative)."""
+    root = np.sqrt(np.asarray(damping, dtype=float))
+    minv = np.linalg.inv(dyn.mass_matrix(np.asarray(q, float)))
+    return float(np.linalg.eigvalsh(root[:, None] * minv * root[None, :]).min())
+
+
+def horizon_damping(dyn, q_ref, damping, horizon: float) -> np.ndarray:
+    """The local damping raised, where it must be, so that every direction of motion
+    settles within the prediction horizon D^ (``horizon``, s): b_i = max(b_i,
+    n M_ii(q_ref) / D^), applied only when the slowest mode of M^-1(q_ref) B
+    (:func:`slowest_local_rate`) is below 1 / D^; otherwise ``damping`` unchanged.
+
+    Why. The remote roll-out predicts the arm over D^ with its model; an inertia error
+    in that model drives each mode of the local loop (rate lambda, an eigenvalue of
+    M^-1 B) off the prediction by ~ error x D^ / lambda if lambda D^ >= 1, but by
+    ~ error x D^2 / 2 in a mode slower than 1 / D^, which over the horizon is a free
+    mass. The per-joint rule b_i = c / (M^-1)_ii (:func:`inertia_scaled_damping`)
+    leaves such modes where the inertia a joint feels with the others free is far below
+    the one it moves with them locked (M_ii (M^-1)_ii up to ~400 at the start pose of
+    a generated arm with four parallel axes in a row, <= 11 on the gallery's real
+    arms): the common motion of the coupled joints is then almost undamped (slowest
+    mode 0.03-0.5 1/s). The bound: with B >= beta diag(M), the eigenvalues of M^-1 B
+    are >= beta / lambda_max(diag(M)^-1/2 M diag(M)^-1/2) >= beta / n (that matrix has
+    a unit diagonal, so its largest eigenvalue is at most its trace n): beta = n / D^
+    guarantees 1 / D^ at q_ref. An arm whose slowest mode already meets 1 / D^ keeps
+    its damping (every real arm of the gallery at D^ = 1 s; Baxter, 2.5 1/s at the start
+    of its pick-and-place path, down to D^ = 0.40 s)."""
+    b = np.asarray(damping, dtype=float)
+    if isinstance(horizon, bool) or not isinstance(horizon, (int, float)) \
+            or not math.isfinite(horizon) or horizon <= 0:
+        raise ArmlabInputError(f"prediction horizon must be a finite number > 0 s, got "
+                               f"{horizon!r}")
+    floor = 1.0 / float(horizon)
+    if not np.any(b > 0) or slowest_local_rate(dyn, b, q_ref) >= floor:
+        return b.copy()
+    locked = np.diag(dyn.mass_matrix(np.asarray(q_ref, float)))
+    return np.maximum(b, dyn.n * floor * locked)
+
+
 #: Real-axis stability limits |lambda h| of the explicit schemes the predictors use:
 #: Heun (the roll-out's heun2 takes Heun steps of two sub-periods) and RK4 (the
 #: observer's one-period prior).

@@ -8,11 +8,14 @@ from armlab.controllers.local_loop import (
     LocalImpedance,
     LocalJointLoop,
     critical_stiffness,
+    horizon_damping,
     inertia_scaled_damping,
     local_loop_model,
     robot_model,
+    slowest_local_rate,
 )
-from armlab.paths.pick_place import PickPlacePath
+from armlab.models.random_arm import RandomArm
+from armlab.paths.pick_place import PickPlacePath, default_path
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.perturb import scale_link_masses
@@ -71,6 +74,32 @@ def test_inertia_scaled_damping_gives_every_joint_the_same_rate_on_the_inertia_i
                                rtol=1e-12)
     with pytest.raises(ArmlabInputError):
         inertia_scaled_damping(dyn, q, -1.0)
+
+
+@pytest.mark.parametrize("index", [0, 3, 6, 11])
+@pytest.mark.parametrize("horizon", [0.5, 1.0, 2.0])
+def test_horizon_damping_puts_every_local_mode_within_the_horizon(index, horizon):
+    """The bound of horizon_damping: the slowest mode of M^-1 B at the pose it is
+    sized at is at least 1 / D^, and no joint loses damping."""
+    arm = ArmDynamics("right", RandomArm(index).options())
+    q = default_path(arm).start
+    b0 = inertia_scaled_damping(arm, q, 20.0)
+    b = horizon_damping(arm, q, b0, horizon)
+    assert np.all(b >= b0)
+    assert slowest_local_rate(arm, b, q) >= (1.0 / horizon) * (1 - 1e-12)
+
+
+def test_horizon_damping_keeps_an_arm_that_already_settles_within_the_horizon(dyn):
+    q = PickPlacePath().start
+    b0 = inertia_scaled_damping(dyn, q, 20.0)
+    assert slowest_local_rate(dyn, b0, q) > 1.0
+    np.testing.assert_array_equal(horizon_damping(dyn, q, b0, 1.0), b0)
+    raised = horizon_damping(dyn, q, b0, 0.1)  # 10 1/s: above Baxter's slowest mode
+    assert np.any(raised > b0) and slowest_local_rate(dyn, raised, q) >= 10.0
+    for bad in (0.0, -1.0, float("nan"), True):
+        with pytest.raises(ArmlabInputError, match="horizon") as info:
+            horizon_damping(dyn, q, b0, bad)
+        assert "\n" not in str(info.value)
 
 
 def test_impedance_is_pd_plus_gravity_plus_feedforward(dyn):
