@@ -79,11 +79,13 @@ def slowest_local_rate(dyn, damping, q) -> float:
     return float(np.linalg.eigvalsh(root[:, None] * minv * root[None, :]).min())
 
 
-def horizon_damping(dyn, q_ref, damping, horizon: float) -> np.ndarray:
+def horizon_damping(dyn, q_ref, damping, horizon: float, rate: float) -> np.ndarray:
     """The local damping raised, where it must be, so that every direction of motion
-    settles within the prediction horizon D^ (``horizon``, s): b_i = max(b_i,
-    n M_ii(q_ref) / D^), applied only when the slowest mode of M^-1(q_ref) B
-    (:func:`slowest_local_rate`) is below 1 / D^; otherwise ``damping`` unchanged.
+    settles within the prediction horizon D^ (``horizon``, s): with the floor
+    f = min(1 / D^, c / n) (c = ``rate``, the per-joint design rate, 1/s),
+    b_i = max(b_i, n f M_ii(q_ref)), applied only when the slowest mode of
+    M^-1(q_ref) B (:func:`slowest_local_rate`) is below f; otherwise ``damping``
+    unchanged.
 
     Why. The remote roll-out predicts the arm over D^ with its model; an inertia error
     in that model drives each mode of the local loop (rate lambda, an eigenvalue of
@@ -96,16 +98,20 @@ def horizon_damping(dyn, q_ref, damping, horizon: float) -> np.ndarray:
     arms): the common motion of the coupled joints is then almost undamped (slowest
     mode 0.03-0.5 1/s). The bound: with B >= beta diag(M), the eigenvalues of M^-1 B
     are >= beta / lambda_max(diag(M)^-1/2 M diag(M)^-1/2) >= beta / n (that matrix has
-    a unit diagonal, so its largest eigenvalue is at most its trace n): beta = n / D^
-    guarantees 1 / D^ at q_ref. An arm whose slowest mode already meets 1 / D^ keeps
-    its damping (every real arm of the gallery at D^ = 1 s; Baxter, 2.5 1/s at the start
-    of its pick-and-place path, down to D^ = 0.40 s)."""
+    a unit diagonal, so its largest eigenvalue is at most its trace n): beta = n f
+    guarantees f at q_ref. The cap c / n keeps b_i at most c M_ii, each joint's locked
+    inertia damped at the design rate: a horizon shorter than n / c (0.35 s for seven
+    joints at 20 1/s) would ask for modes the roll-out pays for in sub-steps (at
+    D^ = 10 ms, 100 1/s on every mode), while the error they avoid, ~ error x D^2 / 2,
+    is already small there. An arm whose slowest mode already meets f keeps its damping
+    (every real arm of the gallery at D^ = 1 s; Baxter, 2.5 1/s at the start of its
+    pick-and-place path, down to D^ = 0.40 s)."""
     b = np.asarray(damping, dtype=float)
-    if isinstance(horizon, bool) or not isinstance(horizon, (int, float)) \
-            or not math.isfinite(horizon) or horizon <= 0:
-        raise ArmlabInputError(f"prediction horizon must be a finite number > 0 s, got "
-                               f"{horizon!r}")
-    floor = 1.0 / float(horizon)
+    for name, value in (("prediction horizon", horizon), ("local damping rate", rate)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value) or value <= 0:
+            raise ArmlabInputError(f"{name} must be a finite number > 0, got {value!r}")
+    floor = min(1.0 / float(horizon), float(rate) / dyn.n)
     if not np.any(b > 0) or slowest_local_rate(dyn, b, q_ref) >= floor:
         return b.copy()
     locked = np.diag(dyn.mass_matrix(np.asarray(q_ref, float)))

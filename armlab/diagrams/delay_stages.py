@@ -139,10 +139,10 @@ def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
     b_loc = inertia_scaled_damping(rmodel, arm.q0, rs.damping)
     horizon = (cfg.timing.assumed_steps + cfg.timing.output_steps) * cfg.period
     if cfg.remote.kind != "impedance" and cfg.remote.predicts and horizon > 0 and \
-            not is_seed_path(arm.nominal):
+            rs.damping > 0 and not is_seed_path(arm.nominal):
         # every local mode settles within the prediction horizon (horizon_damping);
         # Baxter's seed path keeps the per-joint rule, its figures bit for bit
-        b_loc = horizon_damping(rmodel, arm.q0, b_loc, horizon)
+        b_loc = horizon_damping(rmodel, arm.q0, b_loc, horizon, rs.damping)
     local = rmodel.gravity(arm.q0) if rs.gravity else np.zeros(arm.n)
     use_obs = bool(rs.observer) and cfg.remote.kind != "impedance"
     r0 = local - hold if use_obs else np.zeros(arm.n)  # the observer converged at rest

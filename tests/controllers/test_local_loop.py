@@ -80,26 +80,32 @@ def test_inertia_scaled_damping_gives_every_joint_the_same_rate_on_the_inertia_i
 @pytest.mark.parametrize("horizon", [0.5, 1.0, 2.0])
 def test_horizon_damping_puts_every_local_mode_within_the_horizon(index, horizon):
     """The bound of horizon_damping: the slowest mode of M^-1 B at the pose it is
-    sized at is at least 1 / D^, and no joint loses damping."""
+    sized at is at least min(1 / D^, c / n), and no joint loses damping."""
     arm = ArmDynamics("right", RandomArm(index).options())
     q = default_path(arm).start
     b0 = inertia_scaled_damping(arm, q, 20.0)
-    b = horizon_damping(arm, q, b0, horizon)
+    b = horizon_damping(arm, q, b0, horizon, 20.0)
     assert np.all(b >= b0)
-    assert slowest_local_rate(arm, b, q) >= (1.0 / horizon) * (1 - 1e-12)
+    floor = min(1.0 / horizon, 20.0 / arm.n)
+    assert slowest_local_rate(arm, b, q) >= floor * (1 - 1e-12)
+    # the cap: no joint damped above its locked inertia at the design rate
+    assert np.all(b <= np.maximum(b0, 20.0 * np.diag(arm.mass_matrix(q))) * (1 + 1e-12))
 
 
 def test_horizon_damping_keeps_an_arm_that_already_settles_within_the_horizon(dyn):
     q = PickPlacePath().start
     b0 = inertia_scaled_damping(dyn, q, 20.0)
     assert slowest_local_rate(dyn, b0, q) > 1.0
-    np.testing.assert_array_equal(horizon_damping(dyn, q, b0, 1.0), b0)
-    raised = horizon_damping(dyn, q, b0, 0.1)  # 10 1/s: above Baxter's slowest mode
-    assert np.any(raised > b0) and slowest_local_rate(dyn, raised, q) >= 10.0
+    np.testing.assert_array_equal(horizon_damping(dyn, q, b0, 1.0, 20.0), b0)
+    # D^ = 0.1 s asks 10 1/s, capped at c / n = 2.86 1/s: above Baxter's 2.5 1/s
+    raised = horizon_damping(dyn, q, b0, 0.1, 20.0)
+    assert np.any(raised > b0) and slowest_local_rate(dyn, raised, q) >= 20.0 / 7
     for bad in (0.0, -1.0, float("nan"), True):
         with pytest.raises(ArmlabInputError, match="horizon") as info:
-            horizon_damping(dyn, q, b0, bad)
+            horizon_damping(dyn, q, b0, bad, 20.0)
         assert "\n" not in str(info.value)
+        with pytest.raises(ArmlabInputError, match="rate"):
+            horizon_damping(dyn, q, b0, 1.0, bad)
 
 
 def test_impedance_is_pd_plus_gravity_plus_feedforward(dyn):
