@@ -83,9 +83,9 @@ def horizon_damping(dyn, q_ref, damping, horizon: float, rate: float) -> np.ndar
     """The local damping raised, where it must be, so that every direction of motion
     settles within the prediction horizon D^ (``horizon``, s): with the floor
     f = min(1 / D^, c / n) (c = ``rate``, the per-joint design rate, 1/s),
-    b_i = max(b_i, n f M_ii(q_ref)), applied only when the slowest mode of
-    M^-1(q_ref) B (:func:`slowest_local_rate`) is below f; otherwise ``damping``
-    unchanged.
+    b_i = max(b_i, s n f M_ii(q_ref)) with the least s in (0, 1] for which the slowest
+    mode of M^-1(q_ref) B (:func:`slowest_local_rate`) reaches f (bisection: that mode
+    grows with B); ``damping`` unchanged where it already meets f.
 
     Why. The remote roll-out predicts the arm over D^ with its model; an inertia error
     in that model drives each mode of the local loop (rate lambda, an eigenvalue of
@@ -99,7 +99,9 @@ def horizon_damping(dyn, q_ref, damping, horizon: float, rate: float) -> np.ndar
     mode 0.03-0.5 1/s). The bound: with B >= beta diag(M), the eigenvalues of M^-1 B
     are >= beta / lambda_max(diag(M)^-1/2 M diag(M)^-1/2) >= beta / n (that matrix has
     a unit diagonal, so its largest eigenvalue is at most its trace n): beta = n f
-    guarantees f at q_ref. The cap c / n keeps b_i at most c M_ii, each joint's locked
+    guarantees f at q_ref, and the least fraction s of it raises no more than that
+    needs: damping beyond the floor cost the exact-model loop and the real arms at
+    D^ = 0.5 s where s = 1 was tried (docs/design.md, the arm gallery). The cap c / n keeps b_i at most c M_ii, each joint's locked
     inertia damped at the design rate: a horizon shorter than n / c (0.35 s for seven
     joints at 20 1/s) would ask for modes the roll-out pays for in sub-steps (at
     D^ = 10 ms, 100 1/s on every mode), while the error they avoid, ~ error x D^2 / 2,
@@ -114,8 +116,20 @@ def horizon_damping(dyn, q_ref, damping, horizon: float, rate: float) -> np.ndar
     floor = min(1.0 / float(horizon), float(rate) / dyn.n)
     if not np.any(b > 0) or slowest_local_rate(dyn, b, q_ref) >= floor:
         return b.copy()
-    locked = np.diag(dyn.mass_matrix(np.asarray(q_ref, float)))
-    return np.maximum(b, dyn.n * floor * locked)
+    bound = dyn.n * floor * np.diag(dyn.mass_matrix(np.asarray(q_ref, float)))
+    lo, hi = 0.0, 1.0  # s = 1 meets the floor (the bound above)
+    for _ in range(RAISE_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        if slowest_local_rate(dyn, np.maximum(b, mid * bound), q_ref) >= floor:
+            hi = mid
+        else:
+            lo = mid
+    return np.maximum(b, hi * bound)
+
+
+#: Bisection steps of :func:`horizon_damping`'s fraction s: 2^-30 of the bound, far
+#: below any figure's resolution, and each step one n x n eigenvalue problem.
+RAISE_BISECTIONS = 30
 
 
 #: Real-axis stability limits |lambda h| of the explicit schemes the predictors use:

@@ -87,7 +87,10 @@ def test_horizon_damping_puts_every_local_mode_within_the_horizon(index, horizon
     b = horizon_damping(arm, q, b0, horizon, 20.0)
     assert np.all(b >= b0)
     floor = min(1.0 / horizon, 20.0 / arm.n)
-    assert slowest_local_rate(arm, b, q) >= floor * (1 - 1e-12)
+    slowest = slowest_local_rate(arm, b, q)
+    assert slowest >= floor * (1 - 1e-12)
+    if np.any(b > b0):  # the least raise: the floor met, not passed
+        assert slowest <= floor * (1 + 1e-6)
     # the cap: no joint damped above its locked inertia at the design rate
     assert np.all(b <= np.maximum(b0, 20.0 * np.diag(arm.mass_matrix(q))) * (1 + 1e-12))
 
