@@ -79,13 +79,16 @@ def slowest_local_rate(dyn, damping, q) -> float:
     return float(np.linalg.eigvalsh(root[:, None] * minv * root[None, :]).min())
 
 
-def horizon_damping(dyn, q_ref, damping, horizon: float, rate: float) -> np.ndarray:
+def horizon_damping(dyn, q_ref, damping, horizon: float, rate: float,
+                    poses=None) -> np.ndarray:
     """The local damping raised, where it must be, so that every direction of motion
     settles within the prediction horizon D^ (``horizon``, s): with the floor
     f = min(1 / D^, c / n) (c = ``rate``, the per-joint design rate, 1/s),
-    b_i = max(b_i, s n f M_ii(q_ref)) with the least s in (0, 1] for which the slowest
-    mode of M^-1(q_ref) B (:func:`slowest_local_rate`) reaches f (bisection: that mode
-    grows with B); ``damping`` unchanged where it already meets f.
+    b_i = max(b_i, s n f M_ii(q_ref)) with the least s for which the slowest mode of
+    M^-1(q) B (:func:`slowest_local_rate`) reaches f at q_ref and at every pose of
+    ``poses`` (the desired path's, which the remote side knows); bisection, since that
+    mode grows with B. ``damping`` unchanged where it already meets f; s at most
+    c / (n f), so b_i at most c M_ii(q_ref), which is used where even that falls short.
 
     Why. The remote roll-out predicts the arm over D^ with its model; an inertia error
     in that model drives each mode of the local loop (rate lambda, an eigenvalue of
@@ -98,29 +101,39 @@ def horizon_damping(dyn, q_ref, damping, horizon: float, rate: float) -> np.ndar
     arms): the common motion of the coupled joints is then almost undamped (slowest
     mode 0.03-0.5 1/s). The bound: with B >= beta diag(M), the eigenvalues of M^-1 B
     are >= beta / lambda_max(diag(M)^-1/2 M diag(M)^-1/2) >= beta / n (that matrix has
-    a unit diagonal, so its largest eigenvalue is at most its trace n): beta = n f
-    guarantees f at q_ref, and the least fraction s of it raises no more than that
-    needs: damping beyond the floor cost the exact-model loop and the real arms at
-    D^ = 0.5 s where s = 1 was tried (docs/design.md, the arm gallery). The cap c / n keeps b_i at most c M_ii, each joint's locked
-    inertia damped at the design rate: a horizon shorter than n / c (0.35 s for seven
-    joints at 20 1/s) would ask for modes the roll-out pays for in sub-steps (at
-    D^ = 10 ms, 100 1/s on every mode), while the error they avoid, ~ error x D^2 / 2,
-    is already small there. An arm whose slowest mode already meets f keeps its damping
-    (every real arm of the gallery at D^ = 1 s; Baxter, 2.5 1/s at the start of its
-    pick-and-place path, down to D^ = 0.40 s)."""
+    a unit diagonal, so its largest eigenvalue is at most its trace n): s = 1
+    guarantees f at q_ref; elsewhere on the path M differs and s may need more. The
+    least s raises no more than the floor needs: damping beyond it cost the exact-model
+    loop and the real arms at D^ = 0.5 s where the whole bound was tried
+    (docs/design.md, the arm gallery). The cap c / n binds only below D^ = n / c
+    (0.35 s for seven joints at 20 1/s): a shorter horizon would ask for modes the
+    roll-out pays for in sub-steps (at D^ = 10 ms, 100 1/s on every mode), while the
+    error they avoid, ~ error x D^2 / 2, is already small there. Baxter, 2.5 1/s at
+    the start of its pick-and-place path, meets f there down to D^ = 0.40 s."""
     b = np.asarray(damping, dtype=float)
     for name, value in (("prediction horizon", horizon), ("local damping rate", rate)):
         if isinstance(value, bool) or not isinstance(value, (int, float)) \
                 or not math.isfinite(value) or value <= 0:
             raise ArmlabInputError(f"{name} must be a finite number > 0, got {value!r}")
     floor = min(1.0 / float(horizon), float(rate) / dyn.n)
-    if not np.any(b > 0) or slowest_local_rate(dyn, b, q_ref) >= floor:
+    poses = [np.asarray(q_ref, float)] + [np.asarray(q, float) for q in (poses or ())]
+    minvs = [np.linalg.inv(dyn.mass_matrix(q)) for q in poses]
+
+    def slowest(d):
+        root = np.sqrt(d)
+        return min(float(np.linalg.eigvalsh(root[:, None] * m * root[None, :]).min())
+                   for m in minvs)
+
+    if not np.any(b > 0) or slowest(b) >= floor:
         return b.copy()
-    bound = dyn.n * floor * np.diag(dyn.mass_matrix(np.asarray(q_ref, float)))
-    lo, hi = 0.0, 1.0  # s = 1 meets the floor (the bound above)
+    bound = dyn.n * floor * np.diag(dyn.mass_matrix(poses[0]))
+    top = float(rate) / (dyn.n * floor)  # the cap: b_i at most c M_ii(q_ref)
+    if slowest(np.maximum(b, top * bound)) < floor:
+        return np.maximum(b, top * bound)
+    lo, hi = 0.0, top
     for _ in range(RAISE_BISECTIONS):
         mid = 0.5 * (lo + hi)
-        if slowest_local_rate(dyn, np.maximum(b, mid * bound), q_ref) >= floor:
+        if slowest(np.maximum(b, mid * bound)) >= floor:
             hi = mid
         else:
             lo = mid

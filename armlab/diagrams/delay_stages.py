@@ -44,7 +44,7 @@ from armlab.diagrams.delay_adaptive import adaptation
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_network import add_network_input, add_network_output
 from armlab.diagrams.delay_plant import JointMeasurementNoise
-from armlab.paths.pick_place import is_seed_path
+from armlab.paths.pick_place import is_seed_path, motion_of
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
@@ -133,6 +133,13 @@ def resolve_arm(cfg: DelayConfig, path) -> Arm:
     return Arm(chain, nominal, path, q0)
 
 
+def _path_poses(path, samples: int = 61) -> list:
+    """Poses of the path's motion (its start hold adds none), as
+    :func:`~armlab.controllers.local_loop.fastest_local_rate` samples it."""
+    motion = motion_of(path)
+    return [motion.q(t) for t in np.linspace(0.0, float(motion.duration), int(samples))]
+
+
 def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
     rs = cfg.robot
     rmodel = robot_model(arm.nominal, rs.model_error)
@@ -142,7 +149,8 @@ def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
             rs.damping > 0 and not is_seed_path(arm.nominal):
         # every local mode settles within the prediction horizon (horizon_damping);
         # Baxter's seed path keeps the per-joint rule, its figures bit for bit
-        b_loc = horizon_damping(rmodel, arm.q0, b_loc, horizon, rs.damping)
+        b_loc = horizon_damping(rmodel, arm.q0, b_loc, horizon, rs.damping,
+                                _path_poses(arm.path))
     local = rmodel.gravity(arm.q0) if rs.gravity else np.zeros(arm.n)
     use_obs = bool(rs.observer) and cfg.remote.kind != "impedance"
     r0 = local - hold if use_obs else np.zeros(arm.n)  # the observer converged at rest

@@ -79,20 +79,29 @@ def test_inertia_scaled_damping_gives_every_joint_the_same_rate_on_the_inertia_i
 @pytest.mark.parametrize("index", [0, 3, 6, 11])
 @pytest.mark.parametrize("horizon", [0.5, 1.0, 2.0])
 def test_horizon_damping_puts_every_local_mode_within_the_horizon(index, horizon):
-    """The bound of horizon_damping: the slowest mode of M^-1 B at the pose it is
-    sized at is at least min(1 / D^, c / n), and no joint loses damping."""
+    """The rule of horizon_damping: the slowest mode of M^-1 B at the start and along
+    the path reaches min(1 / D^, c / n), just (the least raise), unless the cap
+    b_i <= c M_ii(q0) binds; no joint loses damping."""
     arm = ArmDynamics("right", RandomArm(index).options())
-    q = default_path(arm).start
+    path = default_path(arm)
+    q = path.start
+    poses = [path.q(t) for t in np.linspace(0.0, path.duration, 13)]
     b0 = inertia_scaled_damping(arm, q, 20.0)
-    b = horizon_damping(arm, q, b0, horizon, 20.0)
-    assert np.all(b >= b0)
+    b = horizon_damping(arm, q, b0, horizon, 20.0, poses)
+    cap = np.maximum(b0, 20.0 * np.diag(arm.mass_matrix(q)))
+    assert np.all(b >= b0) and np.all(b <= cap * (1 + 1e-12))
     floor = min(1.0 / horizon, 20.0 / arm.n)
-    slowest = slowest_local_rate(arm, b, q)
+    slowest = min(slowest_local_rate(arm, b, p) for p in [q] + poses)
+    if np.allclose(b, cap, rtol=1e-9, atol=0):
+        return  # the cap binds: the most the rule gives
     assert slowest >= floor * (1 - 1e-12)
     if np.any(b > b0):  # the least raise: the floor met, not passed
         assert slowest <= floor * (1 + 1e-6)
-    # the cap: no joint damped above its locked inertia at the design rate
-    assert np.all(b <= np.maximum(b0, 20.0 * np.diag(arm.mass_matrix(q))) * (1 + 1e-12))
+    # at the start pose alone the Jacobi bound suffices (s <= 1)
+    at_start = horizon_damping(arm, q, b0, horizon, 20.0)
+    assert np.all(at_start <= np.maximum(b0, arm.n * floor * np.diag(arm.mass_matrix(q)))
+                  * (1 + 1e-12))
+    assert slowest_local_rate(arm, at_start, q) >= floor * (1 - 1e-12)
 
 
 def test_horizon_damping_keeps_an_arm_that_already_settles_within_the_horizon(dyn):

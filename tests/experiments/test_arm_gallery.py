@@ -96,10 +96,9 @@ def test_robust_delay_loop_meets_its_exact_model_targets_on_the_generated_arms(d
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="open: with +10 % link masses random_3 ends at "
-                                       "0.061 rad and random_2 diverges at 6.1 s (8 of the "
-                                       "10 generated arms meet 0.05 rad; docs/design.md, "
-                                       "the arm gallery)")
+@pytest.mark.xfail(strict=True, reason="open: with +10 % link masses random_2 diverges at "
+                                       "6.1 s (9 of the 10 generated arms meet 0.05 rad; "
+                                       "docs/design.md, the arm gallery)")
 def test_robust_delay_loop_meets_its_model_error_target_on_the_generated_arms(delay_rows):
     misses = [(f"random_{k}", delay_rows[f"random_{k}"][1]) for k in range(GENERATED)
               if _wrong_misses(delay_rows[f"random_{k}"])]
