@@ -28,6 +28,7 @@ from armlab.controllers.local_loop import (
     LocalImpedance,
     LocalJointLoop,
     critical_stiffness,
+    horizon_damping,
     inertia_scaled_damping,
     local_loop_model,
     robot_model,
@@ -47,7 +48,7 @@ from armlab.diagrams.delay_network import (
     add_network_reference,
 )
 from armlab.diagrams.delay_plant import JointMeasurementNoise
-from armlab.paths.pick_place import is_seed_path
+from armlab.paths.pick_place import is_seed_path, motion_of
 from armlab.errors import ArmlabInputError
 from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
@@ -138,6 +139,13 @@ def resolve_arm(cfg: DelayConfig, path) -> Arm:
     return Arm(chain, nominal, path, q0)
 
 
+def _path_poses(path, samples: int = 61) -> list:
+    """Poses of the path's motion (its start hold adds none), as
+    :func:`~armlab.controllers.local_loop.fastest_local_rate` samples it."""
+    motion = motion_of(path)
+    return [motion.q(t) for t in np.linspace(0.0, float(motion.duration), int(samples))]
+
+
 def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
     rs = cfg.robot
     rmodel = robot_model(arm.nominal, rs.model_error)
@@ -147,6 +155,13 @@ def robot_side(cfg: DelayConfig, arm: Arm, hold: np.ndarray) -> Robot:
                                      "--model-rotor-inertia")
         rmodel = with_rotor_inertia(rmodel, rotor)
     b_loc = inertia_scaled_damping(rmodel, arm.q0, rs.damping)
+    horizon = (cfg.timing.assumed_steps + cfg.timing.output_steps) * cfg.period
+    if cfg.remote.kind != "impedance" and cfg.remote.predicts and horizon > 0 and \
+            rs.damping > 0 and not is_seed_path(arm.nominal):
+        # every local mode settles within the prediction horizon (horizon_damping);
+        # Baxter's seed path keeps the per-joint rule, its figures bit for bit
+        b_loc = horizon_damping(rmodel, arm.q0, b_loc, horizon, rs.damping,
+                                _path_poses(arm.path))
     local = rmodel.gravity(arm.q0) if rs.gravity else np.zeros(arm.n)
     use_obs = bool(rs.observer) and cfg.remote.kind != "impedance"
     r0 = local - hold if use_obs else np.zeros(arm.n)  # the observer converged at rest

@@ -8,11 +8,14 @@ from armlab.controllers.local_loop import (
     LocalImpedance,
     LocalJointLoop,
     critical_stiffness,
+    horizon_damping,
     inertia_scaled_damping,
     local_loop_model,
     robot_model,
+    slowest_local_rate,
 )
-from armlab.paths.pick_place import PickPlacePath
+from armlab.models.random_arm import RandomArm
+from armlab.paths.pick_place import PickPlacePath, default_path
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.perturb import scale_link_masses
@@ -71,6 +74,50 @@ def test_inertia_scaled_damping_gives_every_joint_the_same_rate_on_the_inertia_i
                                rtol=1e-12)
     with pytest.raises(ArmlabInputError):
         inertia_scaled_damping(dyn, q, -1.0)
+
+
+@pytest.mark.parametrize("index", [0, 3, 6, 11])
+@pytest.mark.parametrize("horizon", [0.5, 1.0, 2.0])
+def test_horizon_damping_puts_every_local_mode_within_the_horizon(index, horizon):
+    """The rule of horizon_damping: the slowest mode of M^-1 B at the start and along
+    the path reaches min(1 / D^, c / n), just (the least raise), unless the cap
+    b_i <= c M_ii(q0) binds; no joint loses damping."""
+    arm = ArmDynamics("right", RandomArm(index).options())
+    path = default_path(arm)
+    q = path.start
+    poses = [path.q(t) for t in np.linspace(0.0, path.duration, 13)]
+    b0 = inertia_scaled_damping(arm, q, 20.0)
+    b = horizon_damping(arm, q, b0, horizon, 20.0, poses)
+    cap = np.maximum(b0, 20.0 * np.diag(arm.mass_matrix(q)))
+    assert np.all(b >= b0) and np.all(b <= cap * (1 + 1e-12))
+    floor = min(1.0 / horizon, 20.0 / arm.n)
+    slowest = min(slowest_local_rate(arm, b, p) for p in [q] + poses)
+    if np.allclose(b, cap, rtol=1e-9, atol=0):
+        return  # the cap binds: the most the rule gives
+    assert slowest >= floor * (1 - 1e-12)
+    if np.any(b > b0):  # the least raise: the floor met, not passed
+        assert slowest <= floor * (1 + 1e-6)
+    # at the start pose alone the Jacobi bound suffices (s <= 1)
+    at_start = horizon_damping(arm, q, b0, horizon, 20.0)
+    assert np.all(at_start <= np.maximum(b0, arm.n * floor * np.diag(arm.mass_matrix(q)))
+                  * (1 + 1e-12))
+    assert slowest_local_rate(arm, at_start, q) >= floor * (1 - 1e-12)
+
+
+def test_horizon_damping_keeps_an_arm_that_already_settles_within_the_horizon(dyn):
+    q = PickPlacePath().start
+    b0 = inertia_scaled_damping(dyn, q, 20.0)
+    assert slowest_local_rate(dyn, b0, q) > 1.0
+    np.testing.assert_array_equal(horizon_damping(dyn, q, b0, 1.0, 20.0), b0)
+    # D^ = 0.1 s asks 10 1/s, capped at c / n = 2.86 1/s: above Baxter's 2.5 1/s
+    raised = horizon_damping(dyn, q, b0, 0.1, 20.0)
+    assert np.any(raised > b0) and slowest_local_rate(dyn, raised, q) >= 20.0 / 7
+    for bad in (0.0, -1.0, float("nan"), True):
+        with pytest.raises(ArmlabInputError, match="horizon") as info:
+            horizon_damping(dyn, q, b0, bad, 20.0)
+        assert "\n" not in str(info.value)
+        with pytest.raises(ArmlabInputError, match="rate"):
+            horizon_damping(dyn, q, b0, 1.0, bad)
 
 
 def test_impedance_is_pd_plus_gravity_plus_feedforward(dyn):
