@@ -226,12 +226,7 @@ def run_sensitivity(args) -> int:
 
     c_range = DEFAULT_C_RANGE if args.c_range is None else tuple(args.c_range)
     config = SensitivityConfig(args.method, args.samples, args.seed, c_range, setup_of(args))
-    bar, update = progress(None, f"sensitivity ({args.method})")
-    r = run_energy_sensitivity(config, update)
-    bar.close()
-    if args.out is not None:
-        r.write(args.out)
-    result = r.to_json()
+    result = optimized(args, run_energy_sensitivity, config, f"sensitivity ({args.method})")
     idx, key = result["indices"], result["ranking_by"]
     lines = [f"{args.method}: {result['evaluations']} evaluations, {result['wall_s']:.1f} s; "
              f"{key} (95 % CI):"]
@@ -253,12 +248,12 @@ def run_time_energy(args) -> int:
     config = TimeEnergyConfig(args.gamma, models, args.tolerance_deg, setup_of(args))
     bars = {}
 
-    def progress(model, it):
+    def report(model, it):
         if model not in bars:
             bars[model] = progress(None, f"time-energy ({model})")
         bars[model][1](it)
 
-    r = time_energy(config, progress)
+    r = time_energy(config, report)
     for bar, _ in bars.values():
         bar.close()
     if args.out is not None:

@@ -88,11 +88,12 @@ def es_settings_of(args):
                       args.es_max_iterations)
 
 
-def optimized(args, run, config, label: str) -> dict:
-    """Run an optimization with a progress bar, write it under --out (and the replay
-    page of --html); its record."""
+def optimized(args, run, config, label: str, total: int | None = None) -> dict:
+    """Run an experiment with a progress bar (``total`` steps, None: open-ended), write
+    it under --out (and the replay page of --html, where the command has one); its
+    record."""
     html = check_html(args)
-    bar, update = progress(None, label)
+    bar, update = progress(total, label)
     r = run(config, update)
     bar.close()
     if args.out is not None:

@@ -10,7 +10,6 @@ from armlab.commands.energy_common import (
     es_settings_of,
     optimized,
     plant_of,
-    progress,
     setup_of,
 )
 from armlab.commands.options import emit
@@ -87,12 +86,7 @@ def _run_noise_seeds(args, compare) -> int:
     )
 
     config = NoiseSeedsConfig(compare, args.noise_seeds, args.workers)
-    bar, update = progress(args.noise_seeds, "noise seeds")
-    r = run_noise_seeds(config, update)
-    bar.close()
-    if args.out is not None:
-        r.write(args.out)
-    result = r.to_json()
+    result = optimized(args, run_noise_seeds, config, "noise seeds", args.noise_seeds)
     es, mo = result["es"], result["model_optimum"]
     lines = [f"ES on the plant, velocity noise {result['velocity_noise_rad_s']:g} rad/s, noise "
              f"seeds 0..{es['seeds'] - 1} (gap %: to the plant optimum "

@@ -28,19 +28,9 @@ from armlab.scoring.balsi_arm import summarize
 from armlab.diagrams.balsi_arm_cases import CASES, make_arm_case
 from armlab.diagrams.balsi_scale import arm_scale
 from armlab.errors import ArmlabInputError
+from armlab.experiments.balsi_run import BalsiRun
 from armlab.io import atomic_save_npz, finite_or_none, write_result_json
 from armlab.models.options import ModelOptions
-
-
-@dataclass
-class ArmBalsiRun:
-    summary: dict
-    t: np.ndarray
-    state: np.ndarray
-    desired: np.ndarray
-    torque: np.ndarray
-    theta_hat: np.ndarray
-    events: tuple
 
 
 def make_simulator(built: BuiltDiagram, case: ArmBalsiCase) -> Simulator:
@@ -68,7 +58,7 @@ def _watches(built: BuiltDiagram):
 
 
 def run_arm_case(case: ArmBalsiCase, identifier: str = "balsi",
-                 options: ModelOptions | None = None) -> ArmBalsiRun:
+                 options: ModelOptions | None = None) -> BalsiRun:
     """Simulate ``case`` with ``identifier``; summary plus logs."""
     start = time.perf_counter()
     built = make_arm_balsi_diagram(case, identifier, options)
@@ -90,7 +80,7 @@ def run_arm_case(case: ArmBalsiCase, identifier: str = "balsi",
     summary = summarize(case, built, identifier, outcome, t, state, desired, torque,
                         theta_final, events)
     summary["build_s"] = build_s
-    return ArmBalsiRun(summary, t, state, desired, torque, theta_hat, events)
+    return BalsiRun(summary, t, state, desired, torque, theta_hat, events)
 
 
 def compare_arm(case: ArmBalsiCase, identifiers=IDENTIFIERS) -> dict:
@@ -215,5 +205,5 @@ def run_balsi_arm(config: BalsiArmConfig = BalsiArmConfig()) -> BalsiArmResult:
                                  for ident in config.identifiers})
 
 
-__all__ = ["ArmBalsiRun", "BalsiArmConfig", "BalsiArmResult", "IDENTIFIERS", "compare_arm",
+__all__ = ["BalsiArmConfig", "BalsiArmResult", "IDENTIFIERS", "compare_arm",
            "make_simulator", "run_arm_case", "run_balsi_arm"]

@@ -22,7 +22,8 @@ from armlab.scoring.balsi import summarize
 
 @dataclass
 class BalsiRun:
-    """One simulation: ``summary`` (JSON-ready) and the logged trajectories."""
+    """One BaLSI simulation (two-link or any arm): ``summary`` (JSON-ready), the logged
+    trajectories, the identifier's events and (two-link) the Lyapunov function V."""
 
     summary: dict
     t: np.ndarray
@@ -30,8 +31,8 @@ class BalsiRun:
     desired: np.ndarray
     torque: np.ndarray
     theta_hat: np.ndarray
-    V: np.ndarray
     events: tuple
+    V: np.ndarray | None = None
 
 
 def run_case(case: BalsiCase, identifier: str = "balsi", duration: float | None = None) -> BalsiRun:
@@ -62,4 +63,4 @@ def run_case(case: BalsiCase, identifier: str = "balsi", duration: float | None 
     summary = summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final,
                         built.handles.theta_true, events)
     summary["build_s"] = build_s
-    return BalsiRun(summary, t, state, desired, torque, theta_hat, V, events)
+    return BalsiRun(summary, t, state, desired, torque, theta_hat, events, V)
