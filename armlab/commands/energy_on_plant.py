@@ -44,6 +44,7 @@ def run_optimize_on_plant(args) -> int:
 def run_compare_on_plant(args) -> int:
     from armlab.experiments.energy_on_plant_compare import (
         CompareConfig,
+        run_compare_on_plant,
     )
 
     plant, tracking = plant_of(args)
