@@ -43,6 +43,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.perturb import scale_link_masses
+from armlab.validation import nonnegative_float, positive_float
 
 
 def check_model_error(name: str, value) -> float:
@@ -62,10 +63,7 @@ def robot_model(dyn, robot_model_error: float = 0.0):
 def inertia_scaled_damping(dyn, q_ref, rate: float) -> np.ndarray:
     """b_i = rate / (M^-1(q_ref))_ii, N m s/rad: each joint damped at ``rate`` (1/s) on
     the inertia it feels when the other joints are free (module docstring)."""
-    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not math.isfinite(rate) \
-            or rate < 0:
-        raise ArmlabInputError(f"local damping rate must be a finite number >= 0 1/s, got "
-                               f"{rate!r}")
+    nonnegative_float("local damping rate", rate, "1/s")
     minv = np.linalg.inv(dyn.mass_matrix(np.asarray(q_ref, float)))
     return float(rate) / np.diag(minv)
 
@@ -111,10 +109,8 @@ def horizon_damping(dyn, q_ref, damping, horizon: float, rate: float,
     error they avoid, ~ error x D^2 / 2, is already small there. Baxter, 2.5 1/s at
     the start of its pick-and-place path, meets f there down to D^ = 0.40 s."""
     b = np.asarray(damping, dtype=float)
-    for name, value in (("prediction horizon", horizon), ("local damping rate", rate)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value) or value <= 0:
-            raise ArmlabInputError(f"{name} must be a finite number > 0, got {value!r}")
+    positive_float("prediction horizon", horizon)
+    positive_float("local damping rate", rate)
     floor = min(1.0 / float(horizon), float(rate) / dyn.n)
     poses = [np.asarray(q_ref, float)] + [np.asarray(q, float) for q in (poses or ())]
     minvs = [np.linalg.inv(dyn.mass_matrix(q)) for q in poses]
@@ -222,10 +218,7 @@ def critical_stiffness(damping, rate: float) -> np.ndarray:
     path's time scale; a stiffness turns that drift into a bounded offset (the torque
     error over k)."""
     b = np.asarray(damping, dtype=float)
-    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not math.isfinite(rate) \
-            or rate < 0:
-        raise ArmlabInputError(f"local damping rate must be a finite number >= 0 1/s, got "
-                               f"{rate!r}")
+    nonnegative_float("local damping rate", rate, "1/s")
     return b * float(rate) / 4.0
 
 

@@ -101,10 +101,12 @@ def _sensor(cfg: DelayConfig, n: int):
     return None
 
 
-def prepare(cfg: DelayConfig, path=None) -> tuple[_Loop, KernelBuilt]:
+def prepare(cfg: DelayConfig, path=None, duration: float | None = None
+            ) -> tuple[_Loop, KernelBuilt]:
     """The loop's parts, from the same stages as the diagram's
-    (:mod:`armlab.diagrams.delay_stages`), and its record."""
-    why = unsupported(cfg)
+    (:mod:`armlab.diagrams.delay_stages`), and its record; refused in one line where
+    the compiled path does not cover the config (or ``duration``)."""
+    why = unsupported(cfg, duration)
     if why is not None:
         raise ArmlabInputError(f"the kernel backend does not cover {why}; use "
                                "--backend diagram (or auto)")
@@ -267,11 +269,7 @@ def run_kernel(cfg: DelayConfig, duration: float, path=None) -> tuple[DelayRun, 
         ArmlabInputError: the config has a part the compiled path does not cover
             (:func:`unsupported`), or the duration is not whole periods.
     """
-    why = unsupported(cfg, duration)
-    if why is not None:
-        raise ArmlabInputError(f"the kernel backend does not cover {why}; use "
-                               "--backend diagram (or auto)")
-    loop, built = prepare(cfg, path)
+    loop, built = prepare(cfg, path, duration)
     return run_loop(loop, built, duration), built
 
 

@@ -41,12 +41,14 @@ period boundaries):
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from armlab.models.kernels.aba import aba_into, aba_workspace
-from armlab.models.kernels.friction_plant import implicit_step_into, plant_workspace
+from armlab.models.kernels.friction_plant import (
+    friction_force,
+    implicit_step_into,
+    plant_workspace,
+)
 from armlab.models.kernels.rnea import rnea_into, rnea_workspace
 from armlab.models.kernels.spring import spring_torque
 from armlab.models.numba_cache import njit
@@ -123,8 +125,8 @@ def _rates(pchain, pextra, side, q, v, xi, u, ref, s, a, dxi, ws):
         observer_rate_into(side, q, v, xi, tau, dxi, ws)
     plim = side[12]
     for i in range(n):
-        net[i] = (min(max(tau[i], -plim[i]), plim[i]) - (damping[i] + visc[i]) * v[i]
-                  - coul[i] * math.tanh(v[i] * inv_eps))
+        net[i] = (min(max(tau[i], -plim[i]), plim[i])
+                  - friction_force(damping[i] + visc[i], coul[i], inv_eps, v[i]))
     if spring[5] > 0.0:
         net[site] -= spring_torque(spring, q[site])
     aba_into(pchain, q, v, net, a, aws)
