@@ -1,8 +1,9 @@
 """Report step: real robot conditions (beyond the seed): the robust design's box with
 every realistic element on (friction, saturation, rotor inertia, robot-side encoders,
 a jittering, lossy network with an unknown clock), the robot-side model with and
-without the actuators' rotor inertia, and the map of the robot's observer gain K_I over
-the encoders' noise (docs/robot_conditions.md)."""
+without the actuators' rotor inertia, the same box with an unknown payload, and the
+map of the robot's observer gain K_I over the encoders' noise
+(docs/robot_conditions.md)."""
 
 from __future__ import annotations
 
@@ -19,14 +20,20 @@ TITLE = "Real robot conditions (beyond the seed: friction, rotor inertia, encode
 ESTIMATE_S = (93.0, None)
 #: The box's targets, rad: tail (over [D + 3 s, end]) and whole run.
 TAIL_TARGET, WHOLE_TARGET = 0.05, 0.15
+#: With an unknown payload of up to 1 kg (no adaptation) the tail's target is looser.
+PAYLOAD_TAIL_TARGET = 0.1
 
 
 def _model(s) -> str:
-    return ("robot model: links + rotors" if s.params["model_rotor_inertia"] != 0.0
-            else "robot model: links only")
+    label = ("robot model: links + rotors" if s.params["model_rotor_inertia"] != 0.0
+             else "robot model: links only")
+    payload = s.params.get("payload_kg", 0.0)
+    return label + (f", {payload:g} kg payload (unknown)" if payload else "")
 
 
 def _box_rows(pairs, command: str) -> list:
+    """One row per robot-side model (and payload): the worst point against the
+    targets (:data:`PAYLOAD_TAIL_TARGET` for the tail where a payload is on)."""
     rows = []
     for label in sorted({_model(s) for s, _ in pairs}):
         sel = [r for s, r in pairs if _model(s) == label]
@@ -40,9 +47,10 @@ def _box_rows(pairs, command: str) -> list:
         whole = max(r["max_abs_error_whole_run_rad"] for r in ran)
         share = max(r.get("peak_torque_share", 0.0) for r in ran)
         under = max((r.get("network") or {}).get("underrun_slots") or 0 for r in ran)
-        met = tail <= TAIL_TARGET and whole <= WHOLE_TARGET
+        target = PAYLOAD_TAIL_TARGET if "payload" in label else TAIL_TARGET
+        met = tail <= target and whole <= WHOLE_TARGET
         rows.append(Row(f"box, all elements on, {label}, {len(sel)} points",
-                        f"tail <= {TAIL_TARGET:g}, whole run <= {WHOLE_TARGET:g} rad",
+                        f"tail <= {target:g}, whole run <= {WHOLE_TARGET:g} rad",
                         f"worst tail {tail:.4f} rad, whole run {whole:.4f} rad, peak torque "
                         f"{100 * share:.0f} % of the limit, <= {under} slots uncovered: "
                         f"{'met' if met else 'not met'}", command,
@@ -73,11 +81,12 @@ def _gain_rows(pairs, command: str) -> list:
 def run(out_dir, fast: bool) -> StepResult:
     suffix = "-fast" if fast else ""
     rows, figures, data = [], [], {}
-    plans = (("robot-box", _box_rows), ("observer-gain", _gain_rows))
+    plans = (("robot-box", _box_rows), ("robot-payload", _box_rows),
+             ("observer-gain", _gain_rows))
     for name, make_rows in plans:
         sweep, folder, report = run_step_sweep(name + suffix, out_dir / "sweeps")
         store = ResultStore(folder)
-        if name == "robot-box":
+        if make_rows is _box_rows:
             fig = design_map(store, sweep, out_dir / f"{name}.png", "model_error",
                              "robot_model_error", "max |e| over (remote, robot-side mass "
                              "error), every realistic element on, D = 1 s", panel=_model)

@@ -39,6 +39,7 @@ def test_bad_robot_parameters_are_refused_by_name(bad):
 
 
 @pytest.mark.parametrize("name, points", [("robot-box", 12), ("robot-box-fast", 2),
+                                          ("robot-payload", 12), ("robot-payload-fast", 1),
                                           ("observer-gain", 32), ("observer-gain-fast", 4)])
 def test_the_shipped_robot_specs_load(name, points):
     sweep = load_sweep(name)

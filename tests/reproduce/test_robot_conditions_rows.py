@@ -39,3 +39,12 @@ def test_the_gain_rows_list_every_gain_per_bound_and_noise():
     rows = _gain_rows(pairs, "cmd")
     assert len(rows) == 4 and "bounded by the noise" in rows[0].item
     assert all("K_I 20: tail 0.200" in r.ours and "K_I 200: tail 2.000" in r.ours for r in rows)
+
+
+@pytest.mark.parametrize("tail, verdict", [(0.08, "met"), (0.12, "not met")])
+def test_a_payload_row_is_its_own_and_has_the_payload_target(tail, verdict):
+    pairs = [_point("auto", 0.01, 0.02), _point("auto", tail, 0.1, payload_kg=1.0)]
+    rows = _box_rows(pairs, "cmd")
+    assert len(rows) == 2
+    (row,) = [r for r in rows if "1 kg payload" in r.item]
+    assert row.seed.startswith("tail <= 0.1,") and row.ours.endswith(": " + verdict)
