@@ -4,7 +4,7 @@ write its figures and logs."""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -236,6 +236,18 @@ def choose_backend(config: DelayRunConfig, duration: float) -> tuple[str, str]:
     return "kernel", "auto: the kernel covers this config"
 
 
+def network_for_run(case: DelayConfig, duration: float) -> DelayConfig:
+    """``case`` with its network's tables drawn for the run's ``duration`` (the
+    network's ``horizon``), so that what the record counts (lost and late packets,
+    uncovered slots, stale reads) is what happened during the run. The packets are
+    drawn from the seed and their indices, so the run's own packets are the same
+    whatever the horizon."""
+    net = case.timing.network
+    if net is None or net.horizon == duration:
+        return case
+    return replace(case, timing=replace(case.timing, network=replace(net, horizon=duration)))
+
+
 def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
     """Build, simulate and score one case of (3.7) (the JSON of ``armlab delay run``).
 
@@ -255,6 +267,7 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
         path = config.case.path(ArmDynamics(config.case.arm, config.case.options))
     check_duration(config, path)
     duration = run_duration(config, path)
+    config = replace(config, case=network_for_run(config.case, duration))
     backend, why = choose_backend(config, duration)
     if backend == "kernel":
         run, built = run_kernel(config.case, duration, path)

@@ -3,8 +3,9 @@ latency with jitter and drift, Bernoulli and bursty (Gilbert-Elliott) loss,
 reordering; and what the two sides can learn from timestamps.
 
 Everything here is a pure function of a seed and packet indices (numpy's PCG64 keyed
-by ``(seed, stream)``), so a run's network is the same on every machine and can be
-tabulated before the run (:mod:`armlab.controllers.network_line` plays it).
+by ``(seed, stream, part)``, a generator per kind of draw), so a run's network is the
+same on every machine, whatever the length of the table, and can be tabulated before
+the run (:mod:`armlab.controllers.network_line` plays it).
 
 One direction, packet k sent at t_k (sender's clock), arrives at
 
@@ -102,8 +103,16 @@ class Link:
         return self.latency + mean_j
 
 
-def _rng(seed: int, stream: int) -> np.random.Generator:
-    return np.random.Generator(np.random.PCG64(np.random.SeedSequence([int(seed), int(stream)])))
+#: The draws of a direction, each from its own generator: packet k's jitter, its
+#: Bernoulli loss and the burst chain's k-th step are then the k-th draws of their own
+#: streams, the same however many packets are drawn (one generator for all three made
+#: the losses depend on how many jitters came before them, i.e. on the table's length).
+JITTER_DRAWS, LOSS_DRAWS, BURST_DRAWS = 0, 1, 2
+
+
+def _rng(seed: int, stream: int, part: int) -> np.random.Generator:
+    key = [int(seed), int(stream), int(part)]
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(key)))
 
 
 def _jitter(link: Link, rng, n: int) -> np.ndarray:
@@ -115,10 +124,10 @@ def _jitter(link: Link, rng, n: int) -> np.ndarray:
     return np.zeros(n)
 
 
-def _lost(link: Link, rng, n: int) -> np.ndarray:
-    lost = rng.random(n) < link.loss
+def _lost(link: Link, seed: int, stream: int, n: int) -> np.ndarray:
+    lost = _rng(seed, stream, LOSS_DRAWS).random(n) < link.loss
     if link.burst_enter > 0:
-        u = rng.random(n)
+        u = _rng(seed, stream, BURST_DRAWS).random(n)
         bad = False
         burst = np.zeros(n, dtype=bool)
         for k in range(n):  # the chain's state when packet k is sent
@@ -132,12 +141,11 @@ def arrivals(link: Link, send_times, seed: int, stream: int) -> np.ndarray:
     """Arrival times (sender's clock scale, s; inf when lost) of packets sent at
     ``send_times`` (increasing), drawn from ``(seed, stream)`` only."""
     t = np.asarray(send_times, dtype=float)
-    rng = _rng(seed, stream)
-    d = link.latency + link.drift * np.maximum(t, 0.0) + _jitter(link, rng, t.size)
-    a = t + d
+    jitter = _jitter(link, _rng(seed, stream, JITTER_DRAWS), t.size)
+    a = t + link.latency + link.drift * np.maximum(t, 0.0) + jitter
     if not link.reorder:
         a = np.maximum.accumulate(a)
-    a[_lost(link, rng, t.size)] = np.inf
+    a[_lost(link, seed, stream, t.size)] = np.inf
     return a
 
 

@@ -80,3 +80,15 @@ def test_bad_links_are_one_line_naming_the_value(kwargs, needle):
     with pytest.raises(ArmlabInputError, match=None) as info:
         Link(**kwargs)
     assert needle in str(info.value)
+
+
+@pytest.mark.parametrize("link", [
+    Link(latency=0.1, jitter="uniform", jitter_s=0.2, loss=0.05, burst_enter=0.01,
+         burst_leave=0.5),
+    Link(latency=0.05, jitter="gamma", jitter_s=0.1, loss=0.2, reorder=False)])
+def test_a_packet_is_the_same_however_many_are_drawn(link):
+    """Packet k's fate is a function of the seed and k only: a table drawn for a short
+    run is the start of the one drawn for a long run."""
+    short = arrivals(link, np.arange(300) * 0.01, 7, 1)
+    long = arrivals(link, np.arange(3000) * 0.01, 7, 1)
+    np.testing.assert_array_equal(short, long[:300])
