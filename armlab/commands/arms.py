@@ -10,6 +10,7 @@ from __future__ import annotations
 from armlab.commands.options import (
     add_json_flag,
     add_out_option,
+    comma_names,
     emit,
     float_list,
     nonnegative_int,
@@ -17,22 +18,18 @@ from armlab.commands.options import (
 )
 
 
-def _names(text: str) -> tuple:
-    return tuple(t.strip() for t in text.split(",") if t.strip())
-
-
 def register(sub) -> None:
     p = sub.add_parser("arms", help="the arm gallery: every example-robot-data arm through "
                                     "verify, regressor, delay loop and BaLSI")
-    p.add_argument("--arm-names", type=_names, default=(), metavar="NAMES",
+    p.add_argument("--arm-names", type=comma_names, default=(), metavar="NAMES",
                    help="comma-separated gallery names (default: all; `armlab arms --list`)")
     p.add_argument("--generated", type=nonnegative_int, default=0, metavar="N",
                    help="also run generated arms random_0 .. random_<N-1> (random, "
                         "physically valid 5-7-DOF arms; default 0)")
     p.add_argument("--list", action="store_true", help="list the gallery and exit")
-    p.add_argument("--checks", type=_names, default=("verify", "regressor", "delay", "balsi"),
-                   metavar="CHECKS", help="verify,regressor,delay,balsi (default: all)")
-    p.add_argument("--designs", type=_names, default=("robust",), metavar="DESIGNS",
+    p.add_argument("--checks", type=comma_names,
+                   default=("verify", "regressor", "delay", "balsi"), metavar="CHECKS", help="verify,regressor,delay,balsi (default: all)")
+    p.add_argument("--designs", type=comma_names, default=("robust",), metavar="DESIGNS",
                    help="delay-loop designs (default robust; seed,robust,impedance)")
     p.add_argument("--delays", type=float_list, default=[1.0], metavar="D,...",
                    help="input delays, s (default 1)")

@@ -16,6 +16,7 @@ from armlab.commands.options import (
     add_html_option,
     add_json_flag,
     add_out_option,
+    add_value_options,
     check_html,
     emit,
     float_list,
@@ -33,6 +34,39 @@ LAWS = ("auto", "relaxed", "exact")
 IDENTIFIER_CHOICES = ("balsi", "none", "slotine-li", "exact", "all")
 
 
+#: ``balsi run``'s options of the 7-DOF arm, each None unless given (the case's default):
+#: flag, type, metavar, help (see add_value_options)
+_RUN_BAXTER = (
+    ("--payload", float, "KG", "baxter: unknown payload at the chain's end, kg (default 1 on "
+                               "Baxter; on another arm the same fraction of the arm's mass)"),
+    ("--payload-com", float_list, "X,Y,Z",
+     "baxter: the payload's centre of mass in the gripper frame, m"),
+    ("--model-error", float, "F",
+     "baxter: relative error of the model's link masses (default 0.3)"),
+)
+
+#: ``balsi run``'s timing, Lyapunov, estimate and gain options, likewise
+_RUN_TUNING = (
+    ("--duration", positive_float, "S", "simulated seconds (default 20)"),
+    ("--T", float, "S", "maximum time between events, T of (4.8) (default 5)",
+     {"dest": "period"}),
+    ("--V", float_list, "W1,W2", "V = (W1|e1|^2 + W2|e2|^2)/2, or 16 entries of P in "
+                                 "E^T P E / 2 (default: the seed's for the case)"),
+    ("--a", float_list, "C1,C2", "a = C1|e1|^2 + C2|e2|^2, or 16 entries of P in E^T P E"),
+    ("--theta0", float_list, "A1,A2,A3,A4",
+     "initial estimate of [a1, a2, a3, a4] (default: the seed's, mapped)"),
+    ("--theta0-seed", float_list, "T1,T2,T3,T4",
+     "initial estimate in the seed's coordinates [a1, a2, a3^2-a4^2, a3 a4]"),
+    ("--theta-lower", float_list, "L1,...,L4", "lower corner of the box Theta"),
+    ("--theta-upper", float_list, "U1,...,U4", "upper corner of the box Theta"),
+    ("--law", None, None, "auto: (4.20) when feasible, else (4.22) (default); relaxed: "
+                          "(4.22); exact: (4.20)", {"choices": LAWS}),
+    ("--gamma", float, None, "weight gamma of (4.22) (default 1e6)"),
+    ("--alpha", float, None, "backstepping gain alpha (times I; default 1)"),
+    ("--beta", float, None, "backstepping gain beta (times I; default 1)"),
+)
+
+
 def register(sub) -> None:
     p = sub.add_parser("balsi", help="BaLSI adaptive control of the two-link arm (Chapter 4)")
     bsub = p.add_subparsers(dest="balsi_command", metavar="SUBCOMMAND", parser_class=type(p))
@@ -48,39 +82,9 @@ def register(sub) -> None:
     r.add_argument("--identifier", default="balsi", choices=IDENTIFIER_CHOICES,
                    help="balsi (default), none (theta_hat = theta_hat_0), slotine-li, exact "
                         "(baxter: the true model), or all")
-    r.add_argument("--payload", type=float, default=None, metavar="KG",
-                   help="baxter: unknown payload at the chain's end, kg (default 1 on "
-                        "Baxter; on another arm the same fraction of the arm's mass)")
-    r.add_argument("--payload-com", type=float_list, default=None, metavar="X,Y,Z",
-                   help="baxter: the payload's centre of mass in the gripper frame, m")
-    r.add_argument("--model-error", type=float, default=None, metavar="F",
-                   help="baxter: relative error of the model's link masses (default 0.3)")
+    add_value_options(r, _RUN_BAXTER)
     add_chain_options(r, scope="baxter (the payload hangs from the chain's end): ")
-    r.add_argument("--duration", type=positive_float, default=None, metavar="S",
-                   help="simulated seconds (default 20)")
-    r.add_argument("--T", dest="period", type=float, default=None, metavar="S",
-                   help="maximum time between events, T of (4.8) (default 5)")
-    r.add_argument("--V", type=float_list, default=None, metavar="W1,W2",
-                   help="V = (W1|e1|^2 + W2|e2|^2)/2, or 16 entries of P in E^T P E / 2 "
-                        "(default: the seed's for the case)")
-    r.add_argument("--a", type=float_list, default=None, metavar="C1,C2",
-                   help="a = C1|e1|^2 + C2|e2|^2, or 16 entries of P in E^T P E")
-    r.add_argument("--theta0", type=float_list, default=None, metavar="A1,A2,A3,A4",
-                   help="initial estimate of [a1, a2, a3, a4] (default: the seed's, mapped)")
-    r.add_argument("--theta0-seed", type=float_list, default=None, metavar="T1,T2,T3,T4",
-                   help="initial estimate in the seed's coordinates [a1, a2, a3^2-a4^2, a3 a4]")
-    r.add_argument("--theta-lower", type=float_list, default=None, metavar="L1,...,L4",
-                   help="lower corner of the box Theta")
-    r.add_argument("--theta-upper", type=float_list, default=None, metavar="U1,...,U4",
-                   help="upper corner of the box Theta")
-    r.add_argument("--law", choices=LAWS, default=None,
-                   help="auto: (4.20) when feasible, else (4.22) (default); "
-                        "relaxed: (4.22); exact: (4.20)")
-    r.add_argument("--gamma", type=float, default=None, help="weight gamma of (4.22) (default 1e6)")
-    r.add_argument("--alpha", type=float, default=None,
-                   help="backstepping gain alpha (times I; default 1)")
-    r.add_argument("--beta", type=float, default=None,
-                   help="backstepping gain beta (times I; default 1)")
+    add_value_options(r, _RUN_TUNING)
     r.add_argument("--no-figures", action="store_true", help="write only the JSON and NPZ files")
     r.add_argument("--ok-bound", type=positive_float, default=0.1, metavar="RAD",
                    help="max joint-angle error over the last 2 s above which a run that "

@@ -7,15 +7,11 @@ from __future__ import annotations
 from armlab.commands.options import (
     add_json_flag,
     add_out_option,
+    comma_names,
     emit,
     nonnegative_int,
     positive_int,
 )
-
-
-def _csv(text: str) -> tuple:
-    return tuple(s.strip() for s in text.split(",") if s.strip())
-
 
 #: armlab.batch.robust_study's (not imported here: ``armlab --help`` stays fast;
 #: a test checks they agree)
@@ -26,12 +22,12 @@ REALISM = ("friction", "no-friction")
 
 def register_robust(dsub) -> None:
     p = dsub.add_parser("robust", help="robust delay compensation: analysis, claims, the box")
-    p.add_argument("--parts", type=_csv, default=DEFAULT_PARTS, metavar="PART,...",
+    p.add_argument("--parts", type=comma_names, default=DEFAULT_PARTS, metavar="PART,...",
                    help=f"comma-separated, of {', '.join(PARTS)} (default "
                         f"{','.join(DEFAULT_PARTS)}; tolerance takes ~30 min)")
-    p.add_argument("--designs", type=_csv, default=("robust",), metavar="DESIGN,...",
+    p.add_argument("--designs", type=comma_names, default=("robust",), metavar="DESIGN,...",
                    help="the box's designs: robust, impedance, seed (default robust)")
-    p.add_argument("--realism", type=_csv, default=tuple(REALISM), metavar="LEVEL,...",
+    p.add_argument("--realism", type=comma_names, default=tuple(REALISM), metavar="LEVEL,...",
                    help="the box's plant: friction (0.5 N m s/rad + 0.3 N m, saturation), "
                         "no-friction (default both); noise 1e-3 rad in both")
     p.add_argument("--fast", action="store_true",

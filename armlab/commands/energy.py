@@ -20,6 +20,7 @@ from armlab.commands.energy_on_plant import run_compare_on_plant, run_optimize_o
 from armlab.commands.options import (
     add_html_option,
     add_json_flag,
+    add_value_options,
     emit,
     float_list,
     nonnegative_int,
@@ -30,6 +31,32 @@ from armlab.commands.options import (
 
 METHODS = ("es", "ga", "ga-islands", "nlp")  # the experiment layer's; checked by a test
 ES_SCHEMES = ("averaged", "plain", "newton")
+
+
+#: ``energy optimize``'s GA and NLP sizes, each None unless given (the method's default):
+#: flag, type, metavar, help (see add_value_options)
+_GA_NLP = (
+    ("--generations", positive_int, None, "GA generations (default 400, the seed's)"),
+    ("--population", positive_int, None, "GA population (default 200, the seed's)"),
+    ("--tol-fun", nonnegative_float, "TOL",
+     "GA stall tolerance (default 1e-6, the seed's TolFun; 0 runs every generation)"),
+    ("--starts", positive_int, None, "NLP starts (default 8: nominal + 7 seeded random)"),
+)
+
+#: ``energy optimize``'s ES tuning, likewise (None: the scheme's design rule)
+_ES_TUNING = (
+    ("--es-gain", positive_float, "KAPPA",
+     "ES averaged gain kappa, eps K = kappa/|W| (default: the design rule of the scheme)"),
+    ("--es-amplitude", positive_float, "A", "ES dither amplitude in the scheme's coordinates "
+                                            "(default 0.05 in ln B for averaged, 10 in B_n "
+                                            "for plain)"),
+    ("--es-sigma", positive_float, "SIGMA", "ES time-scale separation: at most SIGMA dither "
+                                            "amplitudes of motion per iteration (default 0.35)"),
+    ("--es-h", float, "H", "ES washout pole, 0 < h < 1 (default 0.5)"),
+    ("--es-phases", float_list, "P1,...,P7", "ES demodulation phases, rad (default: -arg "
+                                             "W(e^jw))"),
+    ("--es-max-iterations", positive_int, None, "ES iteration cap (default 8000)"),
+)
 
 
 def _subcommand(esub, name: str, text: str):
@@ -72,15 +99,7 @@ def _register_optimize(esub) -> None:
     o.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
     o.add_argument("--workers", type=positive_int, default=1,
                    help="processes evaluating the GA population (default 1)")
-    o.add_argument("--generations", type=positive_int, default=None,
-                   help="GA generations (default 400, the seed's)")
-    o.add_argument("--population", type=positive_int, default=None,
-                   help="GA population (default 200, the seed's)")
-    o.add_argument("--tol-fun", type=nonnegative_float, default=None, metavar="TOL",
-                   help="GA stall tolerance (default 1e-6, the seed's TolFun; 0 runs every "
-                        "generation)")
-    o.add_argument("--starts", type=positive_int, default=None,
-                   help="NLP starts (default 8: nominal + 7 seeded random)")
+    add_value_options(o, _GA_NLP)
     o.add_argument("--solver", default="snopt", choices=("snopt", "ipopt"),
                    help="NLP solver (default snopt)")
     o.add_argument("--limits", action="store_true",
@@ -90,21 +109,7 @@ def _register_optimize(esub) -> None:
                         "gain, u = ln B; the default), plain (Fig. 2.7 as printed, fixed "
                         "gain, normalized B; the first implementation) or newton (averaged, "
                         "each gradient component divided by its online curvature estimate)")
-    o.add_argument("--es-gain", type=positive_float, default=None, metavar="KAPPA",
-                   help="ES averaged gain kappa, eps K = kappa/|W| (default: the design rule "
-                        "of the scheme)")
-    o.add_argument("--es-amplitude", type=positive_float, default=None, metavar="A",
-                   help="ES dither amplitude in the scheme's coordinates (default 0.05 in ln B "
-                        "for averaged, 10 in B_n for plain)")
-    o.add_argument("--es-sigma", type=positive_float, default=None, metavar="SIGMA",
-                   help="ES time-scale separation: at most SIGMA dither amplitudes of motion "
-                        "per iteration (default 0.35)")
-    o.add_argument("--es-h", type=float, default=None, metavar="H",
-                   help="ES washout pole, 0 < h < 1 (default 0.5)")
-    o.add_argument("--es-phases", type=float_list, default=None, metavar="P1,...,P7",
-                   help="ES demodulation phases, rad (default: -arg W(e^jw))")
-    o.add_argument("--es-max-iterations", type=positive_int, default=None,
-                   help="ES iteration cap (default 8000)")
+    add_value_options(o, _ES_TUNING)
     add_html_option(o)
     o.add_argument("--on-plant", action="store_true",
                    help="minimize the energy measured on the realistic plant (executed "

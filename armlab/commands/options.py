@@ -105,6 +105,22 @@ def float_list(text: str) -> list[float]:
             f"must be comma-separated numbers, got {text!r}") from None
 
 
+def comma_names(text: str) -> tuple:
+    """Comma-separated names, e.g. ``robust,seed``; blanks dropped (each command checks
+    the names against its own list)."""
+    return tuple(t.strip() for t in text.split(",") if t.strip())
+
+
+def add_value_options(p: argparse.ArgumentParser, rows) -> None:
+    """Options from a table, each ``default=None`` so that the experiment's own default
+    applies when a flag is not given: ``rows`` of ``(flag, type, metavar, help)``, or
+    ``(flag, type, metavar, help, extra)`` with ``extra`` more ``add_argument`` keywords
+    (``dest``, ``choices``). A table keeps a command's many alike options as data."""
+    for flag, kind, metavar, text, *extra in rows:
+        p.add_argument(flag, type=kind, default=None, metavar=metavar, help=text,
+                       **(extra[0] if extra else {}))
+
+
 def add_json_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
