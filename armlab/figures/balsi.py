@@ -55,10 +55,26 @@ def run_figures(run, out: Path, stem: str) -> list[Path]:
     """The per-run figures of one case and identifier; returns the files written."""
     s = run.summary
     case, ident = s["case"], s["identifier"]
-    t = run.t
-    E = run.state - run.desired[:, :4]
-    files = []
+    files = [_errors_figure(run, case, ident, out / f"{stem}_errors.png"),
+             _torques_figure(run, case, ident, out / f"{stem}_torques.png"),
+             _joints_figure(run, case, ident, out / f"{stem}_joints.png")]
+    if ident != "none":
+        files.append(_estimates_figure(run, case, ident, out / f"{stem}_estimates.png"))
+    return files
 
+
+def _angle_rate_panels(axes, run, title: str, path: Path, **legend) -> Path:
+    """Finish a two-panel angle/rate figure: events, grid, legend, title; write it."""
+    for ax in axes:
+        _events(ax, run)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", **legend)
+    axes[0].set_title(title, fontsize=9)
+    return _save(axes[0].figure, path)
+
+
+def _errors_figure(run, case: str, ident: str, path: Path) -> Path:
+    t, E = run.t, run.state - run.desired[:, :4]
     fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
     for k in range(2):
         axes[0].plot(t, E[:, k], label=f"joint {k + 1}")
@@ -66,24 +82,25 @@ def run_figures(run, out: Path, stem: str) -> list[Path]:
     axes[0].set_ylabel("(a) $e_1 = q - q_{des}$ (rad)")
     axes[1].set_ylabel("(b) $e_2 = \\dot q - \\dot q_{des}$ (rad/s)")
     axes[1].set_xlabel("t (s)")
-    for ax in axes:
-        _events(ax, run)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right")
-    axes[0].set_title(_title(case, ident, "errors", "Tracking errors and rates"), fontsize=9)
-    files.append(_save(fig, out / f"{stem}_errors.png"))
+    return _angle_rate_panels(axes, run, _title(case, ident, "errors",
+                                                "Tracking errors and rates"), path)
 
+
+def _torques_figure(run, case: str, ident: str, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for k in range(2):
-        ax.plot(t, run.torque[:, k], label=f"$\\tau_{k + 1}$")
+        ax.plot(run.t, run.torque[:, k], label=f"$\\tau_{k + 1}$")
     _events(ax, run)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("torque (N m)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right")
     ax.set_title(_title(case, ident, "torques", "Joint torques"), fontsize=9)
-    files.append(_save(fig, out / f"{stem}_torques.png"))
+    return _save(fig, path)
 
+
+def _joints_figure(run, case: str, ident: str, path: Path) -> Path:
+    t = run.t
     fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
     for k in range(2):
         line, = axes[0].plot(t, run.state[:, k], label=f"$q_{k + 1}$")
@@ -95,28 +112,25 @@ def run_figures(run, out: Path, stem: str) -> list[Path]:
     axes[0].set_ylabel("angle (rad)")
     axes[1].set_ylabel("rate (rad/s)")
     axes[1].set_xlabel("t (s)")
-    for ax in axes:
-        _events(ax, run)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8, ncol=2)
-    axes[0].set_title(_title(case, ident, "joints", "Joint angles and rates"), fontsize=9)
-    files.append(_save(fig, out / f"{stem}_joints.png"))
+    return _angle_rate_panels(axes, run, _title(case, ident, "joints",
+                                                "Joint angles and rates"), path,
+                              fontsize=8, ncol=2)
 
-    if ident != "none":
-        fig, ax = plt.subplots(figsize=(7, 4))
-        for k in range(run.theta_hat.shape[1]):
-            line, = ax.plot(t, run.theta_hat[:, k], label=f"$\\hat{{a}}_{k + 1}$",
-                            drawstyle="steps-post" if ident == "balsi" else "default")
-            ax.axhline(s["theta_true"][k], color=line.get_color(), ls="--", lw=0.9)
-        _events(ax, run)
-        ax.set_xlabel("t (s)")
-        ax.set_ylabel("estimate (kg m$^2$)")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="center right", fontsize=8, ncol=2)
-        ax.set_title(_title(case, ident, "estimates", "Parameter estimates (dashed: true)"),
-                     fontsize=9)
-        files.append(_save(fig, out / f"{stem}_estimates.png"))
-    return files
+
+def _estimates_figure(run, case: str, ident: str, path: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for k in range(run.theta_hat.shape[1]):
+        line, = ax.plot(run.t, run.theta_hat[:, k], label=f"$\\hat{{a}}_{k + 1}$",
+                        drawstyle="steps-post" if ident == "balsi" else "default")
+        ax.axhline(run.summary["theta_true"][k], color=line.get_color(), ls="--", lw=0.9)
+    _events(ax, run)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("estimate (kg m$^2$)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="center right", fontsize=8, ncol=2)
+    ax.set_title(_title(case, ident, "estimates", "Parameter estimates (dashed: true)"),
+                 fontsize=9)
+    return _save(fig, path)
 
 
 def comparison_figures(runs: dict, out: Path, stem: str) -> list[Path]:

@@ -87,15 +87,24 @@ def _finish(fig, axes, path: Path, ylabel: str, n: int = 7):
     return path
 
 
-def joint_paths(runs, path: Path, title: str) -> Path:
-    """q(t) of each run and q_des(t) (cf. Figs. 3.3, 3.5). ``runs``: [(label, DelayRun)]."""
+def _joint_curves(runs, title: str, n: int, series, draw):
+    """One panel per joint and a curve per run: ``series(run)`` gives its (t, Y) and
+    ``draw(ax, t, y, label)`` draws one joint's column; a diverged run's end is marked."""
     plt = _plt()
-    n = _n(runs)
     fig, axes = _grid(plt, title, n)
     for label, r in runs:
+        t, Y = series(r)
         for i in range(n):
-            axes[i].plot(r.t, r.x[:, i], lw=1.2, label=label)
-            mark_divergence(axes[i], r.t, r.x[:, i], r, label=i == 0)
+            draw(axes[i], t, Y[:, i], label)
+            mark_divergence(axes[i], t, Y[:, i], r, label=i == 0)
+    return fig, axes
+
+
+def joint_paths(runs, path: Path, title: str) -> Path:
+    """q(t) of each run and q_des(t) (cf. Figs. 3.3, 3.5). ``runs``: [(label, DelayRun)]."""
+    n = _n(runs)
+    fig, axes = _joint_curves(runs, title, n, lambda r: (r.t, r.x),
+                              lambda ax, t, y, label: ax.plot(t, y, lw=1.2, label=label))
     if runs:
         r = max((r for _, r in runs), key=lambda r: r.t.size)
         for i in range(n):
@@ -105,14 +114,21 @@ def joint_paths(runs, path: Path, title: str) -> Path:
 
 def torques(runs, path: Path, title: str) -> Path:
     """Applied torque of each run (cf. Figs. 3.4, 3.6), as held (steps)."""
-    plt = _plt()
     n = _n(runs)
-    fig, axes = _grid(plt, title, n)
-    for label, r in runs:
-        for i in range(n):
-            axes[i].step(r.t_hold, r.applied[:, i], where="post", lw=1.0, label=label)
-            mark_divergence(axes[i], r.t_hold, r.applied[:, i], r, label=i == 0)
+    fig, axes = _joint_curves(
+        runs, title, n, lambda r: (r.t_hold, r.applied),
+        lambda ax, t, y, label: ax.step(t, y, where="post", lw=1.0, label=label))
     return _finish(fig, axes, path, "torque (N m)", n)
+
+
+def _save_stacked(fig, axes, title: str, path: Path) -> Path:
+    """Grid on every panel, the title, and the PNG written."""
+    for a in axes:
+        a.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=90)
+    return path
 
 
 def tracking_errors(run, path: Path, title: str) -> Path:
@@ -130,12 +146,7 @@ def tracking_errors(run, path: Path, title: str) -> Path:
     a2.set_ylabel("|e1| (rad)")
     a2.set_xlabel("t (s)")
     a1.legend(ncol=n, fontsize=8, loc="upper right")
-    for a in (a1, a2):
-        a.grid(True, alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    atomic_savefig(fig, path, dpi=90)
-    return path
+    return _save_stacked(fig, (a1, a2), title, path)
 
 
 def prediction_errors(runs, path: Path, title: str) -> Path:
@@ -164,12 +175,7 @@ def prediction_errors(runs, path: Path, title: str) -> Path:
     a2.set_ylabel("max |P_v - qd| (rad/s)")
     a2.set_xlabel("t_k + D (s)")
     a1.legend(fontsize=8)
-    for a in (a1, a2):
-        a.grid(True, alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    atomic_savefig(fig, path, dpi=90)
-    return path
+    return _save_stacked(fig, (a1, a2), title, path)
 
 
 def delay_margin_plot(sweep, margin: dict, radius_curve, path: Path) -> Path:

@@ -93,6 +93,22 @@ def rejudge(summary: dict, ok_bound: float) -> dict:
     return dict(summary, status=status, status_reason=why, ok_bound_rad=float(ok_bound))
 
 
+def timing_record(outcome) -> dict:
+    """How far a run got and how fast (the keys every BaLSI summary carries)."""
+    return {"t_end_s": float(outcome.t_end), "divergence_reason": outcome.reason,
+            "wall_s": float(outcome.wall_s),
+            "realtime_factor": (float(outcome.t_end / outcome.wall_s) if outcome.wall_s > 0
+                                else None)}
+
+
+def events_record(events) -> dict:
+    """The identifier's events (4.8)-(4.10): when, why, which update law, how long."""
+    return {"trigger_times_s": [ev.time for ev in events],
+            "trigger_reasons": [ev.reason for ev in events],
+            "update_laws": [ev.law for ev in events],
+            "update_ms": [ev.update_ms for ev in events]}
+
+
 def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, theta_true,
               events) -> dict:
     err = np.linalg.norm(E, axis=1)
@@ -106,19 +122,13 @@ def summarize(case, identifier, outcome, t, E, torque, theta_hat, theta_final, t
         "case": case.name,
         "identifier": identifier,
         "status": track.pop("status"),
-        "t_end_s": float(outcome.t_end),
-        "divergence_reason": outcome.reason,
-        "wall_s": float(outcome.wall_s),
-        "realtime_factor": float(outcome.t_end / outcome.wall_s) if outcome.wall_s > 0 else None,
+        **timing_record(outcome),
         "p": int(theta_true.size),
         "theta_true": theta_true.tolist(),
         "theta_hat_0": list(case.theta0),
         "theta_hat_final": theta_final.tolist(),
         "theta_error_final": float(np.max(np.abs(theta_final - theta_true))),
-        "trigger_times_s": [ev.time for ev in events],
-        "trigger_reasons": [ev.reason for ev in events],
-        "update_laws": [ev.law for ev in events],
-        "update_ms": [ev.update_ms for ev in events],
+        **events_record(events),
         "switches": count_switches(events) if identifier == "balsi" else None,
         "switch_rtol": SWITCH_RTOL,
         "final_error_norm": float(err[-1]) if err.size else None,

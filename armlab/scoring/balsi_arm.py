@@ -11,8 +11,15 @@ import numpy as np
 
 from armlab.controllers.balsi_chain import determined
 from armlab.diagrams.balsi_arm import LAST_WINDOW_S
-from armlab.scoring.balsi import SETTLE_TOL, SWITCH_RTOL, count_switches, settle_time, \
-    tracking_summary
+from armlab.scoring.balsi import (
+    SETTLE_TOL,
+    SWITCH_RTOL,
+    count_switches,
+    events_record,
+    settle_time,
+    timing_record,
+    tracking_summary,
+)
 from armlab.scoring.torque_prediction import (
     HELD_OUT_SAMPLES,
     TorqueTruth,
@@ -42,17 +49,12 @@ def summarize(case, built, identifier, outcome, t, state, desired, torque, theta
     return track | {
         "case": case.name, "identifier": identifier,
         "arm": built.handles.dynamics.chain.preset or built.handles.dynamics.chain.label,
-        "status": track["status"], "t_end_s": float(outcome.t_end),
-        "divergence_reason": outcome.reason, "wall_s": float(outcome.wall_s),
-        "realtime_factor": float(outcome.t_end / outcome.wall_s) if outcome.wall_s > 0 else None,
+        "status": track["status"], **timing_record(outcome),
         "p": model.p, "base_parameters": model.p,
         "theta_true": beta_true.tolist(), "theta_hat_0": beta0.tolist(),
         "theta_hat_final": theta_final.tolist(),
         "theta_error_final": float(np.max(np.abs(theta_final - beta_true))),
-        "trigger_times_s": [ev.time for ev in events],
-        "trigger_reasons": [ev.reason for ev in events],
-        "update_laws": [ev.law for ev in events],
-        "update_ms": [ev.update_ms for ev in events],
+        **events_record(events),
         "update_ranks": [ev.rank for ev in events],
         "switches": count_switches(events, SWITCH_RTOL) if identifier == "balsi" else None,
         "switch_rtol": SWITCH_RTOL,
