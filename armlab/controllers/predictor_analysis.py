@@ -186,37 +186,98 @@ def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndar
     linearization at rest at q* (what the remote law cancels, G_m(q*), against what
     acts, G(q*) less the local compensation), i.e. the *bias* a model error, a
     robot-side model error or a payload creates; :func:`steady_offset` solves for
-    the offset it leaves."""
+    the offset it leaves.
+
+    One period in named steps: the plant's discretization (:func:`_plant_model`), the
+    remote model's and the law's (:func:`_remote_model`), the state's layout
+    (:func:`_layout`), then the plant's step, the delayed measurement, the estimate
+    (:func:`_estimate`), the prediction and the law (:func:`_predicted_law`)."""
     n = lin.q.size
     T = spec.period
+    N, Nt, No = _periods(spec)
+    Ap, Bp, npl = _plant_model(lin, spec)
+    Phi_p, Gam_p = _zoh(Ap, Bp, T)
+    remote = _remote_model(lin, spec, Nt)
+    G_m0, c_p = _constant_torques(lin, spec)
+    L = max(N, Nt) + 1
+    lay = _layout(n, npl, No, L)
+    size = lay["size"]
+    Z = np.eye(size, size + 1)  # the last column is the constant input "1"
+    one = np.zeros(size + 1)
+    one[-1] = 1.0
+    out = np.zeros((size, size + 1))
+    x = Z[lay["x"]]
+    if npl > 2 * n:  # the constant torque acts on v only, not on the observer's xi
+        Bc = np.vstack([np.zeros((n, n)), np.linalg.inv(lin.M), np.zeros((n, n))])
+        x1 = Phi_p @ x + Gam_p @ Z[lay["u"][N]] + _zoh(Ap, Bc, T)[1] @ np.outer(c_p, one)
+    else:
+        x1 = Phi_p @ x + Gam_p @ (Z[lay["u"][N]] + np.outer(c_p, one))
+    out[lay["x"]] = x1
+    hist = [x[:2 * n]] + [Z[s] for s in lay["meas"]]  # x_k, x_{k-1}, ... (q, v)
+    for j in range(No):
+        out[lay["meas"][j]] = hist[j]
+    y = x1[:2 * n] if No == 0 else hist[No - 1]  # x(t_{k+1 - No})
+    u_next = [Z[lay["u"][j]] for j in range(L)]  # u_{k-j} becomes u_{(k+1)-(j+1)}
+    held = u_next[Nt] - np.outer(G_m0, one)
+    est, dh, ddt = _estimate(spec, remote, y, held, Z[lay["est"]], Z[lay["d"]],
+                             Z[lay["d_rate"]])
+    out[lay["u"][0]] = _predicted_law(spec, remote, Nt, est, u_next, G_m0, one, dh, ddt)
+    for j in range(1, L):
+        out[lay["u"][j]] = u_next[j - 1]
+    observed = spec.correction == "observer"
+    out[lay["est"]] = est if observed else 0.0 * est
+    out[lay["d"]] = dh if observed else 0.0 * dh
+    out[lay["d_rate"]] = ddt if (observed and spec.disturbance_order == 2) else 0.0 * ddt
+    return out[:, :size], out[:, size]
+
+
+def _periods(spec: LoopSpec) -> tuple[int, int, int]:
+    """(N, N^ + N_o, N_o): the delay, the prediction horizon and the output delay in
+    periods."""
     N = int(spec.delay_steps)
     Nh = N if spec.assumed_steps is None else int(spec.assumed_steps)
     No = int(spec.output_steps)
     Nt = Nh + No
     if N < 1 or Nt < 1:
         raise ArmlabInputError("the linear analysis needs a delay of at least one period")
-    E, F = spec.model_error, spec.robot_model_error
+    return N, Nt, No
+
+
+def _local_damping(lin: Linearization, spec: LoopSpec) -> np.ndarray:
+    n = lin.q.size
     b_loc = np.zeros(n) if spec.local_damping is None else np.asarray(spec.local_damping, float)
-    B_loc = np.diag(b_loc)
-    B_plant = B_model = B_loc
+    return np.diag(b_loc)
+
+
+def _plant_model(lin: Linearization, spec: LoopSpec):
+    """(A, B, size) of the plant behind the robot-side loop, continuous time: (dq, dv),
+    and the momentum observer's xi when the robot side has one (K_I > 0)."""
+    n = lin.q.size
+    F = spec.robot_model_error
+    B_plant = _local_damping(lin, spec)
     B_f = np.diag(np.broadcast_to(np.asarray(spec.friction, float), (n,)))
     K_loc = ((1 + F) * lin.K_links + lin.K_spring) if spec.local_gravity else np.zeros((n, n))
-    M_m = (1 + E) * lin.M_nom
-    K_m = np.zeros((n, n)) if spec.local_gravity else (1 + E) * lin.K_links + lin.K_spring
     Ap, Bp = _second_order(np.linalg.inv(lin.M), lin.K - K_loc, B_plant + B_f)
     Ki = float(spec.local_observer)
-    npl = 2 * n  # the plant's linear state: (dq, dv), plus xi with a local observer
-    if Ki > 0:
-        Minv, M_r = np.linalg.inv(lin.M), (1 + F) * lin.M_nom
-        A3 = np.zeros((3 * n, 3 * n))
-        A3[:2 * n, :2 * n] = Ap
-        A3[n:2 * n, n:2 * n] -= Minv @ (Ki * M_r)   # - r = -K_I (M_r v - xi)
-        A3[n:2 * n, 2 * n:] = Ki * Minv
-        A3[2 * n:, n:2 * n] = -B_plant               # xi' = u - B_loc v
-        Ap = A3
-        Bp = np.vstack([Bp, np.eye(n)])
-        npl = 3 * n
-    Phi_p, Gam_p = _zoh(Ap, Bp, T)
+    if Ki <= 0:
+        return Ap, Bp, 2 * n
+    Minv, M_r = np.linalg.inv(lin.M), (1 + F) * lin.M_nom
+    A3 = np.zeros((3 * n, 3 * n))
+    A3[:2 * n, :2 * n] = Ap
+    A3[n:2 * n, n:2 * n] -= Minv @ (Ki * M_r)   # - r = -K_I (M_r v - xi)
+    A3[n:2 * n, 2 * n:] = Ki * Minv
+    A3[2 * n:, n:2 * n] = -B_plant               # xi' = u - B_loc v
+    return A3, np.vstack([Bp, np.eye(n)]), 3 * n
+
+
+def _remote_model(lin: Linearization, spec: LoopSpec, Nt: int) -> dict:
+    """What the remote side believes, discretized: M_m, Phi_m, Gam_m, the powers
+    Phi_m^i (i <= Nt) of the prediction, and the law's state gain Kx."""
+    n = lin.q.size
+    E, T = spec.model_error, spec.period
+    B_model = _local_damping(lin, spec)
+    M_m = (1 + E) * lin.M_nom
+    K_m = np.zeros((n, n)) if spec.local_gravity else (1 + E) * lin.K_links + lin.K_spring
     Phi_m, Gam_m = _zoh(*_second_order(np.linalg.inv(M_m), K_m, B_model), T)
     # the prediction over Nt periods: P = Phi^Nt x^ + sum_i Phi^(i-1) Gam (u_{k-i} + d^)
     pw = [np.eye(2 * n)]
@@ -226,73 +287,71 @@ def loop_affine(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndar
     Kx = np.hstack([-M_m * kp + K_m, -M_m * kd + B_model])
     if spec.held_damping:
         Kx = Kx + np.hstack([B_model * (-kp), B_model * (-kd)]) * (T / 2)
-    L = max(N, Nt) + 1
-    # state layout
-    ix = slice(0, npl)
-    off = npl
-    imeas = [slice(off + 2 * n * j, off + 2 * n * (j + 1)) for j in range(No)]  # x_{k-1-j}
-    off += 2 * n * No
-    iu = [slice(off + n * j, off + n * (j + 1)) for j in range(L)]  # u_{k-j}
-    off += n * L
-    ie, idh = slice(off, off + 2 * n), slice(off + 2 * n, off + 3 * n)
-    idd = slice(off + 3 * n, off + 4 * n)  # the disturbance's rate (order 2)
-    size = off + 4 * n
-    Z = np.eye(size, size + 1)  # the last column is the constant input "1"
-    one = np.zeros(size + 1)
-    one[-1] = 1.0
+    return {"M_m": M_m, "Phi_m": Phi_m, "Gam_m": Gam_m, "pw": pw, "Kx": Kx}
+
+
+def _constant_torques(lin: Linearization, spec: LoopSpec) -> tuple[np.ndarray, np.ndarray]:
+    """(G_m(q*), c): the gravity the remote law cancels, and the constant torque on the
+    plant (local compensation less the true G(q*))."""
+    n = lin.q.size
+    E, F = spec.model_error, spec.robot_model_error
     G_m0 = np.zeros(n) if spec.local_gravity or lin.G is None else \
         (1 + E) * lin.G_links + lin.G_spring
     if lin.G is None:
-        c_p = np.zeros(n)
-    else:
-        tau_loc0 = ((1 + F) * lin.G_links + lin.G_spring) if spec.local_gravity else 0.0
-        c_p = tau_loc0 - lin.G
-    out = np.zeros((size, size + 1))
-    x = Z[ix]
-    if Ki > 0:  # the constant torque acts on v only, not on the observer's xi
-        Bc = np.vstack([np.zeros((n, n)), np.linalg.inv(lin.M), np.zeros((n, n))])
-        x1 = Phi_p @ x + Gam_p @ Z[iu[N]] + _zoh(Ap, Bc, T)[1] @ np.outer(c_p, one)
-    else:
-        x1 = Phi_p @ x + Gam_p @ (Z[iu[N]] + np.outer(c_p, one))
-    out[ix] = x1
-    hist = [x[:2 * n]] + [Z[s] for s in imeas]  # x_k, x_{k-1}, ... (q, v)
-    for j in range(No):
-        out[imeas[j]] = hist[j]
-    y = x1[:2 * n] if No == 0 else hist[No - 1]  # x(t_{k+1 - No})
-    u_next = [Z[iu[j]] for j in range(L)]  # u_{k-j} becomes u_{(k+1)-(j+1)}
-    dh = Z[idh]
-    ramp = spec.disturbance_order == 2
-    ddt = Z[idd]
-    if spec.correction == "observer":
-        lg = observer_gains(spec.observer_rate, T, spec.disturbance_rate, spec.disturbance_order)
-        # u applied over the last interval (the model's own G_m0 is part of it and of
-        # the model: they cancel, as in the nonlinear observer)
-        held = u_next[Nt] - np.outer(G_m0, one) + dh + (0.5 * T * ddt if ramp else 0.0)
-        xb = Phi_m @ Z[ie] + Gam_m @ held
-        if ramp:
-            dh = dh + T * ddt
-        nu = y[:n] - xb[:n]
-        est = xb + np.vstack([lg[0] * nu, lg[1] * nu])
-        dh = dh + M_m @ (lg[2] * nu)
-        if ramp:
-            ddt = ddt + M_m @ (lg[3] * nu)
-    elif spec.correction == "none":
-        est = y
-    else:
+        return G_m0, np.zeros(n)
+    tau_loc0 = ((1 + F) * lin.G_links + lin.G_spring) if spec.local_gravity else 0.0
+    return G_m0, tau_loc0 - lin.G
+
+
+def _layout(n: int, npl: int, No: int, L: int) -> dict:
+    """Where each part of z sits: the plant, the output-delay line x_{k-1-j}, the sent
+    torques u_{k-j}, the observer's x^, d^ and d^'s rate (order 2)."""
+    off = npl
+    meas = [slice(off + 2 * n * j, off + 2 * n * (j + 1)) for j in range(No)]
+    off += 2 * n * No
+    u = [slice(off + n * j, off + n * (j + 1)) for j in range(L)]
+    off += n * L
+    return {"x": slice(0, npl), "meas": meas, "u": u, "est": slice(off, off + 2 * n),
+            "d": slice(off + 2 * n, off + 3 * n), "d_rate": slice(off + 3 * n, off + 4 * n),
+            "size": off + 4 * n}
+
+
+def _estimate(spec: LoopSpec, remote: dict, y, held, x_hat, dh, ddt):
+    """(x^, d^, d^'s rate) after this period's measurement y: the observer's update
+    (:func:`observer_gains`) or, without a correction, the measured state itself.
+    ``held``: u applied over the last interval less G_m(q*) (the model's own G_m0 is
+    part of it and of the model: they cancel, as in the nonlinear observer)."""
+    if spec.correction == "none":
+        return y, dh, ddt
+    if spec.correction != "observer":
         raise ArmlabInputError(f"unknown correction {spec.correction!r} for the analysis")
+    T, M_m = spec.period, remote["M_m"]
+    ramp = spec.disturbance_order == 2
+    n = M_m.shape[0]
+    lg = observer_gains(spec.observer_rate, T, spec.disturbance_rate, spec.disturbance_order)
+    xb = remote["Phi_m"] @ x_hat + remote["Gam_m"] @ (held + dh + (0.5 * T * ddt if ramp
+                                                                    else 0.0))
+    if ramp:
+        dh = dh + T * ddt
+    nu = y[:n] - xb[:n]
+    est = xb + np.vstack([lg[0] * nu, lg[1] * nu])
+    dh = dh + M_m @ (lg[2] * nu)
+    if ramp:
+        ddt = ddt + M_m @ (lg[3] * nu)
+    return est, dh, ddt
+
+
+def _predicted_law(spec: LoopSpec, remote: dict, Nt: int, est, u_next, G_m0, one, dh, ddt):
+    """u_{k+1} = Kx P - d^ + G_m(q*): the law on the model's prediction P over Nt
+    periods from the estimate, with d^ (and its ramp) added over the horizon."""
+    T, pw, Gam_m = spec.period, remote["pw"], remote["Gam_m"]
+    ramp = spec.disturbance_order == 2
     P = pw[Nt] @ est
     for i in range(1, Nt + 1):
         d_i = dh + ((Nt - i + 0.5) * T * ddt if ramp else 0.0)
         P = P + pw[i - 1] @ Gam_m @ (u_next[i - 1] - np.outer(G_m0, one) + d_i)
     d_act = dh + ((Nt + 0.5) * T * ddt if ramp else 0.0)
-    u1 = Kx @ P - d_act + np.outer(G_m0, one)
-    out[iu[0]] = u1
-    for j in range(1, L):
-        out[iu[j]] = u_next[j - 1]
-    out[ie] = est if spec.correction == "observer" else 0.0 * est
-    out[idh] = dh if spec.correction == "observer" else 0.0 * dh
-    out[idd] = ddt if (spec.correction == "observer" and ramp) else 0.0 * ddt
-    return out[:, :size], out[:, size]
+    return remote["Kx"] @ P - d_act + np.outer(G_m0, one)
 
 
 def steady_offset(lin: Linearization, spec: LoopSpec) -> np.ndarray:

@@ -184,6 +184,9 @@ class ExtremumSeeker(LeafSystem):
         output.SetFromVector([x[self._L.E_sum] / m if m else np.nan])
 
     def _update(self, context, discrete_state):
+        """One iteration l: washout and demodulation ((2.27), (2.30)), the step of
+        (2.26), the projection, the running mean of E; at a window's end the stopping
+        test and the gain adaptation (:meth:`_window_end`)."""
         d, L, P = self.design, self._L, self._P
         x = self._x(context).copy()
         if x[L.stop] > 0:
@@ -192,12 +195,39 @@ class ExtremumSeeker(LeafSystem):
         E = float(self._cost_port.Eval(context)[0])
         if not math.isfinite(E):
             return EventStatus.Failed(self, f"cost is not finite at iteration {l}")
-        h = self._h
+        sa = x[L.ascale]
+        y, zeta = self._demodulate(x, l, E, sa)
+        step = self._step(x, l, y, zeta, sa)
+        if self._clip_probe:
+            lo, hi = self._lo, self._hi
+        else:  # center projection: one (current) dither amplitude inside the box
+            lo, hi = self._ulo + sa * d.a, self._uhi - sa * d.a
+        x[L.u] = np.minimum(np.maximum(x[L.u] - step, lo), hi)
+        if self._settle:
+            x[L.u_win] += x[L.u]
+        i = L.E.start + l % P
+        x[L.E_sum] += E - x[i]
+        x[i] = E
+        l += 1
+        x[L.l] = l
+        stop = self._window_end(x, l) if l % P == 0 else False
+        if stop or l >= d.max_iterations:
+            x[L.stop] = 1.0
+            if self._settle and x[L.batches] > 0:
+                x[L.u] = x[L.u_bsum] / x[L.batches]  # the settled estimate: the average
+        discrete_state.get_mutable_vector(self._state).SetFromVector(x)
+        if x[L.stop] > 0:
+            return EventStatus.ReachedTermination(self, "ES stopped")
+        return EventStatus.Succeeded()
+
+    def _demodulate(self, x, l: int, E: float, sa: float):
+        """(y, zeta): the washed-out cost and its demodulation (2.27), (2.30), averaged
+        over the last window with ``averaging="period"``; updates the washout state
+        and the zeta ring buffer in x."""
+        L, P, h = self._L, self._P, self._h
         w = E / (1.0 + h) if l == 0 else x[L.w]  # washout at rest at l = 0: y(0) = 0
         y = E - (1.0 + h) * w
         x[L.w] = -h * w + E
-        # (2.27), (2.30)
-        sa = x[L.ascale]
         zeta = (self._two_over_a / sa) * np.cos(self._omega * l - self._phi) * y
         if self._avg:
             k = L.Z.start + (l % P) * self._n
@@ -205,7 +235,12 @@ class ExtremumSeeker(LeafSystem):
             x[L.Z_sum] += zeta - x[row]
             x[row] = zeta
             zeta = x[L.Z_sum] / P
-        # (2.26): uhat <- Proj[uhat - s eps K zeta], rate-limited
+        return y, zeta
+
+    def _step(self, x, l: int, y: float, zeta, sa: float):
+        """s eps K zeta of (2.26), divided by the curvature estimate (Newton) and
+        rate-limited; updates the curvature ring buffer in x."""
+        d, L, P = self.design, self._L, self._P
         step = x[L.scale] * self._gain * zeta
         if self._newton:
             # diagonal Newton: divide by |curvature| (window mean of N_k y), floored
@@ -219,55 +254,48 @@ class ExtremumSeeker(LeafSystem):
         if self._max_step is not None:
             m = sa * self._max_step
             step = np.minimum(np.maximum(step, -m), m)
-        if self._clip_probe:
-            lo, hi = self._lo, self._hi
-        else:  # center projection: one (current) dither amplitude inside the box
-            lo, hi = self._ulo + sa * d.a, self._uhi - sa * d.a
-        x[L.u] = np.minimum(np.maximum(x[L.u] - step, lo), hi)
-        if self._settle:
-            x[L.u_win] += x[L.u]
-        i = L.E.start + l % P
-        x[L.E_sum] += E - x[i]
-        x[i] = E
-        l += 1
-        x[L.l] = l
+        return step
+
+    def _window_end(self, x, l: int) -> bool:
+        """At the end of a window of P iterations: re-sync the running sums, test the
+        window means for a stop, adapt the gain (and the dither) to whether E rose;
+        whether to stop."""
+        d, L, P = self.design, self._L, self._P
         stop = False
-        if l % P == 0:
-            buf = x[L.E]
-            x[L.E_sum] = mean = float(buf.sum())  # re-sync the running sums
-            mean /= P
-            if self._avg:
-                x[L.Z_sum] = x[L.Z].reshape(P, self._n).sum(axis=0)
-            if self._newton:
-                x[L.Hz_sum] = x[L.Hz].reshape(P, self._n).sum(axis=0)
-            if l >= 2 * P:
-                prev_mean = x[L.prev_mean]
-                dE = abs(mean - prev_mean) / max(abs(mean), 1e-300)
-                dB = float(np.max(np.abs(x[L.u] - x[L.u_prev])))
-                stop = dE <= d.tol_E and dB <= d.tol_B
-                if self._settle:
-                    stop = self._settling(x, stop, mean)
-                if d.adapt is not None and not stop:
-                    if mean > prev_mean:
-                        x[L.scale] *= d.adapt[1]
-                        x[L.cuts] += 1
-                        if d.dither_cut is not None:
-                            x[L.ascale] = max(x[L.ascale] * d.dither_cut, d.dither_floor)
-                    else:
-                        x[L.scale] *= d.adapt[0]
-                        x[L.grows] += 1
-            x[L.prev_mean] = mean
-            x[L.u_prev] = x[L.u]
+        buf = x[L.E]
+        x[L.E_sum] = mean = float(buf.sum())  # re-sync the running sums
+        mean /= P
+        if self._avg:
+            x[L.Z_sum] = x[L.Z].reshape(P, self._n).sum(axis=0)
+        if self._newton:
+            x[L.Hz_sum] = x[L.Hz].reshape(P, self._n).sum(axis=0)
+        if l >= 2 * P:
+            prev_mean = x[L.prev_mean]
+            dE = abs(mean - prev_mean) / max(abs(mean), 1e-300)
+            dB = float(np.max(np.abs(x[L.u] - x[L.u_prev])))
+            stop = dE <= d.tol_E and dB <= d.tol_B
             if self._settle:
-                x[L.u_win] = 0.0
-        if stop or l >= d.max_iterations:
-            x[L.stop] = 1.0
-            if self._settle and x[L.batches] > 0:
-                x[L.u] = x[L.u_bsum] / x[L.batches]  # the settled estimate: the average
-        discrete_state.get_mutable_vector(self._state).SetFromVector(x)
-        if x[L.stop] > 0:
-            return EventStatus.ReachedTermination(self, "ES stopped")
-        return EventStatus.Succeeded()
+                stop = self._settling(x, stop, mean)
+            if d.adapt is not None and not stop:
+                self._adapt(x, mean > prev_mean)
+        x[L.prev_mean] = mean
+        x[L.u_prev] = x[L.u]
+        if self._settle:
+            x[L.u_win] = 0.0
+        return stop
+
+    def _adapt(self, x, rose: bool) -> None:
+        """The gain scale cut (and the dither, with ``dither_cut``) when E rose over the
+        window, grown otherwise."""
+        d, L = self.design, self._L
+        if rose:
+            x[L.scale] *= d.adapt[1]
+            x[L.cuts] += 1
+            if d.dither_cut is not None:
+                x[L.ascale] = max(x[L.ascale] * d.dither_cut, d.dither_floor)
+        else:
+            x[L.scale] *= d.adapt[0]
+            x[L.grows] += 1
 
     def _settling(self, x, passed: bool, mean: float) -> bool:
         """The noisy stopping rule (module docstring): a first pass of the window test
