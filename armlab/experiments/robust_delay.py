@@ -26,13 +26,12 @@ import numpy as np
 
 from armlab.controllers.predictor_analysis import (
     LoopSpec,
-    gravity_growth_rates,
-    linearize,
     loop_affine,
     spectral_radius,
     steady_offset,
     tolerated_error,
 )
+from armlab.controllers.rest_linearization import gravity_growth_rates, linearize
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.paths.pick_place import PickPlacePath

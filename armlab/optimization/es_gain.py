@@ -26,11 +26,10 @@ from armlab.optimization.es_design import (
     ODD_B_FREQ,
     PLAIN_B_FREQ,
     SCHEMES,
-    washout_response,
     _broadcast,
     _choice,
-    _common_period,
 )
+from armlab.optimization.es_frequencies import common_period, washout_response
 from armlab.validation import as_vector
 
 
@@ -106,7 +105,7 @@ def _design_gain(averaged: bool, newton: bool, scales, gradient_scale, a, b, sig
     if scales is None:
         raise ArmlabInputError("ES design: the averaged scheme needs the map's scales at "
                                "B0 (estimate_map_scales)")
-    window = _common_period(b)
+    window = common_period(b)
     window = window if window <= 1000 else math.ceil(2.0 / float(np.min(np.abs(b))))
     mu_max = averaged_loop_limit(window, averaging)
     lam = scales.curvature_scale
