@@ -48,7 +48,7 @@ def make_es_diagram(design: ESDesign, fn) -> BuiltDiagram:
 
     ``fn`` may also be a cost system itself (input 0: B, output 0: cost, and an
     ``evaluations`` count), e.g. the executed-motion block
-    :class:`armlab.diagrams.executed_motion.ExecutedEnergyBlock`.
+    :class:`armlab.diagrams.executed_cost.ExecutedEnergyBlock`.
 
     Returns:
         A :class:`~armlab.diagrams.built.BuiltDiagram` with systems ``es`` and

@@ -35,10 +35,10 @@ from typing import Callable
 
 import numpy as np
 
+from armlab.diagrams.executed_cost import ExecutedEnergyBlock
 from armlab.diagrams.executed_motion import (
     STREAM_DESIGN,
     STREAM_REPEAT,
-    ExecutedEnergyBlock,
     ExecutedMotion,
     TrackingConfig,
 )

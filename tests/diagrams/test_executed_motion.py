@@ -6,15 +6,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from armlab.diagrams.executed_cost import ExecutedEnergyBlock, energy_batch_parallel
 from armlab.diagrams.executed_motion import (
     STREAM_BATCH,
     STREAM_ES,
     STREAM_REPEAT,
     STREAM_RUN,
-    ExecutedEnergyBlock,
     ExecutedMotion,
     TrackingConfig,
-    energy_batch_parallel,
     noise_key,
     offline_velocity,
 )
