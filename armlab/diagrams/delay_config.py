@@ -59,7 +59,6 @@ from armlab.diagrams.delay_parts import (
     ImpedanceRemote,
     PredictorRemote,
     Remote,
-    RobotSide,
     Rollout,
     Sensor,
     Start,
@@ -77,6 +76,7 @@ from armlab.diagrams.delay_presets import (
     flat_view,
     parts_from_flat,
 )
+from armlab.diagrams.delay_robot_side import RobotSide
 from armlab.errors import ArmlabInputError
 from armlab.models.options import ModelOptions
 from armlab.models.realistic_plant import PlantConfig

@@ -16,13 +16,13 @@ from armlab.diagrams.delay_parts import (
     Correction,
     ImpedanceRemote,
     PredictorRemote,
-    RobotSide,
     Rollout,
     Sensor,
     Start,
     Timing,
     _choice,
 )
+from armlab.diagrams.delay_robot_side import RobotSide
 from armlab.diagrams.delay_settings import FLAT
 from armlab.errors import ArmlabInputError
 from armlab.validation import finite_float

@@ -30,8 +30,8 @@ from armlab.diagrams.delay_parts import (
     ImpedanceRemote,
     Network,
     PredictorRemote,
-    RobotSensing,
 )
+from armlab.diagrams.delay_robot_side import RobotSensing
 from armlab.errors import ArmlabInputError
 from armlab.io import read_data_file
 from armlab.models.options import ModelOptions

@@ -21,7 +21,7 @@ from armlab.controllers.robot_encoder import (
 )
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_parts import RobotSensing
+from armlab.diagrams.delay_robot_side import RobotSensing
 
 
 def _run(x, res=ENCODER_14_BIT, noise=0.0, seed=0, T=1e-3, cutoff=200.0, seconds=0.5):
