@@ -66,10 +66,14 @@ from armlab.errors import ArmlabInputError
 from armlab.models.plant_effects import EncoderSensor
 
 __all__ = ["DEFAULT_PERIOD", "DelayConfig", "JointMeasurementNoise", "PAYLOAD_RADIUS",
-           "add_payload", "delay_steps", "make_delay_diagram", "plant_holding_torque"]
+           "add_payload", "delay_steps", "make_delay_diagram", "plant_holding_torque",
+           "resolve_arm"]
+
+#: The arm resolved once for every stage (chain, nominal model, path, start pose).
+resolve_arm = stages.resolve_arm
 
 
-def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
+def make_delay_diagram(config: DelayConfig, path=None, *, arm=None) -> BuiltDiagram:
     """Build the delayed closed loop of Chapter 3 (module docstring) from the config's
     parts, one named stage each (:mod:`armlab.diagrams.delay_stages`).
 
@@ -77,6 +81,10 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         config: the loop's parts (:class:`DelayConfig`).
         path: the desired path (``q``, ``sample``, ``start``, ``duration``; default
             :func:`armlab.paths.pick_place.default_path` for the arm).
+        arm: the arm already resolved for ``config`` (:func:`resolve_arm`: chain,
+            nominal model, path, start pose), so that a caller that needed it first
+            (the run's duration is the path's) does not load the arm again; default:
+            resolved here. Give ``path`` or ``arm``, not both.
 
     Returns:
         A :class:`~armlab.diagrams.built.BuiltDiagram` with systems ``plant``,
@@ -92,7 +100,11 @@ def make_delay_diagram(config: DelayConfig, path=None) -> BuiltDiagram:
         raise ArmlabInputError(f"make_delay_diagram takes a DelayConfig, got "
                                f"{type(config).__name__}")
     cfg = config
-    arm = stages.resolve_arm(cfg, path)
+    if arm is None:
+        arm = stages.resolve_arm(cfg, path)
+    elif path is not None:
+        raise ArmlabInputError("make_delay_diagram takes a path or a resolved arm (with "
+                               "its path), not both")
     w = stages.Wires(DiagramBuilder())
     plant = add_plant(w.builder, cfg.arm, cfg.options, cfg.plant, arm.chain, w.systems)
     w.state = plant.get_state_output_port()

@@ -135,10 +135,13 @@ class Timing:
             finite_float("--start-hold", self.start_hold, 0.0, unit="s")
         if self.preview is not None:
             finite_float("preview", self.preview, 0.0, unit="s")
-        # the delay first: a bad --delay also makes the default assumed delay bad
-        delay_steps("delay", self.delay, self.period)
-        delay_steps("assumed delay", self.assumed, self.period)
-        delay_steps("output delay", self.output_delay, self.period)
+        # the delay first: a bad --delay also makes the default assumed delay bad.
+        # The counts are derived once, here, and every stage reads them (not a field:
+        # a derived value, outside equality, the scenario file and replace()).
+        object.__setattr__(self, "_steps", (
+            delay_steps("delay", self.delay, self.period),
+            delay_steps("assumed delay", self.assumed, self.period),
+            delay_steps("output delay", self.output_delay, self.period)))
         if self.network is not None:
             self._check_network()
 
@@ -164,16 +167,17 @@ class Timing:
     @property
     def steps(self) -> int:
         """N = D / Ts."""
-        return delay_steps("delay", self.delay, self.period)
+        return self._steps[0]
 
     @property
     def assumed_steps(self) -> int:
-        return delay_steps("assumed delay", self.assumed, self.period)
+        """N^ = D^ / Ts."""
+        return self._steps[1]
 
     @property
     def output_steps(self) -> int:
         """N_o = D_o / Ts."""
-        return delay_steps("output delay", self.output_delay, self.period)
+        return self._steps[2]
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from armlab.diagrams.built import BuiltDiagram
-from armlab.diagrams.delay import make_delay_diagram
+from armlab.diagrams.delay import make_delay_diagram, resolve_arm
 from armlab.diagrams.delay_adaptive import adaptive_metrics
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_kernel import run_kernel, unsupported
@@ -24,7 +24,6 @@ from armlab.experiments.result import Result
 from armlab.figures import delay as figs
 from armlab.figures.replay import arm_replay_kwargs, write_replay_html
 from armlab.io import atomic_save_npz, write_result_json
-from armlab.models.dynamics import ArmDynamics
 from armlab.validation import positive_float
 
 #: How a run is simulated: ``"diagram"`` (the Drake diagram, the reference),
@@ -251,15 +250,15 @@ def run_delay(config: DelayRunConfig, path=None) -> DelayResult:
         The scored run; a run that diverged is a result too (``status "diverged"``).
     """
     start = time.perf_counter()
-    if path is None:
-        path = config.case.path(ArmDynamics(config.case.arm, config.case.options))
+    arm = resolve_arm(config.case, path)  # once: the duration and the diagram need it
+    path = arm.path
     check_duration(config, path)
     duration = run_duration(config, path)
     backend, why = choose_backend(config, duration)
     if backend == "kernel":
         run, built = run_kernel(config.case, duration, path)
     else:
-        built = make_delay_diagram(config.case, path)
+        built = make_delay_diagram(config.case, arm=arm)
         run = simulate_delay(built, duration, integrator=config.integrator,
                              accuracy=config.accuracy)
     record = {"delay_s": float(config.case.delay), "predictor": config.case.predictor,
