@@ -87,6 +87,18 @@ class ArmDynamics:
         self._spring_term = spring_term_function(self.spring)
         self._check_mass_matrix()
 
+    def copy(self) -> ArmDynamics:
+        """A copy with its own Pinocchio model and data (the same numbers, bit for bit):
+        what a perturbed model (:mod:`armlab.models.perturb`) starts from, without
+        parsing the URDF again. The chain, names and limits are shared (read-only)."""
+        import copy
+
+        out = copy.copy(self)
+        out.model = self.model.copy()
+        out.data = out.model.createData()
+        out.damping = self.damping.copy()
+        return out
+
     def _check_mass_matrix(self) -> None:
         """A link beyond a joint with no inertia about its axis makes M singular: the
         forward dynamics would be inf. Say so at load time, naming the file."""

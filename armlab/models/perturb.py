@@ -25,7 +25,7 @@ def scale_link_masses(dyn, factor: float):
 
     if not isinstance(factor, (int, float)) or not math.isfinite(factor) or factor <= 0:
         raise ArmlabInputError(f"link mass factor must be a finite number > 0, got {factor!r}")
-    out = ArmDynamics(dyn.arm, dyn.options)
+    out = dyn.copy()  # the same arm, not parsed again
     for i in range(1, out.model.njoints):
         inertia = out.model.inertias[i]
         out.model.inertias[i] = pin.Inertia(inertia.mass * factor, inertia.lever.copy(),
@@ -50,7 +50,7 @@ def with_rotor_inertia(dyn, inertia):
     if J.shape != (dyn.n,) or not np.all(np.isfinite(J)) or np.any(J < 0):
         raise ArmlabInputError(f"rotor inertia must be {dyn.n} finite values >= 0 kg m^2, "
                                f"got {inertia!r}")
-    out = ArmDynamics(dyn.arm, dyn.options)
+    out = dyn.copy()  # the same arm, not parsed again
     for i in range(1, out.model.njoints):
         out.model.inertias[i] = dyn.model.inertias[i].copy()
     out.model.armature = out._to_pin(J.copy())  # armlab's joint order to Pinocchio's
@@ -68,7 +68,7 @@ def with_inertial_parameters(dyn, theta):
     if theta.shape != (10 * links,) or not np.all(np.isfinite(theta)):
         raise ArmlabInputError(f"inertial parameters must be {10 * links} finite numbers, "
                                f"got shape {theta.shape}")
-    out = ArmDynamics(dyn.arm, dyn.options)
+    out = dyn.copy()  # the same arm, not parsed again
     for j in range(1, out.model.njoints):
         out.model.inertias[j] = pin.Inertia.FromDynamicParameters(theta[10 * (j - 1):10 * j])
     out.data = out.model.createData()

@@ -231,3 +231,16 @@ def test_the_diagram_has_one_shape_named_systems_and_exported_ports():
                                   "prediction"}
     with pytest.raises(KeyError, match="identifier"):
         built["identifier"]
+
+
+def test_a_resolved_arm_passed_down_builds_the_same_loop():
+    """run_delay resolves the arm once and hands it to make_delay_diagram: the loop is
+    the one built from the config alone; a path and an arm together are refused."""
+    from armlab.diagrams.delay import resolve_arm
+
+    cfg = DelayConfig.of(delay=0.3)
+    arm = resolve_arm(cfg, None)
+    a, b = make_delay_diagram(cfg), make_delay_diagram(cfg, arm=arm)
+    assert a.config == b.config and b.handles.q0.tobytes() == a.handles.q0.tobytes()
+    with pytest.raises(ArmlabInputError, match="not both"):
+        make_delay_diagram(cfg, arm.path, arm=arm)

@@ -120,3 +120,21 @@ def test_bad_joint_vectors_name_the_value(bad, match):
 def test_bad_velocity_is_named_v():
     with pytest.raises(ArmlabInputError, match=r"v\[0\] is nan"):
         ArmDynamics().bias(np.zeros(7), [float("nan")] + [0.0] * 6)
+
+
+@pytest.mark.parametrize("factor", [0.8, 1.3])
+def test_a_perturbed_model_is_a_copy_that_leaves_the_nominal_alone(factor):
+    """The perturbations start from dyn.copy() (no second parse of the URDF): the copy
+    has its own Pinocchio model, so scaling it changes it alone, and it equals a model
+    parsed afresh, bit for bit."""
+    from armlab.models.perturb import scale_link_masses
+
+    dyn = ArmDynamics("right")
+    q = np.linspace(-0.4, 0.5, dyn.n)
+    M0 = dyn.mass_matrix(q)
+    copy = dyn.copy()
+    assert copy.model is not dyn.model and copy.data is not dyn.data
+    assert copy.mass_matrix(q).tobytes() == ArmDynamics("right").mass_matrix(q).tobytes()
+    scaled = scale_link_masses(dyn, factor)
+    assert dyn.mass_matrix(q).tobytes() == M0.tobytes()
+    np.testing.assert_allclose(scaled.mass_matrix(q), factor * M0, rtol=1e-12, atol=1e-12)
