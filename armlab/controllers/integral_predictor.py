@@ -12,16 +12,15 @@ from armlab.controllers.predictor_backend import (
     DEFAULT_BACKEND,
     DEFAULT_INTEGRAL_METHOD,
     _ByBackend,
-    _check_method,
     _check_state,
     _Compiled,
     _f64,
+    _settings,
 )
 from armlab.controllers.predictor_kernels import integral_step_kernel
 from armlab.errors import ArmlabInputError
 from armlab.models.kernels.integrators import period_kernel
-from armlab.models.kernels.reference import ArmModel, integrate_period
-from armlab.validation import positive_float, positive_int
+from armlab.models.kernels.reference import integrate_period
 
 
 class IntegralPredictor(_ByBackend):
@@ -58,18 +57,12 @@ class IntegralPredictor(_ByBackend):
 
     def __init__(self, dyn, period: float, steps: int, method: str = DEFAULT_INTEGRAL_METHOD,
                  substeps: int = 1, resync: int = 0, backend: str = DEFAULT_BACKEND):
-        self.model = ArmModel(dyn)
-        self.period = positive_float("period", period)
-        self.steps = positive_int("predictor steps", steps)
-        self.substeps = positive_int("substeps", substeps)
-        self.method = _check_method(method)
+        _settings(self, dyn, period, steps, substeps, method)
         if self.method == "heun2":
             raise ArmlabInputError("heun2 spans two periods: it is a roll-out method only")
         if isinstance(resync, bool) or not isinstance(resync, (int, np.integer)) or resync < 0:
             raise ArmlabInputError(f"resync must be an integer >= 0 steps, got {resync!r}")
         self.resync = int(resync)
-        self.n = self.model.n
-        self.evaluations = 0
         m, n, N = 2 * self.n, self.n, self.steps
         base = N * (m + n)
         self.layout = {"ring": slice(0, N * m), "inputs": slice(N * m, base),

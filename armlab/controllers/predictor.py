@@ -59,16 +59,15 @@ from armlab.controllers.predictor_backend import (  # re-exported (__all__)
     METHODS,
     PREDICTORS,
     _ByBackend,
-    _check_method,
     _check_state,
     _Compiled,
     _f64,
+    _settings,
 )
 from armlab.controllers.predictor_kernels import rollout_step_kernel
 from armlab.errors import ArmlabInputError
 from armlab.models.kernels.integrators import rollout_kernel
-from armlab.models.kernels.reference import ArmModel, rollout
-from armlab.validation import positive_float, positive_int
+from armlab.models.kernels.reference import rollout
 
 
 class RolloutPredictor(_ByBackend):
@@ -93,13 +92,7 @@ class RolloutPredictor(_ByBackend):
 
     def __init__(self, dyn, period: float, steps: int, substeps: int = DEFAULT_ROLLOUT_SUBSTEPS,
                  method: str = DEFAULT_ROLLOUT_METHOD, backend: str = DEFAULT_BACKEND):
-        self.model = ArmModel(dyn)
-        self.period = positive_float("period", period)
-        self.steps = positive_int("predictor steps", steps)
-        self.substeps = positive_int("substeps", substeps)
-        self.method = _check_method(method)
-        self.n = self.model.n
-        self.evaluations = 0
+        _settings(self, dyn, period, steps, substeps, method)
 
     def describe(self) -> dict:
         return {"predictor": self.name, "method": self.method, "substeps": self.substeps,

@@ -12,7 +12,8 @@ import numpy as np
 from armlab.errors import ArmlabInputError
 from armlab.models.kernels.arm_model import KernelModel
 from armlab.models.kernels.integrators import METHOD_CODES
-from armlab.models.kernels.reference import METHODS
+from armlab.models.kernels.reference import METHODS, ArmModel
+from armlab.validation import positive_float, positive_int
 
 PREDICTORS = ("none", "rollout", "integral")
 BACKENDS = ("compiled", "python")
@@ -35,6 +36,18 @@ def _check_backend(backend: str) -> str:
         raise ArmlabInputError(f"unknown predictor backend {backend!r}; choose from "
                                f"{', '.join(BACKENDS)}")
     return backend
+
+
+def _settings(predictor, dyn, period, steps, substeps, method) -> None:
+    """What both schemes take, checked in this order (one line naming a bad one): the
+    model, Ts, N, the substeps and the method; ``evaluations`` starts at 0."""
+    predictor.model = ArmModel(dyn)
+    predictor.period = positive_float("period", period)
+    predictor.steps = positive_int("predictor steps", steps)
+    predictor.substeps = positive_int("substeps", substeps)
+    predictor.method = _check_method(method)
+    predictor.n = predictor.model.n
+    predictor.evaluations = 0
 
 
 def _warm_up(predictor) -> None:
