@@ -87,19 +87,8 @@ def metrics(run: DelayRun, built,
     # a stopped run has no tail figures, even if it stopped inside the tail window
     score = whole if ok else dict.fromkeys(whole)
     reached = bool(ok and score["tail_max_abs_rad"] is not None)
-    status, why = tracking_status(run.outcome.status, score["tail_max_abs_rad"], ok_bound)
-    left = None if ok else plant_left_bounds_at(built, run)
-    if left is None and not ok and run.outcome.watch not in (None, COMMAND_WATCH):
-        # a plant watch fired between two logged samples, both within the bounds
-        left = float(run.outcome.t_end)
     out = {
-        "status": status, "status_reason": why, "ok_bound_rad": float(ok_bound),
-        "diverged_at_s": None if ok else float(run.outcome.t_end),
-        "divergence_reason": run.outcome.reason,
-        "stop_reason": stop_reason(run.outcome, command_watches=(COMMAND_WATCH,),
-                                   plant_left_bounds_at_s=left,
-                                   plant_error_at_stop_rad=error_at_stop(err)),
-        "plant_left_bounds_at_s": left,
+        **_stop_record(run, built, err, score["tail_max_abs_rad"], ok_bound),
         "t_end_s": float(run.outcome.t_end),
         "error_window_s": [start, float(t[-1])] if reached else None,
         "error_window_reached": reached,
@@ -123,15 +112,41 @@ def metrics(run: DelayRun, built,
                                if run.applied.size else None),
         "first_torque_arrival_s": float(delay),
         "wall_s": float(run.wall_s),
+        **_last_window(t, err, ok),
     }
-    last = t >= t[-1] - LAST_WINDOW_S - 1e-9 if t.size else t
-    out["max_abs_error_last_2s_rad"] = (float(np.abs(err[last]).max())
-                                        if ok and t.size else None)
-    out["last_2s_window_s"] = ([float(t[last][0]), float(t[-1])] if ok and t.size
-                               else None)
     if run.applied.size:
         effort = plant_limits(built)[2]
         out["peak_over_effort_limit"] = bool(np.any(np.abs(run.applied).max(axis=0) > effort))
     if run.prediction.size and delay > 0:
         out["max_prediction_error"] = prediction_error(run, delay, built.config["period_s"])
     return out
+
+
+def _stop_record(run: DelayRun, built, err, tail_max, ok_bound: float) -> dict:
+    """How the run ended: its status against ``ok_bound`` (:func:`tracking_status`),
+    when and why a watch stopped it, and when the plant's state first left its bounds
+    (:func:`plant_left_bounds_at`)."""
+    ok = run.outcome.status == "ok"
+    status, why = tracking_status(run.outcome.status, tail_max, ok_bound)
+    left = None if ok else plant_left_bounds_at(built, run)
+    if left is None and not ok and run.outcome.watch not in (None, COMMAND_WATCH):
+        # a plant watch fired between two logged samples, both within the bounds
+        left = float(run.outcome.t_end)
+    return {
+        "status": status, "status_reason": why, "ok_bound_rad": float(ok_bound),
+        "diverged_at_s": None if ok else float(run.outcome.t_end),
+        "divergence_reason": run.outcome.reason,
+        "stop_reason": stop_reason(run.outcome, command_watches=(COMMAND_WATCH,),
+                                   plant_left_bounds_at_s=left,
+                                   plant_error_at_stop_rad=error_at_stop(err)),
+        "plant_left_bounds_at_s": left}
+
+
+def _last_window(t, err, ok: bool) -> dict:
+    """max |e| over the last :data:`LAST_WINDOW_S` of a run that completed, and the
+    window (None for a stopped run)."""
+    last = t >= t[-1] - LAST_WINDOW_S - 1e-9 if t.size else t
+    return {"max_abs_error_last_2s_rad": (float(np.abs(err[last]).max())
+                                          if ok and t.size else None),
+            "last_2s_window_s": ([float(t[last][0]), float(t[-1])] if ok and t.size
+                                 else None)}
