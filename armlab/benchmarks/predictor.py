@@ -84,9 +84,6 @@ def _network_case(delay: float):
 def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
         no_reference: bool = False) -> dict:
     from armlab.controllers.predictor import make_predictor
-    from armlab.diagrams.delay import make_delay_diagram
-    from armlab.diagrams.delay_config import DelayConfig
-    from armlab.diagrams.delay_run import simulate_delay
     from armlab.paths.pick_place import PickPlacePath
     from armlab.models.dynamics import ArmDynamics
 
@@ -139,25 +136,36 @@ def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,
     if timings["python"]:
         result["step_ms_python"] = timings["python"]
     if not no_closed_loop:
-        rtf, wall = {}, {}
-        cases = {"rollout": DelayConfig.of(delay, "rollout"),
-                 "integral": DelayConfig.of(delay, "integral"),
-                 "delay_free": DelayConfig.of(0.0, "none"),
-                 "robust": DelayConfig.of(delay, design="robust"),
-                 "robust_realistic": DelayConfig.of(delay, design="robust", friction=(0.5, 0.3),
-                                                 saturate=True, noise=1e-3),
-                 "impedance": DelayConfig.of(delay, design="impedance"),
-                 "robust_adaptive": DelayConfig.of(delay, design="robust", adaptive="balsi",
-                                                model_error=0.2, payload_kg=1.0),
-                 "robust_network": _network_case(delay)}
-        for key, case in cases.items():
-            best = np.inf
-            for _ in range(repeat):
-                r = simulate_delay(make_delay_diagram(case, path), path.duration)
-                best = min(best, r.wall_s)
-            wall[key] = best
-            rtf[key] = path.duration / best
+        rtf, wall = _closed_loop_speed(delay, path, repeat)
         result["realtime_factor"] = rtf
         result["closed_loop_wall_s"] = wall
         result["realtime_target"] = 5.0
     return result
+
+
+def _closed_loop_speed(delay: float, path, repeat: int) -> tuple[dict, dict]:
+    """(real-time factor, best wall time in s) of each design's closed loop over the
+    path, best of ``repeat``."""
+    from armlab.diagrams.delay import make_delay_diagram
+    from armlab.diagrams.delay_config import DelayConfig
+    from armlab.diagrams.delay_run import simulate_delay
+
+    rtf, wall = {}, {}
+    cases = {"rollout": DelayConfig.of(delay, "rollout"),
+             "integral": DelayConfig.of(delay, "integral"),
+             "delay_free": DelayConfig.of(0.0, "none"),
+             "robust": DelayConfig.of(delay, design="robust"),
+             "robust_realistic": DelayConfig.of(delay, design="robust", friction=(0.5, 0.3),
+                                                saturate=True, noise=1e-3),
+             "impedance": DelayConfig.of(delay, design="impedance"),
+             "robust_adaptive": DelayConfig.of(delay, design="robust", adaptive="balsi",
+                                               model_error=0.2, payload_kg=1.0),
+             "robust_network": _network_case(delay)}
+    for key, case in cases.items():
+        best = np.inf
+        for _ in range(repeat):
+            r = simulate_delay(make_delay_diagram(case, path), path.duration)
+            best = min(best, r.wall_s)
+        wall[key] = best
+        rtf[key] = path.duration / best
+    return rtf, wall
