@@ -120,6 +120,38 @@ def check_identifier(identifier: str) -> str:
     return identifier
 
 
+def _add_plant(builder, options: ModelOptions, frame: str, payload):
+    """The arm's MultibodyPlant with the payload body at ``frame`` (unknown to the
+    controller), finalized, and its S1 springs."""
+    plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
+    chain = load_arm(ARM, options)
+    instance = add_arm(plant, ARM, options, chain=chain)
+    add_payload_body(plant, frame, payload, instance, name="payload")
+    plant.Finalize()
+    add_s1_springs(builder, plant, chain, options)
+    return plant
+
+
+def _add_identifier(builder, case: ArmBalsiCase, model: BaseRegressor, beta0, box,
+                    frame: str, path, wired):
+    """The BaLSI identifier of the chain over the box ``(lower, upper)``, fed the
+    plant's state, the controller's torque and the desired state (``wired``: plant,
+    controller, desired)."""
+    lower, upper = box
+    plant, controller, desired = wired
+    ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
+        model, beta0, lower, upper, case.period, case.T, case.P_V, case.P_a,
+        case.a_floor, case.gamma, case.law, rank_rtol(case, model.p),
+        quadrature=case.quadrature, metric=case.metric,
+        path_samples=path_grid(path),
+        prior=prior_covariance(model, lower, upper, frame, case.scale)
+        if case.metric == "prior" else None))
+    builder.Connect(plant.get_state_output_port(), ident.GetInputPort("state"))
+    builder.Connect(controller.GetOutputPort("torque"), ident.GetInputPort("applied_torque"))
+    builder.Connect(desired.get_output_port(), ident.GetInputPort("desired"))
+    return ident
+
+
 def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
                            options: ModelOptions | None = None) -> BuiltDiagram:
     """The closed loop of ``case`` with ``identifier`` (module docstring)."""
@@ -134,12 +166,7 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
     q0 = np.array(path.start, float)
 
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
-    chain = load_arm(ARM, options)
-    instance = add_arm(plant, ARM, options, chain=chain)
-    add_payload_body(plant, frame, case.payload, instance, name="payload")
-    plant.Finalize()
-    add_s1_springs(builder, plant, chain, options)
+    plant = _add_plant(builder, options, frame, case.payload)
     desired = builder.AddNamedSystem("desired", DesiredTrajectorySource(path, 0.0))
     systems = {"plant": plant, "desired": desired}
     hold = model.inverse_dynamics(beta0, q0, np.zeros(n), np.zeros(n))
@@ -153,17 +180,8 @@ def make_arm_balsi_diagram(case: ArmBalsiCase, identifier: str = "balsi",
         controller = builder.AddNamedSystem("controller", CertaintyEquivalenceController(
             model, case.period, case.alpha, case.beta, initial_torque=hold))
         if identifier == "balsi":
-            ident = builder.AddNamedSystem("identifier", ChainBalsiIdentifier(
-                model, beta0, lower, upper, case.period, case.T, case.P_V, case.P_a,
-                case.a_floor, case.gamma, case.law, rank_rtol(case, model.p),
-                quadrature=case.quadrature, metric=case.metric,
-                path_samples=path_grid(path),
-                prior=prior_covariance(model, lower, upper, frame, case.scale)
-                if case.metric == "prior" else None))
-            builder.Connect(plant.get_state_output_port(), ident.GetInputPort("state"))
-            builder.Connect(controller.GetOutputPort("torque"),
-                            ident.GetInputPort("applied_torque"))
-            builder.Connect(desired.get_output_port(), ident.GetInputPort("desired"))
+            ident = _add_identifier(builder, case, model, beta0, (lower, upper), frame,
+                                    path, (plant, controller, desired))
             theta_port = ident.GetOutputPort("theta_hat")
             systems["identifier"] = ident
         else:
