@@ -119,3 +119,16 @@ def test_bad_network_settings_are_one_line_exit_2(tmp_path, capsys, flags, needl
     code = main(["delay", "run", *flags, "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and needle in err[0], err
+
+
+@pytest.mark.parametrize("duration", [1.2, 7.0])
+def test_the_record_counts_the_runs_packets(duration):
+    """``run_delay`` draws the network's tables for the run, so the record's counts
+    (lost, late, uncovered slots) are the run's, not those of a longer table."""
+    from armlab.experiments.delay_run import network_for_run
+
+    cfg = _with(DelayConfig.of(0.5, design="robust"), up=Link(0.05, loss=0.1))
+    assert cfg.timing.network.horizon != duration
+    assert network_for_run(cfg, duration).timing.network.horizon == duration
+    plain = DelayConfig.of(0.5, design="robust")
+    assert network_for_run(plain, duration) is plain
