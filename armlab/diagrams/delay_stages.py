@@ -50,7 +50,6 @@ from armlab.diagrams.delay_network import (
 from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.paths.pick_place import is_seed_path, motion_of
 from armlab.errors import ArmlabInputError
-from armlab.models.arm import load_arm
 from armlab.models.dynamics import ArmDynamics
 from armlab.models.perturb import scale_link_masses, with_rotor_inertia
 from armlab.models.realistic_plant import rotor_inertia_values
@@ -130,8 +129,8 @@ class Wires:
 
 
 def resolve_arm(cfg: DelayConfig, path) -> Arm:
-    chain = load_arm(cfg.arm, cfg.options)
     nominal = ArmDynamics(cfg.arm, cfg.options)
+    chain = nominal.chain  # the chain the model was built from: the arm loaded once
     path = path or cfg.path(nominal)
     q0 = np.array(path.start if cfg.start.q0 is None else cfg.start.q0, dtype=float)
     if q0.shape != (chain.n,):
