@@ -272,5 +272,11 @@ class DesiredTrajectorySource(LeafSystem):
                                      prerequisites_of_calc={self.time_ticket()})
 
     def _calc(self, context, output):
-        s = self._path.sample(context.get_time() + self._preview)
-        output.SetFromVector(np.concatenate([s.q, s.v, s.a]))
+        output.SetFromVector(desired_vector(self._path, context.get_time() + self._preview))
+
+
+def desired_vector(path, t: float) -> np.ndarray:
+    """[q_des; qd_des; qdd_des] of ``path`` at ``t`` (what :class:`DesiredTrajectorySource`
+    outputs, and the compiled loop sends ahead for the impedance baseline)."""
+    s = path.sample(t)
+    return np.concatenate([s.q, s.v, s.a])

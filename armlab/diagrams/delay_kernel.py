@@ -23,6 +23,8 @@ Every period Ts, at t_k = k Ts, in the diagram's order (:mod:`armlab.diagrams.de
 
 The logs are sampled as the diagram's loggers sample them (:mod:`armlab.diagrams.delay_run`),
 so the same scoring (:func:`~armlab.scoring.delay.metrics`) reads them.
+The impedance baseline (the path sent ahead, no torque through the line) has its own
+driver on the same compiled robot side (:mod:`armlab.diagrams.delay_kernel_impedance`).
 What the compiled path does not cover is refused by :func:`unsupported`.
 """
 
@@ -37,6 +39,11 @@ from armlab.controllers.feedback_linearization import kappa_command
 from armlab.controllers.local_observer import initial_xi
 from armlab.diagrams import delay_stages as stages
 from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_kernel_impedance import (
+    ImpedanceLoop,
+    prepare_impedance,
+    run_impedance_loop,
+)
 from armlab.diagrams.delay_kernel_plant import KernelPlant
 from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.diagrams.delay_prediction import scheme_of
@@ -49,8 +56,6 @@ from armlab.models.plant_effects import EncoderSensor
 
 def unsupported(cfg: DelayConfig, duration: float | None = None) -> str | None:
     """What of ``cfg`` the compiled loop does not cover (one phrase), or None."""
-    if cfg.remote.kind == "impedance":
-        return "the impedance design"
     checks = ((cfg.adaptive is not None, f"adaptation ({getattr(cfg.adaptive, 'kind', '')})"),
               (cfg.timing.network is not None, "the packet network"),
               (cfg.robot.sensing is not None, "robot-side sensing"),
@@ -110,6 +115,8 @@ def prepare(cfg: DelayConfig, path=None, duration: float | None = None
     if why is not None:
         raise ArmlabInputError(f"the kernel backend does not cover {why}; use "
                                "--backend diagram (or auto)")
+    if cfg.remote.kind == "impedance":  # the path sent ahead, no remote law
+        return prepare_impedance(cfg, path, KernelBuilt)
     arm = stages.resolve_arm(cfg, path)
     plant = KernelPlant(cfg, arm)
     robot = stages.robot_side(cfg, arm, plant.holding_torque)
@@ -201,6 +208,8 @@ def _remote_step(loop: _Loop, s, y, sent, t: float):
 def run_loop(loop: _Loop, built: KernelBuilt, duration: float) -> DelayRun:
     """Run the loop for ``duration`` s (whole periods); the logs of a
     :class:`~armlab.diagrams.delay_run.DelayRun`."""
+    if isinstance(loop, ImpedanceLoop):
+        return run_impedance_loop(loop, _watches(built), duration)
     start = time.perf_counter()
     T, n = loop.cfg.period, loop.arm.n
     K = int(round(duration / T))

@@ -37,12 +37,17 @@ from dataclasses import replace
 
 import numpy as np
 
+from armlab.controllers.local_loop import fastest_local_rate
 from armlab.models.kernels.chain import ChainConstants
 from armlab.models.kernels.delay_plant import (
     EXTRAPOLATED_EULER,
+    IMPEDANCE,
+    IMPEDANCE_FF,
     IMPLICIT_EULER,
+    LOCAL_LOOP,
     RK4,
     advance_period,
+    impedance_into,
     new_workspace,
 )
 from armlab.models.kernels.spring import spring_site
@@ -50,6 +55,8 @@ from armlab.models.realistic_plant import PlantModel
 
 #: RK4's largest step on a smooth plant, s (module docstring).
 RK4_STEP_S = 1e-3
+#: RK4's largest lambda h on the robot side's fastest rate (module docstring).
+RK4_LAMBDA_H = 0.2
 #: The stiff plant's scheme and step, s (module docstring).
 STIFF_SCHEME = EXTRAPOLATED_EULER
 IMPLICIT_STEP_S = 1e-3
@@ -118,7 +125,35 @@ class KernelPlant:
                      np.ascontiguousarray(robot.stiffness if stiff else np.zeros(n),
                                           dtype=float),
                      self.gain, np.ascontiguousarray(self.limits[2], dtype=float),
-                     self.actuation_limits())
+                     self.actuation_limits(), LOCAL_LOOP)
+
+    def set_impedance(self, cfg, robot, stiffness, damping, path,
+                      feedforward: bool = True) -> None:
+        """The impedance baseline's robot side: its model's chain (gravity, and M_r
+        qdd_d through the same RNEA), the impedance's K = ``stiffness`` and B =
+        ``damping`` (N m/rad, N m s/rad), saturation; no local loop, no observer.
+
+        Its damping is the robot side's fastest rate: B = 2 w diag(M_r(q0)) gives
+        the plant the rates eig(M^-1 B), up to 470 1/s along Baxter's path (w = 20
+        1/s: the coupled joints feel far less inertia than M_ii), so RK4's step is cut
+        to keep lambda h <= :data:`RK4_LAMBDA_H` on the plant's fastest one along
+        ``path`` (:func:`~armlab.controllers.local_loop.fastest_local_rate`), the rule
+        the 1 ms step follows elsewhere (module docstring). The stiff scheme's step is
+        error-controlled already."""
+        n = self.n
+        if self.scheme == RK4:
+            rate = fastest_local_rate(self.model.dyn, damping, path)
+            self.substeps = max(self.substeps,
+                                math.ceil(self.period * rate / RK4_LAMBDA_H - 1e-9))
+        chain = ChainConstants.from_model(robot.model.model, "the robot's model").packed
+        spring, site = spring_site(robot.model)
+        self.gain = np.ones(n)  # no observer: xi stays at its initial value
+        self.side = (chain, chain[:-1] + (np.zeros(3),), spring, int(site), True, False,
+                     False, bool(cfg.plant.saturate),
+                     np.ascontiguousarray(damping, dtype=float),
+                     np.ascontiguousarray(stiffness, dtype=float), self.gain,
+                     np.ascontiguousarray(self.limits[2], dtype=float),
+                     self.actuation_limits(), IMPEDANCE_FF if feedforward else IMPEDANCE)
 
     def actuation_limits(self) -> np.ndarray:
         """The effort limits the plant clamps its actuation at, N m (as the
@@ -141,3 +176,13 @@ class KernelPlant:
                             self.substeps, STEP_TOLERANCE, self._ws, self._st, applied)
         x[:n], x[n:] = q, v
         return bool(ok) and bool(np.all(np.isfinite(x))), applied
+
+    def impedance_torque(self, x, ref) -> np.ndarray:
+        """The impedance's torque at x = [q; qd] around ``ref`` before saturation
+        (:func:`~armlab.models.kernels.delay_plant.impedance_into`; what the diagram
+        logs as its commanded torque)."""
+        n, tau = self.n, np.empty(self.n)
+        impedance_into(self.side, np.ascontiguousarray(x[:n], dtype=float),
+                       np.ascontiguousarray(x[n:], dtype=float),
+                       np.ascontiguousarray(ref, dtype=float), tau, self._ws)
+        return tau

@@ -194,14 +194,27 @@ def _observer_gain(rs, rmodel, arm: Arm):
     return observer_gain_for_sensing(rs.observer, rows, arm.nominal.effort_limits, sigma_v)
 
 
+def impedance_gains(cfg: DelayConfig, arm: Arm, robot: Robot) -> tuple:
+    """(K, B) of the baseline's joint impedance: K = w^2 m, B = 2 w m, m = diag M_r(q0),
+    w the design's rate (damping ratio 1 on every joint, as far as the robot's model
+    knows; :class:`~armlab.controllers.local_loop.LocalImpedance`)."""
+    rate = float(cfg.remote.rate)
+    m = np.diag(robot.model.mass_matrix(arm.q0))
+    return rate * rate * m, 2 * rate * m
+
+
+def impedance_rest(arm: Arm) -> np.ndarray:
+    """The path line's content before t = 0: the rest state [q0; 0; 0]."""
+    return np.concatenate([arm.q0, np.zeros(2 * arm.n)])
+
+
 def add_impedance(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot, tables=None) -> Remote:
     """The baseline: the path sent D^ ahead through the line (or the network's packets),
     tracked by the robot's joint impedance."""
-    n, rate = arm.n, float(cfg.remote.rate)
-    m = np.diag(robot.model.mass_matrix(arm.q0))
-    imp = w.add("impedance", LocalImpedance(robot.model, rate * rate * m, 2 * rate * m))
+    n = arm.n
+    imp = w.add("impedance", LocalImpedance(robot.model, *impedance_gains(cfg, arm, robot)))
     desired = w.add("desired", DesiredTrajectorySource(arm.path, cfg.assumed))
-    rest = np.concatenate([arm.q0, np.zeros(2 * n)])
+    rest = impedance_rest(arm)
     if tables is not None:
         reference = add_network_reference(w, cfg.timing, tables, desired.get_output_port(),
                                           rest)

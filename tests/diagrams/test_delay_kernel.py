@@ -37,7 +37,7 @@ import pytest
 
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_kernel import run_kernel, unsupported
+from armlab.diagrams.delay_kernel import prepare, run_kernel, unsupported
 from armlab.diagrams.delay_run import ERROR_BOUND_RAD, simulate_delay
 from armlab.scoring.delay import metrics
 from armlab.errors import ArmlabInputError
@@ -151,12 +151,40 @@ def test_kernel_matches_the_diagram_on_each_part_it_covers(name):
     assert out["compared_until_s"] == pytest.approx(0.8)
 
 
+@pytest.mark.parametrize("i", [0, 1, 5])
+def test_the_compiled_impedance_law_is_the_diagram_s(i):
+    """The kernel's impedance (one RNEA, G_r + M_r qdd_d) against the diagram's
+    LocalImpedance block (Pinocchio's G and M) at random states and path samples, on
+    the box point's robot model (its mass error; friction and saturation where the
+    point has them: the law is before saturation in both)."""
+    cfg = DelayConfig.of(1.0, **box_point(i, "impedance"))
+    loop, _ = prepare(cfg)
+    block = make_delay_diagram(cfg).systems["impedance"]
+    rng = np.random.default_rng([7, i])
+    n = loop.arm.n
+    for _ in range(5):
+        x = np.concatenate([loop.arm.q0 + rng.uniform(-0.5, 0.5, n), rng.uniform(-1, 1, n)])
+        r = np.concatenate([loop.arm.q0 + rng.uniform(-0.5, 0.5, n), rng.uniform(-1, 1, n),
+                            rng.uniform(-3, 3, n)])
+        np.testing.assert_allclose(loop.plant.impedance_torque(x, r), block.torque(x, r),
+                                   rtol=1e-10, atol=1e-9)
+
+
+@pytest.mark.parametrize("i, duration", [(0, 1.5), (1, 1.1)])
+def test_kernel_matches_the_diagram_on_the_impedance_design(i, duration):
+    """A smooth and a friction point of the impedance box, the first 0.1-0.5 s after
+    the path's first sample arrives (t = D = 1 s; the whole box: the slow test)."""
+    out = compare(box_point(i, "impedance"), duration)
+    _check(out)
+    assert out["compared_until_s"] == pytest.approx(duration)
+
+
 def test_the_delay_free_loop_without_predictor_matches():
     _check(compare(dict(predictor="none"), 0.5, delay=0.0))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("design", ["robust", "seed"])
+@pytest.mark.parametrize("design", ["robust", "seed", "impedance"])
 def test_kernel_matches_the_diagram_over_the_box(design):
     """>= 20 seeded points per design, 6 s each; prints the agreement figures."""
     rows = [compare(box_point(i, design), 6.0) for i in range(20)]
@@ -178,13 +206,12 @@ def test_the_record_says_which_backend_ran_and_why():
     case = DelayConfig.of(0.1, design="robust")
     k = run_delay(DelayRunConfig(case, 0.3, backend="auto")).record
     assert k["backend"] == "kernel" and "kernel" in k["backend_reason"]
-    imp = DelayConfig.of(0.1, design="impedance")
-    d = run_delay(DelayRunConfig(imp, 0.3, backend="auto")).record
-    assert d["backend"] == "diagram" and "impedance" in d["backend_reason"]
+    ad = DelayConfig.of(0.1, design="robust", adaptive="exact")
+    d = run_delay(DelayRunConfig(ad, 0.3, backend="auto")).record
+    assert d["backend"] == "diagram" and "adaptation" in d["backend_reason"]
 
 
-@pytest.mark.parametrize("flat, word", [(dict(design="impedance"), "impedance"),
-                                        (dict(adaptive="exact"), "adaptation"),
+@pytest.mark.parametrize("flat, word", [(dict(adaptive="exact"), "adaptation"),
                                         (dict(plant_time_step=0.001), "discrete")])
 def test_kernel_refuses_what_it_does_not_cover_in_one_line(flat, word):
     case = DelayConfig.of(0.1, **flat)

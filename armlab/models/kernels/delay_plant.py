@@ -21,6 +21,14 @@ Each term is off when its part is. The plant itself takes tau_act clamped at its
 actuators' effort limits whatever the switch: the MultibodyPlant clamps its actuation
 input so (the observer and the logs see tau_act as the local loop sends it).
 
+The impedance baseline's robot side (:func:`impedance_into`) replaces the first line:
+no torque crosses the delay, the desired path does, sent D^ ahead, and the robot holds
+the arm on the sample that arrives, [q_d; qd_d; qdd_d] held over the period,
+
+    tau_act = sat(G_r(q) + K (q_d - q) + B (qd_d - qd) + M_r(q) qdd_d),
+
+:class:`armlab.controllers.local_loop.LocalImpedance` (no observer, no local loop).
+
 C_r^T qd without forming C: Pinocchio's C satisfies dM/dt = C + C^T, so
 C^T qd = dM/dt qd - C qd, with dM/dt qd the q-tangent (along qd) of the gravity-free
 RNEA at (q, 0, qdd = qd), whose value is M qd, and C qd + G the RNEA at (q, qd, 0).
@@ -55,6 +63,10 @@ from armlab.models.numba_cache import njit
 
 #: The schemes' codes.
 RK4, IMPLICIT_EULER, EXTRAPOLATED_EULER = 0, 1, 2
+#: The robot side's law (the side's last entry): the local loop around the remote
+#: torque, or the joint impedance around the path sent ahead (with the path's
+#: acceleration fed forward, or without).
+LOCAL_LOOP, IMPEDANCE, IMPEDANCE_FF = 0, 1, 2
 
 
 @njit(cache=True)
@@ -66,14 +78,46 @@ def side_workspace(n):
 
 
 @njit(cache=True)
+def impedance_into(side, q, v, ref, tau, ws):
+    """tau <- the robot's joint impedance around the path sample that arrives,
+    ``ref`` = [q_d; qd_d; qdd_d] (held over the period):
+
+        tau = G_r(q) + K (q_d - q) + B (qd_d - qd) [+ M_r(q) qdd_d]
+
+    (:class:`armlab.controllers.local_loop.LocalImpedance`; K, B in the side's
+    stiffness and damping slots, the feed-forward with :data:`IMPEDANCE_FF`).
+    G_r + M_r qdd_d is one RNEA of the robot's model at (q, 0, qdd_d), the S1 spring
+    added; not saturated (the caller clamps)."""
+    rchain, rspring, rsite, b, k, law = side[0], side[2], side[3], side[8], side[9], side[13]
+    rws, _, zero, vec, _, _ = ws
+    n = q.shape[0]
+    z, a, g = vec[3], vec[9], vec[0]
+    for i in range(n):
+        z[i] = 0.0
+        a[i] = ref[2 * n + i] if law == IMPEDANCE_FF else 0.0
+    rnea_into(rchain, q, z, a, 0, zero, zero, zero, g, zero, rws)
+    if rspring[5] > 0.0:
+        g[rsite] += spring_torque(rspring, q[rsite])
+    for i in range(n):
+        tau[i] = g[i] + k[i] * (ref[i] - q[i]) + b[i] * (ref[n + i] - v[i])
+
+
+@njit(cache=True)
 def actuator_into(side, q, v, xi, u, ref, s, tau, ws):
     """tau <- tau_act at (q, qd, xi) under the held u and reference (module docstring);
     ``s`` the time since the period began. Also leaves G_r in vec[0] and M_r qd,
-    dM_r/dt qd in vec[1], vec[2] when the observer is on."""
+    dM_r/dt qd in vec[1], vec[2] when the observer is on. With the impedance law
+    (side[13], :func:`impedance_into`) u is unused and ``ref`` is the path sample."""
     (rchain, rchain0, rspring, rsite, gravity, observer, stiff, saturate, b, k, gain,
-     lim, _) = side
-    rws, dq, zero, vec, _, _ = ws
+     lim, _) = side[:13]
     n = q.shape[0]
+    if side[13] != LOCAL_LOOP:
+        impedance_into(side, q, v, ref, tau, ws)
+        if saturate:
+            for i in range(n):
+                tau[i] = min(max(tau[i], -lim[i]), lim[i])
+        return
+    rws, dq, zero, vec, _, _ = ws
     G, Mv, z = vec[0], vec[1], vec[3]
     for i in range(n):
         z[i] = 0.0
