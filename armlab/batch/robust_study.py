@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from armlab.batch.runner import run_sweep
+from armlab.batch.runner import run_sweep, sweep_folders
 from armlab.batch.spec import sweep_from_dict
 from armlab.batch.store import ResultStore
 from armlab.figures import robust as figs
@@ -132,7 +132,8 @@ def run_box(config: RobustStudyConfig, out: Path,
         for realism in config.realism:
             sweep = box_sweep(design, realism, config.fast, config.interior, config.seed)
             folder = out / "sweeps" / sweep.name
-            report = run_sweep(sweep, folder, workers=config.workers, progress=progress)
+            report = run_sweep(sweep, folder, workers=config.workers, progress=progress,
+                               reuse=sweep_folders(out / "sweeps"))
             rows = box_rows(ResultStore(folder), sweep)
             key = f"{design}, {realism}"
             record[key] = {"summary": rd.summarize_box(rows), "points": rows,

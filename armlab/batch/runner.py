@@ -12,6 +12,7 @@ import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from pathlib import Path
 
 from armlab.batch.kinds import check_params, get_kind
 from armlab.batch.spec import Sweep
@@ -76,17 +77,42 @@ class SweepReport:
     ran: int
     errors: int
     wall_s: float
+    reused: int = 0
 
     def as_dict(self) -> dict:
         return {"scenarios": self.total, "skipped_completed": self.skipped, "ran": self.ran,
-                "errors": self.errors, "wall_s": self.wall_s}
+                "errors": self.errors, "wall_s": self.wall_s,
+                "reused_from_other_sweeps": self.reused}
+
+
+def sweep_folders(parent) -> list:
+    """The sweep folders already under ``parent`` (what a new sweep there may copy a
+    scenario from instead of running it again, ``run_sweep(reuse=...)``)."""
+    parent = Path(parent)
+    return sorted(p for p in parent.iterdir() if (p / "sweep.json").is_file()) \
+        if parent.is_dir() else []
+
+
+def _reuse(store: ResultStore, todo: list, folders) -> list:
+    """The scenarios of ``todo`` that no sweep under ``folders`` has stored; those it
+    has are copied into ``store`` (a scenario's result is a function of its kind,
+    params and seed alone, so a copy is the run)."""
+    others = [ResultStore(f) for f in folders if Path(f).resolve() != store.root.resolve()]
+    left = []
+    for s in todo:
+        if not any(store.copy_from(o, s) for o in others):
+            left.append(s)
+    return left
 
 
 def run_sweep(sweep: Sweep, out_dir, workers: int = 1, scheduler: str | None = None,
-              progress: bool = True) -> SweepReport:
-    """Run every scenario not yet stored under ``out_dir``; write the merged table."""
+              progress: bool = True, reuse=()) -> SweepReport:
+    """Run every scenario not yet stored under ``out_dir`` (nor under one of the sweep
+    folders ``reuse``, from which it is copied); write the merged table."""
     store = ResultStore(out_dir)
     todo = [s for s in sweep.scenarios if not store.done(s)]
+    skipped = len(sweep.scenarios) - len(todo)
+    todo = _reuse(store, todo, reuse)
     start = time.perf_counter()
     executor, close = make_executor(workers, scheduler)
     store.write_index(sweep)
@@ -109,5 +135,6 @@ def run_sweep(sweep: Sweep, out_dir, workers: int = 1, scheduler: str | None = N
             bar.close()
         close()
     store.write_table(sweep)
-    return SweepReport(len(sweep.scenarios), len(sweep.scenarios) - len(todo), len(todo),
-                       errors, time.perf_counter() - start)
+    return SweepReport(len(sweep.scenarios), skipped, len(todo), errors,
+                       time.perf_counter() - start,
+                       len(sweep.scenarios) - skipped - len(todo))

@@ -46,6 +46,20 @@ class ResultStore:
         atomic_write_json(self.root / "timing" / f"{scenario.id}.json", timing)
         atomic_write_json(self.path(scenario), {"scenario": scenario.as_dict(), "result": result})
 
+    def copy_from(self, other: "ResultStore", scenario) -> bool:
+        """Store ``other``'s completed record of ``scenario`` (the same kind, params and
+        seed, so the same result: a scenario's result depends on nothing else) with its
+        timing; False if ``other`` has none."""
+        record = other.load(scenario)
+        if record is None or record["result"].get("status") == "error":
+            return False
+        try:
+            timing = json.loads((other.root / "timing" / f"{scenario.id}.json").read_text())
+        except (OSError, ValueError):
+            timing = {}
+        self.save(scenario, record["result"], timing)
+        return True
+
     def write_index(self, sweep) -> None:
         atomic_write_json(self.root / "sweep.json", sweep.as_dict())
 

@@ -117,14 +117,16 @@ def sweeps_show_progress() -> bool:
 
 def run_step_sweep(name: str, parent):
     """Run the shipped sweep ``name`` on 2 workers into ``parent / <sweep name>``, with
-    a progress bar of its own inside :func:`sweep_progress`.
+    a progress bar of its own inside :func:`sweep_progress`; a scenario another sweep
+    under ``parent`` has stored (the same kind, params and seed) is copied, not run.
 
     Returns:
         (sweep, its folder, the runner's :class:`~armlab.batch.runner.SweepReport`).
     """
-    from armlab.batch.runner import run_sweep
+    from armlab.batch.runner import run_sweep, sweep_folders
     from armlab.batch.spec import load_sweep
 
     sweep = load_sweep(name)
     folder = Path(parent) / sweep.name
-    return sweep, folder, run_sweep(sweep, folder, workers=2, progress=sweeps_show_progress())
+    return sweep, folder, run_sweep(sweep, folder, workers=2, progress=sweeps_show_progress(),
+                                    reuse=sweep_folders(parent))

@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from armlab.batch.runner import run_sweep
+from armlab.batch.runner import run_sweep, sweep_folders
 from armlab.batch.spec import sweep_from_dict
 from armlab.cli import main
 
@@ -38,6 +38,21 @@ def test_rerun_skips_completed_and_keeps_bytes(inline):
     report = run_sweep(sweep_from_dict(SPEC), inline, workers=1, progress=False)
     assert report.ran == 0 and report.skipped == 6
     assert _files(inline) == before
+
+
+def test_a_scenario_another_sweep_stored_is_copied_not_run(inline, tmp_path):
+    """An overlapping sweep (resolution 0.2 is in both) copies the shared scenarios
+    from the other sweep's folder, byte for byte, and runs only the new ones."""
+    other = dict(SPEC, name="overlap", grid={"resolution": [0.2, 0.3], "seed": [0, 1, 2]})
+    sweep = sweep_from_dict(other)
+    report = run_sweep(sweep, tmp_path / "b", workers=1, progress=False,
+                       reuse=sweep_folders(inline.parent))
+    assert inline in sweep_folders(inline.parent)
+    assert (report.reused, report.ran, report.skipped) == (3, 3, 0)
+    assert report.as_dict()["reused_from_other_sweeps"] == 3
+    fresh = tmp_path / "fresh"
+    run_sweep(sweep, fresh, workers=1, progress=False)
+    assert _files(tmp_path / "b") == _files(fresh)
 
 
 def test_dask_local_cluster_gives_identical_bytes(inline, tmp_path):
