@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from armlab.batch.runner import run_sweep, sweep_folders
+from armlab.batch.runner import one_thread_blas_process, run_sweep, sweep_folders
 from armlab.batch.spec import sweep_from_dict
 from armlab.batch.store import ResultStore
 from armlab.figures import robust as figs
@@ -125,15 +125,15 @@ def box_rows(store, sweep) -> list[dict]:
     return rows
 
 
-def run_box(config: RobustStudyConfig, out: Path,
-            progress: bool = False) -> tuple[dict, list]:
+def run_box(config: RobustStudyConfig, out: Path, progress: bool = False,
+            executor=None) -> tuple[dict, list]:
     record, files = {}, []
     for design in config.designs:
         for realism in config.realism:
             sweep = box_sweep(design, realism, config.fast, config.interior, config.seed)
             folder = out / "sweeps" / sweep.name
             report = run_sweep(sweep, folder, workers=config.workers, progress=progress,
-                               reuse=sweep_folders(out / "sweeps"))
+                               reuse=sweep_folders(out / "sweeps"), executor=executor)
             rows = box_rows(ResultStore(folder), sweep)
             key = f"{design}, {realism}"
             record[key] = {"summary": rd.summarize_box(rows), "points": rows,
@@ -156,9 +156,10 @@ def run_box(config: RobustStudyConfig, out: Path,
 
 
 def run_robust_study(config: RobustStudyConfig, out: str | Path,
-                     progress: bool = False) -> RobustStudyResult:
+                     progress: bool = False, executor=None) -> RobustStudyResult:
     """Run the configured parts; figures and ``robust_study.json`` under ``out``
-    (``progress``: a bar with an ETA for each box sweep, on stderr)."""
+    (``progress``: a bar with an ETA for each box sweep, on stderr; ``executor``: a
+    running pool for the box's sweeps, in place of ``config.workers`` new ones)."""
     out = Path(out)
     res = RobustStudyResult()
     if "growth" in config.parts:
@@ -167,7 +168,8 @@ def run_robust_study(config: RobustStudyConfig, out: str | Path,
         res.files.append(figs.growth_figure(rows, out))
     if "seed" in config.parts:
         times = np.linspace(0, 6, 13 if config.fast else 25)
-        rows = rd.seed_table(times, (0.0, 0.01, 0.02, -0.02))
+        with one_thread_blas_process() as pool:  # its dense eigensolves: one thread
+            rows = pool.submit(rd.seed_table, times, (0.0, 0.01, 0.02, -0.02)).result()
         res.record["seed"] = {"rows": rows}
         res.files.append(figs.seed_figure(rows, out))
     if "claims" in config.parts:
@@ -176,7 +178,7 @@ def run_robust_study(config: RobustStudyConfig, out: str | Path,
         res.record["check"] = [dict(design=d, **kw, **rd.static_check(
             3.0, DelayConfig.of(1.0, design=d, **kw))) for d, kw in CHECK_CASES]
     if "box" in config.parts:
-        res.record["box"], files = run_box(config, out, progress)
+        res.record["box"], files = run_box(config, out, progress, executor)
         res.files += files
     if "tolerance" in config.parts:
         res.record["tolerance"] = rd.tolerance_table()

@@ -9,7 +9,9 @@ Results never depend on the executor: each scenario carries its own seed.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import time
+from contextlib import contextmanager
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
@@ -105,16 +107,57 @@ def _reuse(store: ResultStore, todo: list, folders) -> list:
     return left
 
 
+@contextmanager
+def shared_pool(workers: int):
+    """One local process pool for several sweeps in a row (None for one worker): its
+    workers start, and import armlab and Drake (~3 s each), once instead of once a
+    sweep. Shut down on leaving, pending scenarios cancelled."""
+    executor, close = make_executor(workers)
+    try:
+        yield executor
+    finally:
+        close()
+
+
+@contextmanager
+def one_thread_blas_process():
+    """A pool of one spawned process whose BLAS runs on one thread, for a dense
+    linear-algebra part run in order (its results then do not depend on how many
+    threads the machine's load leaves OpenBLAS: the 749 x 749 eigensolve of the seed
+    loop's spectral radius took 11.3 s on two threads of the shared 2-core machine
+    under a load of 2, 0.31 s on one). OpenBLAS reads its thread count when a process
+    loads it, so the worker is started while the variable says one."""
+    old = os.environ.get("OPENBLAS_NUM_THREADS")
+    os.environ["OPENBLAS_NUM_THREADS"] = "1"
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        pool.submit(int).result()  # the worker starts now, with the variable set
+    finally:
+        if old is None:
+            del os.environ["OPENBLAS_NUM_THREADS"]
+        else:
+            os.environ["OPENBLAS_NUM_THREADS"] = old
+    try:
+        yield pool
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
 def run_sweep(sweep: Sweep, out_dir, workers: int = 1, scheduler: str | None = None,
-              progress: bool = True, reuse=()) -> SweepReport:
+              progress: bool = True, reuse=(), executor=None) -> SweepReport:
     """Run every scenario not yet stored under ``out_dir`` (nor under one of the sweep
-    folders ``reuse``, from which it is copied); write the merged table."""
+    folders ``reuse``, from which it is copied); write the merged table. ``executor``:
+    a running one to submit to (:func:`shared_pool`; left running), in place of
+    ``workers`` / ``scheduler``."""
     store = ResultStore(out_dir)
     todo = [s for s in sweep.scenarios if not store.done(s)]
     skipped = len(sweep.scenarios) - len(todo)
     todo = _reuse(store, todo, reuse)
     start = time.perf_counter()
-    executor, close = make_executor(workers, scheduler)
+    if executor is None:
+        executor, close = make_executor(workers, scheduler)
+    else:
+        close = lambda: None  # noqa: E731 - the caller's pool outlives the sweep
     store.write_index(sweep)
     errors = 0
     bar = None

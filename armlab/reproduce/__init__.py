@@ -115,10 +115,12 @@ def sweeps_show_progress() -> bool:
     return _PROGRESS["sweeps"]
 
 
-def run_step_sweep(name: str, parent):
+def run_step_sweep(name: str, parent, executor=None):
     """Run the shipped sweep ``name`` on 2 workers into ``parent / <sweep name>``, with
     a progress bar of its own inside :func:`sweep_progress`; a scenario another sweep
     under ``parent`` has stored (the same kind, params and seed) is copied, not run.
+    ``executor``: the step's pool (:func:`~armlab.batch.runner.shared_pool`), shared by
+    its sweeps.
 
     Returns:
         (sweep, its folder, the runner's :class:`~armlab.batch.runner.SweepReport`).
@@ -129,4 +131,4 @@ def run_step_sweep(name: str, parent):
     sweep = load_sweep(name)
     folder = Path(parent) / sweep.name
     return sweep, folder, run_sweep(sweep, folder, workers=2, progress=sweeps_show_progress(),
-                                    reuse=sweep_folders(parent))
+                                    reuse=sweep_folders(parent), executor=executor)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from armlab.batch.maps import design_map
 from armlab.batch.robust_study import RobustStudyConfig, run_robust_study
+from armlab.batch.runner import shared_pool
 from armlab.batch.store import ResultStore
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.scoring.delay import window_error
@@ -68,10 +69,16 @@ def _box_text(s: dict) -> str:
 
 
 def run(out_dir, fast: bool) -> StepResult:
+    # one pool of 2 workers for the box's sweeps and the maps'
+    with shared_pool(2) as pool:
+        return _run_step(out_dir, fast, pool)
+
+
+def _run_step(out_dir, fast: bool, pool) -> StepResult:
     out = out_dir
     study = run_robust_study(RobustStudyConfig(
         designs=("robust",) if fast else ("robust", "impedance", "seed"), fast=fast), out,
-        progress=sweeps_show_progress())
+        progress=sweeps_show_progress(), executor=pool)
     res = study.to_json()
     rows, figures = [], [f for f in study.files if f.endswith(".png")]
     g = res["growth"]["summary"]
@@ -115,7 +122,8 @@ def run(out_dir, fast: bool) -> StepResult:
                            "future work"))
     data = {"study": res, "delay_free_max_abs_error_rad": free.record["max_abs_error_rad"]}
     for spec, x, y, title in MAPS:
-        sweep, folder, report = run_step_sweep(spec + ("-fast" if fast else ""), out / "sweeps")
+        sweep, folder, report = run_step_sweep(spec + ("-fast" if fast else ""), out / "sweeps",
+                                               pool)
         fig = design_map(ResultStore(folder), sweep, out / f"{spec}.png", x, y, title)
         figures.append(fig.name)
         data[spec] = report.as_dict()

@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from armlab.batch.runner import run_sweep, sweep_folders
+from armlab.batch.runner import run_sweep, shared_pool, sweep_folders
 from armlab.batch.spec import sweep_from_dict
 from armlab.cli import main
 
@@ -53,6 +53,16 @@ def test_a_scenario_another_sweep_stored_is_copied_not_run(inline, tmp_path):
     fresh = tmp_path / "fresh"
     run_sweep(sweep, fresh, workers=1, progress=False)
     assert _files(tmp_path / "b") == _files(fresh)
+
+
+def test_sweeps_on_one_shared_pool_give_identical_bytes(inline, tmp_path):
+    with shared_pool(2) as pool:
+        for name in ("a", "b"):
+            report = run_sweep(sweep_from_dict(SPEC), tmp_path / name, progress=False,
+                               executor=pool)
+            assert report.ran == 6
+    for name in ("a", "b"):
+        assert _files(tmp_path / name) == _files(inline)
 
 
 def test_dask_local_cluster_gives_identical_bytes(inline, tmp_path):

@@ -248,7 +248,7 @@ def test_the_robust_step_passes_the_progress_switch_to_its_box_sweeps(tmp_path, 
     class Stop(Exception):
         pass
 
-    def study(config, out, progress=False):
+    def study(config, out, progress=False, executor=None):
         seen.append(progress)
         raise Stop
 
