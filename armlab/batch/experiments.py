@@ -17,9 +17,9 @@ from armlab.models.dynamics import ArmDynamics
 from armlab.models.options import ModelOptions
 
 
-def delay_scenario(params: dict, seed: int) -> dict:
-    """Kind ``delay``: one delayed closed loop of Chapter 3, scored as ``armlab delay run``."""
-
+def delay_case(params: dict, seed: int) -> tuple[DelayConfig, float | None]:
+    """(the loop, its assumed delay D^ or None: D) of a kind ``delay`` scenario's
+    checked parameters."""
     period = float(params["period"])
     delay = float(params["delay"])
     delay_steps("delay", delay, period)
@@ -42,7 +42,13 @@ def delay_scenario(params: dict, seed: int) -> dict:
                        model_rotor_inertia=_rotor(params.get("model_rotor_inertia", 0.0)),
                        local_observer=params.get("local_observer"),
                        start_hold=params.get("start_hold"))
-    case = _with_network_and_sensing(case, params, seed)
+    return _with_network_and_sensing(case, params, seed), assumed
+
+
+def delay_scenario(params: dict, seed: int) -> dict:
+    """Kind ``delay``: one delayed closed loop of Chapter 3, scored as ``armlab delay run``."""
+    case, assumed = delay_case(params, seed)
+    delay = float(params["delay"])
     # the compiled loop where it covers the case (the record says which ran)
     result = run_delay(DelayRunConfig(case, float(params["duration"]), backend="auto")).record
     keep = ("status", "diverged_at_s", "divergence_reason", "max_abs_error_rad",

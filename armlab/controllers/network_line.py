@@ -62,21 +62,32 @@ class ScheduledLine(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(tick_period, 0.0, self._update)
 
     def _output(self, context, output):
-        x = context.get_discrete_state(self._state).get_value()
+        output.SetFromVector(self.output_of(context.get_discrete_state(self._state).get_value()))
+
+    def output_of(self, x) -> np.ndarray:
+        """What the line outputs in state ``x`` (its held output slot)."""
         R, n = self._ring, self._n
-        output.SetFromVector(x[R * n:R * n + n])
+        return x[R * n:R * n + n]
 
     def initial_state(self) -> np.ndarray:
         """The state at rest: every slot and the output at the initial value."""
         return self._x0.copy()
 
-    def _update(self, context, discrete_state):
-        x = context.get_discrete_state(self._state).get_value().copy()
+    def records(self, x) -> bool:
+        """Whether the tick the state ``x`` is at records the input (a slot boundary)."""
+        j = int(round(x[-1]))
+        return j % self._every == 0 and j // self._every - self._shift >= 0
+
+    def advance(self, x, value) -> np.ndarray:
+        """The state after the tick that ``x`` is at (a new array): ``value`` (the input
+        then; read only where :meth:`records`) recorded first, then the output set from
+        the table (module docstring)."""
+        x = np.array(x, dtype=float)
         n, R = self._n, self._ring
         j = int(round(x[-1]))
         slot = j // self._every - self._shift
         if j % self._every == 0 and slot >= 0:
-            x[(slot % R) * n:(slot % R + 1) * n] = self.get_input_port(0).Eval(context)
+            x[(slot % R) * n:(slot % R + 1) * n] = value
         out = x[R * n:R * n + n]
         src = self._source[j] if j < self._source.size else -2
         g = self._gain[j] if j < self._gain.size else 1.0
@@ -88,5 +99,9 @@ class ScheduledLine(LeafSystem):
             out = out * g
         x[R * n:R * n + n] = out
         x[-1] = j + 1
-        discrete_state.get_mutable_vector(self._state).SetFromVector(x)
+        return x
 
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(self._state).get_value()
+        value = self.get_input_port(0).Eval(context) if self.records(x) else None
+        discrete_state.get_mutable_vector(self._state).SetFromVector(self.advance(x, value))

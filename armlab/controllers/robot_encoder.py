@@ -28,6 +28,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from armlab.errors import ArmlabInputError
+from armlab.models.kernels.encoder import encoder_filter_into, encoder_reading_into
 
 #: A 14-bit absolute encoder on the joint: 2 pi / 2^14 rad (Baxter's, and the default
 #: for an arm whose URDF does not say).
@@ -85,6 +86,21 @@ def observer_gain_for_sensing(gain: float, inertia_rows, effort_limits,
     return np.minimum(float(gain), OBSERVER_NOISE_SHARE * tau / (m * sigma_v))
 
 
+def reading_noise(seed: int, tick: int, n: int, noise: float) -> np.ndarray:
+    """n_k, the encoders' reading noise at tick k (std ``noise`` rad): drawn from
+    (seed, k) only, so any tick's noise is known without running the ticks before."""
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, int(tick)])))
+    return noise * rng.standard_normal(n)
+
+
+def noise_table(seed: int, first: int, count: int, n: int, noise: float) -> np.ndarray:
+    """(count, n): :func:`reading_noise` of ticks ``first`` .. ``first + count - 1``
+    (zeros without noise), what the compiled loop reads in place of the block's draws."""
+    if noise <= 0:
+        return np.zeros((count, n))
+    return np.array([reading_noise(seed, first + k, n, noise) for k in range(count)])
+
+
 class RobotEncoder(LeafSystem):
     """Input ``state`` (2n, the plant's [q; qd]), output ``sensed_state`` (2n, [q_k; v_k]):
     the module docstring's sampled, quantized, noisy encoder and filtered velocity.
@@ -122,21 +138,28 @@ class RobotEncoder(LeafSystem):
         return self._x0.copy()
 
     def _read(self, q, k) -> np.ndarray:
-        if self._sigma > 0 and k is not None:
-            rng = np.random.Generator(np.random.PCG64(
-                np.random.SeedSequence([self._seed, int(k)])))
-            q = q + self._sigma * rng.standard_normal(self._n)
-        return self._res * np.round(q / self._res) if self._res > 0 else np.array(q)
+        """q_k of the pose q at tick k (None: the reading at rest, without noise)."""
+        noise = (reading_noise(self._seed, k, self._n, self._sigma)
+                 if self._sigma > 0 and k is not None else np.zeros(self._n))
+        out = np.empty(self._n)
+        encoder_reading_into(np.ascontiguousarray(q, dtype=float), noise, self._res, out)
+        return out
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._xd).get_value()
         n = self._n
         k = int(round(x[-1]))
-        q = self._read(self.get_input_port(0).Eval(context)[:n], k)
-        v_raw = (q - x[:n]) / self._T
-        v = self._lam * x[n:2 * n] + (1.0 - self._lam) * v_raw
+        reading = self._read(self.get_input_port(0).Eval(context)[:n], k)
+        q, v = x[:n].copy(), x[n:2 * n].copy()
+        encoder_filter_into(q, v, reading, self._lam, self._T)
         discrete_state.get_mutable_vector(self._xd).SetFromVector(
             np.concatenate([q, v, [k + 1]]))
+
+    @property
+    def constants(self) -> tuple:
+        """(T_r, Delta, noise std, seed, lam = exp(-w_f T_r)): what a compiled loop
+        reads the same encoders with (:mod:`armlab.models.kernels.encoder`)."""
+        return self._T, self._res, self._sigma, self._seed, self._lam
 
     def _out(self, context, output):
         x = context.get_discrete_state(self._xd).get_value()

@@ -6,7 +6,7 @@ Every period Ts, at t_k = k Ts, in the diagram's order (:mod:`armlab.diagrams.de
 1. the measurement: the plant state X(t_k) through the sensor (noise
    :class:`~armlab.diagrams.delay_plant.JointMeasurementNoise`, encoder
    :class:`~armlab.models.plant_effects.EncoderSensor`, the same objects) and the
-   output delay D_o;
+   output delay D_o (over a network, the remote's playout buffer);
 2. the predictor's step P(t_k) (the scheme object the diagram's
    :class:`~armlab.controllers.predictor_system.PredictorSystem` steps: the seed's
    roll-out (3.11) or integral (3.8), or the observer-corrected roll-out) on the
@@ -15,11 +15,15 @@ Every period Ts, at t_k = k Ts, in the diagram's order (:mod:`armlab.diagrams.de
    :func:`~armlab.controllers.feedback_linearization.kappa_command` (what the
    diagram's controller computes);
 4. the input line: tau_k acts on [t_k + D, t_k + D + Ts) (what was sent before t = 0
-   fills it: the initial input, then the record of the last torque);
+   fills it: the initial input, then the record of the last torque); over a packet
+   network, the robot's playout buffer, tick by tick
+   (:mod:`armlab.diagrams.delay_kernel_network`);
 5. the robot side over the period, compiled
    (:func:`armlab.models.kernels.delay_plant.advance_period`: the plant, friction,
-   saturation, local loop, momentum observer), and the divergence watches of
-   :func:`armlab.diagrams.delay_run.plant_checks` at t_{k+1}.
+   saturation, local loop, momentum observer; at the robot's ticks where it reads its
+   own encoders or a network plays its torque,
+   :func:`armlab.models.kernels.delay_ticks.advance_ticks`), and the divergence watches
+   of :func:`armlab.diagrams.delay_run.plant_checks` at t_{k+1}.
 
 The logs are sampled as the diagram's loggers sample them (:mod:`armlab.diagrams.delay_run`),
 so the same scoring (:func:`~armlab.scoring.delay.metrics`) reads them.
@@ -37,6 +41,7 @@ from armlab.controllers.feedback_linearization import kappa_command
 from armlab.controllers.local_observer import initial_xi
 from armlab.diagrams import delay_stages as stages
 from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_kernel_network import RobotTicks, tick_unsupported, uses_ticks
 from armlab.diagrams.delay_kernel_plant import KernelPlant
 from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.diagrams.delay_prediction import scheme_of
@@ -52,13 +57,13 @@ def unsupported(cfg: DelayConfig, duration: float | None = None) -> str | None:
     if cfg.remote.kind == "impedance":
         return "the impedance design"
     checks = ((cfg.adaptive is not None, f"adaptation ({getattr(cfg.adaptive, 'kind', '')})"),
-              (cfg.timing.network is not None, "the packet network"),
-              (cfg.robot.sensing is not None, "robot-side sensing"),
               (cfg.plant.time_step != 0.0, "a discrete plant (plant time step "
                                            f"{cfg.plant.time_step!r} s)"))
     for bad, what in checks:
         if bad:
             return what
+    if tick_unsupported(cfg) is not None:
+        return tick_unsupported(cfg)
     if duration is not None:
         k = duration / cfg.period
         if abs(k - round(k)) > 1e-9 * max(1.0, k):
@@ -90,6 +95,7 @@ class _Loop:
     plant: KernelPlant
     sensor: object
     preview: float
+    ticks: RobotTicks | None = None  # the robot's ticks: sensing, the network
 
 
 def _sensor(cfg: DelayConfig, n: int):
@@ -122,11 +128,12 @@ def prepare(cfg: DelayConfig, path=None, duration: float | None = None
         t.assumed if scheme is not None else 0.0)
     plant.set_robot(cfg, robot)
     x0 = np.concatenate([arm.q0, np.zeros(arm.n)])
+    ticks = RobotTicks(cfg, arm, robot, remote, plant.held) if uses_ticks(cfg) else None
     config = build_record(cfg, arm, plant.holding_torque, robot, remote)
-    config["network"] = None
+    config["network"] = None if ticks is None else ticks.record()
     handles = delay_handles(arm, plant.holding_torque, robot, remote, x0)
     loop = _Loop(cfg, arm, robot, remote, law, scheme, plant, _sensor(cfg, arm.n),
-                 float(remote.preview))
+                 float(remote.preview), ticks)
     return loop, KernelBuilt(config, handles, plant.limits)
 
 
@@ -198,6 +205,24 @@ def _remote_step(loop: _Loop, s, y, sent, t: float):
     return p, d, np.asarray(tau, dtype=float)
 
 
+def _remote_reads(loop: _Loop, lines: _Lines, k: int, y: np.ndarray) -> np.ndarray:
+    """The measurement the remote reads at t_k: through its playout buffer over a
+    network, else the output delay line."""
+    if loop.ticks is not None and loop.ticks.measurement is not None:
+        return loop.ticks.measured(y)
+    return lines.measured(k, y)
+
+
+def _advance(loop: _Loop, lines: _Lines, k: int, x, xi, sent, p) -> tuple:
+    """The robot side over period k (:meth:`KernelPlant.advance`), at the robot's ticks
+    where it senses or a network plays its torque (``sent``: what kappa held before
+    t_k, which the robot's buffer records then; ``p``: P(t_k))."""
+    if loop.ticks is None:
+        return loop.plant.advance(x, xi, lines.arriving(k), lines.reference(k))
+    ticks = loop.ticks.period(k, sent, p, lines.arriving(k), lines.reference(k))
+    return loop.plant.advance_ticks(x, xi, ticks)
+
+
 def run_loop(loop: _Loop, built: KernelBuilt, duration: float) -> DelayRun:
     """Run the loop for ``duration`` s (whole periods); the logs of a
     :class:`~armlab.diagrams.delay_run.DelayRun`."""
@@ -215,7 +240,7 @@ def run_loop(loop: _Loop, built: KernelBuilt, duration: float) -> DelayRun:
     stop = None
     for k in range(K):
         y, prev = _measure(loop, k, x, prev)
-        p, d, tau = _remote_step(loop, s, lines.measured(k, y), sent, k * T)
+        p, d, tau = _remote_step(loop, s, _remote_reads(loop, lines, k, y), sent, k * T)
         lines.tau.append(tau)
         lines.pred.append(p)
         dist.append(d)
@@ -223,8 +248,8 @@ def run_loop(loop: _Loop, built: KernelBuilt, duration: float) -> DelayRun:
             stop = (k * T, (COMMAND_WATCH, f"{COMMAND_WATCH} is not finite", False))
             lines.tau.pop(), lines.pred.pop(), dist.pop()
             break
+        ok, app = _advance(loop, lines, k, x, xi, sent, p)
         sent = tau
-        ok, app = plant.advance(x, xi, lines.arriving(k), lines.reference(k))
         t1 = (k + 1) * T
         v = violation(watches, (t1, x)) if ok else (
             "plant state", "plant state is not finite", False)

@@ -45,6 +45,7 @@ from armlab.models.kernels.delay_plant import (
     advance_period,
     new_workspace,
 )
+from armlab.models.kernels.delay_ticks import advance_ticks
 from armlab.models.kernels.spring import spring_site
 from armlab.models.realistic_plant import PlantModel
 
@@ -85,6 +86,8 @@ class KernelPlant:
         self._ws, self._st = new_workspace(n)
         self.side = None
         self.gain = np.ones(n)
+        #: the robot's encoders' held [q_k; v_k] (read where its part senses)
+        self.held = np.zeros((2, n))
 
     @staticmethod
     def unsupported_arm(cfg) -> str | None:
@@ -100,7 +103,8 @@ class KernelPlant:
     def set_robot(self, cfg, robot) -> None:
         """The robot side's constants (:class:`~armlab.diagrams.delay_stages.Robot`):
         its model's chain (and the same without gravity, for M_r qd), gravity
-        compensation, observer, stiffness, saturation."""
+        compensation, observer, stiffness, saturation, and whether it reads its
+        encoders (:attr:`held`) rather than the plant's state."""
         n, rs = self.n, cfg.robot
         chain = ChainConstants.from_model(robot.model.model, "the robot's model").packed
         chain0 = chain[:-1] + (np.zeros(3),)
@@ -118,7 +122,7 @@ class KernelPlant:
                      np.ascontiguousarray(robot.stiffness if stiff else np.zeros(n),
                                           dtype=float),
                      self.gain, np.ascontiguousarray(self.limits[2], dtype=float),
-                     self.actuation_limits())
+                     self.actuation_limits(), rs.sensing is not None, self.held)
 
     def actuation_limits(self) -> np.ndarray:
         """The effort limits the plant clamps its actuation at, N m (as the
@@ -128,6 +132,27 @@ class KernelPlant:
 
     def describe_scheme(self) -> str:
         return f"kernel {_NAMES[self.scheme]}, {self.substeps} steps a period"
+
+    def advance_ticks(self, x, xi, ticks) -> tuple[bool, np.ndarray]:
+        """As :meth:`advance`, over the robot's ticks of one period: ``ticks``
+        (:class:`~armlab.diagrams.delay_kernel_network.PeriodTicks`) the held torque and
+        reference per tick and the encoders' reads
+        (:func:`armlab.models.kernels.delay_ticks.advance_ticks`)."""
+        n = self.n
+        q, v = x[:n].copy(), x[n:].copy()
+        applied = np.empty(n)
+        ok = advance_ticks(self.scheme, self.model.chain, self.model.extra, self.side, q, v,
+                           xi, ticks.u, ticks.ref, ticks.reads, ticks.noise,
+                           ticks.resolution, ticks.lam, ticks.enc_tick, ticks.h,
+                           self.tick_substeps(ticks.h), STEP_TOLERANCE, self._ws, self._st,
+                           applied)
+        x[:n], x[n:] = q, v
+        return bool(ok) and bool(np.all(np.isfinite(x))), applied
+
+    def tick_substeps(self, h: float) -> int:
+        """Steps of the scheme over a tick of h s (its step's bound, as a period's)."""
+        step = IMPLICIT_STEP_S if self.stiff else RK4_STEP_S
+        return max(1, math.ceil(h / step - 1e-9))
 
     def advance(self, x, xi, u, ref) -> tuple[bool, np.ndarray]:
         """x = [q; qd] and xi (in place) one period on under the held torque u and

@@ -51,12 +51,39 @@ def _command_table(timing: Timing, tables: NetworkTables):
     return table
 
 
+def command_line(timing: Timing, tables: NetworkTables, n: int, u_init) -> ScheduledLine:
+    """The robot's playout buffer of kappa's commands
+    (:func:`~armlab.controllers.network_schedule.command_schedule`): it records kappa's
+    held output at each period and plays the slot its packets name at each robot tick."""
+    table = _command_table(timing, tables)
+    return ScheduledLine(n, timing.period, timing.network.tick, table.source, table.gain,
+                         u_init, table.ring, shift=1)
+
+
+def reference_line(timing: Timing, tables: NetworkTables, x0) -> ScheduledLine:
+    """The predicted state over the command path's packets (the torque's table, never
+    ramped: a state cannot decay to zero), the rest state before the first arrival;
+    after :func:`command_line`."""
+    t = tables.command
+    return ScheduledLine(x0.size, timing.period, timing.network.tick, t.source,
+                         np.ones_like(t.gain), x0, t.ring, shift=0)
+
+
+def measurement_line(timing: Timing, tables: NetworkTables, n: int, x0) -> ScheduledLine:
+    """The remote's playout buffer of the measurement packets, read at D_o
+    (:func:`~armlab.controllers.network_schedule.measurement_schedule`)."""
+    net = timing.network
+    table = measurement_schedule(net.down, timing.period, timing.output_delay, tables.sync,
+                                 net.horizon, net.seed, net.sync)
+    tables.stats.update(table.stats)
+    return ScheduledLine(2 * n, timing.period, timing.period, table.source, table.gain, x0,
+                         table.ring, shift=0)
+
+
 def add_network_input(w, timing: Timing, tables: NetworkTables, n: int, u_init) -> None:
     """The command path: kappa's commands in packets, played out at their stamped
-    times by the robot (:func:`~armlab.controllers.network_schedule.command_schedule`)."""
-    table = _command_table(timing, tables)
-    line = w.add("delay", ScheduledLine(n, timing.period, timing.network.tick, table.source,
-                                        table.gain, u_init, table.ring, shift=1))
+    times by the robot (:func:`command_line`)."""
+    line = w.add("delay", command_line(timing, tables, n, u_init))
     w.connect(w.commanded, line.get_input_port())
     w.actuator = w.arriving = line.get_output_port()
 
@@ -76,14 +103,8 @@ def add_network_reference(w, timing: Timing, tables: NetworkTables, source, init
 
 def add_network_output(w, timing: Timing, tables: NetworkTables, n: int, x0) -> None:
     """The measurement path: samples in packets, read by the remote at its playout
-    delay D_o (:func:`~armlab.controllers.network_schedule.measurement_schedule`)."""
-    net = timing.network
-    table = measurement_schedule(net.down, timing.period, timing.output_delay, tables.sync,
-                                 net.horizon, net.seed, net.sync)
-    tables.stats.update(table.stats)
-    line = w.add("output_delay", ScheduledLine(2 * n, timing.period, timing.period,
-                                               table.source, table.gain, x0, table.ring,
-                                               shift=0))
+    delay D_o (:func:`measurement_line`)."""
+    line = w.add("output_delay", measurement_line(timing, tables, n, x0))
     w.connect(w.measured, line.get_input_port())
     w.measured = line.get_output_port()
 

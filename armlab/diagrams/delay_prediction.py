@@ -9,12 +9,12 @@ from pydrake.systems.primitives import DiscreteTimeDelay
 
 from armlab.controllers.feedback_linearization import DesiredTrajectorySource
 from armlab.controllers.local_loop import fastest_local_rate, substeps_for
-from armlab.controllers.network_line import ScheduledLine
 from armlab.controllers.observer_predictor import ObserverPredictor
 from armlab.controllers.predictor import make_predictor
 from armlab.controllers.predictor_system import PredictorSystem
 from armlab.diagrams.delay_adaptive import add_identifier
 from armlab.diagrams.delay_config import DelayConfig
+from armlab.diagrams.delay_network import reference_line
 from armlab.diagrams.delay_stages import Arm, Remote, Robot, Wires
 from armlab.paths.pick_place import motion_of
 
@@ -76,10 +76,7 @@ def add_reference_line(w: Wires, timing, predictor, tables, x0) -> None:
     out = predictor.GetOutputPort("predicted_state")
     loop = w.systems["local_loop"]
     if tables is not None and tables.command is not None:
-        t = tables.command
-        line = w.add("reference_delay", ScheduledLine(
-            out.size(), timing.period, timing.network.tick, t.source, np.ones_like(t.gain),
-            x0, t.ring, shift=0))
+        line = w.add("reference_delay", reference_line(timing, tables, x0))
         w.connect(out, line.get_input_port())
         out = line.get_output_port()
     elif timing.steps > 0:

@@ -47,7 +47,7 @@ class DelayHandles:
 
 
 def delay_handles(arm: Arm, hold, robot: Robot, remote: Remote, x0) -> DelayHandles:
-    kappa = remote.controller is not None
+    kappa = remote.model is not None  # kappa's remote model (the baseline has none)
     return DelayHandles(arm.path, arm.q0, hold, remote.u_init,
                         remote.model if kappa else robot.model, robot.model, arm.chain,
                         remote.gains, robot.b_loc, x0, remote.adaptation)
@@ -78,7 +78,8 @@ def finish(w: Wires, cfg: DelayConfig, remote: Remote):
 
 def build_record(cfg: DelayConfig, arm: Arm, hold, robot: Robot, remote: Remote) -> dict:
     """How the loop was built, JSON-ready (``built.config``)."""
-    t, kappa, ad = cfg.timing, remote.controller is not None, remote.adaptation
+    # kappa's loop whatever runs it (the compiled loop builds no controller block)
+    t, kappa, ad = cfg.timing, cfg.remote.kind != "impedance", remote.adaptation
     predictor = remote.predictor
     if not kappa:
         scheme = "none"

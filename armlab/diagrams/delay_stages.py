@@ -284,13 +284,19 @@ def add_input_line(w: Wires, timing, n: int, tables=None, u_init=None) -> None:
 def add_robot_sensing(w: Wires, part, arm: Arm) -> None:
     """The robot side's encoders (:class:`~armlab.controllers.robot_encoder.RobotEncoder`)
     when its part senses as firmware does; its loop and observer then read them."""
-    sensing = part.sensing
-    if sensing is None:
+    if part.sensing is None:
         return
-    tick, cutoff = _encoder_timing(part)
-    enc = w.add("robot_encoder", RobotEncoder(arm.n, tick, sensing.resolution, sensing.noise,
-                                              cutoff, sensing.seed, arm.q0))
+    enc = w.add("robot_encoder", robot_encoder(part, arm))
     w.connect(w.state, enc.get_input_port())
+
+
+def robot_encoder(part, arm: Arm) -> RobotEncoder:
+    """The robot side's encoders of a part that senses (its tick, resolution, noise,
+    seed, and the velocity filter's cutoff)."""
+    sensing = part.sensing
+    tick, cutoff = _encoder_timing(part)
+    return RobotEncoder(arm.n, tick, sensing.resolution, sensing.noise, cutoff,
+                        sensing.seed, arm.q0)
 
 
 def robot_state(w: Wires, part):

@@ -32,6 +32,8 @@ KERNEL_SOURCES = (
     _PACKAGE / "models" / "kernels" / "integrators.py",
     _PACKAGE / "models" / "kernels" / "friction_plant.py",
     _PACKAGE / "models" / "kernels" / "delay_plant.py",
+    _PACKAGE / "models" / "kernels" / "encoder.py",
+    _PACKAGE / "models" / "kernels" / "delay_ticks.py",
     _PACKAGE / "controllers" / "predictor_kernels.py",
     _PACKAGE / "controllers" / "tracking_kernels.py",
 )

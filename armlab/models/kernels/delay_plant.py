@@ -71,7 +71,7 @@ def actuator_into(side, q, v, xi, u, ref, s, tau, ws):
     ``s`` the time since the period began. Also leaves G_r in vec[0] and M_r qd,
     dM_r/dt qd in vec[1], vec[2] when the observer is on."""
     (rchain, rchain0, rspring, rsite, gravity, observer, stiff, saturate, b, k, gain,
-     lim, _) = side
+     lim, _, _, _) = side
     rws, dq, zero, vec, _, _ = ws
     n = q.shape[0]
     G, Mv, z = vec[0], vec[1], vec[3]
@@ -114,15 +114,26 @@ def observer_rate_into(side, q, v, xi, tau, dxi, ws):
 
 
 @njit(cache=True)
+def robot_reads(side, q, v):
+    """What the robot side's loop and observer read: its encoders' held [q_k; v_k]
+    (``side[14]``, when ``side[13]``: :mod:`armlab.models.kernels.encoder`) or the
+    plant's own state."""
+    if side[13]:
+        return side[14][0], side[14][1]
+    return q, v
+
+
+@njit(cache=True)
 def _rates(pchain, pextra, side, q, v, xi, u, ref, s, a, dxi, ws):
     """(qdd, xi') of the whole robot side at one state (the RK4 stages)."""
     spring, site, damping, visc, coul, inv_eps = pextra
     vec, aws = ws[3], ws[4]
     tau, net = vec[5], vec[6]
-    actuator_into(side, q, v, xi, u, ref, s, tau, ws)
+    rq, rv = robot_reads(side, q, v)
+    actuator_into(side, rq, rv, xi, u, ref, s, tau, ws)
     n = q.shape[0]
     if side[5]:
-        observer_rate_into(side, q, v, xi, tau, dxi, ws)
+        observer_rate_into(side, rq, rv, xi, tau, dxi, ws)
     plim = side[12]
     for i in range(n):
         net[i] = (min(max(tau[i], -plim[i]), plim[i])
@@ -133,14 +144,14 @@ def _rates(pchain, pextra, side, q, v, xi, u, ref, s, a, dxi, ws):
 
 
 @njit(cache=True)
-def rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st):
-    """(q, qd, xi) <- after ``substeps`` RK4 steps of h / substeps (in place); ``st``:
-    (13, n) stage arrays."""
+def rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st, s_start=0.0):
+    """(q, qd, xi) <- after ``substeps`` RK4 steps of h / substeps (in place), from
+    ``s_start`` into the period; ``st``: (13, n) stage arrays."""
     n = q.shape[0]
     dt = h / substeps
     qs, vs, xs = st[0], st[1], st[2]
     for m in range(substeps):
-        s0 = m * dt
+        s0 = s_start + m * dt
         for stage in range(4):
             c = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
             if stage == 0:
@@ -170,9 +181,10 @@ def implicit_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws):
     n = q.shape[0]
     vec, pws = ws[3], ws[5]
     tau, dxi, act = vec[5], vec[7], vec[8]
-    actuator_into(side, q, v, xi, u, ref, s, tau, ws)
+    rq, rv = robot_reads(side, q, v)
+    actuator_into(side, rq, rv, xi, u, ref, s, tau, ws)
     if side[5]:
-        observer_rate_into(side, q, v, xi, tau, dxi, ws)
+        observer_rate_into(side, rq, rv, xi, tau, dxi, ws)
     plim = side[12]
     for i in range(n):
         act[i] = min(max(tau[i], -plim[i]), plim[i])
@@ -185,12 +197,13 @@ def implicit_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws):
 
 
 @njit(cache=True)
-def implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws):
-    """(q, qd, xi) <- after ``substeps`` linearly implicit Euler steps; False on a
-    failed step."""
+def implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, s_start=0.0):
+    """(q, qd, xi) <- after ``substeps`` linearly implicit Euler steps from ``s_start``
+    into the period; False on a failed step."""
     dt = h / substeps
     for m in range(substeps):
-        if not implicit_step(pchain, pextra, side, q, v, xi, u, ref, m * dt, dt, ws):
+        if not implicit_step(pchain, pextra, side, q, v, xi, u, ref, s_start + m * dt, dt,
+                             ws):
             return False
     return True
 
@@ -225,7 +238,8 @@ ERROR_HORIZON_S = 0.01
 
 
 @njit(cache=True)
-def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol, ws, st):
+def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol, ws, st,
+                        s_start=0.0):
     """(q, qd, xi) <- over the period by extrapolated linearly implicit Euler steps:
     each step of dt is 2 X_{dt/2, dt/2} - X_dt (Richardson's extrapolation of the
     first-order step, the T22 of Deuflhard's linearly implicit Euler extrapolation,
@@ -233,15 +247,16 @@ def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol
     z -> -inf, so the stiff friction modes stay damped). The difference of the two
     Euler results estimates the Euler step's error: a step whose estimate exceeds
     ``tol`` is halved (down to h / (substeps 2^10), then taken), the next one doubled
-    back up to h / substeps, landing on the period's end. ``st``: (15, n) work rows.
-    False on a failed step."""
+    back up to h / substeps, landing on the period's end (``s_start``: where h begins
+    in the period). ``st``: (15, n) work rows. False on a failed step."""
     n = q.shape[0]
     big = h / substeps
     small = big / 1024.0
     dt, s = big, 0.0
     while s < h * (1.0 - 1e-12):
         dt = min(dt, h - s)
-        ok, err = _extrapolated_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws, st)
+        ok, err = _extrapolated_step(pchain, pextra, side, q, v, xi, u, ref, s_start + s, dt,
+                                     ws, st)
         if not ok:
             return False
         if err > tol and dt > small:
@@ -269,7 +284,8 @@ def advance_period(scheme, pchain, pextra, side, q, v, xi, u, ref, h, substeps, 
                                  ws, st)
     else:
         ok = implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws)
-    actuator_into(side, q, v, xi, u, ref, 0.0, applied, ws)
+    rq, rv = robot_reads(side, q, v)
+    actuator_into(side, rq, rv, xi, u, ref, 0.0, applied, ws)
     return ok
 
 
