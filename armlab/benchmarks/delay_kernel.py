@@ -13,7 +13,12 @@ the robot side's compilation cannot remove.
 Cases: ``seed`` (the seed's design and roll-out, exact models), ``robust`` (the
 robust design, exact models), ``robust_realistic`` (friction 0.5 N m s/rad + 0.3 N m,
 saturation, remote links +20 %, a 1 kg payload: a stiff plant, the kernel's
-linearly implicit Euler).
+linearly implicit Euler), ``robot_realistic`` (a point of the robot box,
+``armlab/batch/specs/robot-box.toml``: that friction and saturation, the actuators'
+rotor inertia in the plant and the robot's model, remote links +20 %, the robot's -10 %,
+14-bit encoders read at 1 kHz with 1e-4 rad noise, the packet network both ways
+(0.2 s latency, 0.2 s uniform jitter, 5 % loss with bursts, a 2.5 s clock offset
+estimated, plan 5), D = 1 s, D_o = 0.5 s: the kernel at the robot's ticks).
 """
 
 from __future__ import annotations
@@ -30,6 +35,24 @@ OPTIONS = (Option("--repeat", 5, "positive_int", "runs per backend and case (def
 DURATION_S = 6.0
 
 
+def _robot_realistic():
+    """The ``robot_realistic`` case (module docstring)."""
+    from dataclasses import replace
+
+    from armlab.diagrams.delay_config import DelayConfig
+    from armlab.diagrams.delay_parts import Network, RobotSensing
+    from armlab.models.network import Link
+
+    case = DelayConfig.of(1.0, design="robust", output_delay=0.5, friction=(0.5, 0.3),
+                          saturate=True, rotor_inertia="auto", model_rotor_inertia="auto",
+                          model_error=0.2, robot_model_error=-0.1, start_hold=1.0)
+    link = Link(latency=0.2, jitter="uniform", jitter_s=0.2, loss=0.05, burst_enter=0.01,
+                burst_leave=0.5)
+    net = Network(up=link, down=link, clock_offset=2.5, plan=5)
+    return case.replace(timing=replace(case.timing, network=net),
+                        robot=replace(case.robot, sensing=RobotSensing(noise=1e-4)))
+
+
 def _cases() -> dict:
     from armlab.diagrams.delay_config import DelayConfig
 
@@ -37,7 +60,8 @@ def _cases() -> dict:
             "robust": DelayConfig.of(1.0, design="robust"),
             "robust_realistic": DelayConfig.of(1.0, design="robust", friction=(0.5, 0.3),
                                                saturate=True, model_error=0.2,
-                                               payload_kg=1.0)}
+                                               payload_kg=1.0),
+            "robot_realistic": _robot_realistic()}
 
 
 def _time_backend(case, backend: str, repeat: int) -> dict:

@@ -194,6 +194,150 @@ def test_kernel_refuses_what_it_does_not_cover_in_one_line(flat, word):
     assert word in str(info.value) and "\n" not in str(info.value)
 
 
+@pytest.mark.parametrize("rate, refused", [(1234.0, True), (1500.0, False), (100.0, False)])
+def test_kernel_refuses_a_robot_rate_the_period_is_not_whole_ticks_of(rate, refused):
+    from dataclasses import replace
+
+    from armlab.diagrams.delay_parts import RobotSensing
+
+    cfg = DelayConfig.of(0.1, design="robust")
+    cfg = cfg.replace(robot=replace(cfg.robot, sensing=RobotSensing(rate=rate)))
+    why = unsupported(cfg)
+    assert (why is not None and f"{rate!r} Hz" in why) if refused else why is None, why
+
+
 def test_unknown_backend_is_refused_naming_it():
     with pytest.raises(ArmlabInputError, match="'fast'"):
         DelayRunConfig(DelayConfig.of(0.1), backend="fast")
+
+
+# --- the robot's ticks: robot-side sensing and the packet network ---------------------
+#
+# The robot box (armlab/batch/specs/robot-box.toml) has friction, so the reference is the
+# diagram at TIGHT_STIFF, as above. Its 14-bit encoders add a discontinuity: a reading
+# is q rounded to Delta = 3.8e-4 rad, so two runs whose states differ by far less than
+# Delta still read a different count whenever q(t_i) + n_i lies within that difference
+# of a rounding boundary (at rest, for as long as the arm rests there), and the robot's
+# loop then acts on readings one count apart. The diagram's default run and its tight
+# one flip counts so too, which is most of the diagram's own error on the box
+# (1.1e-4 rad over 0.6 s; 5e-6 rad with the same loop unquantized). So:
+#
+# * unquantized (Delta = 1e-12 rad: a flip moves a reading by 1e-12 rad; noise, the
+#   filter, the ticks and the network as on the box): the kernel must be as close to
+#   the tight reference as the diagram's own default run is (the tolerance above);
+# * 14-bit: within one count Delta of it. Runs that read the same counts up to one-count
+#   flips differ by at most the state one count of reading error moves: the local
+#   loop holds the arm where its reading meets the reference, so a reading off by
+#   Delta moves that hold by Delta (its stiffness against the reading: static gain 1).
+#   The diagram's own error is reported beside it, and the flips, counted at the
+#   ticks the logs sample (one a period: the state logs hold q(t_k), the noise of its
+#   tick is known from its seed), kernel against tight and default against tight.
+
+#: A resolution at which no flip matters (module comment above), rad.
+UNQUANTIZED_RAD = 1e-12
+
+
+def robot_box_case(i: int, **over):
+    """(config, duration) of the i-th seeded point of the robot box (the robot-box
+    spec's params): E in [-0.2, 0.2], robot error in [-0.1, 0.1], the robot-side
+    model's rotor inertia "auto" or 0 (alternating), encoder noise in [0, 1e-3] rad, the
+    network on at three points in four with jitter width in [0, 0.2] s and loss in
+    [0, 0.1]; ``over`` replaces params."""
+    from armlab.batch.experiments import delay_case
+    from armlab.batch.spec import load_sweep, resolve_spec
+
+    rng = np.random.default_rng([2027, i])
+    params = dict(load_sweep(resolve_spec("robot-box")).scenarios[0].params)
+    params.update(model_error=float(rng.uniform(-0.2, 0.2)),
+                  robot_model_error=float(rng.uniform(-0.1, 0.1)),
+                  model_rotor_inertia="auto" if i % 2 == 0 else 0.0,
+                  encoder_noise=float(rng.uniform(0.0, 1e-3)), network=i % 4 != 3,
+                  jitter_width=float(rng.uniform(0.0, 0.2)), loss=float(rng.uniform(0.0, 0.1)))
+    params.update(over)
+    return delay_case(params, i)[0], float(params["duration"])
+
+
+def _count_flips(a, b, cfg, k: int) -> int:
+    """Encoder readings (at the first tick of each of the first k periods) that differ
+    between the state logs a and b."""
+    from armlab.controllers.robot_encoder import noise_table
+
+    s, n = cfg.robot.sensing, a.q_des.shape[1]
+    per = int(round(cfg.period * s.rate))
+    noise = np.array([noise_table(s.seed, j * per, 1, n, s.noise)[0] for j in range(k)])
+    ra = np.rint((a.x[:k, :n] + noise) / s.resolution)
+    rb = np.rint((b.x[:k, :n] + noise) / s.resolution)
+    return int(np.count_nonzero(ra != rb))
+
+
+def compare_ticks(cfg, duration: float) -> dict:
+    """Kernel against the tight diagram on a loop with the robot's ticks: statuses,
+    the network's and sensing's records, state differences, encoder count flips, and
+    the tolerance (module comment above)."""
+    krun, kbuilt = run_kernel(cfg, duration)
+    built = make_delay_diagram(cfg)
+    tight = simulate_delay(built, duration, accuracy=TIGHT_STIFF)
+    default = simulate_delay(make_delay_diagram(cfg), duration, accuracy=DEFAULT_STIFF)
+    out = {"kernel": metrics(krun, kbuilt)["status"], "diagram": metrics(tight, built)["status"],
+           "network": kbuilt.config["network"] == built.config["network"],
+           "record": kbuilt.config.get("robot_sensing") == built.config.get("robot_sensing")}
+    n = krun.q_des.shape[1]
+    k = _tracking_samples(tight, min(krun.t.size, tight.t.size, default.t.size))
+    out["compared_until_s"] = float(tight.t[k - 1])
+    np.testing.assert_allclose(krun.t[:k], tight.t[:k], rtol=0, atol=1e-12)
+    out["kernel_error"] = float(np.abs(krun.x[:k, :n] - tight.x[:k, :n]).max())
+    out["diagram_error"] = float(np.abs(default.x[:k, :n] - tight.x[:k, :n]).max())
+    out["tolerance"] = out["diagram_error"]
+    s = cfg.robot.sensing
+    if s is not None and s.resolution > UNQUANTIZED_RAD:
+        out["tolerance"] = float(s.resolution)
+        out["readings"] = k * n
+        out["kernel_flips"] = _count_flips(krun, tight, cfg, k)
+        out["diagram_flips"] = _count_flips(default, tight, cfg, k)
+    return out
+
+
+def _check_ticks(out: dict) -> None:
+    assert out["network"] and out["record"], out
+    _check(out)
+
+
+#: The fast loop: D = 0.2 s, D_o = 0.1 s over 0.1 s latency, the box's encoders, the
+#: network with 0.1 s jitter and 10 % loss, viscous friction only (Coulomb's stick makes
+#: the tight reference slow: the slow test has it).
+FAST_TICKS = dict(delay=0.2, output_delay=0.1, network_latency=0.1, jitter_width=0.1,
+                  loss=0.1, start_hold=0.2, friction_coulomb=0.0)
+
+
+@pytest.mark.parametrize("resolution", [UNQUANTIZED_RAD, None])
+def test_kernel_matches_the_diagram_with_encoders_and_a_network(resolution):
+    over = dict(FAST_TICKS)
+    if resolution is not None:
+        over["encoder_resolution"] = resolution
+    cfg, _ = robot_box_case(0, **over)
+    out = compare_ticks(cfg, 0.4)
+    _check_ticks(out)
+    assert out["compared_until_s"] == pytest.approx(0.4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("resolution", [None, UNQUANTIZED_RAD])
+def test_kernel_matches_the_diagram_over_the_robot_box(resolution):
+    """20 seeded points of the robot box, 7 s each; prints the agreement figures."""
+    over = {} if resolution is None else {"encoder_resolution": resolution}
+    rows = []
+    for i in range(20):
+        cfg, duration = robot_box_case(i, **over)
+        rows.append(compare_ticks(cfg, duration))
+        print(i, rows[-1], flush=True)
+    errs = [r["kernel_error"] for r in rows]
+    own = [r["diagram_error"] for r in rows]
+    flips = "" if resolution is not None else (
+        f"; count flips kernel {sum(r['kernel_flips'] for r in rows)}, diagram "
+        f"{sum(r['diagram_flips'] for r in rows)} of {sum(r['readings'] for r in rows)}")
+    print(f"robot box ({'14-bit' if resolution is None else 'unquantized'}): {len(rows)} "
+          f"points, kernel max {max(errs):.3e}, median {float(np.median(errs)):.3e} rad; "
+          f"diagram's own error max {max(own):.3e}, median {float(np.median(own)):.3e} rad"
+          + flips)
+    for r in rows:
+        _check_ticks(r)
