@@ -72,6 +72,27 @@ def tick_unsupported(cfg) -> str | None:
     return None
 
 
+def ticks_phrase(cfg) -> str:
+    """What of the robot's ticks the compiled loop runs for ``cfg``, for the record's
+    ``backend_reason`` ("" where it steps whole periods)."""
+    parts = [what for on, what in ((cfg.robot.sensing is not None, "robot-side sensing"),
+                                   (cfg.timing.network is not None, "the packet network"))
+             if on]
+    if not parts:
+        return ""
+    return f" (at the robot's ticks, {_grid(cfg)[2] / cfg.period:g} Hz: {', '.join(parts)})"
+
+
+def _grid(cfg) -> tuple[int, int, int]:
+    """(the network's ticks a period, the encoders' ticks a period, m: the ticks a
+    period the compiled robot side steps, their least common multiple); 1 for a part
+    that is off."""
+    t = cfg.timing
+    a = _whole(cfg.period / t.network.tick) if t.network is not None else 1
+    b = _whole(cfg.period * cfg.robot.sensing.rate) if cfg.robot.sensing else 1
+    return a, b, a * b // math.gcd(a, b)
+
+
 def uses_ticks(cfg) -> bool:
     """Whether the robot side changes within a period (sensing, or a network)."""
     return cfg.robot.sensing is not None or cfg.timing.network is not None
@@ -102,9 +123,8 @@ class RobotTicks:
                 self.reference = reference_line(t, self.tables, x0)
         self.states = {line: line.initial_state() for line in
                        (self.command, self.reference, self.measurement) if line is not None}
-        a = _whole(cfg.period / t.network.tick) if t.network is not None else 1
-        b = _whole(cfg.period * cfg.robot.sensing.rate) if cfg.robot.sensing else 1
-        self.m = m = a * b // math.gcd(a, b)
+        a, b, m = _grid(cfg)
+        self.m = m
         self.every_u, self.enc_per_period, self.every_enc = m // a, b, m // b
         self.h = cfg.period / m
         self.encoder = None
@@ -142,7 +162,7 @@ class RobotTicks:
         noise = np.zeros((m, n))
         if self.encoder is not None:
             reads[::self.every_enc] = True
-            T_r, res, sigma, seed, lam = self.enc
+            _, _, sigma, seed, _ = self.enc
             noise[::self.every_enc] = noise_table(seed, k * self.enc_per_period,
                                                   self.enc_per_period, n, sigma)
         return PeriodTicks(u, ref, reads, noise, self.enc[1], self.enc[4], self.enc[0],

@@ -14,6 +14,7 @@ from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_adaptive import adaptive_metrics
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_kernel import run_kernel, unsupported
+from armlab.diagrams.delay_kernel_network import ticks_phrase
 from armlab.diagrams.delay_run import DelayRun, default_integrator, simulate_delay
 from armlab.scoring.delay import metrics
 from armlab.diagrams.delay_scenario import dump_scenario
@@ -228,12 +229,12 @@ def choose_backend(config: DelayRunConfig, duration: float) -> tuple[str, str]:
             raise ArmlabInputError("--backend kernel steps at its own fixed step; an "
                                    "integrator or accuracy is the diagram's (--backend "
                                    "diagram)")
-        return "kernel", "asked for"
+        return "kernel", "asked for" + ticks_phrase(config.case)
     if why is not None:
         return "diagram", f"the kernel does not cover {why}"
     if config.integrator is not None or config.accuracy is not None:
         return "diagram", "a Drake integrator or accuracy was asked for"
-    return "kernel", "auto: the kernel covers this config"
+    return "kernel", "auto: the kernel covers this config" + ticks_phrase(config.case)
 
 
 def run_delay(config: DelayRunConfig, path=None) -> DelayResult:

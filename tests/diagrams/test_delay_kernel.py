@@ -178,6 +178,13 @@ def test_the_record_says_which_backend_ran_and_why():
     case = DelayConfig.of(0.1, design="robust")
     k = run_delay(DelayRunConfig(case, 0.3, backend="auto")).record
     assert k["backend"] == "kernel" and "kernel" in k["backend_reason"]
+    from dataclasses import replace
+
+    from armlab.diagrams.delay_parts import RobotSensing
+
+    sensed = case.replace(robot=replace(case.robot, sensing=RobotSensing()))
+    r = run_delay(DelayRunConfig(sensed, 0.3, backend="auto")).record
+    assert r["backend"] == "kernel" and "1000 Hz: robot-side sensing" in r["backend_reason"]
     imp = DelayConfig.of(0.1, design="impedance")
     d = run_delay(DelayRunConfig(imp, 0.3, backend="auto")).record
     assert d["backend"] == "diagram" and "impedance" in d["backend_reason"]
