@@ -21,6 +21,10 @@ Each term is off when its part is. The plant itself takes tau_act clamped at its
 actuators' effort limits whatever the switch: the MultibodyPlant clamps its actuation
 input so (the observer and the logs see tau_act as the local loop sends it).
 
+Where the robot senses as its firmware does, the first two lines read its encoders'
+held [q_k; v_k] in place of (q, qd) (:func:`robot_reads`; the ticks at which they
+change: :mod:`armlab.models.kernels.delay_ticks`); the plant integrates its own state.
+
 C_r^T qd without forming C: Pinocchio's C satisfies dM/dt = C + C^T, so
 C^T qd = dM/dt qd - C qd, with dM/dt qd the q-tangent (along qd) of the gravity-free
 RNEA at (q, 0, qdd = qd), whose value is M qd, and C qd + G the RNEA at (q, qd, 0).
