@@ -29,6 +29,10 @@ the arm on the sample that arrives, [q_d; qd_d; qdd_d] held over the period,
 
 :class:`armlab.controllers.local_loop.LocalImpedance` (no observer, no local loop).
 
+Where the robot senses as its firmware does, the first two lines read its encoders'
+held [q_k; v_k] in place of (q, qd) (:func:`robot_reads`; the ticks at which they
+change: :mod:`armlab.models.kernels.delay_ticks`); the plant integrates its own state.
+
 C_r^T qd without forming C: Pinocchio's C satisfies dM/dt = C + C^T, so
 C^T qd = dM/dt qd - C qd, with dM/dt qd the q-tangent (along qd) of the gravity-free
 RNEA at (q, 0, qdd = qd), whose value is M qd, and C qd + G the RNEA at (q, qd, 0).
@@ -158,15 +162,26 @@ def observer_rate_into(side, q, v, xi, tau, dxi, ws):
 
 
 @njit(cache=True)
+def robot_reads(side, q, v):
+    """What the robot side's loop and observer read: its encoders' held [q_k; v_k]
+    (``side[15]``, when ``side[14]``: :mod:`armlab.models.kernels.encoder`) or the
+    plant's own state."""
+    if side[14]:
+        return side[15][0], side[15][1]
+    return q, v
+
+
+@njit(cache=True)
 def _rates(pchain, pextra, side, q, v, xi, u, ref, s, a, dxi, ws):
     """(qdd, xi') of the whole robot side at one state (the RK4 stages)."""
     spring, site, damping, visc, coul, inv_eps = pextra
     vec, aws = ws[3], ws[4]
     tau, net = vec[5], vec[6]
-    actuator_into(side, q, v, xi, u, ref, s, tau, ws)
+    rq, rv = robot_reads(side, q, v)
+    actuator_into(side, rq, rv, xi, u, ref, s, tau, ws)
     n = q.shape[0]
     if side[5]:
-        observer_rate_into(side, q, v, xi, tau, dxi, ws)
+        observer_rate_into(side, rq, rv, xi, tau, dxi, ws)
     plim = side[12]
     for i in range(n):
         net[i] = (min(max(tau[i], -plim[i]), plim[i])
@@ -177,14 +192,14 @@ def _rates(pchain, pextra, side, q, v, xi, u, ref, s, a, dxi, ws):
 
 
 @njit(cache=True)
-def rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st):
-    """(q, qd, xi) <- after ``substeps`` RK4 steps of h / substeps (in place); ``st``:
-    (13, n) stage arrays."""
+def rk4_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, st, s_start=0.0):
+    """(q, qd, xi) <- after ``substeps`` RK4 steps of h / substeps (in place), from
+    ``s_start`` into the period; ``st``: (13, n) stage arrays."""
     n = q.shape[0]
     dt = h / substeps
     qs, vs, xs = st[0], st[1], st[2]
     for m in range(substeps):
-        s0 = m * dt
+        s0 = s_start + m * dt
         for stage in range(4):
             c = 0.0 if stage == 0 else (dt if stage == 3 else 0.5 * dt)
             if stage == 0:
@@ -214,9 +229,10 @@ def implicit_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws):
     n = q.shape[0]
     vec, pws = ws[3], ws[5]
     tau, dxi, act = vec[5], vec[7], vec[8]
-    actuator_into(side, q, v, xi, u, ref, s, tau, ws)
+    rq, rv = robot_reads(side, q, v)
+    actuator_into(side, rq, rv, xi, u, ref, s, tau, ws)
     if side[5]:
-        observer_rate_into(side, q, v, xi, tau, dxi, ws)
+        observer_rate_into(side, rq, rv, xi, tau, dxi, ws)
     plim = side[12]
     for i in range(n):
         act[i] = min(max(tau[i], -plim[i]), plim[i])
@@ -229,12 +245,13 @@ def implicit_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws):
 
 
 @njit(cache=True)
-def implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws):
-    """(q, qd, xi) <- after ``substeps`` linearly implicit Euler steps; False on a
-    failed step."""
+def implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws, s_start=0.0):
+    """(q, qd, xi) <- after ``substeps`` linearly implicit Euler steps from ``s_start``
+    into the period; False on a failed step."""
     dt = h / substeps
     for m in range(substeps):
-        if not implicit_step(pchain, pextra, side, q, v, xi, u, ref, m * dt, dt, ws):
+        if not implicit_step(pchain, pextra, side, q, v, xi, u, ref, s_start + m * dt, dt,
+                             ws):
             return False
     return True
 
@@ -269,7 +286,8 @@ ERROR_HORIZON_S = 0.01
 
 
 @njit(cache=True)
-def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol, ws, st):
+def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol, ws, st,
+                        s_start=0.0):
     """(q, qd, xi) <- over the period by extrapolated linearly implicit Euler steps:
     each step of dt is 2 X_{dt/2, dt/2} - X_dt (Richardson's extrapolation of the
     first-order step, the T22 of Deuflhard's linearly implicit Euler extrapolation,
@@ -277,15 +295,16 @@ def extrapolated_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, tol
     z -> -inf, so the stiff friction modes stay damped). The difference of the two
     Euler results estimates the Euler step's error: a step whose estimate exceeds
     ``tol`` is halved (down to h / (substeps 2^10), then taken), the next one doubled
-    back up to h / substeps, landing on the period's end. ``st``: (15, n) work rows.
-    False on a failed step."""
+    back up to h / substeps, landing on the period's end (``s_start``: where h begins
+    in the period). ``st``: (15, n) work rows. False on a failed step."""
     n = q.shape[0]
     big = h / substeps
     small = big / 1024.0
     dt, s = big, 0.0
     while s < h * (1.0 - 1e-12):
         dt = min(dt, h - s)
-        ok, err = _extrapolated_step(pchain, pextra, side, q, v, xi, u, ref, s, dt, ws, st)
+        ok, err = _extrapolated_step(pchain, pextra, side, q, v, xi, u, ref, s_start + s, dt,
+                                     ws, st)
         if not ok:
             return False
         if err > tol and dt > small:
@@ -313,7 +332,8 @@ def advance_period(scheme, pchain, pextra, side, q, v, xi, u, ref, h, substeps, 
                                  ws, st)
     else:
         ok = implicit_period(pchain, pextra, side, q, v, xi, u, ref, h, substeps, ws)
-    actuator_into(side, q, v, xi, u, ref, 0.0, applied, ws)
+    rq, rv = robot_reads(side, q, v)
+    actuator_into(side, rq, rv, xi, u, ref, 0.0, applied, ws)
     return ok
 
 
