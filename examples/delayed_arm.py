@@ -29,7 +29,7 @@ from armlab.diagrams.delay_config import DelayConfig  # noqa: E402
 def run(predictor: str, delay: float, duration: float):
     """Simulate one loop; returns (t, tracking error (K, 7)). A loop that blows up is
     stopped when its state leaves +-10 rad (the library's runner does this for you:
-    armlab.diagrams.delay_run.simulate_delay)."""
+    armlab.simulation.delay.simulate_delay)."""
     built = make_delay_diagram(DelayConfig.of(delay, predictor))
     sim = Simulator(built.diagram, built.initial_context())
     sim.get_mutable_integrator().set_target_accuracy(1e-6)

@@ -17,7 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from armlab.diagrams.extremum_seeking import run_es  # noqa: E402
+from armlab.simulation.extremum_seeking import run_es  # noqa: E402
 from armlab.optimization.energy import EnergyCost  # noqa: E402
 from armlab.optimization.es_design import DEFAULT_AMPLITUDE  # noqa: E402
 from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales  # noqa: E402

@@ -238,7 +238,7 @@ def _api_cases():
     from armlab.diagrams.balsi_cases import make_case
     from armlab.diagrams.delay import make_delay_diagram
     from armlab.diagrams.delay_config import DelayConfig
-    from armlab.diagrams.simulate import run_simulation
+    from armlab.simulation.simulate import run_simulation
     from armlab.experiments.balsi import BalsiConfig
     from armlab.experiments.delay_run import DelayRunConfig
     from armlab.models.arm import load_arm

@@ -3,7 +3,7 @@ importing it):
 
     cli + commands  >  batch, reproduce, benchmarks  >  experiments  >  diagrams
     >  controllers, optimization, verification  >  models  >  errors, validation, io
-    (figures and scoring rank with diagrams)
+    (figures, scoring and simulation rank with diagrams)
 
 * nothing imports upward (any import, also one inside a function);
 * nothing imports ``armlab.commands`` or ``armlab.cli`` but the command layer itself
@@ -24,7 +24,7 @@ RANKS = {
     "armlab.models": 1,
     "armlab.controllers": 2, "armlab.optimization": 2, "armlab.verification": 2,
     "armlab.paths": 2,
-    "armlab.diagrams": 3, "armlab.figures": 3, "armlab.scoring": 3,
+    "armlab.diagrams": 3, "armlab.figures": 3, "armlab.scoring": 3, "armlab.simulation": 3,
     "armlab.experiments": 4,
     "armlab.batch": 5, "armlab.reproduce": 5, "armlab.benchmarks": 5,
     "armlab.commands": 6, "armlab.cli": 6,

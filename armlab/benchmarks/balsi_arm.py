@@ -29,7 +29,7 @@ def bench_arm(repeat: int = 3, duration: float | None = None, cases=("pick-place
     from armlab.diagrams.balsi_arm import make_arm_balsi_diagram
     from armlab.experiments.balsi_arm import make_simulator, run_arm_case
     from armlab.diagrams.balsi_arm_cases import make_arm_case
-    from armlab.diagrams.simulate import run_simulation
+    from armlab.simulation.simulate import run_simulation
 
     result = {}
     updates, factors = [], []

@@ -1,5 +1,5 @@
 """``armlab bench delay-kernel``: the 6 s delayed closed loop on the compiled path
-(:mod:`armlab.diagrams.delay_kernel`) beside the Drake diagram.
+(:mod:`armlab.simulation.delay_kernel`) beside the Drake diagram.
 
 For each case, each backend runs the loop ``--repeat`` times; ``wall_s`` is the
 simulation's wall time (the diagram's ``Simulator.AdvanceTo``; the kernel's
@@ -67,8 +67,8 @@ def _cases() -> dict:
 
 def _time_backend(case, backend: str, repeat: int) -> dict:
     from armlab.diagrams.delay import make_delay_diagram
-    from armlab.diagrams.delay_kernel import prepare, run_loop
-    from armlab.diagrams.delay_run import simulate_delay
+    from armlab.simulation.delay_kernel import prepare, run_loop
+    from armlab.simulation.delay import simulate_delay
 
     walls, builds = [], []
     for _ in range(repeat):
@@ -88,7 +88,7 @@ def _time_backend(case, backend: str, repeat: int) -> dict:
 
 def _predictor_floor(case, repeat: int) -> float:
     from armlab.benchmarks.predictor import time_steps
-    from armlab.diagrams.delay_kernel import prepare
+    from armlab.simulation.delay_kernel import prepare
 
     loop, _ = prepare(case)
     if loop.scheme is None:
@@ -99,7 +99,7 @@ def _predictor_floor(case, repeat: int) -> float:
 
 
 def run(repeat: int = 5) -> dict:
-    from armlab.diagrams.delay_kernel import prepare, run_loop
+    from armlab.simulation.delay_kernel import prepare, run_loop
 
     first = time.perf_counter()
     loop, built = prepare(_cases()["robust"])  # Numba's start-up, the cached kernels

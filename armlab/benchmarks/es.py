@@ -88,7 +88,7 @@ class _Map:
 
 def run_variant(m: _Map, kw, scale_from="probes", B0=None) -> dict:
     """Design (probes counted) and run one ES variant; wall time covers both."""
-    from armlab.diagrams.extremum_seeking import run_es
+    from armlab.simulation.extremum_seeking import run_es
     from armlab.optimization.extremum_seeking import es_design_for, estimate_map_scales
 
     kw = dict(kw, max_iterations=8000)
@@ -114,7 +114,7 @@ def run_variant(m: _Map, kw, scale_from="probes", B0=None) -> dict:
 def simulator_overhead_ms(iterations: int = 2000) -> float:
     """Per-iteration cost of the ES diagram itself (Drake stepping, the ES update, the
     ports and the four loggers), measured with a map that costs ~5 us."""
-    from armlab.diagrams.extremum_seeking import run_es
+    from armlab.simulation.extremum_seeking import run_es
     from armlab.optimization.extremum_seeking import MapScales, es_design_for
     from armlab.optimization.trajectory import B_MAX, B_MIN, normalize
 

@@ -68,7 +68,7 @@ def run(friction: str = "0.5,0.3", payload: str = "0", drake: bool = False) -> d
            "kernel_share": kernel / per_motion, "step_study": study,
            "motions_per_s": 1.0 / per_motion}
     if drake:
-        from armlab.diagrams.executed_motion_drake import run_drake_motion
+        from armlab.simulation.executed_motion import run_drake_motion
 
         a = motion.run(B0)
         b = run_drake_motion(motion, B0)

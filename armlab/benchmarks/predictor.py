@@ -148,7 +148,7 @@ def _closed_loop_speed(delay: float, path, repeat: int) -> tuple[dict, dict]:
     path, best of ``repeat``."""
     from armlab.diagrams.delay import make_delay_diagram
     from armlab.diagrams.delay_config import DelayConfig
-    from armlab.diagrams.delay_run import simulate_delay
+    from armlab.simulation.delay import simulate_delay
 
     rtf, wall = {}, {}
     cases = {"rollout": DelayConfig.of(delay, "rollout"),

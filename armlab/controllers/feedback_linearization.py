@@ -163,7 +163,7 @@ def kappa_literal(dyn, gains: TrackingGains, q, v, q_des, v_des, a_des) -> np.nd
 def kappa_command(law, x, desired, disturbance=None) -> np.ndarray:
     """tau_k = kappa(x, desired) [- d^]: the torque of (3.7) the controller holds over
     one period (:class:`FeedbackLinearizingController` and the compiled loop of
-    :mod:`armlab.diagrams.delay_kernel` both compute it here).
+    :mod:`armlab.simulation.delay_kernel` both compute it here).
 
     Args:
         law: a :class:`KappaLaw` or :class:`HeldKappaLaw`.

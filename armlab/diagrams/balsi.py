@@ -27,7 +27,7 @@ from armlab.controllers.references import JointReference, constant, seed_trackin
 from armlab.controllers.slotine_li import SlotineLiController
 from armlab.diagrams.balsi_cases import BalsiCase
 from armlab.diagrams.built import BuiltDiagram, add_loggers
-from armlab.diagrams.simulate import Watch
+from armlab.simulation.simulate import Watch
 from armlab.errors import ArmlabInputError
 from armlab.models.two_link import add_two_link, lumped_parameters
 

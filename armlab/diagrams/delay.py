@@ -40,7 +40,7 @@ limits on any other arm (:func:`armlab.paths.pick_place.default_path`).
 
 Loggers (``state``, ``commanded_torque``, ``applied_torque``, ``prediction``) sample
 every Ts; ``prediction`` is the state kappa acted on (P(t_k), or X(t_k) without a
-predictor). See :mod:`armlab.diagrams.delay_run` for running and scoring.
+predictor). See :mod:`armlab.simulation.delay` for running and scoring.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ from armlab.diagrams.balsi_arm import (
 )
 from armlab.diagrams.balsi_arm_cases import ArmBalsiCase
 from armlab.diagrams.built import BuiltDiagram
-from armlab.diagrams.simulate import Watch, run_simulation
+from armlab.simulation.simulate import Watch, run_simulation
 from armlab.scoring.balsi_arm import summarize
 from armlab.diagrams.balsi_arm_cases import CASES, make_arm_case
 from armlab.diagrams.balsi_scale import arm_scale

@@ -1,5 +1,5 @@
 """Running a Chapter 4 diagram (:mod:`armlab.diagrams.balsi`) through the shared
-divergence mechanism (:mod:`armlab.diagrams.simulate`): its logs and its summary
+divergence mechanism (:mod:`armlab.simulation.simulate`): its logs and its summary
 (:mod:`armlab.scoring.balsi`)."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from armlab.diagrams.balsi import (
     make_simulator,
 )
 from armlab.diagrams.balsi_cases import BalsiCase
-from armlab.diagrams.simulate import run_simulation
+from armlab.simulation.simulate import run_simulation
 from armlab.scoring.balsi import summarize
 
 

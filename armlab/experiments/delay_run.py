@@ -13,9 +13,9 @@ from armlab.diagrams.built import BuiltDiagram
 from armlab.diagrams.delay import make_delay_diagram, resolve_arm
 from armlab.diagrams.delay_adaptive import adaptive_metrics
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_kernel import run_kernel, unsupported
-from armlab.diagrams.delay_kernel_network import ticks_phrase
-from armlab.diagrams.delay_run import DelayRun, default_integrator, simulate_delay
+from armlab.simulation.delay_kernel import run_kernel, unsupported
+from armlab.simulation.delay_kernel_network import ticks_phrase
+from armlab.simulation.delay import DelayRun, default_integrator, simulate_delay
 from armlab.scoring.delay import metrics
 from armlab.diagrams.delay_scenario import dump_scenario
 from armlab.paths.pick_place import DURATION
@@ -28,7 +28,7 @@ from armlab.io import atomic_save_npz, write_result_json
 from armlab.validation import positive_float
 
 #: How a run is simulated: ``"diagram"`` (the Drake diagram, the reference),
-#: ``"kernel"`` (the compiled loop of :mod:`armlab.diagrams.delay_kernel`; a config it
+#: ``"kernel"`` (the compiled loop of :mod:`armlab.simulation.delay_kernel`; a config it
 #: does not cover is refused), ``"auto"`` (the kernel where it covers the config and
 #: no Drake integrator is asked for, else the diagram; the record says which ran and why).
 BACKENDS = ("auto", "diagram", "kernel")
@@ -50,7 +50,7 @@ class DelayRunConfig:
             hold, 6 s on Baxter's path, hold + 6 s on the generic path, so the motion
             completes; at most :data:`MAX_DURATION_S`).
         integrator: the continuous plant's Drake integrator (default
-            :func:`~armlab.diagrams.delay_run.default_integrator`: ``"runge_kutta5"``,
+            :func:`~armlab.simulation.delay.default_integrator`: ``"runge_kutta5"``,
             error-controlled, steps capped at Ts; velocity-implicit Euler for a stiff
             friction plant).
         accuracy: its target accuracy, relative (default 1e-6; 1e-4 implicit).
@@ -92,11 +92,11 @@ class DelayResult(Result):
             [D + 3 s, end] in rad, ``max_abs_error_since_arrival_rad`` over [D, end],
             ``settling_time_s``,
             ``peak_torque_Nm`` per joint in N m, wall times in s, ...).
-        run: the logs (:class:`~armlab.diagrams.delay_run.DelayRun`: t in s, states in
+        run: the logs (:class:`~armlab.simulation.delay.DelayRun`: t in s, states in
             rad and rad/s, torques in N m).
         built: the diagram (:class:`~armlab.diagrams.built.BuiltDiagram`), or on the
             kernel backend its record and handles
-            (:class:`~armlab.diagrams.delay_kernel.KernelBuilt`).
+            (:class:`~armlab.simulation.delay_kernel.KernelBuilt`).
         case: the loop's config (written beside the results as ``<stem>.scenario.yaml``,
             which ``armlab delay run --scenario`` reads back).
     """

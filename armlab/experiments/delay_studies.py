@@ -28,10 +28,10 @@ from armlab.controllers.delay_margin import (
 from armlab.controllers.predictor import make_predictor
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DEFAULT_PERIOD, DelayConfig
-from armlab.diagrams.delay_run import DEFAULT_ACCURACY, DEFAULT_INTEGRATOR, delay_watches, simulate_delay
+from armlab.simulation.delay import DEFAULT_ACCURACY, DEFAULT_INTEGRATOR, delay_watches, simulate_delay
 from armlab.scoring.delay import prediction_error
 from armlab.paths.pick_place import PickPlacePath
-from armlab.diagrams.simulate import run_simulation
+from armlab.simulation.simulate import run_simulation
 from armlab.experiments.delay_run import DelayRunConfig, run_delay
 from armlab.models.dynamics import ArmDynamics
 

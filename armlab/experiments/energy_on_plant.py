@@ -42,7 +42,7 @@ from armlab.diagrams.executed_motion import (
     ExecutedMotion,
     TrackingConfig,
 )
-from armlab.diagrams.extremum_seeking import run_es
+from armlab.simulation.extremum_seeking import run_es
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_optimize import ESSettings
 from armlab.experiments.energy_setup import EnergySetup

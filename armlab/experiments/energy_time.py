@@ -11,7 +11,7 @@ from typing import Callable
 import numpy as np
 from pydrake.solvers import MathematicalProgram
 
-from armlab.diagrams.extremum_seeking import run_es
+from armlab.simulation.extremum_seeking import run_es
 from armlab.errors import ArmlabInputError
 from armlab.experiments.energy_setup import EnergySetup
 from armlab.experiments.result import Result

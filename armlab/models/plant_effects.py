@@ -22,7 +22,7 @@ Stiffness note: with viscous friction b the wrist roll W2 (inertia about its axi
 and the smoothed Coulomb term adds a slope c / v_eps near v = 0. That is the physics
 of the light wrist; the continuous integrator resolves it with smaller steps, which
 is what makes friction cost wall time (see
-:func:`armlab.diagrams.delay_run.default_integrator`).
+:func:`armlab.simulation.delay.default_integrator`).
 """
 
 from __future__ import annotations

@@ -1,12 +1,12 @@
 """The figures of merit of one delayed run (the JSON keys of ``armlab delay run``), for
-the diagram's runs and the compiled loop's alike (:class:`~armlab.diagrams.delay_run.DelayRun`),
+the diagram's runs and the compiled loop's alike (:class:`~armlab.simulation.delay.DelayRun`),
 scored by :mod:`armlab.scoring.tracking`."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from armlab.diagrams.delay_run import COMMAND_WATCH, ERROR_BOUND_RAD, DelayRun, plant_checks, plant_limits
+from armlab.simulation.delay import COMMAND_WATCH, ERROR_BOUND_RAD, DelayRun, plant_checks, plant_limits
 from armlab.paths.pick_place import motion_of
 from armlab.scoring.tracking import (
     DEFAULT_OK_BOUND_RAD,

@@ -121,7 +121,7 @@ def tracking_status(sim_status: str, tail_max: float | None,
 
 def stop_reason(outcome, *, command_watches=(), plant_left_bounds_at_s=None,
                 plant_error_at_stop_rad=None) -> dict:
-    """What ended a run, from its :class:`~armlab.diagrams.simulate.SimulationOutcome`.
+    """What ended a run, from its :class:`~armlab.simulation.simulate.SimulationOutcome`.
 
     ``kind`` is ``"time_limit"`` (it ran its duration), ``"command_not_finite"`` /
     ``"command_out_of_bounds"`` (a watch in ``command_watches``, the controller's

@@ -13,7 +13,7 @@ from armlab.experiments.balsi_arm import make_simulator, run_arm_case
 from armlab.scoring.balsi_arm import comparison_table
 from armlab.diagrams.balsi_arm_cases import make_arm_case, parameter_box, rank_rtol
 from armlab.diagrams.balsi_scale import arm_scale
-from armlab.diagrams.simulate import run_simulation
+from armlab.simulation.simulate import run_simulation
 from armlab.errors import ArmlabInputError
 
 TWO_LINK_KEYS = ("case", "identifier", "status", "t_end_s", "divergence_reason", "wall_s",

@@ -6,7 +6,7 @@ import pytest
 
 from armlab.diagrams.delay import JointMeasurementNoise, make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig, delay_steps
-from armlab.diagrams.delay_run import simulate_delay
+from armlab.simulation.delay import simulate_delay
 from armlab.scoring.delay import metrics
 from armlab.errors import ArmlabInputError
 from armlab.experiments.delay_run import DelayRunConfig, check_duration

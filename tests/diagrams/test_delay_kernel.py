@@ -1,4 +1,4 @@
-"""The compiled delayed loop (:mod:`armlab.diagrams.delay_kernel`) against the Drake
+"""The compiled delayed loop (:mod:`armlab.simulation.delay_kernel`) against the Drake
 diagram, the reference.
 
 Tolerances, and why:
@@ -24,7 +24,7 @@ rad or, where the blow-up has already amplified the diagram's own integration er
 past that (its default run against its tight one over the same samples), to that: over the samples
 before the reference's |q_des - q| first exceeds half the divergence bound (0.5 rad;
 the largest error of a stable run is the ~0.25 rad the arm builds up before the first
-torque arrives, :func:`armlab.diagrams.delay_run.delay_watches`), with the same
+torque arrives, :func:`armlab.simulation.delay.delay_watches`), with the same
 tolerances; past that the instability amplifies any difference, round-off included.
 Its stop times are reported (the kernel watches at period ends, the diagram at its
 integrator's steps).
@@ -37,8 +37,8 @@ import pytest
 
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_kernel import prepare, run_kernel, unsupported
-from armlab.diagrams.delay_run import ERROR_BOUND_RAD, simulate_delay
+from armlab.simulation.delay_kernel import prepare, run_kernel, unsupported
+from armlab.simulation.delay import ERROR_BOUND_RAD, simulate_delay
 from armlab.scoring.delay import metrics
 from armlab.errors import ArmlabInputError
 from armlab.experiments.robust_delay import BOX_NOISE_RAD

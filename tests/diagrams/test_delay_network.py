@@ -13,7 +13,7 @@ from armlab.cli import main
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
 from armlab.diagrams.delay_parts import Network
-from armlab.diagrams.delay_run import simulate_delay
+from armlab.simulation.delay import simulate_delay
 from armlab.diagrams.delay_scenario import dump_scenario, load_scenario
 from armlab.models.network import Link
 

@@ -17,8 +17,9 @@ from armlab.diagrams.executed_motion import (
     noise_key,
     offline_velocity,
 )
-from armlab.diagrams.executed_motion_drake import run_drake_motion
-from armlab.diagrams.extremum_seeking import make_es_diagram, run_es
+from armlab.simulation.executed_motion import run_drake_motion
+from armlab.diagrams.extremum_seeking import make_es_diagram
+from armlab.simulation.extremum_seeking import run_es
 from armlab.errors import ArmlabInputError
 from armlab.models.realistic_plant import PlantConfig
 from armlab.optimization.energy import EnergyCost

@@ -22,7 +22,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_run import simulate_delay
+from armlab.simulation.delay import simulate_delay
 from armlab.paths.pick_place import PickPlacePath
 from armlab.models.two_link import make_two_link_plant
 

@@ -10,7 +10,7 @@ import pytest
 
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_run import simulate_delay
+from armlab.simulation.delay import simulate_delay
 from armlab.scoring.delay import metrics
 from armlab.errors import ArmlabInputError
 from armlab.models.dynamics import ArmDynamics

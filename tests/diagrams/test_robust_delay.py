@@ -7,7 +7,7 @@ from pydrake.systems.analysis import Simulator
 
 from armlab.diagrams.delay import make_delay_diagram
 from armlab.diagrams.delay_config import SEED, DelayConfig
-from armlab.diagrams.delay_run import simulate_delay
+from armlab.simulation.delay import simulate_delay
 from armlab.scoring.delay import window_error
 from armlab.errors import ArmlabInputError
 from armlab.experiments.delay_run import DelayRunConfig, run_delay

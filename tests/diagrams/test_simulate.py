@@ -7,7 +7,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LinearSystem
 
-from armlab.diagrams.simulate import Watch, run_simulation, watch_state
+from armlab.simulation.simulate import Watch, run_simulation, watch_state
 
 
 def _first_order(a: float):

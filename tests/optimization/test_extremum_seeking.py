@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from armlab.diagrams.extremum_seeking import make_es_diagram, run_es
+from armlab.diagrams.extremum_seeking import make_es_diagram
+from armlab.simulation.extremum_seeking import run_es
 from armlab.errors import ArmlabInputError
 from armlab.optimization.extremum_seeking import (
     DEFAULT_B_FREQ,

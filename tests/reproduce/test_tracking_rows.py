@@ -4,7 +4,7 @@ and statuses shown as they are ("poor" is not "ok", a stop says what stopped).""
 import numpy as np
 import pytest
 
-from armlab.diagrams.delay_run import DelayRun
+from armlab.simulation.delay import DelayRun
 from armlab.reproduce import delay as rep_delay
 from armlab.reproduce import robust_delay as rep_robust
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.simulate import SimulationOutcome
+from armlab.simulation.simulate import SimulationOutcome
 from armlab.scoring.tracking import (
     DEFAULT_OK_BOUND_RAD,
     error_at_stop,

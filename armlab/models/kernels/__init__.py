@@ -27,7 +27,7 @@ module                 holds
 
 Callers: the energy cost (:mod:`armlab.optimization.energy`), the predictor steps
 (:mod:`armlab.controllers.predictor_kernels`, :mod:`armlab.controllers.predictor`), the
-compiled delayed loop (:mod:`armlab.diagrams.delay_kernel`).
+compiled delayed loop (:mod:`armlab.simulation.delay_kernel`).
 Every compiled source is listed in :data:`armlab.models.numba_cache.KERNEL_SOURCES`,
 whose hash keys the on-disk cache. This package's ``__init__`` imports nothing, so
 importing a reference does not start Numba.

@@ -1,5 +1,5 @@
 """The impedance baseline's delayed loop without a Drake diagram: the path sent ahead
-and the robot's joint impedance, compiled (:mod:`armlab.diagrams.delay_kernel` drives
+and the robot's joint impedance, compiled (:mod:`armlab.simulation.delay_kernel` drives
 the predictor designs; this module the baseline, on the same robot side).
 
 Every period Ts, at t_k = k Ts, in the diagram's order
@@ -34,10 +34,10 @@ import numpy as np
 from armlab.controllers.feedback_linearization import desired_vector
 from armlab.diagrams import delay_stages as stages
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_kernel_plant import KernelPlant
+from armlab.simulation.delay_kernel_plant import KernelPlant
 from armlab.diagrams.delay_record import build_record, delay_handles
-from armlab.diagrams.delay_run import DelayRun
-from armlab.diagrams.simulate import SimulationOutcome, violation
+from armlab.simulation.delay import DelayRun
+from armlab.simulation.simulate import SimulationOutcome, violation
 
 
 @dataclass
@@ -56,7 +56,7 @@ class ImpedanceLoop:
 def prepare_impedance(cfg: DelayConfig, path, built_of) -> tuple[ImpedanceLoop, object]:
     """The baseline's parts, from the diagram's stages, and its record;
     ``built_of(config, handles, limits)`` makes the
-    :class:`~armlab.diagrams.delay_kernel.KernelBuilt`."""
+    :class:`~armlab.simulation.delay_kernel.KernelBuilt`."""
     arm = stages.resolve_arm(cfg, path)
     plant = KernelPlant(cfg, arm)
     robot = stages.robot_side(cfg, arm, plant.holding_torque)
@@ -74,7 +74,7 @@ def prepare_impedance(cfg: DelayConfig, path, built_of) -> tuple[ImpedanceLoop, 
 
 def run_impedance_loop(loop: ImpedanceLoop, watches, duration: float) -> DelayRun:
     """Run the baseline for ``duration`` s (whole periods) under ``watches`` (on
-    (t, x)); the logs of a :class:`~armlab.diagrams.delay_run.DelayRun`."""
+    (t, x)); the logs of a :class:`~armlab.simulation.delay.DelayRun`."""
     start = time.perf_counter()
     T, n, N = loop.cfg.period, loop.arm.n, loop.cfg.timing.steps
     K = int(round(duration / T))

@@ -1,7 +1,7 @@
 """Running the delayed loop of :mod:`armlab.diagrams.delay`.
 
 * :func:`delay_watches`: the divergence bounds (the shared mechanism of
-  :mod:`armlab.diagrams.simulate`);
+  :mod:`armlab.simulation.simulate`);
 * :func:`simulate_delay`: one run, its logs re-timed (:class:`DelayRun`), which
   :func:`armlab.scoring.delay.metrics` scores.
 
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from armlab.diagrams.built import BuiltDiagram
-from armlab.diagrams.simulate import Watch, run_simulation, watch_port
+from armlab.simulation.simulate import Watch, run_simulation, watch_port
 
 #: Error-controlled integration of the continuous plant (see README: chosen by the
 #: accuracy/speed study in ``armlab delay study``).
@@ -43,7 +43,7 @@ COMMAND_WATCH = "commanded torque"
 def plant_limits(built) -> tuple:
     """(lower, upper, effort): the plant's joint ranges (rad) and actuator effort limits
     (N m), read from its MultibodyPlant, or the loop's own ``limits`` where it has no
-    plant (:mod:`armlab.diagrams.delay_kernel`: the same URDF's)."""
+    plant (:mod:`armlab.simulation.delay_kernel`: the same URDF's)."""
     limits = getattr(built, "limits", None)
     if limits is not None:
         return limits

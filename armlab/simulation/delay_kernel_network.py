@@ -1,4 +1,4 @@
-"""The robot's ticks in the compiled delayed loop (:mod:`armlab.diagrams.delay_kernel`):
+"""The robot's ticks in the compiled delayed loop (:mod:`armlab.simulation.delay_kernel`):
 robot-side sensing and the packet network, played per control period by the
 diagram's own objects.
 

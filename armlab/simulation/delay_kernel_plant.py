@@ -1,4 +1,4 @@
-"""The robot side of the compiled delayed loop (:mod:`armlab.diagrams.delay_kernel`):
+"""The robot side of the compiled delayed loop (:mod:`armlab.simulation.delay_kernel`):
 the plant's and the robot model's constants as the kernel of
 :mod:`armlab.models.kernels.delay_plant` takes them, and its fixed step.
 
@@ -172,7 +172,7 @@ class KernelPlant:
 
     def advance_ticks(self, x, xi, ticks) -> tuple[bool, np.ndarray]:
         """As :meth:`advance`, over the robot's ticks of one period: ``ticks``
-        (:class:`~armlab.diagrams.delay_kernel_network.PeriodTicks`) the held torque and
+        (:class:`~armlab.simulation.delay_kernel_network.PeriodTicks`) the held torque and
         reference per tick and the encoders' reads
         (:func:`armlab.models.kernels.delay_ticks.advance_ticks`)."""
         n = self.n

@@ -17,18 +17,18 @@ Every period Ts, at t_k = k Ts, in the diagram's order (:mod:`armlab.diagrams.de
 4. the input line: tau_k acts on [t_k + D, t_k + D + Ts) (what was sent before t = 0
    fills it: the initial input, then the record of the last torque); over a packet
    network, the robot's playout buffer, tick by tick
-   (:mod:`armlab.diagrams.delay_kernel_network`);
+   (:mod:`armlab.simulation.delay_kernel_network`);
 5. the robot side over the period, compiled
    (:func:`armlab.models.kernels.delay_plant.advance_period`: the plant, friction,
    saturation, local loop, momentum observer; at the robot's ticks where it reads its
    own encoders or a network plays its torque,
    :func:`armlab.models.kernels.delay_ticks.advance_ticks`), and the divergence watches
-   of :func:`armlab.diagrams.delay_run.plant_checks` at t_{k+1}.
+   of :func:`armlab.simulation.delay.plant_checks` at t_{k+1}.
 
-The logs are sampled as the diagram's loggers sample them (:mod:`armlab.diagrams.delay_run`),
+The logs are sampled as the diagram's loggers sample them (:mod:`armlab.simulation.delay`),
 so the same scoring (:func:`~armlab.scoring.delay.metrics`) reads them.
 The impedance baseline (the path sent ahead, no torque through the line) has its own
-driver on the same compiled robot side (:mod:`armlab.diagrams.delay_kernel_impedance`).
+driver on the same compiled robot side (:mod:`armlab.simulation.delay_kernel_impedance`).
 What the compiled path does not cover is refused by :func:`unsupported`.
 """
 
@@ -43,18 +43,18 @@ from armlab.controllers.feedback_linearization import kappa_command
 from armlab.controllers.local_observer import initial_xi
 from armlab.diagrams import delay_stages as stages
 from armlab.diagrams.delay_config import DelayConfig
-from armlab.diagrams.delay_kernel_impedance import (
+from armlab.simulation.delay_kernel_impedance import (
     ImpedanceLoop,
     prepare_impedance,
     run_impedance_loop,
 )
-from armlab.diagrams.delay_kernel_network import RobotTicks, tick_unsupported, uses_ticks
-from armlab.diagrams.delay_kernel_plant import KernelPlant
+from armlab.simulation.delay_kernel_network import RobotTicks, tick_unsupported, uses_ticks
+from armlab.simulation.delay_kernel_plant import KernelPlant
 from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.diagrams.delay_prediction import scheme_of
 from armlab.diagrams.delay_record import DelayHandles, build_record, delay_handles
-from armlab.diagrams.delay_run import COMMAND_WATCH, DelayRun, plant_checks
-from armlab.diagrams.simulate import SimulationOutcome, Watch, violation
+from armlab.simulation.delay import COMMAND_WATCH, DelayRun, plant_checks
+from armlab.simulation.simulate import SimulationOutcome, Watch, violation
 from armlab.errors import ArmlabInputError
 from armlab.models.plant_effects import EncoderSensor
 
@@ -193,7 +193,7 @@ def _measure(loop: _Loop, k: int, x: np.ndarray, prev) -> tuple:
 
 
 def _watches(built: KernelBuilt) -> list:
-    """The diagram's plant watches (:func:`~armlab.diagrams.delay_run.delay_watches`)
+    """The diagram's plant watches (:func:`~armlab.simulation.delay.delay_watches`)
     on (t, x) instead of a context."""
     out = [Watch("plant state", lambda r: r[1])]
     for name, f, bound in plant_checks(built):
@@ -235,7 +235,7 @@ def _advance(loop: _Loop, lines: _Lines, k: int, x, xi, sent, p) -> tuple:
 
 def run_loop(loop: _Loop, built: KernelBuilt, duration: float) -> DelayRun:
     """Run the loop for ``duration`` s (whole periods); the logs of a
-    :class:`~armlab.diagrams.delay_run.DelayRun`."""
+    :class:`~armlab.simulation.delay.DelayRun`."""
     if isinstance(loop, ImpedanceLoop):
         return run_impedance_loop(loop, _watches(built), duration)
     start = time.perf_counter()
