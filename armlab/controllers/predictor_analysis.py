@@ -307,8 +307,11 @@ def spectral_radius(lin: Linearization, spec: LoopSpec) -> float:
     try:
         # a cluster of near-equal moduli can take ARPACK 10 s to separate: past ~1 s
         # of iterations the dense solve is the faster one
+        # ARPACK's own start vector is random and carried from call to call, which made
+        # a radius's last digits depend on what ran before it; a seeded one does not
+        v0 = np.random.default_rng(0).standard_normal(F.shape[0])
         w = eigs(csr_matrix(F), k=3, which="LM", return_eigenvectors=False, tol=1e-10,
-                 maxiter=1500)
+                 maxiter=1500, v0=v0)
         return float(np.abs(w).max())
     except (ArpackNoConvergence, ArpackError):
         return float(np.abs(np.linalg.eigvals(F)).max())

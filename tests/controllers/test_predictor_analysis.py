@@ -78,3 +78,12 @@ def test_linear_analysis_matches_the_simulated_step_response_at_rest(kw):
     r = static_check(3.0, DelayConfig.of(1.0, design="robust", **kw))
     np.testing.assert_allclose(r["sim_envelope_rad"], r["linear_envelope_rad"], rtol=0.1,
                                atol=2e-4)
+
+
+def test_a_spectral_radius_does_not_depend_on_what_was_computed_before(lins):
+    """The sparse eigensolver starts from a seeded vector, not from state left by the
+    previous call."""
+    spec = LoopSpec(model_error=0.1)
+    first = spectral_radius(lins[3.0], spec)
+    spectral_radius(lins[0.0], LoopSpec(model_error=-0.2, delay_steps=20))
+    assert spectral_radius(lins[3.0], spec) == first
