@@ -236,6 +236,8 @@ def test_unknown_backend_is_refused_naming_it():
 #   flips differ by at most the state one count of reading error moves: the local
 #   loop holds the arm where its reading meets the reference, so a reading off by
 #   Delta moves that hold by Delta (its stiffness against the reading: static gain 1).
+#   That is the static bound only: transients of the flips can exceed it (the diagram's
+#   own default run is 6.3e-4 rad from its tight one at one of the 20 slow points).
 #   The diagram's own error is reported beside it, and the flips, counted at the
 #   ticks the logs sample (one a period: the state logs hold q(t_k), the noise of its
 #   tick is known from its seed), kernel against tight and default against tight.
