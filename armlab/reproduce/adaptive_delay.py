@@ -12,9 +12,9 @@ from armlab.reproduce import Row, StepResult, run_step_sweep
 
 ORDER = 37
 TITLE = "Adaptive delay compensation: BaLSI inside the predictor (beyond the seed)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
-#: --fast measured in one run of the whole job; full not measured per step
-ESTIMATE_S = (98.0, None)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (19.1, 70.4)
 
 
 def _e(r: dict) -> str:

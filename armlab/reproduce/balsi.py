@@ -11,9 +11,9 @@ from armlab.verification.seed_regressor import residuals
 
 ORDER = 40
 TITLE = "BaLSI adaptive control, two-link arm (Chapter 4)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
-#: --fast measured in one run of the whole job; full not measured per step
-ESTIMATE_S = (5.0, None)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (1.9, 2.1)
 
 _SEED_SAYS = {
     ("regulation", "none"): "completely unstable (Figs. 4.2-4.3)",

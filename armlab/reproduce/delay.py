@@ -9,9 +9,9 @@ from armlab.reproduce import Row, StepResult, command_text
 
 ORDER = 30
 TITLE = "Input delay and predictor feedback, 7-DOF arm (Chapter 3)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
-#: --fast measured in one run of the whole job; full not measured per step
-ESTIMATE_S = (30.0, None)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (8.9, 13.5)
 
 
 def _fmt(x, spec=".2e"):

@@ -16,9 +16,9 @@ from armlab.reproduce import Row, StepResult, command_text
 
 ORDER = 20
 TITLE = "Energy-optimal S-curve motions (Chapter 2, Sec. 2.3-2.6)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
-#: --fast measured in one run of the whole job; full not measured per step
-ESTIMATE_S = (76.0, None)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (19.9, 30.3)
 
 SEED = {
     "nominal": "E = 45.34 J",

@@ -14,9 +14,9 @@ from armlab.reproduce import Row, StepResult
 
 ORDER = 25
 TITLE = "Energy on the robot: ES on executed motions (beyond the seed)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
-#: --fast measured in one run of the whole job; full not measured per step
-ESTIMATE_S = (44.0, None)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (6.1, 21.5)
 
 #: (viscous N m s/rad, Coulomb N m, payload kg): two friction levels, with and without
 #: a payload (--fast: the heavier friction only)

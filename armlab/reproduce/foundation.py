@@ -10,9 +10,9 @@ from armlab.reproduce import Row, StepResult
 
 ORDER = 10
 TITLE = "Baxter model and workspace (Chapter 2, Sec. 2.1-2.2)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
-#: --fast measured in one run of the whole job; full not measured per step
-ESTIMATE_S = (27.0, None)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (1.7, 4.7)
 
 
 def run(out_dir, fast: bool) -> StepResult:

@@ -14,12 +14,9 @@ from armlab.reproduce import Row, StepResult, run_step_sweep
 ORDER = 36
 TITLE = "Real robot conditions (beyond the seed: friction, rotor inertia, encoders, " \
         "network)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared: --fast measured
-#: for this step alone with its sweeps on one worker, on the compiled loop at the
-#: robot's ticks (16.5 s with Numba's kernels cached; 93 s on the diagram, where the one
-#: run at 1 kHz with encoders and the network cost 15-20 s); full likewise, its 44
-#: points: 49 s (~600 s on the diagram)
-ESTIMATE_S = (17.0, 50.0)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (11.5, 61.3)
 #: The box's targets, rad: tail (over [D + 3 s, end]) and whole run.
 TAIL_TARGET, WHOLE_TARGET = 0.05, 0.15
 #: With an unknown payload of up to 1 kg (no adaptation) the tail's target is looser.

@@ -16,9 +16,9 @@ from armlab.reproduce import Row, StepResult, run_step_sweep, sweeps_show_progre
 ORDER = 35
 TITLE = "Robust delay compensation (beyond the seed: model error, payload, friction, " \
         "output delay)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
-#: --fast measured in one run of the whole job; full not measured per step
-ESTIMATE_S = (445.0, None)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (38.7, 164.6)
 
 #: (spec, x, y, title) of the maps.
 MAPS = (("robust-delay-error", "delay", "model_error", "max |e| over (D, remote mass error)"),

@@ -8,9 +8,9 @@ from armlab.reproduce import Row, StepResult, run_step_sweep
 
 ORDER = 50
 TITLE = "Robustness maps and sweeps (beyond the seed)"
-#: wall seconds (--fast, full) on the project's 2-core machine, shared (load 5-9):
-#: --fast measured in one run of the whole job; full not measured per step
-ESTIMATE_S = (57.0, None)
+#: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
+#: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
+ESTIMATE_S = (13.3, 35.6)
 
 
 def run(out_dir, fast: bool) -> StepResult:
