@@ -171,3 +171,21 @@ def test_an_upward_import_is_caught(source, caught):
     path = PACKAGE / "diagrams" / "delay.py"
     _, every = _imports(path, source, "armlab.diagrams.delay")
     assert bool(upward("armlab.diagrams.delay", every)) == caught
+
+
+def _has_main_block(path: Path) -> bool:
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.If) and "__main__" in ast.unparse(node.test):
+            return True
+    return False
+
+
+@pytest.mark.parametrize("module", sorted(GRAPH))
+def test_the_library_has_no_main_blocks(module):
+    """Only the command's own entry points run as scripts; a library module is
+    imported, its helpers called (e.g. ``solve_waypoints``)."""
+    if module in ("armlab.cli", "armlab.__main__"):
+        return
+    path = PACKAGE.parent / Path(*module.split("."))
+    path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+    assert not _has_main_block(path), f"{module} has an if __name__ == '__main__' block"

@@ -356,8 +356,3 @@ def default_path(dyn, duration: float = DURATION) -> PickPlacePath:
     if is_seed_path(dyn):
         return PickPlacePath(duration=duration)
     return joint_space_path(dyn, duration)
-
-
-if __name__ == "__main__":
-    np.set_printoptions(precision=4, suppress=True)
-    print(repr(np.round(solve_waypoints(), 4)))
