@@ -359,10 +359,16 @@ def test_kernel_matches_the_diagram_with_encoders_and_a_network(resolution):
     assert out["compared_until_s"] == pytest.approx(0.4)
 
 
-@pytest.mark.slow
+@pytest.mark.agreement
 @pytest.mark.parametrize("resolution", [None, UNQUANTIZED_RAD])
 def test_kernel_matches_the_diagram_over_the_robot_box(resolution):
-    """20 seeded points of the robot box, 7 s each; prints the agreement figures."""
+    """20 seeded points of the robot box, 7 s each; prints the agreement figures.
+
+    Each point runs the diagram at the robot's 1 kHz twice (its default and a tight
+    reference), about an hour for both on the 2-core machine, past the slow suite's
+    20 minutes: on demand, ``pytest -m agreement -s tests/diagrams/test_delay_kernel.py``.
+    The default suite's ``test_kernel_matches_the_diagram_with_encoders_and_a_network``
+    checks the same comparison on a short run."""
     over = {} if resolution is None else {"encoder_resolution": resolution}
     rows = []
     for i in range(20):
