@@ -183,8 +183,11 @@ def test_the_delay_free_loop_without_predictor_matches():
     _check(compare(dict(predictor="none"), 0.5, delay=0.0))
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("design", ["robust", "seed", "impedance"])
+@pytest.mark.parametrize("design", [
+    pytest.param("robust", marks=pytest.mark.slow), pytest.param("seed", marks=pytest.mark.slow),
+    # the impedance's stiff joint loop makes its tight diagram reference slow (over 10
+    # minutes for the 20 points): on demand, with the robot box's (pytest -m agreement)
+    pytest.param("impedance", marks=pytest.mark.agreement)])
 def test_kernel_matches_the_diagram_over_the_box(design):
     """>= 20 seeded points per design, 6 s each; prints the agreement figures."""
     rows = [compare(box_point(i, design), 6.0) for i in range(20)]
