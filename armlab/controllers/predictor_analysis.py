@@ -54,7 +54,9 @@ class LoopSpec:
     """A design and its mismatches, as the linear analysis takes them.
 
     Attributes:
-        delay_steps, assumed_steps, output_steps: N, N^, N_o (periods).
+        delay_steps: N, the input delay in periods.
+        assumed_steps: N^, the delay the predictor assumes, periods (None: N).
+        output_steps: N_o, the output delay in periods.
         model_error, robot_model_error: E, F (link-mass fractions).
         local_gravity: local gravity compensation; local_damping: (n,) b, N m s/rad.
         local_observer: K_I of the robot's momentum observer, 1/s (0: none); its
