@@ -54,7 +54,7 @@ from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.diagrams.delay_prediction import scheme_of
 from armlab.diagrams.delay_record import DelayHandles, build_record, delay_handles
 from armlab.simulation.delay import COMMAND_WATCH, DelayRun, plant_checks
-from armlab.simulation.simulate import SimulationOutcome, Watch, violation
+from armlab.simulation.simulate import Watch, stop_outcome, violation
 from armlab.errors import ArmlabInputError
 from armlab.models.plant_effects import EncoderSensor
 
@@ -281,12 +281,7 @@ def _collect(loop, xs, lines, applied, dist, stop, duration, wall) -> DelayRun:
     K = len(xs) - 1
     t = np.arange(K + 1) * T
     x = np.array(xs)
-    if stop is None:
-        outcome = SimulationOutcome("ok", float(duration), None, wall)
-    else:
-        t_end, (watch, why, finite) = stop
-        outcome = SimulationOutcome("diverged", float(t_end), why, wall, watch=watch,
-                                    finite=finite)
+    outcome = stop_outcome(stop, duration, wall)
     empty = np.zeros((0, n))
     pred = np.array(lines.pred[:K]) if K else np.zeros((0, 2 * n))
     run = DelayRun(outcome, t, x, loop.arm.path.sample_many(t)[0], t[:K],

@@ -37,7 +37,7 @@ from armlab.diagrams.delay_config import DelayConfig
 from armlab.simulation.delay_kernel_plant import KernelPlant
 from armlab.diagrams.delay_record import build_record, delay_handles
 from armlab.simulation.delay import DelayRun
-from armlab.simulation.simulate import SimulationOutcome, violation
+from armlab.simulation.simulate import stop_outcome, violation
 
 
 @dataclass
@@ -106,12 +106,7 @@ def _collect(loop, xs, commanded, applied, stop, duration, wall) -> DelayRun:
     T, n = loop.cfg.period, loop.arm.n
     K = len(xs) - 1
     t = np.arange(K + 1) * T
-    if stop is None:
-        outcome = SimulationOutcome("ok", float(duration), None, wall)
-    else:
-        t_end, (watch, why, finite) = stop
-        outcome = SimulationOutcome("diverged", float(t_end), why, wall, watch=watch,
-                                    finite=finite)
+    outcome = stop_outcome(stop, duration, wall)
     empty = np.zeros((0, n))
     return DelayRun(outcome, t, np.array(xs), loop.arm.path.sample_many(t)[0], t[:K],
                     np.array(commanded) if K else empty, np.array(applied) if K else empty,

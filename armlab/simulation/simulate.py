@@ -147,3 +147,13 @@ def run_simulation(diagram, duration: float, watches=(), context=None,
         return SimulationOutcome("diverged", t_end, why, wall, watch=watch,
                                  finite=finite), simulator
     return SimulationOutcome("ok", t_end, None, wall), simulator
+
+
+def stop_outcome(stop, duration: float, wall: float) -> SimulationOutcome:
+    """The outcome of a run stepped outside a Simulator: ``ok`` at ``duration``, or
+    ``diverged`` at ``stop = (t_end, (watch, why, finite))``, what :func:`violation`
+    reported."""
+    if stop is None:
+        return SimulationOutcome("ok", float(duration), None, wall)
+    t_end, (watch, why, finite) = stop
+    return SimulationOutcome("diverged", float(t_end), why, wall, watch=watch, finite=finite)
