@@ -99,7 +99,8 @@ def _with_network_and_sensing(case, params: dict, seed: int):
                 "burst_leave": float(params["burst_leave"])}
         data["timing"]["network"] = {"up": link, "down": dict(link), "seed": seed,
                                      "clock_offset": float(params["clock_offset"]),
-                                     "plan": int(params["plan"])}
+                                     "plan": int(params["plan"]),
+                                     "plan_along": str(params.get("plan_along", "path"))}
     if sensing:
         data["robot"]["sensing"] = {"resolution": float(params["encoder_resolution"]),
                                     "noise": float(params["encoder_noise"]), "seed": seed,

@@ -151,6 +151,9 @@ register_kind(Kind(
                              else "must be in (0, 1]", "Gilbert-Elliott p_bg"),
         "clock_offset": Param((int, float), 0.0, None, "the robot clock's offset, s"),
         "plan": Param((int,), 1, at_least(1), "slots each command packet covers"),
+        "plan_along": Param((str,), "path", lambda v: None if v in ("path", "hold")
+                            else "must be 'path' or 'hold'",
+                            "what a packet plans for the later slots it covers"),
         "rotor_inertia": Param((int, float, str), 0.0, _rotor,
                                "reflected rotor inertia of every joint, kg m^2, or 'auto'"),
         "model_rotor_inertia": Param((int, float, str), 0.0, _rotor,

@@ -6,7 +6,12 @@ the input held on [t_k, t_{k+1}); Drake hands it to the update at t_{k+1}) and, 
 every tick of ``tick_period``, outputs the slot the table names for that tick:
 ``source[j] >= 0`` a recorded slot, ``-1`` the initial value (what the line held
 before the run), ``-2`` the value it already outputs (a buffer underrun: hold), each
-scaled by ``gain[j]`` (1, or a ramp down while the buffer stays dry). One periodic
+scaled by ``gain[j]`` (1, or a ramp down while the buffer stays dry). A packet's
+plan along the path (``plan``, per slot: what the sender's feed-forward is for that
+slot, :func:`armlab.controllers.network_schedule.path_plan`) serves slot s from an
+earlier slot k as value_k + plan_s - plan_k: the feedback part of slot k held, its
+feed-forward advanced along the path; without it slot s gets value_k itself (a held
+copy). One periodic
 update does both, recording first, so a slot due at the tick it is recorded is
 delivered then. The output is a discrete state: it changes only at ticks.
 
@@ -37,10 +42,13 @@ class ScheduledLine(LeafSystem):
         shift: 1 when the input is held between record instants (a controller's
             output: at t_{k+1} it still shows slot k), 0 when it is a sampled signal
             (the state: slot k is its value at t_k).
+        plan: (slots, n) the sender's feed-forward per slot, or None: a slot served by
+            an earlier one's packet gets that slot's value held.
+        slot: per tick, the slot due then (-1 before the first; with ``plan``).
     """
 
     def __init__(self, n: int, record_period: float, tick_period: float, source, gain,
-                 initial, ring: int, shift: int = 1):
+                 initial, ring: int, shift: int = 1, plan=None, slot=None):
         super().__init__()
         ratio = record_period / tick_period
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -51,6 +59,13 @@ class ScheduledLine(LeafSystem):
         self._source = np.asarray(source, dtype=np.int64)
         self._gain = np.asarray(gain, dtype=float)
         self._initial = np.asarray(initial, dtype=float).reshape(self._n)
+        self._plan = self._slot = None
+        if plan is not None:
+            self._plan = np.asarray(plan, dtype=float).reshape(-1, self._n)
+            self._slot = np.asarray(slot, dtype=np.int64)
+            if self._slot.shape != self._source.shape:
+                raise ArmlabInputError("a planned line needs the due slot of every tick "
+                                       f"({self._source.size}), got {self._slot.size}")
         # state: [ring (ring x n), output (n), tick counter (1)]
         size = self._ring * self._n + self._n + 1
         self._x0 = np.concatenate([np.tile(self._initial, self._ring), self._initial, [0.0]])
@@ -93,6 +108,8 @@ class ScheduledLine(LeafSystem):
         g = self._gain[j] if j < self._gain.size else 1.0
         if src >= 0:
             out = x[(src % R) * n:(src % R + 1) * n] * g
+            if self._plan is not None and self._slot[j] != src:
+                out = out + (self._plan[self._slot[j]] - self._plan[src])
         elif src == -1:
             out = self._initial * g
         else:

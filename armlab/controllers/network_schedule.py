@@ -7,8 +7,12 @@ Commands (remote -> robot). Slot k is kappa's command computed at t_k = k T. Its
 packet is stamped with the robot-clock time at which it is to act,
 alpha_k = t_k + theta_hat(t_k) + D_p (D_p the playout delay, theta_hat the remote's
 estimate of the robot clock's offset), and carries the plan of the next ``plan``
-slots (hold: the same command; a packet lost or late is covered by an earlier one's
-plan). The robot acts on slot k at its stamped time if a packet covering it arrived
+slots, so that a packet lost or late is covered by an earlier one's plan
+(packet-based predictive control). A plan along the path (:func:`path_plan`) is
+kappa's command with its feed-forward advanced to each later slot: for slot s the
+packet of slot k carries u_k + f_s - f_k, f_j kappa on its own model along the
+desired path at the instant slot j aims at (zero tracking error), the feedback part
+of u_k held; a held plan carries u_k itself. The robot acts on slot k at its stamped time if a packet covering it arrived
 by then; a packet that arrives after its time is dropped (late = lost). With the
 offset known the input delay is exactly D_p: constant and known to the predictor,
 whatever the jitter below D_p. When nothing covers a slot the buffer has run dry:
@@ -55,6 +59,15 @@ class Schedule:
     gain: np.ndarray
     ring: int
     stats: dict = field(default_factory=dict)
+    slot: np.ndarray | None = None  # per tick, the slot due then (-1 before the first)
+
+
+def path_plan(f, slots: int, period: float, ahead: float) -> np.ndarray:
+    """(slots, size): ``f(t)`` at t_k + ``ahead`` for every slot k (t_k = k period): the
+    sender's feed-forward per slot, what a plan along the path advances (module
+    docstring). ``f`` is a function of time alone, so the table is drawn before the
+    run like the network's."""
+    return np.array([f(k * period + ahead) for k in range(slots)], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -101,15 +114,18 @@ def command_schedule(up: Link, period: float, tick: float, playout: float,
     t = np.arange(K) * period
     n_sync = int(round(sync_s / period))
     send = (np.arange(n_sync + K) - n_sync) * period
-    arrive = arrivals(up, send, seed, UP)[n_sync:]
+    every = arrivals(up, send, seed, UP)
+    arrive = every[n_sync:]
     due_true = t + sync.offset + playout - sync.true_offset  # alpha_k - theta
     due = np.maximum.accumulate(np.maximum(_ticks(due_true, tick), 0))
     src = np.full(K, -2, dtype=np.int64)
     late = lost = 0
     for s in range(K):
-        for k in range(s, max(s - plan, -1), -1):
-            if arrive[k] <= due_true[s] + 1e-12:
-                src[s] = k
+        # the packets sent before the motion carry the remote's command then (the
+        # line's initial value) and cover the first slots like any other's plan
+        for k in range(s, max(s - plan, -n_sync - 1), -1):
+            if every[n_sync + k] <= due_true[s] + 1e-12:
+                src[s] = k if k >= 0 else -1
                 break
         if src[s] != s:
             lost += int(not np.isfinite(arrive[s]))
@@ -134,7 +150,7 @@ def command_schedule(up: Link, period: float, tick: float, playout: float,
              "round_trip_estimate_after_1s_s": finite_or_none(
                  sync.round_trip[min(int(round(1.0 / period)), K - 1)]),
              "round_trip_true_mean_s": sync.true_round_trip}
-    return Schedule(source, gain, ring, stats)
+    return Schedule(source, gain, ring, stats, np.where(has, slot, -1))
 
 
 def measurement_schedule(down: Link, period: float, output_delay: float,

@@ -59,7 +59,7 @@ from armlab.diagrams.delay_plant import (
     add_plant,
     plant_holding_torque,
 )
-from armlab.diagrams.delay_network import network_record, network_tables
+from armlab.diagrams.delay_network import network_record, network_tables, plan_commands
 from armlab.diagrams.delay_prediction import add_prediction
 from armlab.diagrams.delay_record import build_record, delay_handles, finish
 from armlab.errors import ArmlabInputError
@@ -116,6 +116,8 @@ def make_delay_diagram(config: DelayConfig, path=None, *, arm=None) -> BuiltDiag
         remote = stages.add_impedance(w, cfg, arm, robot, tables)
     else:
         remote = stages.add_kappa(w, cfg, arm, robot)
+        plan_commands(cfg.timing, tables, arm.path, remote.law, cfg.preview,
+                      robot.stiffness is not None and cfg.remote.predicts)
         stages.add_input_line(w, cfg.timing, arm.n, tables, remote.u_init)
         stages.add_local_loop(w, cfg.robot, robot, arm.n, cfg.period)
     stages.add_actuators(w, cfg.plant, arm, plant)

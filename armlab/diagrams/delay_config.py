@@ -198,6 +198,15 @@ class DelayConfig:
         return self.timing.assumed
 
     @property
+    def preview(self) -> float:
+        """How far ahead of t_k kappa's desired source looks, s: the timing part's
+        preview, else D^ where a predictor runs and 0 where none does."""
+        t = self.timing
+        if t.preview is not None:
+            return float(t.preview)
+        return float(t.assumed) if self.remote.predicts else 0.0
+
+    @property
     def predictor(self) -> str:
         """The predictor scheme kappa acts on (``"none"`` for the impedance baseline)."""
         return "none" if self.remote.kind == "impedance" else self.remote.rollout.scheme

@@ -23,6 +23,7 @@ from armlab.diagrams.delay_settings import (  # noqa: F401 (the parts' choices)
     PREDICTOR_BACKENDS,
     PREDICTOR_METHODS,
     PREDICTORS,
+    PLANS,
     UNDERRUNS,
 )
 from armlab.models.network import Link
@@ -66,7 +67,11 @@ class Network:
         estimate: the remote estimates the offset from timestamped echoes (NTP); False:
             it knows it.
         sync: how long the echoes run before the motion starts, s.
-        plan: slots each command packet covers (1: its own; more: the next ones held).
+        plan: slots each command packet covers (1: its own; more: the next ones too).
+        plan_along: what a packet plans for the later slots it covers: ``"path"`` its
+            command with kappa's feed-forward advanced along the desired path (the
+            feedback part held), or ``"hold"`` the command itself
+            (:mod:`armlab.controllers.network_schedule`).
         underrun: what the robot does when no packet covers a slot: ``"hold"`` its
             last command, or ``"ramp"`` it down with time constant ``ramp_s``.
         tick: the robot's clock tick, s (its loop rate's period).
@@ -80,6 +85,7 @@ class Network:
     estimate: bool = True
     sync: float = 1.0
     plan: int = 1
+    plan_along: str = "path"
     underrun: str = "hold"
     ramp_s: float = 0.1
     tick: float = 0.001
@@ -95,6 +101,7 @@ class Network:
         finite_float("sync time", self.sync, 0.0, unit="s")
         if isinstance(self.plan, bool) or not isinstance(self.plan, int) or self.plan < 1:
             raise ArmlabInputError(f"--plan must be an integer >= 1, got {self.plan!r}")
+        _choice("plan", self.plan_along, PLANS)
         _choice("underrun behaviour", self.underrun, UNDERRUNS)
         finite_float("ramp time constant", self.ramp_s, 0.0, lo_open=True, unit="s")
         finite_float("robot clock tick", self.tick, 0.0, lo_open=True, unit="s")

@@ -113,9 +113,7 @@ def add_prediction(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot, remote: R
     w.connect(w.acted_on, controller.GetInputPort("state"))
     # the horizon runs from the measured instant t_k - D_o to the torque's arrival
     # t_k + D^: kappa aims at the path D^ (not D_o + D^) ahead
-    t = cfg.timing
-    remote.preview = t.preview if t.preview is not None else (
-        t.assumed if remote.predictor is not None else 0.0)
+    remote.preview = cfg.preview
     desired = w.add("desired", DesiredTrajectorySource(arm.path, remote.preview))
     w.connect(desired.get_output_port(), controller.GetInputPort("desired"))
     if balsi:

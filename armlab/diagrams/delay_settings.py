@@ -27,6 +27,7 @@ LOCAL_REFERENCES = ("auto", "on", "off")
 #: The network's jitter laws (armlab.models.network.JITTERS) and underrun behaviours.
 JITTERS = ("none", "uniform", "gamma")
 UNDERRUNS = ("hold", "ramp")
+PLANS = ("path", "hold")
 
 #: Groups of flags, in the order ``--help`` lists them (None: the command's own).
 GROUPS = {
@@ -228,6 +229,10 @@ PART_SETTINGS = (
       "the remote knows the clock offset (no estimation)", kind="off", group="network"),
     S("plan", None, "timing.network.plan", "slots each command packet covers (default 1)",
       kind="count", metavar="K", group="network"),
+    S("plan_along", None, "timing.network.plan_along",
+      "what a packet plans for the later slots it covers: kappa's feed-forward advanced "
+      "along the path (default) or the command held", kind="choice", choices=PLANS,
+      group="network"),
     S("underrun", None, "timing.network.underrun",
       "when the playout buffer runs dry: hold the last command (default) or ramp it down",
       kind="choice", choices=UNDERRUNS, group="network"),

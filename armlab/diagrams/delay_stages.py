@@ -23,6 +23,7 @@ from armlab.controllers.feedback_linearization import (
     HeldKappaLaw,
     KappaLaw,
     TrackingGains,
+    desired_vector,
 )
 from armlab.controllers.local_loop import (
     LocalImpedance,
@@ -46,6 +47,7 @@ from armlab.diagrams.delay_network import (
     add_network_input,
     add_network_output,
     add_network_reference,
+    plan_along_path,
 )
 from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.paths.pick_place import is_seed_path, motion_of
@@ -104,6 +106,7 @@ class Remote:
     looped: bool = False
     predictor: object = None
     preview: float = 0.0
+    law: object = None  # kappa's law on the remote model (without adaptation's updates)
 
 
 @dataclass
@@ -215,6 +218,8 @@ def add_impedance(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot, tables=Non
     desired = w.add("desired", DesiredTrajectorySource(arm.path, cfg.assumed))
     rest = impedance_rest(arm)
     if tables is not None:
+        plan_along_path(cfg.timing, tables, "reference", lambda t: desired_vector(arm.path, t),
+                        float(cfg.assumed))
         reference = add_network_reference(w, cfg.timing, tables, desired.get_output_port(),
                                           rest)
     else:
@@ -267,6 +272,7 @@ def add_kappa(w: Wires, cfg: DelayConfig, arm: Arm, robot: Robot) -> Remote:
     """kappa (3.72) sampled and held (:func:`kappa_side`; the BaLSI estimate's law where
     adaptation is on)."""
     remote, law, law_on = kappa_side(cfg, arm, robot)
+    remote.law = law
     ad = remote.adaptation
     balsi = ad is not None and cfg.adaptive.kind == "balsi"
     remote.controller = w.add("controller", FeedbackLinearizingController(

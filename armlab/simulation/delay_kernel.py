@@ -130,15 +130,14 @@ def prepare(cfg: DelayConfig, path=None, duration: float | None = None
     plant = KernelPlant(cfg, arm)
     robot = stages.robot_side(cfg, arm, plant.holding_torque)
     remote, law, _ = stages.kappa_side(cfg, arm, robot)
-    t = cfg.timing
     scheme = None
     if cfg.remote.predicts:
         scheme = remote.predictor = scheme_of(cfg, arm, robot, remote)(remote.model)
-    remote.preview = t.preview if t.preview is not None else (
-        t.assumed if scheme is not None else 0.0)
+    remote.preview = cfg.preview
     plant.set_robot(cfg, robot)
     x0 = np.concatenate([arm.q0, np.zeros(arm.n)])
-    ticks = RobotTicks(cfg, arm, robot, remote, plant.held) if uses_ticks(cfg) else None
+    ticks = RobotTicks(cfg, arm, robot, remote, law, plant.held) if uses_ticks(cfg) \
+        else None
     config = build_record(cfg, arm, plant.holding_torque, robot, remote)
     config["network"] = None if ticks is None else ticks.record()
     handles = delay_handles(arm, plant.holding_torque, robot, remote, x0)

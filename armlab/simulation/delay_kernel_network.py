@@ -35,6 +35,7 @@ from armlab.diagrams.delay_network import (
     measurement_line,
     network_record,
     network_tables,
+    plan_commands,
     reference_line,
 )
 from armlab.diagrams.delay_stages import robot_encoder
@@ -105,17 +106,20 @@ class RobotTicks:
         cfg: the loop.
         arm, robot, remote: its resolved arm, robot side and remote side
             (:mod:`armlab.diagrams.delay_stages`).
+        law: kappa's law on the remote model (its commands' plan along the path).
         held: (2, n), the compiled robot side's held encoder readings (set to the
             encoders' state at rest).
     """
 
-    def __init__(self, cfg, arm, robot, remote, held: np.ndarray):
+    def __init__(self, cfg, arm, robot, remote, law, held: np.ndarray):
         t, n = cfg.timing, arm.n
         x0 = np.concatenate([arm.q0, np.zeros(n)])
         self.n, self.x0, self.timing = n, x0, t
         self.tables = network_tables(t)
         self.command = self.reference = self.measurement = None
         if self.tables is not None:  # the diagram's order: command, measurement, reference
+            plan_commands(t, self.tables, arm.path, law, float(remote.preview),
+                          robot.stiffness is not None and cfg.remote.predicts)
             self.command = command_line(t, self.tables, n, remote.u_init)
             if t.output_steps > 0:
                 self.measurement = measurement_line(t, self.tables, n, x0)

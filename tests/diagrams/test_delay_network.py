@@ -132,3 +132,98 @@ def test_the_record_counts_the_runs_packets(duration):
     assert network_for_run(cfg, duration).timing.network.horizon == duration
     plain = DelayConfig.of(0.5, design="robust")
     assert network_for_run(plain, duration) is plain
+
+
+# --- plans along the path ---------------------------------------------------------------
+
+
+def test_a_line_serves_a_later_slot_with_the_feed_forward_advanced():
+    """Slot s served by slot k's packet: value_k + plan_s - plan_k along the path, value_k
+    itself when held; a slot served by its own packet is its value, bit for bit."""
+    from armlab.controllers.network_line import ScheduledLine
+
+    source, slot = np.array([-1, 0, 0, 2, -2]), np.array([-1, 0, 1, 2, 3])
+    plan = np.array([[1.0, -2.0], [4.0, 0.5], [9.0, 3.0], [16.0, 7.0]])
+    values = [np.array([0.25, 0.75]), np.array([-1.0, 2.0]), np.array([3.0, 5.0])]
+    outs = {}
+    for name, kw in (("path", dict(plan=plan, slot=slot)), ("hold", {})):
+        line = ScheduledLine(2, 0.01, 0.01, source, np.ones(5), np.zeros(2), ring=4,
+                             shift=0, **kw)
+        x, outs[name] = line.initial_state(), []
+        for j in range(5):
+            x = line.advance(x, values[j] if line.records(x) and j < 3 else None)
+            outs[name].append(line.output_of(x).copy())
+    path, hold = outs["path"], outs["hold"]
+    np.testing.assert_array_equal(path[0], np.zeros(2))  # before the first slot
+    np.testing.assert_array_equal(path[1], values[0])  # its own packet
+    np.testing.assert_allclose(path[2], values[0] + plan[1] - plan[0], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(hold[2], values[0])
+    np.testing.assert_array_equal(path[3], values[2])
+    np.testing.assert_array_equal(path[4], path[3])  # dry: hold
+
+
+def test_commands_covered_by_a_plan_along_the_path_carry_kappas_feed_forward():
+    """The seed design over a lossy link (its actuators take the line's output as it
+    is): a slot covered by an earlier packet acts with that packet's command plus the
+    change of kappa's feed-forward along the path between the two slots; the held plan
+    acts with the command itself."""
+    cfg = _with(DelayConfig.of(0.5), up=Link(0.05, loss=0.3), estimate=False, tick=0.01,
+                seed=1, plan=5)
+    built = make_delay_diagram(cfg)
+    run = simulate_delay(built, 1.5)
+    line, N = built.systems["delay"], cfg.timing.steps
+    S = run.commanded.shape[0] - N
+    src, due, plan = line._source[N:N + S], line._slot[N:N + S], line._plan
+    assert np.array_equal(due, np.arange(S)), "known clock: slot s is due at tick N + s"
+    covered = (src >= 0) & (src != due)
+    assert covered.sum() > 10
+    applied, sent = run.applied[N:N + S], run.commanded[:S]
+    expect = sent[src[covered]] + plan[due[covered]] - plan[src[covered]]
+    np.testing.assert_allclose(applied[covered], expect, rtol=0, atol=1e-9)
+    own = src == due
+    np.testing.assert_array_equal(applied[own], sent[own])
+    # the feed-forward moves along the path: the plan is not a held copy
+    assert np.abs(plan[due[covered]] - plan[src[covered]]).max() > 1e-3
+
+
+def test_the_impedance_baseline_follows_the_path_through_lost_packets():
+    """The baseline's reference is the path itself, so a plan along it covers a lost
+    packet exactly: wherever every slot is covered, the lossy run is the lossless one
+    to rounding."""
+    base = DelayConfig.of(0.5, design="impedance")
+    ideal = simulate_delay(make_delay_diagram(
+        _with(base, up=Link(0.05), down=Link(0.05), estimate=False, tick=0.01)), 2.0)
+    built = make_delay_diagram(_with(base, up=Link(0.05, loss=0.2), down=Link(0.05),
+                                     estimate=False, tick=0.01, seed=2, plan=8))
+    lossy = simulate_delay(built, 2.0)
+    record = built.config["network"]
+    assert record["lost_packets"] > 20 and record["underrun_slots"] == 0, record
+    np.testing.assert_allclose(lossy.x, ideal.x, rtol=0, atol=1e-9)
+
+
+def _first_lost_seed(link: Link, period: float) -> int:
+    """The smallest network seed whose first command packet (slot 0) is lost and whose
+    last packet before the motion arrives."""
+    from armlab.controllers.network_schedule import UP
+    from armlab.models.network import arrivals
+
+    send = np.array([-period, 0.0])
+    return next(s for s in range(1000)
+                if np.isfinite(arrivals(link, send, s, UP)[0])
+                and not np.isfinite(arrivals(link, send, s, UP)[1]))
+
+
+@pytest.mark.parametrize("plan", [1, 2])
+def test_the_packets_before_the_motion_cover_the_first_slots(plan):
+    """The echoes sent before t = 0 carry the remote's command then (the line's initial
+    value): with a plan of 2 or more a lost first packet is covered by them, not counted
+    as the buffer running dry."""
+    from armlab.controllers.network_schedule import clock_sync, command_schedule
+
+    link, T = Link(0.05, loss=0.3), 0.01
+    seed = _first_lost_seed(link, T)
+    sync = clock_sync(link, link, T, 0.0, 1.0, 1.0, seed)
+    table = command_schedule(link, T, T, 0.5, sync, plan, "hold", 0.1, 1.0, seed, 1.0)
+    first = int(np.argmax(table.slot == 0))
+    assert table.source[first] == (-2 if plan == 1 else -1)
+    assert table.stats["lost_packets"] >= 1
