@@ -18,7 +18,8 @@ linearly implicit Euler), ``robot_realistic`` (a point of the robot box,
 rotor inertia in the plant and the robot's model, remote links +20 %, the robot's -10 %,
 14-bit encoders read at 1 kHz with 1e-4 rad noise, the packet network both ways
 (0.2 s latency, 0.2 s uniform jitter, 5 % loss with bursts, a 2.5 s clock offset
-estimated, plan 5), D = 1 s, D_o = 0.5 s: the kernel at the robot's ticks).
+estimated, a plan of 20 along the path), D = 1 s, D_o = 0.5 s: the kernel at the
+robot's ticks).
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ def _robot_realistic():
                           model_error=0.2, robot_model_error=-0.1, start_hold=1.0)
     link = Link(latency=0.2, jitter="uniform", jitter_s=0.2, loss=0.05, burst_enter=0.01,
                 burst_leave=0.5)
-    net = Network(up=link, down=link, clock_offset=2.5, plan=5)
+    net = Network(up=link, down=link, clock_offset=2.5, plan=20)
     return case.replace(timing=replace(case.timing, network=net),
                         robot=replace(case.robot, sensing=RobotSensing(noise=1e-4)))
 

@@ -78,7 +78,7 @@ def _network_case(delay: float):
     base = DelayConfig.of(delay, design="robust", friction=(0.5, 0.3), saturate=True,
                           quantize=3.8e-4, noise=1e-4, output_delay=0.5)
     return base.replace(timing=replace(base.timing, network=Network(
-        link, link, clock_offset=2.5, plan=5)))
+        link, link, clock_offset=2.5, plan=20)))
 
 
 def run(repeat: int = 3, steps: int = 200, no_closed_loop: bool = False,

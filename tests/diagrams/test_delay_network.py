@@ -227,3 +227,21 @@ def test_the_packets_before_the_motion_cover_the_first_slots(plan):
     first = int(np.argmax(table.slot == 0))
     assert table.source[first] == (-2 if plan == 1 else -1)
     assert table.stats["lost_packets"] >= 1
+
+
+@pytest.mark.parametrize("plan, dry", [(5, True), (20, False)])
+def test_a_plan_of_the_robots_command_timeout_never_runs_dry_at_5_percent_loss(plan, dry):
+    """The realistic box's link (0.2 s latency, 0.2 s uniform jitter, 5 % loss plus
+    Gilbert-Elliott bursts, 1 s playout), 7 s runs over 100 network seeds: a plan of
+    20 slots (0.2 s, Baxter's command timeout) leaves no slot uncovered in any of them;
+    one of 5 does in some (bursts longer than 5 packets)."""
+    from armlab.controllers.network_schedule import clock_sync, command_schedule
+
+    link, T, H = Link(0.2, "uniform", 0.2, loss=0.05, burst_enter=0.01, burst_leave=0.5), \
+        0.01, 7.0
+    dry_runs = 0
+    for seed in range(100):
+        sync = clock_sync(link, link, T, 2.5, 1.0, H, seed)
+        table = command_schedule(link, T, 0.001, 1.0, sync, plan, "hold", 0.1, H, seed, 1.0)
+        dry_runs += table.stats["underrun_slots"] > 0
+    assert (dry_runs > 0) == dry, dry_runs
