@@ -17,6 +17,7 @@ Parts (:data:`PARTS`):
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -166,20 +167,27 @@ def run_robust_study(config: RobustStudyConfig, out: str | Path,
         rows, summary = rd.growth_table(np.linspace(0, 6, 61))
         res.record["growth"] = {"summary": summary, "rows": rows}
         res.files.append(figs.growth_figure(rows, out))
-    if "seed" in config.parts:
-        times = np.linspace(0, 6, 13 if config.fast else 25)
-        with one_thread_blas_process() as pool:  # its dense eigensolves: one thread
-            rows = pool.submit(rd.seed_table, times, (0.0, 0.01, 0.02, -0.02)).result()
-        res.record["seed"] = {"rows": rows}
-        res.files.append(figs.seed_figure(rows, out))
-    if "claims" in config.parts:
-        res.record["claims"] = rd.claims_table()
-    if "check" in config.parts:
-        res.record["check"] = [dict(design=d, **kw, **rd.static_check(
-            3.0, DelayConfig.of(1.0, design=d, **kw))) for d, kw in CHECK_CASES]
-    if "box" in config.parts:
-        res.record["box"], files = run_box(config, out, progress, executor)
-        res.files += files
+    with ExitStack() as stack:
+        seed = None
+        if "seed" in config.parts:
+            # its dense eigensolves run in a process of one BLAS thread, beside the rest
+            # of the study (a single-threaded part: the box's workers share the machine)
+            times = np.linspace(0, 6, 13 if config.fast else 25)
+            pool = stack.enter_context(one_thread_blas_process())
+            seed = pool.submit(rd.seed_table, times, (0.0, 0.01, 0.02, -0.02))
+            res.record["seed"], at = None, len(res.files)
+        if "claims" in config.parts:
+            res.record["claims"] = rd.claims_table()
+        if "check" in config.parts:
+            res.record["check"] = [dict(design=d, **kw, **rd.static_check(
+                3.0, DelayConfig.of(1.0, design=d, **kw))) for d, kw in CHECK_CASES]
+        if "box" in config.parts:
+            res.record["box"], files = run_box(config, out, progress, executor)
+            res.files += files
+        if seed is not None:
+            rows = seed.result()
+            res.record["seed"] = {"rows": rows}
+            res.files.insert(at, figs.seed_figure(rows, out))
     if "tolerance" in config.parts:
         res.record["tolerance"] = rd.tolerance_table()
     res.files = [Path(f).name for f in res.files] + ["robust_study.json"]

@@ -41,18 +41,24 @@ class AdaptiveStudyConfig:
     adaptive: tuple = ("none", "balsi", "exact")
 
 
-def run_adaptive_study(config: AdaptiveStudyConfig) -> list[dict]:
-    """One row per (D, design, E, adaptation)."""
-    rows = []
-    for D in config.delays:
-        for design in config.designs:
-            for E in config.model_errors:
-                for ad in config.adaptive:
-                    case = DelayConfig.of(D, design=design, model_error=E,
-                                       payload_kg=config.payload_kg, adaptive=ad)
-                    r = run_delay(DelayRunConfig(case)).record
-                    row = {"delay_s": D, "design": design, "model_error": E,
-                           "payload_kg": config.payload_kg, "adaptive": ad}
-                    row.update({k: r.get(k) for k in KEYS})
-                    rows.append(row)
-    return rows
+def _study_row(job: tuple) -> dict:
+    """One row of the study: (D, design, E, payload, adaptation) run as ``delay run``."""
+    D, design, E, payload, ad = job
+    case = DelayConfig.of(D, design=design, model_error=E, payload_kg=payload, adaptive=ad)
+    r = run_delay(DelayRunConfig(case)).record
+    row = {"delay_s": D, "design": design, "model_error": E, "payload_kg": payload,
+           "adaptive": ad}
+    row.update({k: r.get(k) for k in KEYS})
+    return row
+
+
+def run_adaptive_study(config: AdaptiveStudyConfig, executor=None) -> list[dict]:
+    """One row per (D, design, E, adaptation), in that order; ``executor`` (a process
+    pool, :func:`armlab.batch.runner.shared_pool`) runs them side by side (each run is
+    a function of its row alone, so the rows do not depend on it)."""
+    jobs = [(D, design, E, config.payload_kg, ad) for D in config.delays
+            for design in config.designs for E in config.model_errors
+            for ad in config.adaptive]
+    if executor is None:
+        return [_study_row(job) for job in jobs]
+    return list(executor.map(_study_row, jobs))

@@ -5,6 +5,7 @@ BaLSI-updated model vs the exact one, in the seed design and the robust one."""
 from __future__ import annotations
 
 from armlab.batch.maps import design_map
+from armlab.batch.runner import shared_pool
 from armlab.batch.store import ResultStore
 from armlab.experiments.delay_adaptive import AdaptiveStudyConfig, run_adaptive_study
 from armlab.io import write_result_json
@@ -28,9 +29,15 @@ def _e(r: dict) -> str:
 
 
 def run(out_dir, fast: bool) -> StepResult:
+    # one pool of 2 workers for the study's runs and the map's sweep
+    with shared_pool(2) as pool:
+        return _run_step(out_dir, fast, pool)
+
+
+def _run_step(out_dir, fast: bool, pool) -> StepResult:
     out = out_dir
     config = AdaptiveStudyConfig(delays=(1.0,) if fast else (0.5, 0.8, 1.0))
-    rows_ = run_adaptive_study(config)
+    rows_ = run_adaptive_study(config, executor=pool)
     write_result_json(out / "adaptive_study.json", {"rows": rows_})
     rows = []
     for r in rows_:
@@ -56,7 +63,7 @@ def run(out_dir, fast: bool) -> StepResult:
                         f"--model-error {r['model_error']:g} --payload 1"
                         + (" --adaptive" if r["adaptive"] == "balsi" else ""), ""))
     sweep, folder, report = run_step_sweep("adaptive-delay-error" + ("-fast" if fast else ""),
-                                           out / "sweeps")
+                                           out / "sweeps", pool)
     fig = design_map(ResultStore(folder), sweep, out / "adaptive-delay-error.png", "delay",
                      "model_error", "max |e| over (D, remote mass error), 1 kg payload, with "
                      "and without adaptation")

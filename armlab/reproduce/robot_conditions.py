@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from armlab.batch.maps import design_map, observer_gain_map
 from armlab.batch.store import ResultStore
+from armlab.batch.runner import shared_pool
 from armlab.reproduce import Row, StepResult, run_step_sweep
 
 ORDER = 36
@@ -78,12 +79,18 @@ def _gain_rows(pairs, command: str) -> list:
 
 
 def run(out_dir, fast: bool) -> StepResult:
+    # one pool of 2 workers for the step's sweeps (a pool's start costs ~3 s)
+    with shared_pool(2) as pool:
+        return _run_step(out_dir, fast, pool)
+
+
+def _run_step(out_dir, fast: bool, pool) -> StepResult:
     suffix = "-fast" if fast else ""
     rows, figures, data = [], [], {}
     plans = (("robot-box", _box_rows), ("robot-payload", _box_rows),
              ("observer-gain", _gain_rows))
     for name, make_rows in plans:
-        sweep, folder, report = run_step_sweep(name + suffix, out_dir / "sweeps")
+        sweep, folder, report = run_step_sweep(name + suffix, out_dir / "sweeps", pool)
         store = ResultStore(folder)
         if make_rows is _box_rows:
             fig = design_map(store, sweep, out_dir / f"{name}.png", "model_error",

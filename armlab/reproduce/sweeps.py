@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from armlab.batch.maps import accuracy_map, es_tuning_map, ga_seed_plot, stability_map
+from armlab.batch.runner import shared_pool
 from armlab.batch.store import ResultStore
 from armlab.reproduce import Row, StepResult, run_step_sweep
 
@@ -14,13 +15,18 @@ ESTIMATE_S = (13.3, 35.6)
 
 
 def run(out_dir, fast: bool) -> StepResult:
+    # one pool of 2 workers for the step's sweeps (a pool's start costs ~3 s)
+    with shared_pool(2) as pool:
+        return _run_step(out_dir, fast, pool)
 
+
+def _run_step(out_dir, fast: bool, pool) -> StepResult:
     suffix = "-fast" if fast else ""
     rows, figures, data = [], [], {}
     plans = (("delay-stability", stability_map), ("predictor-accuracy", accuracy_map),
              ("ga-seeds", ga_seed_plot), ("es-tuning", es_tuning_map))
     for name, plot in plans:
-        sweep, folder, report = run_step_sweep(name + suffix, out_dir)
+        sweep, folder, report = run_step_sweep(name + suffix, out_dir, pool)
         store = ResultStore(folder)
         fig = plot(store, sweep, out_dir / f"{name}.png")
         figures.append(fig.name)
