@@ -13,12 +13,16 @@ from __future__ import annotations
 import io
 import json
 import os
+import pickle
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
 #: files created inside the innermost :func:`result_set`, or None outside one
 _created: list[Path] | None = None
+#: (the writer process's pool, its pending writes, the pid that owns them) inside
+#: :func:`background_figures`
+_writer: tuple | None = None
 
 
 @contextmanager
@@ -137,19 +141,86 @@ def atomic_write_json(path: str | Path, obj) -> Path:
     return atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=True) + "\n")
 
 
+def _png(fig, kwargs: dict) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None}, **kwargs)
+    return buf.getvalue()
+
+
 def atomic_savefig(fig, path: str | Path, close: bool = True, **kwargs) -> Path:
     """Save a matplotlib figure as PNG atomically (metadata stripped for determinism).
 
     The figure is closed afterwards unless ``close=False``: pyplot keeps every open
-    figure alive, and batch runs draw hundreds.
+    figure alive, and batch runs draw hundreds. Inside :func:`background_figures` a
+    figure that pickles is drawn and written by the writer process instead (the same
+    bytes: a figure unpickled draws as the original), and the file appears when
+    :func:`wait_for_figures` returns.
     """
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", metadata={"Software": None}, **kwargs)
-    if close:
-        import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt
 
+    if _writer is not None and _writer[2] == os.getpid():  # not in a forked child
+        try:
+            payload = pickle.dumps(fig)
+        except (pickle.PicklingError, TypeError, AttributeError):
+            payload = None  # a figure holding an unpicklable callback: drawn here
+        if payload is not None:
+            if close:
+                plt.close(fig)
+            path = Path(path)
+            if not path.exists() and _created is not None:
+                _created.append(path)
+            _writer[1].append(_writer[0].submit(_draw_and_write, payload, str(path), kwargs))
+            return path
+    data = _png(fig, kwargs)
+    if close:
         plt.close(fig)
-    return atomic_write_bytes(path, buf.getvalue())
+    return atomic_write_bytes(path, data)
+
+
+def _draw_and_write(payload: bytes, path: str, kwargs: dict) -> None:
+    """The writer process's job: unpickle, draw, write atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = pickle.loads(payload)
+    data = _png(fig, kwargs)
+    plt.close(fig)
+    atomic_write_bytes(path, data)
+
+
+@contextmanager
+def background_figures():
+    """Inside, :func:`atomic_savefig` hands each figure to one spawned process that
+    draws and writes it, so that the drawing (~0.2 s a panel grid) runs beside the
+    computing that follows; leaving waits for every figure (the first error raised).
+    Nested, the outer block's process writes."""
+    global _writer
+    if _writer is not None:
+        yield
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    _writer = (pool, [], os.getpid())
+    try:
+        yield
+        wait_for_figures()
+    finally:
+        _writer = None
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def wait_for_figures() -> None:
+    """Wait until every figure handed to the writer so far is on disk (the first
+    writer error raised); nothing outside :func:`background_figures`."""
+    if _writer is None or _writer[2] != os.getpid():
+        return
+    pending = _writer[1]
+    while pending:
+        pending.pop(0).result()
 
 
 def atomic_save_npz(path: str | Path, **arrays) -> Path:

@@ -59,7 +59,7 @@ def stability_map(store, sweep, path, title="Stability over delay and model erro
         ax.set_title(f"predictor: {p}  (x = diverged, * = poor)")
         fig.colorbar(im, ax=ax, label="log10 max |e| over [D+3 s, end] (rad)")
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return _save(fig, path)
 
 
@@ -87,7 +87,7 @@ def accuracy_map(store, sweep, path):
     ax.set_title("Predictor accuracy over D and Ts (exact model)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return _save(fig, path)
 
 
@@ -106,7 +106,7 @@ def ga_seed_plot(store, sweep, path):
     ax.set_title("GA optimum over seeds")
     ax.legend()
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return _save(fig, path)
 
 
@@ -141,7 +141,7 @@ def es_tuning_map(store, sweep, path):
     ax.set_ylabel("dither amplitude a (ln B)")
     ax.set_title("ES tuning: log10(E - E_best) in J; numbers: iterations")
     fig.colorbar(im, ax=ax)
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return _save(fig, path)
 
 

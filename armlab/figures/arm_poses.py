@@ -214,7 +214,7 @@ def plot_fig_2_13(B_optimal, B_nominal=None, times=FIG_2_13_TIMES, arm: str = "r
     panels[0].legend(loc="upper left", fontsize=7)
     fig.suptitle("Optimal S-curve motion (solid) and nominal (shadow), "
                  f"{arm} arm (Fig. 2.13)")
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    fig.set_layout_engine("tight", rect=(0, 0, 1, 0.94))
     return fig
 
 

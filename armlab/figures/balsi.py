@@ -46,7 +46,7 @@ def _events(ax, run) -> None:
 
 
 def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     atomic_savefig(fig, path, dpi=110)
     return path
 

@@ -82,7 +82,7 @@ def _finish(fig, axes, path: Path, ylabel: str, n: int = 7):
     handles, labels = axes[0].get_legend_handles_labels()
     if handles:
         axes[n].legend(handles, labels, loc="center", frameon=False)
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     atomic_savefig(fig, path, dpi=90)
     return path
 
@@ -126,7 +126,7 @@ def _save_stacked(fig, axes, title: str, path: Path) -> Path:
     for a in axes:
         a.grid(True, alpha=0.3)
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     atomic_savefig(fig, path, dpi=90)
     return path
 
@@ -213,6 +213,6 @@ def delay_margin_plot(sweep, margin: dict, radius_curve, path: Path) -> Path:
     a2.legend(fontsize=8)
     fig.suptitle(f"Delay margin of kappa (3.72), alpha = {margin['alpha']:g}, "
                  f"beta = {margin['beta']:g} 1/s, Ts = {margin['ts_s']:g} s")
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     atomic_savefig(fig, path, dpi=90)
     return path

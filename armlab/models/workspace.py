@@ -100,5 +100,5 @@ def plot_workspace(clouds: dict[str, np.ndarray], common_centres: np.ndarray,
     axes[0].legend(loc="upper right", markerscale=10, fontsize=8)
     fig.suptitle("Baxter workspace (gripper endpoint), base frame" if "right" in clouds
                  else "Workspace of the end effector, base frame")
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return fig

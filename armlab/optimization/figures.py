@@ -40,7 +40,7 @@ def _plot_joints(reports: dict, title: str, value, ylabel: str):
     for ax in axes[3:7]:
         ax.set_xlabel("t (s)")
     axes[3].xaxis.set_tick_params(labelbottom=True)  # the panel below it is empty
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return fig
 
 
@@ -71,7 +71,7 @@ def plot_B_history(x, history, bounds=None, title="B convergence", xlabel="itera
         ax.set_xlabel(xlabel)
     axes[3].xaxis.set_tick_params(labelbottom=True)  # the panel below it is empty
     axes[7].axis("off")
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return fig
 
 
@@ -87,7 +87,7 @@ def plot_energy_history(x, series: dict, title="Energy convergence", xlabel="ite
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return fig
 
 
@@ -107,5 +107,5 @@ def plot_sensitivity(names, first, first_conf, total=None, total_conf=None,
     ax.set_title(title)
     ax.grid(alpha=0.3, axis="y")
     ax.legend()
-    fig.tight_layout()
+    fig.set_layout_engine("tight")
     return fig

@@ -15,7 +15,7 @@ ORDER = 37
 TITLE = "Adaptive delay compensation: BaLSI inside the predictor (beyond the seed)"
 #: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
 #: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
-ESTIMATE_S = (19.1, 70.4)
+ESTIMATE_S = (18.9, 68.3)
 
 
 def _e(r: dict) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from armlab.batch.runner import one_thread_blas_process
 from armlab.figures.arm_poses import write_fig_2_13
 from armlab.experiments.energy_nominal import NominalConfig, run_nominal
 from armlab.experiments.energy_optimize import OptimizeConfig, run_optimize
@@ -18,7 +19,7 @@ ORDER = 20
 TITLE = "Energy-optimal S-curve motions (Chapter 2, Sec. 2.3-2.6)"
 #: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
 #: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
-ESTIMATE_S = (19.9, 30.3)
+ESTIMATE_S = (15.3, 32.7)
 
 SEED = {
     "nominal": "E = 45.34 J",
@@ -74,7 +75,22 @@ def _opt_row(method: str, spring: bool, out_dir, fast: bool):
                WHY[method]), r
 
 
+def _time_energy(out_dir) -> dict:
+    """Table 2.9's trade-off, written into ``out_dir``; its record."""
+    timed = run_time_energy(TimeEnergyConfig(5.0))
+    timed.write(out_dir)
+    return timed.to_json()
+
+
 def run(out_dir, fast: bool) -> StepResult:
+    # the time-energy trade-off (single-threaded SNOPT solves, ~7 s) runs in a process
+    # of its own beside the rest of the step
+    with one_thread_blas_process() as pool:
+        timed = pool.submit(_time_energy, out_dir)
+        return _run_step(out_dir, fast, timed)
+
+
+def _run_step(out_dir, fast: bool, timed) -> StepResult:
     rows, data = [], {}
     for spring in (True, False):
         argv = ["energy", "nominal"] + ([] if spring else ["--no-spring"])
@@ -115,9 +131,7 @@ def run(out_dir, fast: bool) -> StepResult:
                     "gives none"))
     data["sensitivity"] = {k: v for k, v in s.items() if k != "wall_s"}
     argv = ["energy", "time-energy", "--gamma", "5", "--out", str(out_dir)]
-    timed = run_time_energy(TimeEnergyConfig(5.0))
-    timed.write(out_dir)
-    te = timed.to_json()
+    te = timed.result()
     fit = te["models"]["fit"]
     rows.append(Row("time-energy, gamma = 5 (Table 2.9)",
                     "cost 76.81 -> 65.97, t_f 8 -> 4.9087 s, E 41.43 J",

@@ -17,7 +17,7 @@ TITLE = "Real robot conditions (beyond the seed: friction, rotor inertia, encode
         "network)"
 #: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
 #: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
-ESTIMATE_S = (11.5, 61.3)
+ESTIMATE_S = (9.2, 54.9)
 #: The box's targets, rad: tail (over [D + 3 s, end]) and whole run.
 TAIL_TARGET, WHOLE_TARGET = 0.05, 0.15
 #: With an unknown payload of up to 1 kg (no adaptation) the tail's target is looser.

@@ -18,7 +18,7 @@ TITLE = "Robust delay compensation (beyond the seed: model error, payload, frict
         "output delay)"
 #: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
 #: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
-ESTIMATE_S = (38.7, 164.6)
+ESTIMATE_S = (33.2, 154.1)
 
 #: (spec, x, y, title) of the maps.
 MAPS = (("robust-delay-error", "delay", "model_error", "max |e| over (D, remote mass error)"),

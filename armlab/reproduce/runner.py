@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from armlab.errors import ArmlabInputError
-from armlab.io import atomic_write_json, atomic_write_text
+from armlab.io import atomic_write_json, atomic_write_text, background_figures
 from armlab.reproduce import sweep_progress
 from armlab.reproduce.manifest import (MANIFEST, is_current, manifest, read_manifest,
                                        write_manifest)
@@ -127,7 +127,8 @@ def run_step(out: Path, step, fast: bool, progress: bool = False) -> tuple[dict,
         new.mkdir(parents=True)
         write_manifest(new, manifest(step.name, fast, finished=False))
         new.rename(folder)
-        with sweep_progress(progress):
+        # the step's figures are drawn beside it; all are on disk before its manifest
+        with sweep_progress(progress), background_figures():
             result = step.run(folder, fast)
         record = result_record(step.name, result)
         atomic_write_json(folder / f"{step.name}.json", record)

@@ -11,7 +11,7 @@ ORDER = 50
 TITLE = "Robustness maps and sweeps (beyond the seed)"
 #: wall seconds (--fast, full) on the project's 2-core machine, each measured in one
 #: run of the whole job (load ~2, Numba's kernels cached; a first run compiles them)
-ESTIMATE_S = (13.3, 35.6)
+ESTIMATE_S = (9.4, 33.9)
 
 
 def run(out_dir, fast: bool) -> StepResult:
