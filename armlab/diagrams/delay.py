@@ -117,7 +117,7 @@ def make_delay_diagram(config: DelayConfig, path=None, *, arm=None) -> BuiltDiag
     else:
         remote = stages.add_kappa(w, cfg, arm, robot)
         plan_commands(cfg.timing, tables, arm.path, remote.law, cfg.preview,
-                      robot.stiffness is not None and cfg.remote.predicts)
+                      robot.stiffness is not None)
         stages.add_input_line(w, cfg.timing, arm.n, tables, remote.u_init)
         stages.add_local_loop(w, cfg.robot, robot, arm.n, cfg.period)
     stages.add_actuators(w, cfg.plant, arm, plant)

@@ -54,7 +54,7 @@ from armlab.diagrams.delay_plant import JointMeasurementNoise
 from armlab.diagrams.delay_prediction import scheme_of
 from armlab.diagrams.delay_record import DelayHandles, build_record, delay_handles
 from armlab.simulation.delay import COMMAND_WATCH, DelayRun, plant_checks
-from armlab.simulation.simulate import Watch, stop_outcome, violation
+from armlab.simulation.simulate import Watch, period_stop, stop_outcome
 from armlab.errors import ArmlabInputError
 from armlab.models.plant_effects import EncoderSensor
 
@@ -67,8 +67,9 @@ def unsupported(cfg: DelayConfig, duration: float | None = None) -> str | None:
     for bad, what in checks:
         if bad:
             return what
-    if tick_unsupported(cfg) is not None:
-        return tick_unsupported(cfg)
+    ticks = tick_unsupported(cfg)
+    if ticks is not None:
+        return ticks
     if cfg.remote.kind == "impedance" and uses_ticks(cfg):
         # the impedance's driver steps whole periods: no robot ticks yet
         return "the impedance design with robot-side sensing or the packet network"
@@ -261,11 +262,8 @@ def run_loop(loop: _Loop, built: KernelBuilt, duration: float) -> DelayRun:
             break
         ok, app = _advance(loop, lines, k, x, xi, sent, p)
         sent = tau
-        t1 = (k + 1) * T
-        v = violation(watches, (t1, x)) if ok else (
-            "plant state", "plant state is not finite", False)
-        if v is not None:
-            stop = (t1, v)
+        stop = period_stop(watches, (k + 1) * T, x, ok)
+        if stop is not None:
             break
         applied.append(app)
         xs.append(x.copy())

@@ -37,7 +37,7 @@ from armlab.diagrams.delay_config import DelayConfig
 from armlab.simulation.delay_kernel_plant import KernelPlant
 from armlab.diagrams.delay_record import build_record, delay_handles
 from armlab.simulation.delay import DelayRun
-from armlab.simulation.simulate import stop_outcome, violation
+from armlab.simulation.simulate import period_stop, stop_outcome
 
 
 @dataclass
@@ -87,11 +87,8 @@ def run_impedance_loop(loop: ImpedanceLoop, watches, duration: float) -> DelayRu
         sent.append(desired_vector(path, k * T + loop.ahead))
         ref = sent[k - N] if k >= N else loop.rest
         ok, app = plant.advance(x, xi, none, ref)
-        t1 = (k + 1) * T
-        v = violation(watches, (t1, x)) if ok else (
-            "plant state", "plant state is not finite", False)
-        if v is not None:
-            stop = (t1, v)
+        stop = period_stop(watches, (k + 1) * T, x, ok)
+        if stop is not None:
             break
         commanded.append(plant.impedance_torque(x, ref))
         applied.append(app)

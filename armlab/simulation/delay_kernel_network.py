@@ -119,11 +119,11 @@ class RobotTicks:
         self.command = self.reference = self.measurement = None
         if self.tables is not None:  # the diagram's order: command, measurement, reference
             plan_commands(t, self.tables, arm.path, law, float(remote.preview),
-                          robot.stiffness is not None and cfg.remote.predicts)
+                          robot.stiffness is not None)
             self.command = command_line(t, self.tables, n, remote.u_init)
             if t.output_steps > 0:
                 self.measurement = measurement_line(t, self.tables, n, x0)
-            if robot.stiffness is not None and cfg.remote.predicts:
+            if robot.stiffness is not None:  # set only where a predictor runs
                 self.reference = reference_line(t, self.tables, x0)
         self.states = {line: line.initial_state() for line in
                        (self.command, self.reference, self.measurement) if line is not None}

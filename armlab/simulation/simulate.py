@@ -149,6 +149,16 @@ def run_simulation(diagram, duration: float, watches=(), context=None,
     return SimulationOutcome("ok", t_end, None, wall), simulator
 
 
+def period_stop(watches, t: float, x, stepped: bool) -> tuple | None:
+    """What stops a run stepped outside a Simulator at the period end ``t`` with state
+    ``x``: ``(t, (watch, why, finite))`` for a failed step (``stepped`` False: the
+    plant state is not finite) or a watch :func:`violation` reports on ``(t, x)``, else
+    None (what :func:`stop_outcome` reads)."""
+    v = violation(watches, (t, x)) if stepped else (
+        "plant state", "plant state is not finite", False)
+    return None if v is None else (t, v)
+
+
 def stop_outcome(stop, duration: float, wall: float) -> SimulationOutcome:
     """The outcome of a run stepped outside a Simulator: ``ok`` at ``duration``, or
     ``diverged`` at ``stop = (t_end, (watch, why, finite))``, what :func:`violation`
